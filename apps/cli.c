@@ -1,0 +1,185 @@
+#include "cli.h"
+#include "core/error.h"
+#include "io/lammps.h"
+#include "io/sample.h"
+#include <errno.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdlib.h>
+#include <string.h>
+
+int cli_fail(const char *command)
+{
+    fprintf(stderr, "tubenet %s: error: %s\n", command, tn_last_error());
+    return 1;
+}
+
+int cli_usage_error(const char *command, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fprintf(stderr, "tubenet %s: ", command);
+    vfprintf(stderr, fmt, ap);
+    fprintf(stderr, "\n(see 'tubenet %s --help')\n", command);
+    va_end(ap);
+    return 2;
+}
+
+tn_status cli_quantity(const char *option, const char *text, tn_dim dim, double *value)
+{
+    char what[64];
+    snprintf(what, sizeof what, "--%s", option);
+    return tn_parse_quantity(text, dim, what, value);
+}
+
+tn_status cli_long(const char *option, const char *text, long min, long *value)
+{
+    char *end;
+    errno = 0;
+    long v = strtol(text, &end, 10);
+    if (end == text || *end != '\0' || errno)
+        return tn_error(TN_ERR_INPUT, "--%s: '%s' is not an integer", option, text);
+    if (v < min) return tn_error(TN_ERR_INPUT, "--%s: %ld must be >= %ld", option, v, min);
+    *value = v;
+    return TN_OK;
+}
+
+const char *cli_sample_options_help =
+    "  SAMPLE is a tubenet sample file or a LAMMPS data file (MESOCNT layout: atom_style full,\n"
+    "  one molecule per tube, consecutive ids along a tube, bonds = segments). For data files:\n"
+    "    --chirality N,M         chirality of the tubes (required for data files)\n"
+    "    --segment-length L      rest length of every segment (default: from the geometry), e.g. 2nm\n"
+    "    --periodic AXES         periodic axes of the data file, e.g. xy, xyz (default), none\n"
+    "    --file-masses           take node masses from the Masses section (default: from chirality)\n";
+
+void cli_sample_options_default(cli_sample_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->periodic[0] = o->periodic[1] = o->periodic[2] = 1;
+}
+
+int cli_sample_option(cli_sample_options *o, const char *name, const char *value, tn_status *status)
+{
+    *status = TN_OK;
+    if (strcmp(name, "chirality") == 0) {
+        *status = tn_parse_chirality(value, &o->n1, &o->n2);
+        o->have_chirality = *status == TN_OK;
+    } else if (strcmp(name, "segment-length") == 0) {
+        *status = cli_quantity(name, value, TN_DIM_LENGTH, &o->segment_length0);
+        if (*status == TN_OK && !(o->segment_length0 > 0.0))
+            *status = tn_error(TN_ERR_INPUT, "--segment-length: %s must be positive", value);
+    } else if (strcmp(name, "periodic") == 0) {
+        o->periodic[0] = o->periodic[1] = o->periodic[2] = 0;
+        if (strcmp(value, "none") != 0)
+            for (const char *c = value; *c; c++) {
+                if (*c < 'x' || *c > 'z') {
+                    *status = tn_error(TN_ERR_INPUT, "--periodic: '%s' must list axes from x, y, z or be 'none'", value);
+                    break;
+                }
+                o->periodic[*c - 'x'] = 1;
+            }
+    } else if (strcmp(name, "file-masses") == 0) {
+        o->use_file_masses = 1;
+    } else {
+        return 0;
+    }
+    return 1;
+}
+
+tn_status cli_load_system(const char *path, const cli_sample_options *o, tn_system *sys)
+{
+    if (tn_sample_detect(path)) return tn_sample_read(path, sys);
+    FILE *probe = fopen(path, "r");
+    if (!probe) return tn_error(TN_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+    fclose(probe);
+    if (!o->have_chirality)
+        return tn_error(TN_ERR_INPUT,
+                        "%s is not a tubenet sample; to read it as a LAMMPS data file give --chirality N,M", path);
+    tn_lammps_read_options lo = {.n1 = o->n1, .n2 = o->n2, .segment_length0 = o->segment_length0,
+                                 .use_file_masses = o->use_file_masses};
+    memcpy(lo.periodic, o->periodic, sizeof lo.periodic);
+    return tn_lammps_data_read(path, &lo, sys);
+}
+
+void cli_json_begin(cli_json *j)
+{
+    j->out = stdout;
+    j->n_fields = 0;
+    fputc('{', j->out);
+}
+
+static void json_key(cli_json *j, const char *key)
+{
+    fprintf(j->out, "%s\"%s\": ", j->n_fields++ ? ", " : "", key);
+}
+
+void cli_json_number(cli_json *j, const char *key, double value)
+{
+    json_key(j, key);
+    if (isfinite(value)) fprintf(j->out, "%.12g", value);
+    else fputs("null", j->out);
+}
+
+void cli_json_integer(cli_json *j, const char *key, long value)
+{
+    json_key(j, key);
+    fprintf(j->out, "%ld", value);
+}
+
+void cli_json_string(cli_json *j, const char *key, const char *value)
+{
+    json_key(j, key);
+    fputc('"', j->out);
+    for (const char *c = value; *c; c++) {
+        if (*c == '"' || *c == '\\') fputc('\\', j->out);
+        fputc(*c, j->out);
+    }
+    fputc('"', j->out);
+}
+
+void cli_json_raw(cli_json *j, const char *key, const char *raw_json)
+{
+    json_key(j, key);
+    fputs(raw_json, j->out);
+}
+
+void cli_json_end(cli_json *j) { fputs("}\n", j->out); }
+
+void cli_args_init(cli_args *a, int argc, char **argv, const char *const *flags)
+{
+    a->argc = argc;
+    a->argv = argv;
+    a->index = 1;
+    a->flags = flags;
+}
+
+int cli_args_next(cli_args *a, const char **name, const char **value)
+{
+    if (a->index >= a->argc) return 0;
+    const char *arg = a->argv[a->index++];
+    *value = NULL;
+    if (strncmp(arg, "--", 2) != 0 || arg[2] == '\0') {
+        *name = NULL;
+        *value = arg;
+        return 1;
+    }
+    const char *eq = strchr(arg, '=');
+    if (eq) {
+        size_t n = (size_t)(eq - arg - 2);
+        if (n >= sizeof a->buffer) n = sizeof a->buffer - 1;
+        memcpy(a->buffer, arg + 2, n);
+        a->buffer[n] = '\0';
+        *name = a->buffer;
+        *value = eq + 1;
+        return 1;
+    }
+    *name = arg + 2;
+    for (const char *const *f = a->flags; f && *f; f++)
+        if (strcmp(*f, *name) == 0) return 1;
+    if (a->index >= a->argc) {
+        tn_error(TN_ERR_INPUT, "option --%s needs a value", *name);
+        return -1;
+    }
+    *value = a->argv[a->index++];
+    return 1;
+}

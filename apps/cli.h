@@ -1,0 +1,61 @@
+/* Shared pieces of the tubenet subcommands: errors, option values with units, sample loading, JSON. */
+#ifndef TN_APPS_CLI_H
+#define TN_APPS_CLI_H
+#include "core/units.h"
+#include "ff/standard.h"
+#include "model/system.h"
+#include <stdio.h>
+
+/* Prints "tubenet <command>: error: <last error>" to stderr; returns the exit code 1. */
+int cli_fail(const char *command);
+/* Usage error: message + hint to --help; returns exit code 2. */
+int cli_usage_error(const char *command, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+
+/* Parses an option value with units; on failure records "--option: ..." */
+tn_status cli_quantity(const char *option, const char *text, tn_dim dim, double *value);
+tn_status cli_long(const char *option, const char *text, long min, long *value);
+
+/* How to read SAMPLE: native sample files are recognised by content; anything else is read as a
+ * LAMMPS data file, which needs the chirality. */
+typedef struct {
+    int have_chirality;
+    int n1, n2;
+    double segment_length0;  /* [A]; <= 0: from geometry */
+    int periodic[3];
+    int use_file_masses;
+} cli_sample_options;
+
+void cli_sample_options_default(cli_sample_options *o);
+/* Handles --chirality, --segment-length, --periodic, --file-masses; returns 1 if the option was one of them. */
+int cli_sample_option(cli_sample_options *o, const char *name, const char *value, tn_status *status);
+tn_status cli_load_system(const char *path, const cli_sample_options *o, tn_system *sys);
+extern const char *cli_sample_options_help;
+
+/* Minimal JSON object writer on stdout. */
+typedef struct { FILE *out; int n_fields; } cli_json;
+void cli_json_begin(cli_json *j);
+void cli_json_number(cli_json *j, const char *key, double value);
+void cli_json_integer(cli_json *j, const char *key, long value);
+void cli_json_string(cli_json *j, const char *key, const char *value);
+void cli_json_raw(cli_json *j, const char *key, const char *raw_json);
+void cli_json_end(cli_json *j);
+
+/* Subcommands. */
+int cmd_energy(int argc, char **argv);
+int cmd_md(int argc, char **argv);
+int cmd_build_tube(int argc, char **argv);
+int cmd_convert(int argc, char **argv);
+
+
+/* Argument iterator: "--name value", "--name=value", flags (names listed in `flags`, NULL-ended)
+ * and positional arguments (*name == NULL). Returns 1 per item, 0 at the end, -1 on a missing value. */
+typedef struct {
+    int argc;
+    char **argv;
+    int index;
+    const char *const *flags;
+    char buffer[256];
+} cli_args;
+void cli_args_init(cli_args *a, int argc, char **argv, const char *const *flags);
+int cli_args_next(cli_args *a, const char **name, const char **value);
+#endif

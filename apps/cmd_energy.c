@@ -1,0 +1,109 @@
+/* tubenet energy SAMPLE: each energy term [eV] and optionally per-node forces. */
+#include "cli.h"
+#include "core/error.h"
+#include "io/atomic_file.h"
+#include <string.h>
+
+static const char *energy_help =
+    "usage: tubenet energy SAMPLE [options]\n\n"
+    "Prints every energy term of the mesoscopic force field (Eq. 2.4) in eV.\n\n"
+    "  --forces FILE     write per-node forces as CSV: id,tube,k,x_A,y_A,z_A,fx_eV_per_A,fy_eV_per_A,\n"
+    "                    fz_eV_per_A,energy_eV,buckled\n"
+    "  --no-buckling     harmonic bending only (no buckling kinks)\n"
+    "  --json            one JSON object on stdout: stretch_eV, bend_eV, vdw_eV, crosslink_eV, total_eV,\n"
+    "                    missing_terms, nodes, tubes, buckled_nodes\n";
+
+static tn_status write_forces(const char *path, const tn_system *sys)
+{
+    tn_atomic_file f;
+    TN_TRY(tn_atomic_open(&f, path));
+    fprintf(f.file, "id,tube,k,x_A,y_A,z_A,fx_eV_per_A,fy_eV_per_A,fz_eV_per_A,energy_eV,buckled\n");
+    for (int i = 0; i < sys->n_nodes; i++)
+        fprintf(f.file, "%ld,%d,%d,%.10g,%.10g,%.10g,%.12g,%.12g,%.12g,%.12g,%d\n", sys->gid[i] + 1, sys->tube[i] + 1,
+                sys->k[i], sys->pos[i][0], sys->pos[i][1], sys->pos[i][2], sys->force[i][0], sys->force[i][1],
+                sys->force[i][2], sys->node_energy[i], sys->buckled[i]);
+    return tn_atomic_commit(&f);
+}
+
+int cmd_energy(int argc, char **argv)
+{
+    static const char *const flags[] = {"json", "no-buckling", "help", "file-masses", NULL};
+    cli_sample_options sample_opts;
+    cli_sample_options_default(&sample_opts);
+    tn_ff_options ff_opts = tn_ff_default_options();
+    const char *sample_path = NULL, *forces_path = NULL;
+    int json = 0;
+    cli_args args;
+    cli_args_init(&args, argc, argv, flags);
+    const char *name, *value;
+    int got;
+    while ((got = cli_args_next(&args, &name, &value)) > 0) {
+        tn_status st = TN_OK;
+        if (!name) {
+            if (sample_path) return cli_usage_error("energy", "more than one SAMPLE given ('%s')", value);
+            sample_path = value;
+        } else if (strcmp(name, "help") == 0) {
+            printf("%s\n%s", energy_help, cli_sample_options_help);
+            return 0;
+        } else if (strcmp(name, "json") == 0) {
+            json = 1;
+        } else if (strcmp(name, "no-buckling") == 0) {
+            ff_opts.bend_params.buckling = 0;
+        } else if (strcmp(name, "forces") == 0) {
+            forces_path = value;
+        } else if (!cli_sample_option(&sample_opts, name, value, &st)) {
+            return cli_usage_error("energy", "unknown option --%s", name);
+        }
+        if (st != TN_OK) return cli_fail("energy");
+    }
+    if (got < 0) return cli_fail("energy");
+    if (!sample_path) return cli_usage_error("energy", "missing SAMPLE");
+
+    tn_system sys;
+    if (cli_load_system(sample_path, &sample_opts, &sys) != TN_OK) return cli_fail("energy");
+    tn_forcefield ff;
+    tn_ff_request request = {.energy = 1, .virial = 1, .node_energy = 1};
+    int rc = 0;
+    if (tn_forcefield_standard(&ff, &ff_opts) != TN_OK || tn_forcefield_compute(&ff, &sys, NULL, &request) != TN_OK ||
+        tn_system_check_finite(&sys, sample_path) != TN_OK || (forces_path && write_forces(forces_path, &sys) != TN_OK)) {
+        rc = cli_fail("energy");
+    } else {
+        int buckled = 0;
+        for (int i = 0; i < sys.n_nodes; i++) buckled += sys.buckled[i];
+        char missing[128] = "[";
+        for (int k = 0; k < TN_TERM_KIND_COUNT; k++) {
+            if (k == TN_TERM_WALL || tn_forcefield_has_kind(&ff, (tn_term_kind)k)) continue;
+            snprintf(missing + strlen(missing), sizeof missing - strlen(missing), "%s\"%s\"", strlen(missing) > 1 ? ", " : "",
+                     tn_term_kind_name((tn_term_kind)k));
+        }
+        strcat(missing, "]");
+        if (json) {
+            cli_json j;
+            cli_json_begin(&j);
+            cli_json_number(&j, "stretch_eV", ff.energy[TN_TERM_STRETCH]);
+            cli_json_number(&j, "bend_eV", ff.energy[TN_TERM_BEND]);
+            cli_json_number(&j, "vdw_eV", ff.energy[TN_TERM_VDW]);
+            cli_json_number(&j, "crosslink_eV", ff.energy[TN_TERM_CROSSLINK]);
+            cli_json_number(&j, "total_eV", ff.potential_energy);
+            cli_json_raw(&j, "missing_terms", missing);
+            cli_json_integer(&j, "nodes", sys.n_nodes);
+            cli_json_integer(&j, "tubes", sys.n_tubes);
+            cli_json_integer(&j, "buckled_nodes", buckled);
+            cli_json_end(&j);
+        } else {
+            printf("sample      %s: %d tubes, %d nodes, %d segments\n", sample_path, sys.n_tubes, sys.n_nodes,
+                   tn_system_segment_count(&sys));
+            printf("stretch     %18.9f eV\n", ff.energy[TN_TERM_STRETCH]);
+            printf("bend        %18.9f eV   (%d buckled nodes)\n", ff.energy[TN_TERM_BEND], buckled);
+            printf("vdw         %18.9f eV%s\n", ff.energy[TN_TERM_VDW],
+                   tn_forcefield_has_kind(&ff, TN_TERM_VDW) ? "" : "   (term not implemented yet)");
+            printf("crosslink   %18.9f eV%s\n", ff.energy[TN_TERM_CROSSLINK],
+                   tn_forcefield_has_kind(&ff, TN_TERM_CROSSLINK) ? "" : "   (term not implemented yet)");
+            printf("total       %18.9f eV\n", ff.potential_energy);
+            if (forces_path) printf("forces      written to %s\n", forces_path);
+        }
+    }
+    tn_forcefield_destroy(&ff);
+    tn_system_destroy(&sys);
+    return rc;
+}

@@ -1,0 +1,288 @@
+/* tubenet md SAMPLE: molecular dynamics with logging, dumps, checkpoints and resume. */
+#include "cli.h"
+#include "core/error.h"
+#include "core/util.h"
+#include "io/checkpoint.h"
+#include "io/lammps.h"
+#include "io/resume.h"
+#include "io/sample.h"
+#include "io/thermo.h"
+#include "md/md.h"
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+static const char *md_help =
+    "usage: tubenet md SAMPLE --steps N [options]\n\n"
+    "Velocity-Verlet dynamics of the mesoscopic force field; NVE unless --temp is given.\n\n"
+    "  --steps N              last step of the run (a resumed run continues to the same N)\n"
+    "  --dt T                 time step (default 10fs; stable for 2 nm segments, see docs/model.md)\n"
+    "  --temp T               Berendsen thermostat target temperature, e.g. 300K\n"
+    "  --tau T                Berendsen coupling time (default 1ps)\n"
+    "  --init-temp T          draw Maxwell-Boltzmann velocities at T before the run (zero momentum)\n"
+    "  --seed S               random seed (default 1)\n"
+    "  --thermo FILE          thermodynamic log as CSV (units in the column names)\n"
+    "  --thermo-every N       steps between log rows (default 100)\n"
+    "  --dump FILE            LAMMPS text dump for OVITO (id mol type x y z ix iy iz v f c_pe buckled)\n"
+    "  --dump-every N         steps between frames (default 1000)\n"
+    "  --out FILE             final state as a tubenet sample\n"
+    "  --checkpoint FILE      binary checkpoint, written atomically every --checkpoint-every steps and at the end\n"
+    "  --checkpoint-every N   (default 10000)\n"
+    "  --resume               continue from --checkpoint FILE if it exists (same options otherwise);\n"
+    "                         thermo and dump files are cut back to the checkpoint and appended\n"
+    "  --no-buckling          harmonic bending only\n"
+    "  --quiet                no progress line\n"
+    "  --json                 one JSON object on stdout: steps, wall_s, node_steps_per_s, ns_per_day,\n"
+    "                         stretch_eV, bend_eV, vdw_eV, crosslink_eV, potential_eV, kinetic_eV, total_eV,\n"
+    "                         temperature_K, initial_total_eV, buckled_nodes\n";
+
+typedef struct {
+    const char *sample, *thermo, *dump, *out, *checkpoint;
+    long steps, thermo_every, dump_every, checkpoint_every;
+    int have_steps, resume, quiet, json, have_init_temp;
+    double init_temp;
+    unsigned long seed;
+    tn_md_params md;
+    tn_ff_options ff;
+    cli_sample_options sample_opts;
+} md_options;
+
+static int parse(int argc, char **argv, md_options *o)
+{
+    static const char *const flags[] = {"json", "no-buckling", "help", "resume", "quiet", "file-masses", NULL};
+    memset(o, 0, sizeof *o);
+    o->thermo_every = 100;
+    o->dump_every = 1000;
+    o->checkpoint_every = 10000;
+    o->seed = 1;
+    o->md = tn_md_default_params();
+    o->ff = tn_ff_default_options();
+    cli_sample_options_default(&o->sample_opts);
+    cli_args args;
+    cli_args_init(&args, argc, argv, flags);
+    const char *name, *value;
+    int got;
+    while ((got = cli_args_next(&args, &name, &value)) > 0) {
+        tn_status st = TN_OK;
+        long v;
+        if (!name) {
+            if (o->sample) return cli_usage_error("md", "more than one SAMPLE given ('%s')", value);
+            o->sample = value;
+        } else if (strcmp(name, "help") == 0) {
+            printf("%s\n%s", md_help, cli_sample_options_help);
+            exit(0);
+        } else if (strcmp(name, "steps") == 0) {
+            st = cli_long(name, value, 0, &o->steps);
+            o->have_steps = 1;
+        } else if (strcmp(name, "dt") == 0) {
+            st = cli_quantity(name, value, TN_DIM_TIME, &o->md.dt);
+            if (st == TN_OK && !(o->md.dt > 0.0)) st = tn_error(TN_ERR_INPUT, "--dt: %s must be positive", value);
+        } else if (strcmp(name, "temp") == 0) {
+            st = cli_quantity(name, value, TN_DIM_TEMPERATURE, &o->md.target_temperature);
+            if (st == TN_OK && !(o->md.target_temperature >= 0.0))
+                st = tn_error(TN_ERR_INPUT, "--temp: %s must be >= 0 K", value);
+            o->md.thermostat = 1;
+        } else if (strcmp(name, "tau") == 0) {
+            st = cli_quantity(name, value, TN_DIM_TIME, &o->md.tau);
+            if (st == TN_OK && !(o->md.tau > 0.0)) st = tn_error(TN_ERR_INPUT, "--tau: %s must be positive", value);
+        } else if (strcmp(name, "init-temp") == 0) {
+            st = cli_quantity(name, value, TN_DIM_TEMPERATURE, &o->init_temp);
+            if (st == TN_OK && !(o->init_temp >= 0.0)) st = tn_error(TN_ERR_INPUT, "--init-temp: %s must be >= 0 K", value);
+            o->have_init_temp = 1;
+        } else if (strcmp(name, "seed") == 0) {
+            st = cli_long(name, value, 0, &v);
+            o->seed = (unsigned long)v;
+        } else if (strcmp(name, "thermo") == 0) {
+            o->thermo = value;
+        } else if (strcmp(name, "thermo-every") == 0) {
+            st = cli_long(name, value, 1, &o->thermo_every);
+        } else if (strcmp(name, "dump") == 0) {
+            o->dump = value;
+        } else if (strcmp(name, "dump-every") == 0) {
+            st = cli_long(name, value, 1, &o->dump_every);
+        } else if (strcmp(name, "out") == 0) {
+            o->out = value;
+        } else if (strcmp(name, "checkpoint") == 0) {
+            o->checkpoint = value;
+        } else if (strcmp(name, "checkpoint-every") == 0) {
+            st = cli_long(name, value, 1, &o->checkpoint_every);
+        } else if (strcmp(name, "resume") == 0) {
+            o->resume = 1;
+        } else if (strcmp(name, "quiet") == 0) {
+            o->quiet = 1;
+        } else if (strcmp(name, "json") == 0) {
+            o->json = 1;
+        } else if (strcmp(name, "no-buckling") == 0) {
+            o->ff.bend_params.buckling = 0;
+        } else if (!cli_sample_option(&o->sample_opts, name, value, &st)) {
+            return cli_usage_error("md", "unknown option --%s", name);
+        }
+        if (st != TN_OK) return cli_fail("md");
+    }
+    if (got < 0) return cli_fail("md");
+    if (!o->sample) return cli_usage_error("md", "missing SAMPLE");
+    if (!o->have_steps) return cli_usage_error("md", "missing --steps N");
+    if (o->resume && !o->checkpoint) return cli_usage_error("md", "--resume needs --checkpoint FILE");
+    return 0;
+}
+
+static void format_duration(double seconds, char *out, size_t n)
+{
+    if (!isfinite(seconds) || seconds < 0) seconds = 0;
+    long s = (long)(seconds + 0.5);
+    snprintf(out, n, "%02ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
+}
+
+static FILE *open_log(const char *path, int append, const char *what)
+{
+    FILE *f = fopen(path, append ? "a" : "w");
+    if (!f) tn_error(TN_ERR_IO, "%s: cannot open %s for writing", path, what);
+    return f;
+}
+
+int cmd_md(int argc, char **argv)
+{
+    md_options o;
+    int rc = parse(argc, argv, &o);
+    if (rc) return rc;
+
+    tn_system sys;
+    tn_checkpoint_meta meta = {.seed = o.seed, .forces_valid = 0};
+    struct stat st_buf;
+    int resumed = o.resume && stat(o.checkpoint, &st_buf) == 0;
+    if (resumed) {
+        if (tn_checkpoint_read(o.checkpoint, &sys, &meta) != TN_OK) return cli_fail("md");
+        if (meta.seed != o.seed && !o.quiet)
+            fprintf(stderr, "tubenet md: note: checkpoint seed %lu differs from --seed %lu; using the checkpoint's\n",
+                    (unsigned long)meta.seed, o.seed);
+        if (!o.quiet) fprintf(stderr, "tubenet md: resuming from %s at step %ld\n", o.checkpoint, sys.step);
+        if ((o.thermo && tn_log_truncate_after(o.thermo, TN_LOG_CSV, sys.step) != TN_OK) ||
+            (o.dump && tn_log_truncate_after(o.dump, TN_LOG_LAMMPS_DUMP, sys.step) != TN_OK)) {
+            tn_system_destroy(&sys);
+            return cli_fail("md");
+        }
+    } else {
+        if (cli_load_system(o.sample, &o.sample_opts, &sys) != TN_OK) return cli_fail("md");
+        if (o.have_init_temp) tn_velocities_init(&sys, o.init_temp, o.seed);
+    }
+
+    tn_forcefield ff;
+    tn_md md;
+    FILE *thermo = NULL, *dump = NULL;
+    tn_status st = tn_forcefield_standard(&ff, &o.ff);
+    if (st == TN_OK) st = tn_md_init(&md, &o.md, &ff, NULL);
+    if (st == TN_OK && o.thermo && !(thermo = open_log(o.thermo, resumed, "the thermo log"))) st = TN_ERR_IO;
+    if (st == TN_OK && o.dump && !(dump = open_log(o.dump, resumed, "the dump"))) st = TN_ERR_IO;
+    if (st != TN_OK) goto done;
+    if (thermo && !resumed) tn_thermo_csv_header(thermo);
+
+    /* Energies of the starting state. With a valid checkpoint the stored forces are used as they are
+     * (bit-identical continuation); energies are then recomputed into a scratch copy of the forces. */
+    md.request = (tn_ff_request){.energy = 1, .virial = 1, .node_energy = dump != NULL};
+    if (resumed && meta.forces_valid) {
+        size_t bytes = (size_t)sys.n_nodes * sizeof *sys.force;
+        double (*saved)[3] = malloc(bytes ? bytes : 1);
+        if (!saved) { st = tn_error(TN_ERR_NOMEM, "force copy"); goto done; }
+        memcpy(saved, sys.force, bytes);
+        st = tn_md_compute_forces(&md, &sys);
+        memcpy(sys.force, saved, bytes);
+        free(saved);
+    } else {
+        st = tn_md_compute_forces(&md, &sys);
+    }
+    if (st != TN_OK) goto done;
+    tn_thermo_row row;
+    tn_thermo_collect(&sys, &ff, &row);
+    double initial_total = row.total;
+    if (!resumed) {
+        if (thermo) tn_thermo_csv_row(thermo, &row);
+        if (dump) st = tn_lammps_dump_frame(dump, &sys);
+        if (st != TN_OK) goto done;
+    }
+
+    const long first_step = sys.step;
+    const double wall_start = tn_wall_time();
+    double last_progress = wall_start;
+    if (!o.quiet)
+        fprintf(stderr, "tubenet md: %d nodes, %d tubes, dt = %g fs, %s, steps %ld -> %ld, %d thread(s)\n", sys.n_nodes,
+                sys.n_tubes, o.md.dt * 1e3, o.md.thermostat ? "Berendsen thermostat" : "NVE", first_step, o.steps,
+                tn_num_threads());
+    while (sys.step < o.steps) {
+        long next = sys.step + 1;
+        int log_now = (thermo && next % o.thermo_every == 0) || next == o.steps;
+        int dump_now = dump && next % o.dump_every == 0;
+        md.request = (tn_ff_request){.energy = log_now || dump_now, .virial = log_now, .node_energy = dump_now};
+        if ((st = tn_md_step(&md, &sys)) != TN_OK) break;
+        if (log_now) {
+            tn_thermo_collect(&sys, &ff, &row);
+            if (thermo && sys.step % o.thermo_every == 0) tn_thermo_csv_row(thermo, &row);
+            if (!isfinite(row.total)) {
+                st = tn_error(TN_ERR_NUMERIC, "total energy is not finite at step %ld", sys.step);
+                break;
+            }
+        }
+        if (dump_now && (st = tn_lammps_dump_frame(dump, &sys)) != TN_OK) break;
+        if (o.checkpoint && (sys.step % o.checkpoint_every == 0 || sys.step == o.steps)) {
+            if (thermo) fflush(thermo);
+            if (dump) fflush(dump);
+            meta.forces_valid = 1;
+            if ((st = tn_checkpoint_write(o.checkpoint, &sys, &meta)) != TN_OK) break;
+        }
+        double now = tn_wall_time();
+        if (!o.quiet && (now - last_progress > 2.0 || sys.step == o.steps)) {
+            last_progress = now;
+            double done_steps = (double)(sys.step - first_step), elapsed = now - wall_start;
+            double rate = done_steps / (elapsed > 0 ? elapsed : 1e-9);
+            char eta[32];
+            format_duration((o.steps - sys.step) / (rate > 0 ? rate : 1e-9), eta, sizeof eta);
+            fprintf(stderr, "\rstep %ld/%ld  t = %.4g ps  %.3g ns/day  %.3g node-steps/s  ETA %s  E_tot = %.8g eV   ",
+                    sys.step, o.steps, sys.time, rate * o.md.dt * 1e-3 * 86400.0, rate * sys.n_nodes, eta,
+                    log_now ? row.total : NAN);
+        }
+    }
+    if (!o.quiet) fputc('\n', stderr);
+    if (st != TN_OK) goto done;
+    double wall = tn_wall_time() - wall_start;
+    if (sys.step == first_step) tn_thermo_collect(&sys, &ff, &row);
+    if (o.out && (st = tn_sample_write(o.out, &sys)) != TN_OK) goto done;
+    long steps_done = sys.step - first_step;
+    double node_steps = (double)steps_done * sys.n_nodes / (wall > 0 ? wall : 1e-9);
+    double ns_per_day = (double)steps_done * o.md.dt * 1e-3 / (wall > 0 ? wall : 1e-9) * 86400.0;
+    if (o.json) {
+        cli_json j;
+        cli_json_begin(&j);
+        cli_json_integer(&j, "steps", steps_done);
+        cli_json_integer(&j, "final_step", sys.step);
+        cli_json_number(&j, "time_ps", sys.time);
+        cli_json_number(&j, "wall_s", wall);
+        cli_json_number(&j, "node_steps_per_s", node_steps);
+        cli_json_number(&j, "ns_per_day", ns_per_day);
+        cli_json_integer(&j, "threads", tn_num_threads());
+        cli_json_integer(&j, "nodes", sys.n_nodes);
+        cli_json_number(&j, "stretch_eV", row.energy[TN_TERM_STRETCH]);
+        cli_json_number(&j, "bend_eV", row.energy[TN_TERM_BEND]);
+        cli_json_number(&j, "vdw_eV", row.energy[TN_TERM_VDW]);
+        cli_json_number(&j, "crosslink_eV", row.energy[TN_TERM_CROSSLINK]);
+        cli_json_number(&j, "potential_eV", row.potential);
+        cli_json_number(&j, "kinetic_eV", row.kinetic);
+        cli_json_number(&j, "total_eV", row.total);
+        cli_json_number(&j, "initial_total_eV", initial_total);
+        cli_json_number(&j, "temperature_K", row.temperature);
+        cli_json_integer(&j, "buckled_nodes", row.buckled_nodes);
+        cli_json_end(&j);
+    } else {
+        printf("steps %ld (to step %ld, t = %.6g ps) in %.3f s: %.4g node-steps/s, %.4g ns/day\n", steps_done, sys.step,
+               sys.time, wall, node_steps, ns_per_day);
+        printf("final: stretch %.9g eV, bend %.9g eV, kinetic %.9g eV, total %.9g eV (start %.9g eV), T = %.4g K, "
+               "%d buckled nodes\n",
+               row.energy[TN_TERM_STRETCH], row.energy[TN_TERM_BEND], row.kinetic, row.total, initial_total,
+               row.temperature, row.buckled_nodes);
+    }
+done:
+    if (thermo && fclose(thermo) != 0 && st == TN_OK) st = tn_error(TN_ERR_IO, "%s: write failed", o.thermo);
+    if (dump && fclose(dump) != 0 && st == TN_OK) st = tn_error(TN_ERR_IO, "%s: write failed", o.dump);
+    tn_forcefield_destroy(&ff);
+    tn_system_destroy(&sys);
+    return st == TN_OK ? 0 : cli_fail("md");
+}

@@ -1,0 +1,46 @@
+/* tubenet: mesoscopic simulation of carbon-nanotube materials. */
+#include "cli.h"
+#include "core/util.h"
+#include "tubenet/tubenet.h"
+#include <stdio.h>
+#include <string.h>
+
+typedef struct {
+    const char *name;
+    int (*run)(int argc, char **argv);
+    const char *summary;
+} command;
+
+static const command commands[] = {
+    {"energy", cmd_energy, "energy terms of a sample and per-node forces"},
+    {"md", cmd_md, "molecular dynamics (velocity Verlet, NVE or Berendsen thermostat)"},
+    {"build-tube", cmd_build_tube, "a single straight or uniformly bent nanotube"},
+    {"convert", cmd_convert, "convert between tubenet samples and LAMMPS data files"},
+};
+
+static void usage(FILE *out)
+{
+    fprintf(out, "tubenet %s: mesoscopic simulation of carbon-nanotube materials\n\n", TUBENET_VERSION);
+    fprintf(out, "usage: tubenet <command> [options]   (tubenet <command> --help for details)\n\ncommands:\n");
+    for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
+        fprintf(out, "  %-12s %s\n", commands[i].name, commands[i].summary);
+    fprintf(out, "\nUnits: internal A, eV, ps, amu, K; values accept units, e.g. 200nm, 10fs, 300K.\n"
+                 "Threads: OMP_NUM_THREADS (now %d).\n", tn_num_threads());
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0 || strcmp(argv[1], "help") == 0) {
+        usage(argc < 2 ? stderr : stdout);
+        return argc < 2 ? 2 : 0;
+    }
+    if (strcmp(argv[1], "--version") == 0) {
+        printf("tubenet %s\n", TUBENET_VERSION);
+        return 0;
+    }
+    for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
+        if (strcmp(argv[1], commands[i].name) == 0) return commands[i].run(argc - 1, argv + 1);
+    fprintf(stderr, "tubenet: unknown command '%s'\n\n", argv[1]);
+    usage(stderr);
+    return 2;
+}

@@ -1,0 +1,15 @@
+#!/bin/sh
+# Installs the Debian packages tubenet needs to build, test and plot.
+# Does nothing when everything is already present (make demo / make test / .ci/run call it).
+set -e
+PKGS="build-essential cmake libgsl-dev librandom123-dev"
+missing=""
+for p in $PKGS; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"
+done
+[ -z "$missing" ] && exit 0
+echo "tubenet: installing missing Debian packages:$missing" >&2
+SUDO=""
+[ "$(id -u)" -ne 0 ] && SUDO="sudo"
+$SUDO apt-get update -q >/dev/null
+DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q $missing >/dev/null

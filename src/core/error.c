@@ -1,0 +1,33 @@
+#include "core/error.h"
+#include <stdarg.h>
+#include <stdio.h>
+
+static _Thread_local char last_message[1024];
+
+tn_status tn_error(tn_status s, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(last_message, sizeof last_message, fmt, ap);
+    va_end(ap);
+    return s;
+}
+
+void tn_error_clear(void) { last_message[0] = '\0'; }
+
+const char *tn_last_error(void) { return last_message; }
+
+const char *tn_status_name(tn_status s)
+{
+    switch (s) {
+    case TN_OK: return "ok";
+    case TN_ERR_INPUT: return "input error";
+    case TN_ERR_IO: return "I/O error";
+    case TN_ERR_NOMEM: return "out of memory";
+    case TN_ERR_RANGE: return "out of range";
+    case TN_ERR_NUMERIC: return "numerical error";
+    case TN_ERR_CORRUPT: return "corrupt file";
+    case TN_ERR_STATE: return "invalid state";
+    }
+    return "unknown status";
+}

@@ -1,0 +1,65 @@
+#include "core/util.h"
+#include "core/error.h"
+#include <stdlib.h>
+#include <time.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+double tn_wall_time(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+void *tn_calloc(size_t count, size_t size, const char *what)
+{
+    void *p = calloc(count ? count : 1, size ? size : 1);
+    if (p == NULL) tn_error(TN_ERR_NOMEM, "cannot allocate %zu x %zu bytes for %s", count, size, what);
+    return p;
+}
+
+enum { SUM_BLOCK = 2048 };
+
+double tn_sum_fixed(const double *values, size_t n)
+{
+    size_t nblocks = (n + SUM_BLOCK - 1) / SUM_BLOCK;
+    if (nblocks <= 1) {
+        double s = 0.0;
+        for (size_t i = 0; i < n; i++) s += values[i];
+        return s;
+    }
+    double stack_sums[256];
+    double *block_sums = nblocks <= 256 ? stack_sums : malloc(nblocks * sizeof(double));
+    if (block_sums == NULL) { /* fall back to a serial sum: same blocked order */
+        double total = 0.0;
+        for (size_t b = 0; b < nblocks; b++) {
+            double s = 0.0;
+            size_t hi = (b + 1) * SUM_BLOCK < n ? (b + 1) * SUM_BLOCK : n;
+            for (size_t i = b * SUM_BLOCK; i < hi; i++) s += values[i];
+            total += s;
+        }
+        return total;
+    }
+#pragma omp parallel for schedule(static)
+    for (size_t b = 0; b < nblocks; b++) {
+        double s = 0.0;
+        size_t hi = (b + 1) * SUM_BLOCK < n ? (b + 1) * SUM_BLOCK : n;
+        for (size_t i = b * SUM_BLOCK; i < hi; i++) s += values[i];
+        block_sums[b] = s;
+    }
+    double total = 0.0;
+    for (size_t b = 0; b < nblocks; b++) total += block_sums[b];
+    if (block_sums != stack_sums) free(block_sums);
+    return total;
+}
+
+int tn_num_threads(void)
+{
+#ifdef _OPENMP
+    return omp_get_max_threads();
+#else
+    return 1;
+#endif
+}

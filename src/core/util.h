@@ -1,0 +1,17 @@
+/* Small shared helpers: wall clock, checked allocation, reproducible parallel sums. */
+#ifndef TN_CORE_UTIL_H
+#define TN_CORE_UTIL_H
+#include <stddef.h>
+
+double tn_wall_time(void);   /* seconds, monotonic */
+
+/* calloc that records an error message naming `what` on failure. */
+void *tn_calloc(size_t count, size_t size, const char *what);
+
+/* Sum of values[0..n) in a fixed blocked order (blocks summed in parallel, block sums in order),
+ * so the result is bitwise independent of the number of threads. */
+double tn_sum_fixed(const double *values, size_t n);
+
+/* Number of OpenMP threads in use (1 without OpenMP). */
+int tn_num_threads(void);
+#endif

@@ -1,0 +1,178 @@
+#include "ff/bend.h"
+#include "core/constants.h"
+#include "core/error.h"
+#include "ff/term_scratch.h"
+#include <math.h>
+#include <stdlib.h>
+
+typedef struct {
+    tn_bend_params params;
+    double (*node_forces)[3][3];  /* (n) forces of the triplet centred on node i: on prev, on i, on next */
+    double *node_energy;          /* (n) bending energy of the triplet centred on i [eV] */
+    size_t cap_forces, cap_energy;
+    tn_block_sum *blocks;
+    size_t cap_blocks;
+} bend_data;
+
+tn_bend_params tn_bend_default_params(void)
+{
+    tn_bend_params p = {.buckling = 1, .critical_radius = 275.0, .buckling_number = 0.68};
+    return p;
+}
+
+/* Energy and dU/dc of one triplet. */
+static double triplet_energy(const tn_bend_params *p, double k_bnd, double l0, double c, double *dU_dc,
+                             int *buckled)
+{
+    const double harmonic_prefactor = 2.0 * k_bnd / l0;
+    if (p->buckling) {
+        double psi_c = 2.0 * atan(l0 / (2.0 * p->critical_radius));
+        if (c >= -cos(psi_c)) {  /* psi >= psi_c: buckled branch, Eq. 2.11 */
+            double k_bcl = p->buckling_number * k_bnd / p->critical_radius;
+            double shift = (k_bnd / p->critical_radius) *
+                           (p->buckling_number * psi_c - l0 / (2.0 * p->critical_radius));
+            double s2 = 1.0 - c * c;
+            if (s2 < 1e-24) s2 = 1e-24;  /* c -> 1: a fully folded chain */
+            *dU_dc = k_bcl / sqrt(s2);   /* d psi / dc = 1 / sqrt(1 - c^2) */
+            *buckled = 1;
+            return k_bcl * (TN_PI - acos(c)) - shift;
+        }
+    }
+    double one_minus_c = 1.0 - c;
+    if (one_minus_c < 1e-12) one_minus_c = 1e-12;
+    *dU_dc = harmonic_prefactor * 2.0 / (one_minus_c * one_minus_c);
+    *buckled = 0;
+    return harmonic_prefactor * (1.0 + c) / one_minus_c;
+}
+
+double tn_bend_energy(const tn_bend_params *params, double k_bnd, double l0, double psi, int *buckled)
+{
+    double dU_dc;
+    return triplet_energy(params, k_bnd, l0, cos(TN_PI - psi), &dU_dc, buckled);
+}
+
+static tn_status bend_compute(tn_term *self, tn_system *sys, const struct tn_neigh *neigh,
+                              const tn_ff_request *request, tn_term_result *result)
+{
+    (void)neigh;
+    bend_data *d = self->data;
+    int n = sys->n_nodes + sys->n_ghost;
+    TN_TRY(tn_scratch_reserve((void **)&d->node_forces, &d->cap_forces, (size_t)n, sizeof *d->node_forces, "bend"));
+    TN_TRY(tn_scratch_reserve((void **)&d->node_energy, &d->cap_energy, (size_t)n, sizeof *d->node_energy, "bend"));
+    int n_blocks = (n + TN_BLOCK - 1) / TN_BLOCK;
+    TN_TRY(tn_scratch_reserve((void **)&d->blocks, &d->cap_blocks, (size_t)n_blocks, sizeof *d->blocks, "bend"));
+    const int want_sums = request->energy || request->virial;
+    const int n_owned = sys->n_nodes;
+    const tn_bend_params *params = &d->params;
+    int degenerate = -1;
+
+    /* Pass 1: per internal node, the three forces of its triplet. */
+#pragma omp parallel for schedule(static)
+    for (int b = 0; b < n_blocks; b++) {
+        tn_block_sum sum = {0};
+        int hi = (b + 1) * TN_BLOCK < n ? (b + 1) * TN_BLOCK : n;
+        for (int i = b * TN_BLOCK; i < hi; i++) {
+            int p = sys->prev[i], q = sys->next[i];
+            if (p < 0 || q < 0) {
+                sys->buckled[i] = 0;
+                continue;
+            }
+            double u[3], v[3];
+            for (int a = 0; a < 3; a++) {
+                u[a] = sys->pos[p][a] - sys->pos[i][a];
+                v[a] = sys->pos[q][a] - sys->pos[i][a];
+            }
+            tn_box_min_image(&sys->box, u);
+            tn_box_min_image(&sys->box, v);
+            double lu = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
+            double lv = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+            if (!(lu > 1e-10 && lv > 1e-10)) {
+#pragma omp atomic write
+                degenerate = i;
+                continue;
+            }
+            double uh[3] = {u[0] / lu, u[1] / lu, u[2] / lu}, vh[3] = {v[0] / lv, v[1] / lv, v[2] / lv};
+            double c = uh[0] * vh[0] + uh[1] * vh[1] + uh[2] * vh[2];
+            if (c > 1.0) c = 1.0;
+            if (c < -1.0) c = -1.0;
+            double l0 = 0.5 * (sys->length0[p] + sys->length0[i]);
+            double dU_dc;
+            int buckled;
+            double energy = triplet_energy(params, sys->types[sys->type[i]].k_bnd, l0, c, &dU_dc, &buckled);
+            sys->buckled[i] = (unsigned char)buckled;
+            double (*f)[3] = d->node_forces[i];
+            for (int a = 0; a < 3; a++) {
+                f[0][a] = -dU_dc * (vh[a] - c * uh[a]) / lu;  /* F = -dU/dc grad c */
+                f[2][a] = -dU_dc * (uh[a] - c * vh[a]) / lv;
+                f[1][a] = -(f[0][a] + f[2][a]);
+            }
+            d->node_energy[i] = energy;
+            if (want_sums && i < n_owned) {
+                sum.energy += energy;
+                tn_virial_add(sum.virial, u, f[0]);
+                tn_virial_add(sum.virial, v, f[2]);
+            }
+        }
+        d->blocks[b] = sum;
+    }
+    if (degenerate >= 0)
+        return tn_error(TN_ERR_RANGE, "bend: a segment at node %ld (tube %d) has zero length",
+                        sys->gid[degenerate], sys->tube[degenerate]);
+
+    /* Pass 2: gather, node i is the "next" of prev[i]'s triplet and the "prev" of next[i]'s. */
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        int p = sys->prev[i], q = sys->next[i];
+        double f[3] = {0.0, 0.0, 0.0}, e = 0.0;
+        if (p >= 0 && q >= 0) {
+            for (int a = 0; a < 3; a++) f[a] += d->node_forces[i][1][a];
+            e += 0.5 * d->node_energy[i];
+        }
+        if (p >= 0 && sys->prev[p] >= 0) {
+            for (int a = 0; a < 3; a++) f[a] += d->node_forces[p][2][a];
+            e += 0.25 * d->node_energy[p];
+        }
+        if (q >= 0 && sys->next[q] >= 0) {
+            for (int a = 0; a < 3; a++) f[a] += d->node_forces[q][0][a];
+            e += 0.25 * d->node_energy[q];
+        }
+        for (int a = 0; a < 3; a++) sys->force[i][a] += f[a];
+        if (request->node_energy) sys->node_energy[i] += e;
+    }
+    if (want_sums) tn_block_sums_reduce(d->blocks, n_blocks, result);
+    return TN_OK;
+}
+
+static void bend_destroy(tn_term *self)
+{
+    bend_data *d = self->data;
+    if (d) {
+        free(d->node_forces);
+        free(d->node_energy);
+        free(d->blocks);
+        free(d);
+    }
+    free(self);
+}
+
+tn_status tn_bend_create(const tn_bend_params *params, tn_term **term)
+{
+    if (params->buckling && !(params->critical_radius > 0.0 && params->buckling_number >= 0.0))
+        return tn_error(TN_ERR_INPUT, "bend: critical radius %g A must be > 0 and buckling number %g >= 0",
+                        params->critical_radius, params->buckling_number);
+    tn_term *t = calloc(1, sizeof *t);
+    bend_data *d = calloc(1, sizeof *d);
+    if (!t || !d) {
+        free(t);
+        free(d);
+        return tn_error(TN_ERR_NOMEM, "cannot allocate the bending term");
+    }
+    d->params = *params;
+    t->name = "bend";
+    t->kind = TN_TERM_BEND;
+    t->compute = bend_compute;
+    t->destroy = bend_destroy;
+    t->data = d;
+    *term = t;
+    return TN_OK;
+}

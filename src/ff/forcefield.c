@@ -1,0 +1,62 @@
+#include "ff/forcefield.h"
+#include "core/error.h"
+#include <string.h>
+
+const char *tn_term_kind_name(tn_term_kind kind)
+{
+    static const char *names[TN_TERM_KIND_COUNT] = {"stretch", "bend", "vdw", "crosslink", "wall"};
+    return kind < TN_TERM_KIND_COUNT ? names[kind] : "unknown";
+}
+
+void tn_forcefield_init(tn_forcefield *ff) { memset(ff, 0, sizeof *ff); }
+
+tn_status tn_forcefield_add(tn_forcefield *ff, tn_term *term)
+{
+    if (ff->n_terms == TN_FF_MAX_TERMS) {
+        term->destroy(term);
+        return tn_error(TN_ERR_STATE, "too many force terms (at most %d)", TN_FF_MAX_TERMS);
+    }
+    ff->terms[ff->n_terms++] = term;
+    return TN_OK;
+}
+
+void tn_forcefield_destroy(tn_forcefield *ff)
+{
+    for (int t = 0; t < ff->n_terms; t++) ff->terms[t]->destroy(ff->terms[t]);
+    memset(ff, 0, sizeof *ff);
+}
+
+int tn_forcefield_needs_neighbors(const tn_forcefield *ff)
+{
+    for (int t = 0; t < ff->n_terms; t++)
+        if (ff->terms[t]->needs_neighbors) return 1;
+    return 0;
+}
+
+int tn_forcefield_has_kind(const tn_forcefield *ff, tn_term_kind kind)
+{
+    for (int t = 0; t < ff->n_terms; t++)
+        if (ff->terms[t]->kind == kind) return 1;
+    return 0;
+}
+
+tn_status tn_forcefield_compute(tn_forcefield *ff, tn_system *sys, const struct tn_neigh *neigh,
+                                const tn_ff_request *request)
+{
+    int n = sys->n_nodes + sys->n_ghost;
+    memset(sys->force, 0, (size_t)n * sizeof *sys->force);
+    if (request->node_energy) memset(sys->node_energy, 0, (size_t)n * sizeof *sys->node_energy);
+    memset(ff->energy, 0, sizeof ff->energy);
+    memset(ff->virial, 0, sizeof ff->virial);
+    ff->potential_energy = 0.0;
+    for (int t = 0; t < ff->n_terms; t++) {
+        tn_term_result *r = &ff->results[t];
+        memset(r, 0, sizeof *r);
+        TN_TRY(ff->terms[t]->compute(ff->terms[t], sys, neigh, request, r));
+        ff->energy[ff->terms[t]->kind] += r->energy;
+        ff->potential_energy += r->energy;
+        for (int a = 0; a < 3; a++)
+            for (int b = 0; b < 3; b++) ff->virial[a][b] += r->virial[a][b];
+    }
+    return TN_OK;
+}

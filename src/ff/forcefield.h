@@ -1,0 +1,68 @@
+/* Force-term interface and the force field that sums the terms.
+ *
+ * A term adds its forces to sys->force (and, on request, its energy to sys->node_energy) and
+ * reports its energy and virial. New terms (tubular vdW, cross-links, walls) plug in through
+ * tn_forcefield_add() without changes to the integrator. Terms are evaluated in the order
+ * added; bending must come before the tubular potential, which reads the buckling flags. */
+#ifndef TN_FF_FORCEFIELD_H
+#define TN_FF_FORCEFIELD_H
+#include "model/system.h"
+
+struct tn_neigh;
+
+typedef enum {
+    TN_TERM_STRETCH = 0,  /* Eq. 2.5 */
+    TN_TERM_BEND,         /* Eqs. 2.7-2.11 */
+    TN_TERM_VDW,          /* tubular potential, Eqs. 2.12-2.20 */
+    TN_TERM_CROSSLINK,    /* Eq. 2.34 with the geometric bond models */
+    TN_TERM_WALL,         /* pistons, clip layers */
+    TN_TERM_KIND_COUNT
+} tn_term_kind;
+
+/* Names used in output and as JSON key stems ("stretch" -> "stretch_eV"). */
+const char *tn_term_kind_name(tn_term_kind kind);
+
+typedef struct {
+    int energy;       /* compute the term's total energy */
+    int virial;       /* compute the virial tensor */
+    int node_energy;  /* add per-node energies to sys->node_energy */
+} tn_ff_request;
+
+typedef struct {
+    double energy;        /* [eV] */
+    double virial[3][3];  /* W_ab = sum over the term's interactions of r_a F_b, relative positions [eV] */
+} tn_term_result;
+
+typedef struct tn_term tn_term;
+struct tn_term {
+    const char *name;
+    tn_term_kind kind;
+    int needs_neighbors;  /* 1 if compute() reads the segment neighbour list */
+    tn_status (*compute)(tn_term *self, tn_system *sys, const struct tn_neigh *neigh,
+                         const tn_ff_request *request, tn_term_result *result);
+    void (*destroy)(tn_term *self);   /* frees data and the term itself */
+    void *data;
+};
+
+enum { TN_FF_MAX_TERMS = 8 };
+
+typedef struct {
+    int n_terms;
+    tn_term *terms[TN_FF_MAX_TERMS];
+    tn_term_result results[TN_FF_MAX_TERMS];  /* of the last compute */
+    double energy[TN_TERM_KIND_COUNT];        /* by kind [eV], of the last compute */
+    double potential_energy;                  /* sum [eV] */
+    double virial[3][3];                      /* sum [eV] */
+} tn_forcefield;
+
+void tn_forcefield_init(tn_forcefield *ff);
+/* Takes ownership of term. */
+tn_status tn_forcefield_add(tn_forcefield *ff, tn_term *term);
+void tn_forcefield_destroy(tn_forcefield *ff);
+int tn_forcefield_needs_neighbors(const tn_forcefield *ff);
+int tn_forcefield_has_kind(const tn_forcefield *ff, tn_term_kind kind);
+
+/* Zeroes forces (and node energies when requested), evaluates every term, sums the results. */
+tn_status tn_forcefield_compute(tn_forcefield *ff, tn_system *sys, const struct tn_neigh *neigh,
+                                const tn_ff_request *request);
+#endif

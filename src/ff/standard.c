@@ -1,0 +1,24 @@
+#include "ff/standard.h"
+#include "ff/stretch.h"
+#include "core/error.h"
+
+tn_ff_options tn_ff_default_options(void)
+{
+    tn_ff_options o = {.stretch = 1, .bend = 1, .bend_params = tn_bend_default_params()};
+    return o;
+}
+
+tn_status tn_forcefield_standard(tn_forcefield *ff, const tn_ff_options *options)
+{
+    tn_forcefield_init(ff);
+    tn_term *term;
+    if (options->stretch) {
+        TN_TRY(tn_stretch_create(&term));
+        TN_TRY(tn_forcefield_add(ff, term));
+    }
+    if (options->bend) {
+        TN_TRY(tn_bend_create(&options->bend_params, &term));
+        TN_TRY(tn_forcefield_add(ff, term));
+    }
+    return TN_OK;
+}

@@ -1,0 +1,17 @@
+/* Assembly of the mesoscopic force field (Eq. 2.4) from its terms, in evaluation order. */
+#ifndef TN_FF_STANDARD_H
+#define TN_FF_STANDARD_H
+#include "ff/bend.h"
+#include "ff/forcefield.h"
+
+typedef struct {
+    int stretch;              /* include the stretching term */
+    int bend;                 /* include the bending term */
+    tn_bend_params bend_params;
+} tn_ff_options;
+
+tn_ff_options tn_ff_default_options(void);
+
+/* Initialises ff with the selected terms (bending before any term that reads buckling flags). */
+tn_status tn_forcefield_standard(tn_forcefield *ff, const tn_ff_options *options);
+#endif

@@ -1,0 +1,118 @@
+#include "ff/stretch.h"
+#include "core/error.h"
+#include "ff/term_scratch.h"
+#include <math.h>
+#include <stdlib.h>
+
+typedef struct {
+    double (*force_on_first)[3];  /* (n) force of segment (i, next[i]) on node i [eV/A] */
+    double *segment_energy;       /* (n) [eV] */
+    size_t cap_force, cap_energy;
+    tn_block_sum *blocks;
+    size_t cap_blocks;
+} stretch_data;
+
+static tn_status stretch_compute(tn_term *self, tn_system *sys, const struct tn_neigh *neigh,
+                                 const tn_ff_request *request, tn_term_result *result)
+{
+    (void)neigh;
+    stretch_data *d = self->data;
+    int n = sys->n_nodes + sys->n_ghost;
+    TN_TRY(tn_scratch_reserve((void **)&d->force_on_first, &d->cap_force, (size_t)n, sizeof *d->force_on_first,
+                              "stretch"));
+    TN_TRY(tn_scratch_reserve((void **)&d->segment_energy, &d->cap_energy, (size_t)n, sizeof *d->segment_energy,
+                              "stretch"));
+    int n_blocks = (n + TN_BLOCK - 1) / TN_BLOCK;
+    TN_TRY(tn_scratch_reserve((void **)&d->blocks, &d->cap_blocks, (size_t)n_blocks, sizeof *d->blocks, "stretch"));
+    const int want_sums = request->energy || request->virial;
+    const int n_owned = sys->n_nodes;
+    int collapsed = -1;
+
+    /* Pass 1: per segment. */
+#pragma omp parallel for schedule(static)
+    for (int b = 0; b < n_blocks; b++) {
+        tn_block_sum sum = {0};
+        int hi = (b + 1) * TN_BLOCK < n ? (b + 1) * TN_BLOCK : n;
+        for (int i = b * TN_BLOCK; i < hi; i++) {
+            int j = sys->next[i];
+            if (j < 0) continue;
+            double dr[3] = {sys->pos[j][0] - sys->pos[i][0], sys->pos[j][1] - sys->pos[i][1],
+                            sys->pos[j][2] - sys->pos[i][2]};
+            tn_box_min_image(&sys->box, dr);
+            double length = sqrt(dr[0] * dr[0] + dr[1] * dr[1] + dr[2] * dr[2]);
+            if (!(length > 1e-10)) {
+#pragma omp atomic write
+                collapsed = i;
+                continue;
+            }
+            double k_str = sys->types[sys->type[i]].k_str;
+            double l0 = sys->length0[i];
+            double strain = (length - l0) / l0;
+            double tension = k_str * strain;           /* dU/dL, Eq. 2.5 */
+            double f_first[3];
+            for (int a = 0; a < 3; a++) f_first[a] = tension * dr[a] / length;
+            for (int a = 0; a < 3; a++) d->force_on_first[i][a] = f_first[a];
+            double energy = 0.5 * k_str * l0 * strain * strain;
+            d->segment_energy[i] = energy;
+            if (want_sums && i < n_owned) {
+                double f_second[3] = {-f_first[0], -f_first[1], -f_first[2]};
+                sum.energy += energy;
+                tn_virial_add(sum.virial, dr, f_second);
+            }
+        }
+        d->blocks[b] = sum;
+    }
+    if (collapsed >= 0)
+        return tn_error(TN_ERR_RANGE, "stretch: segment starting at node %ld (tube %d) has zero length",
+                        sys->gid[collapsed], sys->tube[collapsed]);
+
+    /* Pass 2: each node gathers its two segments (no write conflicts, fixed order). */
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        int p = sys->prev[i];
+        double f[3] = {0.0, 0.0, 0.0};
+        if (sys->next[i] >= 0)
+            for (int a = 0; a < 3; a++) f[a] += d->force_on_first[i][a];
+        if (p >= 0)
+            for (int a = 0; a < 3; a++) f[a] -= d->force_on_first[p][a];
+        for (int a = 0; a < 3; a++) sys->force[i][a] += f[a];
+        if (request->node_energy) {
+            double e = 0.0;
+            if (sys->next[i] >= 0) e += 0.5 * d->segment_energy[i];
+            if (p >= 0) e += 0.5 * d->segment_energy[p];
+            sys->node_energy[i] += e;
+        }
+    }
+    if (want_sums) tn_block_sums_reduce(d->blocks, n_blocks, result);
+    return TN_OK;
+}
+
+static void stretch_destroy(tn_term *self)
+{
+    stretch_data *d = self->data;
+    if (d) {
+        free(d->force_on_first);
+        free(d->segment_energy);
+        free(d->blocks);
+        free(d);
+    }
+    free(self);
+}
+
+tn_status tn_stretch_create(tn_term **term)
+{
+    tn_term *t = calloc(1, sizeof *t);
+    stretch_data *d = calloc(1, sizeof *d);
+    if (!t || !d) {
+        free(t);
+        free(d);
+        return tn_error(TN_ERR_NOMEM, "cannot allocate the stretching term");
+    }
+    t->name = "stretch";
+    t->kind = TN_TERM_STRETCH;
+    t->compute = stretch_compute;
+    t->destroy = stretch_destroy;
+    t->data = d;
+    *term = t;
+    return TN_OK;
+}

@@ -1,0 +1,27 @@
+/* Shared helpers of the bonded terms: growable scratch arrays and fixed-order block accumulation
+ * of energy and virial (results bitwise independent of the thread count). */
+#ifndef TN_FF_TERM_SCRATCH_H
+#define TN_FF_TERM_SCRATCH_H
+#include "ff/forcefield.h"
+#include <stddef.h>
+
+enum { TN_BLOCK = 1024 };  /* elements per accumulation block */
+
+typedef struct {
+    double energy;
+    double virial[3][3];
+} tn_block_sum;
+
+/* Grows *buf to at least count elements of elem_size bytes. */
+tn_status tn_scratch_reserve(void **buf, size_t *cap, size_t count, size_t elem_size, const char *what);
+
+/* Adds the block sums in block order into result. */
+void tn_block_sums_reduce(const tn_block_sum *blocks, int n_blocks, tn_term_result *result);
+
+/* virial += d (outer) f */
+static inline void tn_virial_add(double virial[3][3], const double d[3], const double f[3])
+{
+    for (int a = 0; a < 3; a++)
+        for (int b = 0; b < 3; b++) virial[a][b] += d[a] * f[b];
+}
+#endif

@@ -1,0 +1,187 @@
+#include "io/checkpoint.h"
+#include "core/error.h"
+#include "io/atomic_file.h"
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char CHECKPOINT_MAGIC[8] = {'T', 'N', 'C', 'K', 'P', 'T', '\n', '\0'};
+enum { CHECKPOINT_VERSION = 1 };
+
+typedef struct {
+    FILE *file;
+    uint64_t hash;
+    int failed;
+} binary_stream;
+
+static void fnv1a(uint64_t *hash, const void *data, size_t n)
+{
+    const unsigned char *p = data;
+    for (size_t i = 0; i < n; i++) {
+        *hash ^= p[i];
+        *hash *= 0x100000001b3ULL;
+    }
+}
+
+static void put(binary_stream *s, const void *data, size_t n)
+{
+    if (s->failed) return;
+    if (n && fwrite(data, 1, n, s->file) != n) s->failed = 1;
+    fnv1a(&s->hash, data, n);
+}
+
+static int get(binary_stream *s, void *data, size_t n)
+{
+    if (s->failed) return 0;
+    if (n && fread(data, 1, n, s->file) != n) {
+        s->failed = 1;
+        return 0;
+    }
+    fnv1a(&s->hash, data, n);
+    return 1;
+}
+
+tn_status tn_checkpoint_write(const char *path, const tn_system *sys, const tn_checkpoint_meta *meta)
+{
+    tn_atomic_file f;
+    TN_TRY(tn_atomic_open(&f, path));
+    binary_stream s = {f.file, 0xcbf29ce484222325ULL, 0};
+    uint32_t version = CHECKPOINT_VERSION, endian = 0x01020304u;
+    put(&s, CHECKPOINT_MAGIC, sizeof CHECKPOINT_MAGIC);
+    put(&s, &version, sizeof version);
+    put(&s, &endian, sizeof endian);
+    int64_t step = sys->step, n_types = sys->n_types, n_tubes = sys->n_tubes, n_nodes = sys->n_nodes;
+    int32_t forces_valid = meta->forces_valid;
+    put(&s, &step, sizeof step);
+    put(&s, &sys->time, sizeof sys->time);
+    put(&s, &meta->seed, sizeof meta->seed);
+    put(&s, &forces_valid, sizeof forces_valid);
+    put(&s, sys->box.lo, sizeof sys->box.lo);
+    put(&s, sys->box.hi, sizeof sys->box.hi);
+    put(&s, sys->box.periodic, sizeof sys->box.periodic);
+    put(&s, &n_types, sizeof n_types);
+    for (int t = 0; t < sys->n_types; t++) {
+        int32_t chirality[2] = {sys->types[t].n1, sys->types[t].n2};
+        put(&s, chirality, sizeof chirality);
+    }
+    put(&s, &n_tubes, sizeof n_tubes);
+    for (int t = 0; t < sys->n_tubes; t++) {
+        int32_t tube[2] = {sys->tubes[t].type, sys->tubes[t].n_nodes};
+        put(&s, tube, sizeof tube);
+    }
+    put(&s, &n_nodes, sizeof n_nodes);
+    size_t n = (size_t)sys->n_nodes;
+    put(&s, sys->pos, n * sizeof *sys->pos);
+    put(&s, sys->vel, n * sizeof *sys->vel);
+    put(&s, sys->force, n * sizeof *sys->force);
+    put(&s, sys->image, n * sizeof *sys->image);
+    put(&s, sys->mass, n * sizeof *sys->mass);
+    put(&s, sys->length0, n * sizeof *sys->length0);
+    put(&s, sys->buckled, n * sizeof *sys->buckled);
+    uint64_t checksum = s.hash;
+    put(&s, &checksum, sizeof checksum);
+    if (s.failed) {
+        tn_atomic_abort(&f);
+        return tn_error(TN_ERR_IO, "%s: write failed: %s", path, strerror(errno));
+    }
+    return tn_atomic_commit(&f);
+}
+
+static tn_status corrupt(const char *path, const char *what)
+{
+    return tn_error(TN_ERR_CORRUPT, "%s: not a valid tubenet checkpoint (%s)", path, what);
+}
+
+static tn_status read_body(binary_stream *s, const char *path, tn_system *sys, tn_checkpoint_meta *meta)
+{
+    char magic[8];
+    uint32_t version, endian;
+    if (!get(s, magic, sizeof magic) || memcmp(magic, CHECKPOINT_MAGIC, sizeof magic) != 0)
+        return corrupt(path, "bad magic");
+    if (!get(s, &version, sizeof version) || !get(s, &endian, sizeof endian)) return corrupt(path, "truncated header");
+    if (endian != 0x01020304u) return corrupt(path, "written on a machine of other byte order");
+    if (version != CHECKPOINT_VERSION)
+        return tn_error(TN_ERR_CORRUPT, "%s: checkpoint version %u is not supported (expected %d)", path, version,
+                        CHECKPOINT_VERSION);
+    int64_t step, n_types, n_tubes, n_nodes;
+    int32_t forces_valid;
+    tn_box box;
+    if (!get(s, &step, sizeof step) || !get(s, &sys->time, sizeof sys->time) || !get(s, &meta->seed, sizeof meta->seed) ||
+        !get(s, &forces_valid, sizeof forces_valid) || !get(s, box.lo, sizeof box.lo) || !get(s, box.hi, sizeof box.hi) ||
+        !get(s, box.periodic, sizeof box.periodic) || !get(s, &n_types, sizeof n_types))
+        return corrupt(path, "truncated header");
+    tn_box_set(&sys->box, box.lo, box.hi, box.periodic);
+    if (n_types < 0 || n_types > 1024) return corrupt(path, "bad type count");
+    int *type_map = malloc((size_t)(n_types ? n_types : 1) * sizeof *type_map);
+    if (!type_map) return tn_error(TN_ERR_NOMEM, "checkpoint type map");
+    for (int t = 0; t < n_types; t++) {
+        int32_t chirality[2];
+        if (!get(s, chirality, sizeof chirality) || tn_system_add_type(sys, chirality[0], chirality[1], &type_map[t]) != TN_OK) {
+            free(type_map);
+            return corrupt(path, "bad tube type");
+        }
+    }
+    if (!get(s, &n_tubes, sizeof n_tubes) || n_tubes < 0 || n_tubes > (1L << 30)) {
+        free(type_map);
+        return corrupt(path, "bad tube count");
+    }
+    int32_t (*tubes)[2] = malloc((size_t)(n_tubes ? n_tubes : 1) * sizeof *tubes);
+    if (!tubes) {
+        free(type_map);
+        return tn_error(TN_ERR_NOMEM, "checkpoint tube table");
+    }
+    int64_t total = 0;
+    int ok = get(s, tubes, (size_t)n_tubes * sizeof *tubes);
+    for (int t = 0; ok && t < n_tubes; t++) {
+        ok = tubes[t][0] >= 0 && tubes[t][0] < n_types && tubes[t][1] >= 2;
+        total += tubes[t][1];
+    }
+    ok = ok && get(s, &n_nodes, sizeof n_nodes) && n_nodes == total && n_nodes < (1L << 31);
+    tn_status st = ok ? TN_OK : corrupt(path, "inconsistent tube table");
+    /* Build the topology with placeholder geometry, then overwrite the per-node state. */
+    double (*zeros)[3] = NULL;
+    double *unit = NULL;
+    int max_nodes = 2;
+    for (int t = 0; st == TN_OK && t < n_tubes; t++)
+        if (tubes[t][1] > max_nodes) max_nodes = tubes[t][1];
+    if (st == TN_OK) {
+        zeros = calloc((size_t)max_nodes, sizeof *zeros);
+        unit = malloc((size_t)max_nodes * sizeof *unit);
+        if (!zeros || !unit) st = tn_error(TN_ERR_NOMEM, "checkpoint scratch");
+        for (int j = 0; unit && j < max_nodes; j++) unit[j] = 1.0;
+    }
+    for (int t = 0; st == TN_OK && t < n_tubes; t++)
+        st = tn_system_add_tube(sys, type_map[tubes[t][0]], tubes[t][1], (const double(*)[3])zeros, NULL, NULL, unit);
+    free(zeros);
+    free(unit);
+    free(tubes);
+    free(type_map);
+    TN_TRY(st);
+    size_t n = (size_t)n_nodes;
+    if (!get(s, sys->pos, n * sizeof *sys->pos) || !get(s, sys->vel, n * sizeof *sys->vel) ||
+        !get(s, sys->force, n * sizeof *sys->force) || !get(s, sys->image, n * sizeof *sys->image) ||
+        !get(s, sys->mass, n * sizeof *sys->mass) || !get(s, sys->length0, n * sizeof *sys->length0) ||
+        !get(s, sys->buckled, n * sizeof *sys->buckled))
+        return corrupt(path, "truncated node data");
+    uint64_t expected = s->hash, stored;
+    if (!get(s, &stored, sizeof stored)) return corrupt(path, "missing checksum");
+    if (stored != expected) return corrupt(path, "checksum mismatch");
+    char extra;
+    if (fread(&extra, 1, 1, s->file) == 1) return corrupt(path, "trailing data");
+    sys->step = step;
+    meta->forces_valid = forces_valid;
+    return TN_OK;
+}
+
+tn_status tn_checkpoint_read(const char *path, tn_system *sys, tn_checkpoint_meta *meta)
+{
+    tn_box empty = {{0}, {0}, {0}, {0}};
+    tn_system_init(sys, &empty);
+    FILE *file = fopen(path, "rb");
+    if (!file) return tn_error(TN_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+    binary_stream s = {file, 0xcbf29ce484222325ULL, 0};
+    tn_status st = read_body(&s, path, sys, meta);
+    fclose(file);
+    if (st != TN_OK) tn_system_destroy(sys);
+    return st;
+}

@@ -1,0 +1,325 @@
+#include "io/lammps.h"
+#include "core/error.h"
+#include "io/atomic_file.h"
+#include "io/text_reader.h"
+#include <stdlib.h>
+#include <string.h>
+
+static int node_atom_type(const tn_system *sys, int i) { return (sys->prev[i] < 0 || sys->next[i] < 0) ? 1 : 2; }
+
+tn_status tn_lammps_dump_frame(FILE *out, const tn_system *sys)
+{
+    const tn_box *b = &sys->box;
+    fprintf(out, "ITEM: TIMESTEP\n%ld\nITEM: NUMBER OF ATOMS\n%d\n", sys->step, sys->n_nodes);
+    fprintf(out, "ITEM: BOX BOUNDS %s %s %s\n", b->periodic[0] ? "pp" : "ff", b->periodic[1] ? "pp" : "ff",
+            b->periodic[2] ? "pp" : "ff");
+    for (int a = 0; a < 3; a++) fprintf(out, "%.10g %.10g\n", b->lo[a], b->hi[a]);
+    fprintf(out, "ITEM: ATOMS id mol type x y z ix iy iz vx vy vz fx fy fz c_pe buckled\n");
+    for (int i = 0; i < sys->n_nodes; i++)
+        fprintf(out, "%ld %d %d %.9g %.9g %.9g %d %d %d %.7g %.7g %.7g %.7g %.7g %.7g %.7g %d\n", sys->gid[i] + 1,
+                sys->tube[i] + 1, node_atom_type(sys, i), sys->pos[i][0], sys->pos[i][1], sys->pos[i][2],
+                sys->image[i][0], sys->image[i][1], sys->image[i][2], sys->vel[i][0], sys->vel[i][1], sys->vel[i][2],
+                sys->force[i][0], sys->force[i][1], sys->force[i][2], sys->node_energy[i], sys->buckled[i]);
+    return ferror(out) ? tn_error(TN_ERR_IO, "dump: write failed") : TN_OK;
+}
+
+tn_status tn_lammps_data_write(const char *path, const tn_system *sys)
+{
+    tn_atomic_file f;
+    TN_TRY(tn_atomic_open(&f, path));
+    FILE *out = f.file;
+    int n_bonds = 0, n_angles = 0;
+    double mass_end = 0.0, mass_inner = 0.0;
+    for (int i = 0; i < sys->n_nodes; i++) {
+        n_bonds += sys->next[i] >= 0;
+        n_angles += sys->prev[i] >= 0 && sys->next[i] >= 0;
+        if (node_atom_type(sys, i) == 1 && mass_end == 0.0) mass_end = sys->mass[i];
+        if (node_atom_type(sys, i) == 2 && mass_inner == 0.0) mass_inner = sys->mass[i];
+    }
+    if (mass_inner == 0.0) mass_inner = mass_end;
+    fprintf(out, "LAMMPS data file written by tubenet %s: %d tubes, %d nodes (atom type 1 = tube end, 2 = inner)\n\n",
+            TUBENET_VERSION, sys->n_tubes, sys->n_nodes);
+    fprintf(out, "%d atoms\n%d bonds\n%d angles\n2 atom types\n1 bond types\n1 angle types\n\n", sys->n_nodes, n_bonds,
+            n_angles);
+    const char *axes[3] = {"xlo xhi", "ylo yhi", "zlo zhi"};
+    for (int a = 0; a < 3; a++) fprintf(out, "%.17g %.17g %s\n", sys->box.lo[a], sys->box.hi[a], axes[a]);
+    fprintf(out, "\nMasses\n\n1 %.17g\n2 %.17g\n\nAtoms # full\n\n", mass_end, mass_inner);
+    for (int i = 0; i < sys->n_nodes; i++)
+        fprintf(out, "%ld %d %d 0 %.17g %.17g %.17g %d %d %d\n", sys->gid[i] + 1, sys->tube[i] + 1,
+                node_atom_type(sys, i), sys->pos[i][0], sys->pos[i][1], sys->pos[i][2], sys->image[i][0],
+                sys->image[i][1], sys->image[i][2]);
+    fprintf(out, "\nVelocities\n\n");
+    for (int i = 0; i < sys->n_nodes; i++)
+        fprintf(out, "%ld %.17g %.17g %.17g\n", sys->gid[i] + 1, sys->vel[i][0], sys->vel[i][1], sys->vel[i][2]);
+    fprintf(out, "\nBonds\n\n");
+    int id = 0;
+    for (int i = 0; i < sys->n_nodes; i++)
+        if (sys->next[i] >= 0) fprintf(out, "%d 1 %ld %ld\n", ++id, sys->gid[i] + 1, sys->gid[sys->next[i]] + 1);
+    fprintf(out, "\nAngles\n\n");
+    id = 0;
+    for (int i = 0; i < sys->n_nodes; i++)
+        if (sys->prev[i] >= 0 && sys->next[i] >= 0)
+            fprintf(out, "%d 1 %ld %ld %ld\n", ++id, sys->gid[sys->prev[i]] + 1, sys->gid[i] + 1,
+                    sys->gid[sys->next[i]] + 1);
+    return tn_atomic_commit(&f);
+}
+
+typedef struct {
+    long id, mol;
+    int type;
+    double x[3], v[3];
+    int image[3];
+} data_atom;
+
+static int compare_atoms(const void *a, const void *b)
+{
+    const data_atom *x = a, *y = b;
+    if (x->mol != y->mol) return x->mol < y->mol ? -1 : 1;
+    return (x->id > y->id) - (x->id < y->id);
+}
+
+static int compare_long(const void *a, const void *b)
+{
+    long x = *(const long *)a, y = *(const long *)b;
+    return (x > y) - (x < y);
+}
+
+/* Index of atom id in the sorted-by-id table, -1 if absent. */
+static long find_id(const long *sorted_ids, const long *order, long n, long id)
+{
+    long lo = 0, hi = n - 1;
+    while (lo <= hi) {
+        long mid = (lo + hi) / 2;
+        if (sorted_ids[mid] == id) return order[mid];
+        if (sorted_ids[mid] < id) lo = mid + 1;
+        else hi = mid - 1;
+    }
+    return -1;
+}
+
+typedef struct {
+    data_atom *atoms;
+    long n_atoms, atoms_read;
+    long (*bonds)[2];
+    long n_bonds, bonds_read;
+    double masses[64];
+    int n_atom_types;
+    long *ids_sorted, *ids_order;
+} data_file;
+
+static tn_status build_id_index(data_file *d)
+{
+    d->ids_sorted = malloc((size_t)d->n_atoms * sizeof(long) + 1);
+    d->ids_order = malloc((size_t)d->n_atoms * sizeof(long) + 1);
+    long (*pairs)[2] = malloc((size_t)d->n_atoms * sizeof *pairs + 1);
+    if (!d->ids_sorted || !d->ids_order || !pairs) {
+        free(pairs);
+        return tn_error(TN_ERR_NOMEM, "data file: id index");
+    }
+    for (long i = 0; i < d->n_atoms; i++) {
+        pairs[i][0] = d->atoms[i].id;
+        pairs[i][1] = i;
+    }
+    qsort(pairs, (size_t)d->n_atoms, sizeof *pairs, compare_long); /* sorts by first long */
+    for (long i = 0; i < d->n_atoms; i++) {
+        d->ids_sorted[i] = pairs[i][0];
+        d->ids_order[i] = pairs[i][1];
+    }
+    free(pairs);
+    return TN_OK;
+}
+
+static tn_status read_sections(tn_text_reader *r, data_file *d, double lo[3], double hi[3])
+{
+    int have_box[3] = {0, 0, 0};
+    if (!tn_text_next_raw(r)) return tn_error(TN_ERR_INPUT, "%s: empty file", r->path); /* title line */
+    /* Header: "N atoms", "N bonds", "N atom types", "lo hi xlo xhi", ... until a section keyword. */
+    const char *section = NULL;
+    while (tn_text_next(r)) {
+        const char *last = r->tokens[r->n_tokens - 1];
+        if (r->n_tokens == 2 && strcmp(last, "atoms") == 0) {
+            TN_TRY(tn_text_long(r, 0, "atom count", &d->n_atoms));
+        } else if (r->n_tokens == 2 && strcmp(last, "bonds") == 0) {
+            TN_TRY(tn_text_long(r, 0, "bond count", &d->n_bonds));
+        } else if (r->n_tokens == 3 && strcmp(last, "types") == 0 && strcmp(r->tokens[1], "atom") == 0) {
+            TN_TRY(tn_text_int(r, 0, "atom type count", &d->n_atom_types));
+            if (d->n_atom_types < 1 || d->n_atom_types > 63)
+                return tn_text_error(r, "atom type count %d must be in 1..63", d->n_atom_types);
+        } else if (r->n_tokens == 4 && (strcmp(last, "xhi") == 0 || strcmp(last, "yhi") == 0 || strcmp(last, "zhi") == 0)) {
+            int a = last[0] - 'x';
+            TN_TRY(tn_text_double(r, 0, "box low bound", &lo[a]));
+            TN_TRY(tn_text_double(r, 1, "box high bound", &hi[a]));
+            if (!(hi[a] > lo[a])) return tn_text_error(r, "box %s: high bound must exceed low bound", last);
+            have_box[a] = 1;
+        } else if (r->n_tokens >= 2 && (strcmp(last, "xy") == 0 || strcmp(last, "yz") == 0 || strcmp(last, "xz") == 0)) {
+            return tn_text_error(r, "triclinic boxes are not supported");
+        } else if (r->n_tokens >= 2 && strcmp(r->tokens[r->n_tokens - 1], "types") == 0) {
+            /* bond/angle/dihedral/improper types: irrelevant */
+        } else if (r->n_tokens == 2 && (strcmp(last, "angles") == 0 || strcmp(last, "dihedrals") == 0 ||
+                                        strcmp(last, "impropers") == 0)) {
+        } else {
+            section = r->tokens[0];
+            break;
+        }
+    }
+    for (int a = 0; a < 3; a++)
+        if (!have_box[a]) return tn_error(TN_ERR_INPUT, "%s: missing box bounds '%clo %chi'", r->path, "xyz"[a], "xyz"[a]);
+    if (d->n_atoms <= 0) return tn_error(TN_ERR_INPUT, "%s: the header declares no atoms", r->path);
+    d->atoms = calloc((size_t)d->n_atoms, sizeof *d->atoms);
+    d->bonds = calloc((size_t)(d->n_bonds > 0 ? d->n_bonds : 1), sizeof *d->bonds);
+    if (!d->atoms || !d->bonds) return tn_error(TN_ERR_NOMEM, "%s: cannot allocate %ld atoms", r->path, d->n_atoms);
+    int have_velocities = 0;
+    while (section) {
+        char name[32];
+        snprintf(name, sizeof name, "%s", section);
+        section = NULL;
+        int is_atoms = strcmp(name, "Atoms") == 0, is_masses = strcmp(name, "Masses") == 0;
+        int is_bonds = strcmp(name, "Bonds") == 0, is_vel = strcmp(name, "Velocities") == 0;
+        long count = 0;
+        while (tn_text_next(r)) {
+            if (r->tokens[0][0] >= 'A' && r->tokens[0][0] <= 'Z') {
+                section = r->tokens[0];
+                break;
+            }
+            if (is_masses) {
+                int t;
+                double m;
+                TN_TRY(tn_text_int(r, 0, "atom type", &t));
+                TN_TRY(tn_text_double(r, 1, "mass", &m));
+                if (t < 1 || t > d->n_atom_types) return tn_text_error(r, "atom type %d out of range", t);
+                if (!(m > 0.0)) return tn_text_error(r, "mass %s must be positive", r->tokens[1]);
+                d->masses[t] = m;
+            } else if (is_atoms) {
+                if (count >= d->n_atoms) return tn_text_error(r, "more atoms than the %ld declared", d->n_atoms);
+                if (r->n_tokens != 7 && r->n_tokens != 10)
+                    return tn_text_error(r, "atom_style full line needs 'id mol type q x y z [ix iy iz]', found %d values",
+                                         r->n_tokens);
+                data_atom *at = &d->atoms[count++];
+                TN_TRY(tn_text_long(r, 0, "atom id", &at->id));
+                TN_TRY(tn_text_long(r, 1, "molecule id", &at->mol));
+                TN_TRY(tn_text_int(r, 2, "atom type", &at->type));
+                if (at->type < 1 || at->type > d->n_atom_types) return tn_text_error(r, "atom type %d out of range", at->type);
+                for (int a = 0; a < 3; a++) TN_TRY(tn_text_double(r, 4 + a, "coordinate", &at->x[a]));
+                if (r->n_tokens == 10)
+                    for (int a = 0; a < 3; a++) TN_TRY(tn_text_int(r, 7 + a, "image flag", &at->image[a]));
+            } else if (is_bonds) {
+                if (count >= d->n_bonds) return tn_text_error(r, "more bonds than the %ld declared", d->n_bonds);
+                if (r->n_tokens != 4) return tn_text_error(r, "bond line needs 'id type atom1 atom2'");
+                TN_TRY(tn_text_long(r, 2, "bond atom", &d->bonds[count][0]));
+                TN_TRY(tn_text_long(r, 3, "bond atom", &d->bonds[count][1]));
+                count++;
+            } else if (is_vel) {
+                if (!have_velocities) {
+                    TN_TRY(build_id_index(d));
+                    have_velocities = 1;
+                }
+                long id, idx;
+                TN_TRY(tn_text_long(r, 0, "atom id", &id));
+                idx = find_id(d->ids_sorted, d->ids_order, d->n_atoms, id);
+                if (idx < 0) return tn_text_error(r, "velocity of unknown atom id %ld", id);
+                for (int a = 0; a < 3; a++) TN_TRY(tn_text_double(r, 1 + a, "velocity", &d->atoms[idx].v[a]));
+            }
+            /* Angles, Dihedrals, ... and coefficient sections are skipped: angles follow from bonds. */
+        }
+        if (is_atoms) d->atoms_read = count;
+        if (is_bonds) d->bonds_read = count;
+    }
+    if (d->atoms_read != d->n_atoms)
+        return tn_error(TN_ERR_INPUT, "%s: %ld atoms declared but %ld found in 'Atoms'", r->path, d->n_atoms, d->atoms_read);
+    if (d->bonds_read != d->n_bonds)
+        return tn_error(TN_ERR_INPUT, "%s: %ld bonds declared but %ld found in 'Bonds'", r->path, d->n_bonds, d->bonds_read);
+    return TN_OK;
+}
+
+static tn_status check_bonds(const char *path, data_file *d)
+{
+    if (!d->ids_sorted) TN_TRY(build_id_index(d));
+    for (long b = 0; b < d->n_bonds; b++) {
+        long i = find_id(d->ids_sorted, d->ids_order, d->n_atoms, d->bonds[b][0]);
+        long j = find_id(d->ids_sorted, d->ids_order, d->n_atoms, d->bonds[b][1]);
+        if (i < 0 || j < 0)
+            return tn_error(TN_ERR_INPUT, "%s: bond %ld joins unknown atom id %ld", path, b + 1,
+                            i < 0 ? d->bonds[b][0] : d->bonds[b][1]);
+        const data_atom *x = &d->atoms[i], *y = &d->atoms[j];
+        if (x->mol != y->mol || labs(x->id - y->id) != 1)
+            return tn_error(TN_ERR_INPUT,
+                            "%s: bond %ld joins atoms %ld (molecule %ld) and %ld (molecule %ld); the MESOCNT layout "
+                            "needs bonds between consecutive ids of one molecule",
+                            path, b + 1, x->id, x->mol, y->id, y->mol);
+    }
+    return TN_OK;
+}
+
+tn_status tn_lammps_data_read(const char *path, const tn_lammps_read_options *opt, tn_system *sys)
+{
+    tn_box empty = {{0}, {0}, {0}, {0}};
+    tn_system_init(sys, &empty);
+    tn_text_reader r;
+    TN_TRY(tn_text_open(&r, path));
+    data_file d;
+    memset(&d, 0, sizeof d);
+    double lo[3], hi[3];
+    tn_status st = read_sections(&r, &d, lo, hi);
+    tn_text_close(&r);
+    if (st == TN_OK && d.n_bonds > 0) st = check_bonds(path, &d);
+    int type = 0;
+    if (st == TN_OK) {
+        tn_box box;
+        tn_box_set(&box, lo, hi, opt->periodic);
+        sys->box = box;
+        st = tn_system_add_type(sys, opt->n1, opt->n2, &type);
+    }
+    if (st == TN_OK) {
+        qsort(d.atoms, (size_t)d.n_atoms, sizeof *d.atoms, compare_atoms);
+        double (*pos)[3] = malloc((size_t)d.n_atoms * sizeof *pos);
+        double (*vel)[3] = malloc((size_t)d.n_atoms * sizeof *vel);
+        int (*image)[3] = malloc((size_t)d.n_atoms * sizeof *image);
+        double *length0 = malloc((size_t)d.n_atoms * sizeof *length0);
+        if (!pos || !vel || !image || !length0) st = tn_error(TN_ERR_NOMEM, "%s: tube buffers", path);
+        for (long first = 0; st == TN_OK && first < d.n_atoms;) {
+            long last = first;
+            while (last + 1 < d.n_atoms && d.atoms[last + 1].mol == d.atoms[first].mol) last++;
+            int n = (int)(last - first + 1);
+            for (int j = 0; j < n; j++) {
+                const data_atom *at = &d.atoms[first + j];
+                if (j > 0 && at->id != d.atoms[first + j - 1].id + 1)
+                    st = tn_error(TN_ERR_INPUT, "%s: molecule %ld: atom ids %ld and %ld are not consecutive", path,
+                                  at->mol, d.atoms[first + j - 1].id, at->id);
+                for (int a = 0; a < 3; a++) {
+                    pos[j][a] = at->x[a];
+                    vel[j][a] = at->v[a];
+                    image[j][a] = at->image[a];
+                }
+                length0[j] = opt->segment_length0;
+            }
+            if (st == TN_OK && n < 2)
+                st = tn_error(TN_ERR_INPUT, "%s: molecule %ld has %d atom; a tube needs at least 2 nodes", path,
+                              d.atoms[first].mol, n);
+            if (st == TN_OK)
+                st = tn_system_add_tube(sys, type, n, (const double(*)[3])pos, (const int(*)[3])image,
+                                        (const double(*)[3])vel, opt->segment_length0 > 0.0 ? length0 : NULL);
+            if (st == TN_OK && opt->use_file_masses) {
+                int base = sys->n_nodes - n;
+                for (int j = 0; j < n; j++) {
+                    double m = d.masses[d.atoms[first + j].type];
+                    if (!(m > 0.0)) {
+                        st = tn_error(TN_ERR_INPUT, "%s: no mass for atom type %d", path, d.atoms[first + j].type);
+                        break;
+                    }
+                    sys->mass[base + j] = m;
+                }
+            }
+            first = last + 1;
+        }
+        free(pos);
+        free(vel);
+        free(image);
+        free(length0);
+    }
+    free(d.atoms);
+    free(d.bonds);
+    free(d.ids_sorted);
+    free(d.ids_order);
+    if (st != TN_OK) tn_system_destroy(sys);
+    return st;
+}

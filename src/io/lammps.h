@@ -1,0 +1,26 @@
+/* LAMMPS interoperability: text dump (OVITO/ParaView readable), data files in the layout of
+ * LAMMPS MESOCNT (atom_style full, one molecule per tube, consecutive atom ids along a tube,
+ * bonds = segments, angles = node triplets, atom type 1 = tube end, 2 = inner node). */
+#ifndef TN_IO_LAMMPS_H
+#define TN_IO_LAMMPS_H
+#include "model/system.h"
+#include <stdio.h>
+
+/* Appends one frame: id mol type x y z ix iy iz vx vy vz fx fy fz pe buckled
+ * (pe = per-node potential energy; pass node energies valid for this frame). */
+tn_status tn_lammps_dump_frame(FILE *out, const tn_system *sys);
+
+/* Writes a LAMMPS data file (atom_style full) atomically. */
+tn_status tn_lammps_data_write(const char *path, const tn_system *sys);
+
+typedef struct {
+    int n1, n2;              /* chirality of every tube */
+    double segment_length0;  /* > 0: rest length of every segment [A]; <= 0: from the file's geometry */
+    int periodic[3];         /* data files do not carry boundary conditions */
+    int use_file_masses;     /* 1: node masses from the Masses section; 0: from chirality (half-segment rule) */
+} tn_lammps_read_options;
+
+/* Reads a data file into an uninitialised *sys. Atoms of a molecule form one tube ordered by
+ * atom id; bonds, when present, must join consecutive ids of one molecule. */
+tn_status tn_lammps_data_read(const char *path, const tn_lammps_read_options *options, tn_system *sys);
+#endif

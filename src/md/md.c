@@ -1,0 +1,140 @@
+#include "md/md.h"
+#include "core/constants.h"
+#include "core/error.h"
+#include "core/rng.h"
+#include <math.h>
+#include <stddef.h>
+
+tn_md_params tn_md_default_params(void)
+{
+    tn_md_params p = {.dt = 0.010, .thermostat = 0, .target_temperature = 300.0, .tau = 1.0};
+    return p;
+}
+
+tn_status tn_md_init(tn_md *md, const tn_md_params *params, tn_forcefield *ff, tn_neigh *neigh)
+{
+    if (!(params->dt > 0.0) || !isfinite(params->dt))
+        return tn_error(TN_ERR_INPUT, "time step %g ps must be positive", params->dt);
+    if (params->thermostat && !(params->tau > 0.0 && params->target_temperature >= 0.0))
+        return tn_error(TN_ERR_INPUT, "thermostat: tau %g ps must be > 0 and temperature %g K >= 0", params->tau,
+                        params->target_temperature);
+    if (tn_forcefield_needs_neighbors(ff) && neigh == NULL)
+        return tn_error(TN_ERR_STATE, "the force field needs a neighbour list");
+    md->params = *params;
+    md->ff = ff;
+    md->neigh = neigh;
+    md->request = (tn_ff_request){.energy = 1, .virial = 1, .node_energy = 0};
+    md->forces_valid = 0;
+    return TN_OK;
+}
+
+tn_status tn_md_compute_forces(tn_md *md, tn_system *sys)
+{
+    if (md->neigh) TN_TRY(tn_neigh_update(md->neigh, sys, NULL));
+    TN_TRY(tn_forcefield_compute(md->ff, sys, md->neigh, &md->request));
+    md->forces_valid = 1;
+    return TN_OK;
+}
+
+static tn_status check_forces(const tn_system *sys)
+{
+    int bad = -1;
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < sys->n_nodes; i++)
+        if (!isfinite(sys->force[i][0] + sys->force[i][1] + sys->force[i][2])) {
+#pragma omp atomic write
+            bad = i;
+        }
+    if (bad >= 0)
+        return tn_error(TN_ERR_NUMERIC, "non-finite force on node %ld (tube %d) at step %ld", sys->gid[bad],
+                        sys->tube[bad], sys->step);
+    return TN_OK;
+}
+
+tn_status tn_md_step(tn_md *md, tn_system *sys)
+{
+    if (!md->forces_valid) {
+        tn_ff_request saved = md->request;
+        TN_TRY(tn_md_compute_forces(md, sys));
+        md->request = saved;
+    }
+    const double dt = md->params.dt;
+    const double half_dt_ftm2v = 0.5 * dt * TN_FTM2V;
+    const int n = sys->n_nodes;
+
+    /* Half kick + drift. */
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        double c = half_dt_ftm2v / sys->mass[i];
+        for (int a = 0; a < 3; a++) {
+            sys->vel[i][a] += c * sys->force[i][a];
+            sys->pos[i][a] += dt * sys->vel[i][a];
+        }
+        tn_box_wrap(&sys->box, sys->pos[i], sys->image[i]);
+    }
+    sys->step++;
+    sys->time += dt;
+    TN_TRY(tn_md_compute_forces(md, sys));
+    TN_TRY(check_forces(sys));
+
+    /* Second half kick. */
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < n; i++) {
+        double c = half_dt_ftm2v / sys->mass[i];
+        for (int a = 0; a < 3; a++) sys->vel[i][a] += c * sys->force[i][a];
+    }
+
+    if (md->params.thermostat) {
+        /* Berendsen: lambda^2 = 1 + (dt / tau) (T_0 / T - 1), limited to [0.25, 4] per step so a cold
+         * start or a hot spike cannot blow up the scaling. */
+        double t = tn_temperature(sys);
+        if (t > 0.0) {
+            double lambda2 = 1.0 + (dt / md->params.tau) * (md->params.target_temperature / t - 1.0);
+            if (lambda2 < 0.25) lambda2 = 0.25;
+            if (lambda2 > 4.0) lambda2 = 4.0;
+            double lambda = sqrt(lambda2);
+#pragma omp parallel for schedule(static)
+            for (int i = 0; i < n; i++)
+                for (int a = 0; a < 3; a++) sys->vel[i][a] *= lambda;
+        }
+    }
+    return TN_OK;
+}
+
+double tn_degrees_of_freedom(const tn_system *sys)
+{
+    double dof = 3.0 * sys->n_nodes - 3.0;
+    return dof > 1.0 ? dof : 1.0;
+}
+
+double tn_temperature(const tn_system *sys)
+{
+    return 2.0 * tn_system_kinetic_energy(sys) / (tn_degrees_of_freedom(sys) * TN_BOLTZMANN);
+}
+
+void tn_remove_momentum(tn_system *sys)
+{
+    double p[3];
+    tn_system_momentum(sys, p);
+    double m = tn_system_total_mass(sys);
+    if (!(m > 0.0)) return;
+    for (int i = 0; i < sys->n_nodes; i++)
+        for (int a = 0; a < 3; a++) sys->vel[i][a] -= p[a] / m;
+}
+
+void tn_velocities_init(tn_system *sys, double temperature, uint64_t seed)
+{
+    for (int i = 0; i < sys->n_nodes; i++) {
+        double g[4];
+        tn_rng_normal4(seed, TN_RNG_VELOCITY_INIT, (uint64_t)sys->gid[i], 0, g);
+        double sigma = sqrt(TN_BOLTZMANN * temperature / (sys->mass[i] * TN_MVV2E)); /* [A/ps] */
+        for (int a = 0; a < 3; a++) sys->vel[i][a] = sigma * g[a];
+    }
+    if (sys->n_nodes > 1) tn_remove_momentum(sys);
+    double t = tn_temperature(sys);
+    if (t > 0.0 && temperature > 0.0) {
+        double scale = sqrt(temperature / t);
+        for (int i = 0; i < sys->n_nodes; i++)
+            for (int a = 0; a < 3; a++) sys->vel[i][a] *= scale;
+    }
+}

@@ -1,0 +1,47 @@
+/* Dynamics: velocity Verlet with an optional Berendsen thermostat; temperature and velocities. */
+#ifndef TN_MD_MD_H
+#define TN_MD_MD_H
+#include "ff/forcefield.h"
+#include "neigh/neigh.h"
+#include <stdint.h>
+
+typedef struct {
+    double dt;                  /* time step [ps] */
+    int thermostat;             /* 0: NVE, 1: Berendsen velocity rescaling */
+    double target_temperature;  /* T_0 [K] */
+    double tau;                 /* Berendsen coupling time [ps] */
+} tn_md_params;
+
+/* Default: dt = 10 fs (stable for 2 nm segments, docs/model.md), NVE, tau = 1 ps. */
+tn_md_params tn_md_default_params(void);
+
+typedef struct {
+    tn_md_params params;
+    tn_forcefield *ff;
+    tn_neigh *neigh;        /* NULL when no term needs neighbours */
+    tn_ff_request request;  /* what the next force call computes (energies on logging steps) */
+    int forces_valid;       /* sys->force belongs to the current positions */
+} tn_md;
+
+/* Checks parameters; neigh may be NULL only if ff needs none. */
+tn_status tn_md_init(tn_md *md, const tn_md_params *params, tn_forcefield *ff, tn_neigh *neigh);
+
+/* Computes forces (and energies per md->request) at the current positions. */
+tn_status tn_md_compute_forces(tn_md *md, tn_system *sys);
+
+/* One velocity-Verlet step (+ thermostat). Energies of the new state are in md->ff when
+ * md->request asked for them. Fails on non-finite forces. */
+tn_status tn_md_step(tn_md *md, tn_system *sys);
+
+/* Degrees of freedom 3N - 3 (total momentum removed), at least 1. */
+double tn_degrees_of_freedom(const tn_system *sys);
+/* Kinetic temperature 2 E_kin / (dof k_B) [K]. */
+double tn_temperature(const tn_system *sys);
+
+/* Maxwell-Boltzmann velocities at temperature T from counter-based streams keyed by node gid
+ * (independent of thread count and node order); zero total momentum; rescaled to exactly T. */
+void tn_velocities_init(tn_system *sys, double temperature, uint64_t seed);
+
+/* Removes the centre-of-mass velocity. */
+void tn_remove_momentum(tn_system *sys);
+#endif

@@ -1,0 +1,37 @@
+/* Orthorhombic simulation box, periodic or not per axis. */
+#ifndef TN_MODEL_BOX_H
+#define TN_MODEL_BOX_H
+#include <math.h>
+
+typedef struct {
+    double lo[3], hi[3];   /* bounds [A] */
+    double length[3];      /* hi - lo [A] */
+    int periodic[3];       /* 1: periodic along the axis */
+} tn_box;
+
+void tn_box_set(tn_box *box, const double lo[3], const double hi[3], const int periodic[3]);
+
+/* Minimum-image difference along periodic axes: d <- d - L rint(d / L). */
+static inline void tn_box_min_image(const tn_box *box, double d[3])
+{
+    for (int a = 0; a < 3; a++)
+        if (box->periodic[a]) d[a] -= box->length[a] * rint(d[a] / box->length[a]);
+}
+
+/* Wraps x into [lo, hi) along periodic axes, updating the image counter. */
+static inline void tn_box_wrap(const tn_box *box, double x[3], int image[3])
+{
+    for (int a = 0; a < 3; a++) {
+        if (!box->periodic[a]) continue;
+        double shift = floor((x[a] - box->lo[a]) / box->length[a]);
+        if (shift != 0.0) {
+            x[a] -= shift * box->length[a];
+            if (x[a] >= box->hi[a]) x[a] = box->lo[a]; /* round-off at the upper face */
+            image[a] += (int)shift;
+        }
+    }
+}
+
+/* Box volume [A^3]. */
+static inline double tn_box_volume(const tn_box *box) { return box->length[0] * box->length[1] * box->length[2]; }
+#endif

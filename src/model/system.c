@@ -1,0 +1,216 @@
+#include "model/system.h"
+#include "core/constants.h"
+#include "core/error.h"
+#include "core/util.h"
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+void tn_system_init(tn_system *sys, const tn_box *box)
+{
+    memset(sys, 0, sizeof *sys);
+    sys->box = *box;
+}
+
+void tn_system_destroy(tn_system *sys)
+{
+    free(sys->types);
+    free(sys->tubes);
+    free(sys->pos);
+    free(sys->vel);
+    free(sys->force);
+    free(sys->mass);
+    free(sys->image);
+    free(sys->gid);
+    free(sys->tube);
+    free(sys->k);
+    free(sys->type);
+    free(sys->prev);
+    free(sys->next);
+    free(sys->length0);
+    free(sys->buckled);
+    free(sys->node_energy);
+    memset(sys, 0, sizeof *sys);
+}
+
+tn_status tn_system_add_type(tn_system *sys, int n1, int n2, int *type_index)
+{
+    for (int t = 0; t < sys->n_types; t++)
+        if (sys->types[t].n1 == n1 && sys->types[t].n2 == n2) {
+            *type_index = t;
+            return TN_OK;
+        }
+    tn_tube_type type;
+    TN_TRY(tn_tube_type_init(&type, n1, n2));
+    if (sys->n_types == sys->cap_types) {
+        int cap = sys->cap_types ? 2 * sys->cap_types : 4;
+        tn_tube_type *grown = realloc(sys->types, (size_t)cap * sizeof *grown);
+        if (!grown) return tn_error(TN_ERR_NOMEM, "cannot grow tube type table");
+        sys->types = grown;
+        sys->cap_types = cap;
+    }
+    sys->types[sys->n_types] = type;
+    *type_index = sys->n_types++;
+    return TN_OK;
+}
+
+#define GROW(field, count) do { void *g_ = realloc(sys->field, (size_t)(count) * sizeof *sys->field); \
+        if (!g_) return tn_error(TN_ERR_NOMEM, "cannot grow node arrays to %d nodes", (int)(count)); \
+        sys->field = g_; } while (0)
+
+static void assign_masses(tn_system *sys, int begin, int end);
+
+static tn_status reserve_nodes(tn_system *sys, int needed)
+{
+    if (needed <= sys->cap_nodes) return TN_OK;
+    int cap = sys->cap_nodes ? sys->cap_nodes : 64;
+    while (cap < needed) cap *= 2;
+    GROW(pos, cap); GROW(vel, cap); GROW(force, cap); GROW(mass, cap); GROW(image, cap);
+    GROW(gid, cap); GROW(tube, cap); GROW(k, cap); GROW(type, cap); GROW(prev, cap); GROW(next, cap);
+    GROW(length0, cap); GROW(buckled, cap); GROW(node_energy, cap);
+    sys->cap_nodes = cap;
+    return TN_OK;
+}
+
+tn_status tn_system_add_tube(tn_system *sys, int type, int n_nodes, const double (*pos)[3],
+                             const int (*image)[3], const double (*vel)[3], const double *length0)
+{
+    if (type < 0 || type >= sys->n_types) return tn_error(TN_ERR_STATE, "tube type %d does not exist", type);
+    if (n_nodes < 2) return tn_error(TN_ERR_INPUT, "a tube needs at least 2 nodes, got %d", n_nodes);
+    if (sys->n_ghost) return tn_error(TN_ERR_STATE, "cannot add tubes while ghost nodes exist");
+    TN_TRY(reserve_nodes(sys, sys->n_nodes + n_nodes));
+    if (sys->n_tubes == sys->cap_tubes) {
+        int cap = sys->cap_tubes ? 2 * sys->cap_tubes : 16;
+        tn_tube *grown = realloc(sys->tubes, (size_t)cap * sizeof *grown);
+        if (!grown) return tn_error(TN_ERR_NOMEM, "cannot grow tube table");
+        sys->tubes = grown;
+        sys->cap_tubes = cap;
+    }
+    int first = sys->n_nodes;
+    long first_gid = first ? sys->gid[first - 1] + 1 : 0;
+    tn_tube *tube = &sys->tubes[sys->n_tubes];
+    tube->gid = sys->n_tubes ? sys->tubes[sys->n_tubes - 1].gid + 1 : 0;
+    tube->type = type;
+    tube->first_node = first;
+    tube->n_nodes = n_nodes;
+    for (int j = 0; j < n_nodes; j++) {
+        int i = first + j;
+        for (int a = 0; a < 3; a++) {
+            if (!isfinite(pos[j][a]) || (vel && !isfinite(vel[j][a])))
+                return tn_error(TN_ERR_INPUT, "tube %ld node %d: non-finite coordinate", tube->gid, j);
+            sys->pos[i][a] = pos[j][a];
+            sys->vel[i][a] = vel ? vel[j][a] : 0.0;
+            sys->force[i][a] = 0.0;
+            sys->image[i][a] = image ? image[j][a] : 0;
+        }
+        tn_box_wrap(&sys->box, sys->pos[i], sys->image[i]);
+        sys->gid[i] = first_gid + j;
+        sys->tube[i] = (int)tube->gid;
+        sys->k[i] = j;
+        sys->type[i] = type;
+        sys->prev[i] = j > 0 ? i - 1 : -1;
+        sys->next[i] = j < n_nodes - 1 ? i + 1 : -1;
+        sys->buckled[i] = 0;
+        sys->node_energy[i] = 0.0;
+    }
+    for (int j = 0; j < n_nodes; j++) {
+        int i = first + j;
+        if (j == n_nodes - 1) {
+            sys->length0[i] = 0.0;
+            continue;
+        }
+        double l0;
+        if (length0) {
+            l0 = length0[j];
+        } else {
+            double d[3] = {pos[j + 1][0] - pos[j][0], pos[j + 1][1] - pos[j][1], pos[j + 1][2] - pos[j][2]};
+            if (image)
+                for (int a = 0; a < 3; a++) d[a] += (image[j + 1][a] - image[j][a]) * sys->box.length[a];
+            tn_box_min_image(&sys->box, d);
+            l0 = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        }
+        if (!(l0 > 0.0) || !isfinite(l0))
+            return tn_error(TN_ERR_INPUT, "tube %ld segment %d: rest length %g A must be positive", tube->gid, j, l0);
+        sys->length0[i] = l0;
+    }
+    sys->n_nodes += n_nodes;
+    sys->n_tubes++;
+    assign_masses(sys, first, sys->n_nodes);
+    return TN_OK;
+}
+
+void tn_system_assign_masses(tn_system *sys) { assign_masses(sys, 0, sys->n_nodes); }
+
+static void assign_masses(tn_system *sys, int begin, int end)
+{
+    for (int i = begin; i < end; i++) {
+        double half_lengths = 0.5 * sys->length0[i];
+        if (sys->prev[i] >= 0) half_lengths += 0.5 * sys->length0[sys->prev[i]];
+        sys->mass[i] = sys->types[sys->type[i]].linear_density * half_lengths;
+    }
+}
+
+void tn_system_unwrapped(const tn_system *sys, int i, double out[3])
+{
+    for (int a = 0; a < 3; a++) out[a] = sys->pos[i][a] + sys->image[i][a] * sys->box.length[a];
+}
+
+void tn_system_wrap(tn_system *sys)
+{
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < sys->n_nodes; i++) tn_box_wrap(&sys->box, sys->pos[i], sys->image[i]);
+}
+
+int tn_system_segment_count(const tn_system *sys)
+{
+    int n = 0;
+    for (int i = 0; i < sys->n_nodes; i++) n += sys->next[i] >= 0;
+    return n;
+}
+
+double tn_system_total_mass(const tn_system *sys)
+{
+    return tn_sum_fixed(sys->mass, (size_t)sys->n_nodes);
+}
+
+double tn_system_kinetic_energy(const tn_system *sys)
+{
+    /* Blocks of fixed size summed in order: bitwise independent of the thread count. */
+    enum { BLOCK = 2048 };
+    int nblocks = (sys->n_nodes + BLOCK - 1) / BLOCK;
+    double *block_sums = tn_calloc((size_t)nblocks, sizeof *block_sums, "kinetic energy");
+    if (block_sums == NULL) return NAN;
+#pragma omp parallel for schedule(static)
+    for (int b = 0; b < nblocks; b++) {
+        int hi = (b + 1) * BLOCK < sys->n_nodes ? (b + 1) * BLOCK : sys->n_nodes;
+        double s = 0.0;
+        for (int i = b * BLOCK; i < hi; i++) {
+            const double *v = sys->vel[i];
+            s += 0.5 * sys->mass[i] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        }
+        block_sums[b] = s;
+    }
+    double total = 0.0;
+    for (int b = 0; b < nblocks; b++) total += block_sums[b];
+    free(block_sums);
+    return total * TN_MVV2E;
+}
+
+void tn_system_momentum(const tn_system *sys, double p[3])
+{
+    p[0] = p[1] = p[2] = 0.0;
+    for (int i = 0; i < sys->n_nodes; i++)
+        for (int a = 0; a < 3; a++) p[a] += sys->mass[i] * sys->vel[i][a];
+}
+
+tn_status tn_system_check_finite(const tn_system *sys, const char *where)
+{
+    for (int i = 0; i < sys->n_nodes; i++)
+        for (int a = 0; a < 3; a++)
+            if (!isfinite(sys->pos[i][a]) || !isfinite(sys->vel[i][a]) || !isfinite(sys->force[i][a]))
+                return tn_error(TN_ERR_NUMERIC,
+                                "%s: node %ld (tube %d, index %d) has a non-finite position, velocity or force "
+                                "at step %ld (time step too large or overlapping tubes?)",
+                                where, sys->gid[i], sys->tube[i], sys->k[i], sys->step);
+    return TN_OK;
+}

@@ -1,0 +1,79 @@
+/* The simulated system: box, tube types, tubes and nodes (struct-of-arrays).
+ *
+ * Nodes 0 .. n_nodes-1 are owned by this process; n_nodes .. n_nodes+n_ghost-1 are ghost copies
+ * (domain decomposition, periodic images). Force terms reach bonded partners only through the
+ * local indices prev[]/next[], never through global ids, so a tube may span domains. In a serial
+ * run every tube is a contiguous node range in order k = 0 .. n-1. */
+#ifndef TN_MODEL_SYSTEM_H
+#define TN_MODEL_SYSTEM_H
+#include "model/box.h"
+#include "model/tube_type.h"
+
+typedef struct {
+    long gid;        /* global tube id (0-based) */
+    int type;        /* index into tn_system.types */
+    int first_node;  /* local index of node k = 0 */
+    int n_nodes;     /* >= 2 */
+} tn_tube;
+
+typedef struct tn_system {
+    tn_box box;
+    int n_types, cap_types;
+    tn_tube_type *types;          /* (n_types) */
+    int n_tubes, cap_tubes;
+    tn_tube *tubes;               /* (n_tubes) */
+
+    int n_nodes;                  /* owned nodes */
+    int n_ghost;                  /* ghost nodes following the owned ones */
+    int cap_nodes;
+    double (*pos)[3];             /* (n, 3) position [A], wrapped into the box on periodic axes */
+    double (*vel)[3];             /* (n, 3) velocity [A/ps] */
+    double (*force)[3];           /* (n, 3) force [eV/A] */
+    double *mass;                 /* (n) node mass [amu] */
+    int (*image)[3];              /* (n, 3) periodic image counters: unwrapped = pos + image * L */
+    long *gid;                    /* (n) global node id */
+    int *tube;                    /* (n) global tube id */
+    int *k;                       /* (n) index of the node along its tube */
+    int *type;                    /* (n) tube type index */
+    int *prev, *next;             /* (n) local index of the bonded neighbour along the tube, -1 at an end */
+    double *length0;              /* (n) rest length L0 of segment (i, next[i]) [A]; 0 where next < 0 */
+    unsigned char *buckled;       /* (n) 1 while the node's bending energy is on the buckled branch */
+    double *node_energy;          /* (n) potential energy per node [eV], filled when requested */
+
+    long step;                    /* MD step counter */
+    double time;                  /* simulated time [ps] */
+} tn_system;
+
+void tn_system_init(tn_system *sys, const tn_box *box);
+void tn_system_destroy(tn_system *sys);
+
+/* Index of the tube type of chirality (n1, n2), adding it if new. */
+tn_status tn_system_add_type(tn_system *sys, int n1, int n2, int *type_index);
+
+/* Appends a tube of n_nodes nodes. pos: (n_nodes, 3) positions, unwrapped or wrapped;
+ * image: (n_nodes, 3) or NULL (zeros); vel: (n_nodes, 3) or NULL (zeros);
+ * length0: (n_nodes - 1) segment rest lengths or NULL (taken from the geometry).
+ * Positions are wrapped into the box on periodic axes; masses follow the half-segment rule. */
+tn_status tn_system_add_tube(tn_system *sys, int type, int n_nodes, const double (*pos)[3],
+                             const int (*image)[3], const double (*vel)[3], const double *length0);
+
+/* Node mass = rho * (half rest length of each adjacent segment) (spec 1.2). */
+void tn_system_assign_masses(tn_system *sys);
+
+/* Unwrapped position of node i: pos + image * box length. */
+void tn_system_unwrapped(const tn_system *sys, int i, double out[3]);
+
+/* Wraps every owned node back into the box along periodic axes. */
+void tn_system_wrap(tn_system *sys);
+
+/* Number of segments among owned nodes (nodes with next >= 0). */
+int tn_system_segment_count(const tn_system *sys);
+
+/* Total mass [amu], kinetic energy [eV] and total momentum [amu A/ps] of owned nodes. */
+double tn_system_total_mass(const tn_system *sys);
+double tn_system_kinetic_energy(const tn_system *sys);
+void tn_system_momentum(const tn_system *sys, double p[3]);
+
+/* Checks every position, velocity and force is finite; names the first bad node. */
+tn_status tn_system_check_finite(const tn_system *sys, const char *where);
+#endif
