@@ -145,8 +145,9 @@ void cli_json_raw(cli_json *j, const char *key, const char *raw_json)
 
 void cli_json_end(cli_json *j) { fputs("}\n", j->out); }
 
-void cli_args_init(cli_args *a, int argc, char **argv, const char *const *flags)
+void cli_args_init(cli_args *a, int argc, char **argv, const char *const *flags, const char *const *valued)
 {
+    a->valued = valued;
     a->argc = argc;
     a->argv = argv;
     a->index = 1;
@@ -176,6 +177,9 @@ int cli_args_next(cli_args *a, const char **name, const char **value)
     *name = arg + 2;
     for (const char *const *f = a->flags; f && *f; f++)
         if (strcmp(*f, *name) == 0) return 1;
+    int known = 0;
+    for (const char *const *v = a->valued; v && *v; v++) known |= strcmp(*v, *name) == 0;
+    if (!known) return 1; /* unknown option: the command reports it */
     if (a->index >= a->argc) {
         tn_error(TN_ERR_INPUT, "option --%s needs a value", *name);
         return -1;

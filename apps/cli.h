@@ -47,15 +47,20 @@ int cmd_build_tube(int argc, char **argv);
 int cmd_convert(int argc, char **argv);
 
 
-/* Argument iterator: "--name value", "--name=value", flags (names listed in `flags`, NULL-ended)
- * and positional arguments (*name == NULL). Returns 1 per item, 0 at the end, -1 on a missing value. */
+/* Argument iterator: "--name value", "--name=value", flags (names listed in `flags`, NULL-ended),
+ * options with a value (listed in `valued`) and positional arguments (*name == NULL). An unknown
+ * option is returned with *value == NULL for the command to report. Returns 1 per item, 0 at the
+ * end, -1 when a valued option has no value. */
 typedef struct {
     int argc;
     char **argv;
     int index;
     const char *const *flags;
+    const char *const *valued;
     char buffer[256];
 } cli_args;
-void cli_args_init(cli_args *a, int argc, char **argv, const char *const *flags);
+void cli_args_init(cli_args *a, int argc, char **argv, const char *const *flags, const char *const *valued);
+/* The valued options of cli_sample_option(). */
+#define CLI_SAMPLE_VALUED "chirality", "segment-length", "periodic"
 int cli_args_next(cli_args *a, const char **name, const char **value);
 #endif

@@ -27,7 +27,8 @@ int cmd_build_tube(int argc, char **argv)
     double length = 1000.0, segment_length = 20.0, bend_angle = 0.0, box_edge = 0.0;
     const char *out = NULL;
     cli_args args;
-    cli_args_init(&args, argc, argv, flags);
+    static const char *const valued[] = {"chirality", "length", "segment-length", "bend-angle", "box", "out", NULL};
+    cli_args_init(&args, argc, argv, flags, valued);
     const char *name, *value;
     int got;
     while ((got = cli_args_next(&args, &name, &value)) > 0) {

@@ -23,7 +23,8 @@ int cmd_convert(int argc, char **argv)
     cli_sample_options_default(&sample_opts);
     const char *in = NULL, *out = NULL, *to = NULL;
     cli_args args;
-    cli_args_init(&args, argc, argv, flags);
+    static const char *const valued[] = {"to", CLI_SAMPLE_VALUED, NULL};
+    cli_args_init(&args, argc, argv, flags, valued);
     const char *name, *value;
     int got;
     while ((got = cli_args_next(&args, &name, &value)) > 0) {

@@ -34,7 +34,8 @@ int cmd_energy(int argc, char **argv)
     const char *sample_path = NULL, *forces_path = NULL;
     int json = 0;
     cli_args args;
-    cli_args_init(&args, argc, argv, flags);
+    static const char *const valued[] = {"forces", CLI_SAMPLE_VALUED, NULL};
+    cli_args_init(&args, argc, argv, flags, valued);
     const char *name, *value;
     int got;
     while ((got = cli_args_next(&args, &name, &value)) > 0) {

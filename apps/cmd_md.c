@@ -60,7 +60,8 @@ static int parse(int argc, char **argv, md_options *o)
     o->ff = tn_ff_default_options();
     cli_sample_options_default(&o->sample_opts);
     cli_args args;
-    cli_args_init(&args, argc, argv, flags);
+    static const char *const valued[] = {"steps", "dt", "temp", "tau", "init-temp", "seed", "thermo", "thermo-every", "dump", "dump-every", "out", "checkpoint", "checkpoint-every", CLI_SAMPLE_VALUED, NULL};
+    cli_args_init(&args, argc, argv, flags, valued);
     const char *name, *value;
     int got;
     while ((got = cli_args_next(&args, &name, &value)) > 0) {

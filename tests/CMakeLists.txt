@@ -11,3 +11,11 @@ tubenet_test(test_bonded)
 tubenet_test(test_dynamics)
 tubenet_test(test_neigh)
 tubenet_test(test_io)
+
+# Command-line tests (release build only).
+if(NOT TUBENET_SANITIZE)
+  foreach(case energy errors resume lammps)
+    add_test(NAME cli_${case} COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:tubenet> ${case})
+    set_tests_properties(cli_${case} PROPERTIES LABELS "cli" TIMEOUT 300 SKIP_RETURN_CODE 77)
+  endforeach()
+endif()

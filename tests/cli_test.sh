@@ -1,0 +1,83 @@
+#!/bin/sh
+# End-to-end tests of the tubenet command line. Usage: cli_test.sh TUBENET CASE
+# Each case asserts real results; exits non-zero with a message on failure, 77 when skipped.
+set -u
+TN="$1"
+CASE="$2"
+W=$(mktemp -d)
+trap 'rm -rf "$W"' EXIT
+fail() { echo "FAIL [$CASE]: $*" >&2; exit 1; }
+# json_get KEY < json: prints the number after "KEY":
+json_get() { sed -n "s/.*\"$1\": \([-0-9.eE+]*\).*/\1/p"; }
+# close A B TOL: |A - B| <= TOL
+close() { awk -v a="$1" -v b="$2" -v t="$3" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(d <= t) }'; }
+
+case "$CASE" in
+energy)
+    # Spec 1.4 checkpoints through the CLI: a 3-node (10,10) tube, psi = 0.05 rad and 0.2 rad.
+    "$TN" build-tube --length 40A --segment-length 2nm --bend-angle 0.1rad --out "$W/a.sample" >/dev/null || fail "build-tube"
+    out=$("$TN" energy "$W/a.sample" --json) || fail "energy exit code"
+    close "$(echo "$out" | json_get bend_eV)" 1.08963 1e-5 || fail "bend_eV: $out"
+    close "$(echo "$out" | json_get stretch_eV)" 0 1e-12 || fail "stretch_eV: $out"
+    echo "$out" | grep -q '"missing_terms": \["vdw", "crosslink"\]' || fail "missing_terms: $out"
+    echo "$out" | grep -q '"total_eV"' || fail "total_eV: $out"
+    "$TN" build-tube --length 40A --segment-length 2nm --bend-angle 0.4rad --out "$W/b.sample" >/dev/null || fail "build-tube"
+    out=$("$TN" energy "$W/b.sample" --json --forces "$W/f.csv") || fail "energy exit code"
+    close "$(echo "$out" | json_get bend_eV)" 7.79019 1e-5 || fail "buckled bend_eV: $out"
+    echo "$out" | grep -q '"buckled_nodes": 1' || fail "buckled_nodes: $out"
+    [ "$(wc -l < "$W/f.csv")" -eq 4 ] || fail "forces file should have a header and 3 rows"
+    out=$("$TN" energy "$W/b.sample" --json --no-buckling) || fail "energy --no-buckling"
+    close "$(echo "$out" | json_get bend_eV)" 17.5437 1e-4 || fail "harmonic bend_eV: $out"
+    ;;
+errors)
+    printf 'tubenet_sample 1\nbox_lo 0 0 0\nbox_hi 10 10 10\nperiodic 0 0 0\ntubes 1\ntube 0 chirality 10 10 nodes 2\n0 0 0 0 0 0 0 0 0 -3\n1 0 0 0 0 0 0 0 0 0\nend\n' > "$W/bad.sample"
+    "$TN" energy "$W/bad.sample" 2> "$W/err" && fail "bad sample accepted"
+    grep -q "bad.sample:7:.*-3" "$W/err" || fail "message should name file, line and value: $(cat "$W/err")"
+    "$TN" md "$W/bad.sample" 2> "$W/err"; [ $? -eq 2 ] || fail "missing --steps must be a usage error (exit 2)"
+    "$TN" build-tube --length 5parsec --out "$W/x" 2> "$W/err" && fail "bad unit accepted"
+    grep -q "parsec" "$W/err" || fail "unit message: $(cat "$W/err")"
+    "$TN" md "$W/none.sample" --steps 1 2> "$W/err" && fail "missing file accepted"
+    grep -q "none.sample" "$W/err" || fail "missing file message: $(cat "$W/err")"
+    "$TN" energy "$W/bad.sample" --frobnicate 2> "$W/err"; [ $? -eq 2 ] || fail "unknown option must exit 2"
+    "$TN" nosuchcommand 2> /dev/null; [ $? -eq 2 ] || fail "unknown command must exit 2"
+    for c in energy md build-tube convert; do "$TN" $c --help > /dev/null || fail "$c --help"; done
+    ;;
+resume)
+    # A run killed at step 200 and resumed matches a straight run bit for bit (sample, log, dump).
+    "$TN" build-tube --length 60nm --bend-angle 150deg --out "$W/t.sample" > /dev/null || fail "build-tube"
+    common="--dt 5fs --temp 50K --tau 0.5ps --init-temp 20K --seed 7 --thermo-every 50 --dump-every 100 --quiet"
+    "$TN" md "$W/t.sample" --steps 400 $common --thermo "$W/a.csv" --dump "$W/a.dump" --out "$W/a.sample" > /dev/null || fail "straight run"
+    "$TN" md "$W/t.sample" --steps 200 $common --thermo "$W/b.csv" --dump "$W/b.dump" --checkpoint "$W/b.ckpt" --checkpoint-every 200 > /dev/null || fail "first half"
+    echo "999,torn row from the killed run" >> "$W/b.csv"
+    "$TN" md "$W/t.sample" --steps 400 $common --thermo "$W/b.csv" --dump "$W/b.dump" --checkpoint "$W/b.ckpt" --resume --out "$W/b.sample" > /dev/null || fail "resumed run"
+    cmp -s "$W/a.sample" "$W/b.sample" || fail "final samples differ"
+    cmp -s "$W/a.csv" "$W/b.csv" || fail "thermo logs differ: $(diff "$W/a.csv" "$W/b.csv" | head -5)"
+    cmp -s "$W/a.dump" "$W/b.dump" || fail "dumps differ"
+    [ "$(grep -c . "$W/a.csv")" -eq 10 ] || fail "thermo log should have header + 9 rows"
+    out=$("$TN" md "$W/a.sample" --steps 10 --json --quiet) || fail "md --json"
+    for k in steps wall_s node_steps_per_s stretch_eV bend_eV vdw_eV crosslink_eV total_eV; do
+        echo "$out" | grep -q "\"$k\"" || fail "md --json lacks $k: $out"
+    done
+    ;;
+lammps)
+    # The benchmark film of shared/bench (LAMMPS MESOCNT layout), read with --chirality.
+    gen="$(dirname "$0")/../../shared/bench/gen_film.py"
+    command -v python3 > /dev/null && [ -f "$gen" ] || { echo "skipped: python3 or $gen missing"; exit 77; }
+    python3 "$gen" "$W/film.data" --ntubes 40 --nodes 51 --box 1500 > /dev/null || fail "gen_film.py"
+    out=$("$TN" energy "$W/film.data" --chirality 10,10 --periodic xy --json) || fail "energy on data file"
+    echo "$out" | grep -q '"nodes": 2040' || fail "node count: $out"
+    close "$(echo "$out" | json_get stretch_eV)" 0 1e-6 || fail "straight tubes at rest: stretch $out"
+    close "$(echo "$out" | json_get bend_eV)" 0 1e-6 || fail "straight tubes at rest: bend $out"
+    out=$("$TN" energy "$W/film.data" --chirality 10,10 --periodic xy --segment-length 11A --json) || fail "energy --segment-length"
+    # 2000 segments of 10 A with L0 = 11 A: U = 2000 * K_str * 11 * (1/11)^2 / 2 = 69901.545 eV
+    close "$(echo "$out" | json_get stretch_eV)" 69901.545 1e-2 || fail "stretch with --segment-length 11A: $out"
+    "$TN" convert "$W/film.data" "$W/film.sample" --chirality 10,10 --periodic xy > /dev/null || fail "convert to sample"
+    "$TN" convert "$W/film.sample" "$W/film2.data" > /dev/null || fail "convert to data"
+    out2=$("$TN" energy "$W/film2.data" --chirality 10,10 --periodic xy --json) || fail "energy on converted"
+    echo "$out2" | grep -q '"nodes": 2040' || fail "converted node count: $out2"
+    ;;
+*)
+    fail "unknown case"
+    ;;
+esac
+echo "PASS [$CASE]"
