@@ -17,7 +17,7 @@ static const char *md_help =
     "usage: tubenet md SAMPLE --steps N [options]\n\n"
     "Velocity-Verlet dynamics of the mesoscopic force field; NVE unless --temp is given.\n\n"
     "  --steps N              last step of the run (a resumed run continues to the same N)\n"
-    "  --dt T                 time step (default 10fs; stable for 2 nm segments, see docs/model.md)\n"
+    "  --dt T                 time step (default 5fs x shortest segment / 2nm, see docs/model.md)\n"
     "  --temp T               Berendsen thermostat target temperature, e.g. 300K\n"
     "  --tau T                Berendsen coupling time (default 1ps)\n"
     "  --init-temp T          draw Maxwell-Boltzmann velocities at T before the run (zero momentum)\n"
@@ -40,7 +40,7 @@ static const char *md_help =
 typedef struct {
     const char *sample, *thermo, *dump, *out, *checkpoint;
     long steps, thermo_every, dump_every, checkpoint_every;
-    int have_steps, resume, quiet, json, have_init_temp;
+    int have_steps, resume, quiet, json, have_init_temp, have_dt;
     double init_temp;
     unsigned long seed;
     tn_md_params md;
@@ -78,6 +78,7 @@ static int parse(int argc, char **argv, md_options *o)
             o->have_steps = 1;
         } else if (strcmp(name, "dt") == 0) {
             st = cli_quantity(name, value, TN_DIM_TIME, &o->md.dt);
+            o->have_dt = 1;
             if (st == TN_OK && !(o->md.dt > 0.0)) st = tn_error(TN_ERR_INPUT, "--dt: %s must be positive", value);
         } else if (strcmp(name, "temp") == 0) {
             st = cli_quantity(name, value, TN_DIM_TEMPERATURE, &o->md.target_temperature);
@@ -168,6 +169,7 @@ int cmd_md(int argc, char **argv)
         if (o.have_init_temp) tn_velocities_init(&sys, o.init_temp, o.seed);
     }
 
+    if (!o.have_dt) o.md.dt = tn_md_recommended_dt(&sys);
     tn_forcefield ff;
     tn_md md;
     FILE *thermo = NULL, *dump = NULL;
@@ -211,13 +213,15 @@ int cmd_md(int argc, char **argv)
                 tn_num_threads());
     while (sys.step < o.steps) {
         long next = sys.step + 1;
-        int log_now = (thermo && next % o.thermo_every == 0) || next == o.steps;
+        int progress_now = !o.quiet && (tn_wall_time() - last_progress > 2.0 || next == o.steps);
+        int thermo_now = thermo && next % o.thermo_every == 0;
+        int log_now = thermo_now || progress_now || next == o.steps;
         int dump_now = dump && next % o.dump_every == 0;
         md.request = (tn_ff_request){.energy = log_now || dump_now, .virial = log_now, .node_energy = dump_now};
         if ((st = tn_md_step(&md, &sys)) != TN_OK) break;
         if (log_now) {
             tn_thermo_collect(&sys, &ff, &row);
-            if (thermo && sys.step % o.thermo_every == 0) tn_thermo_csv_row(thermo, &row);
+            if (thermo_now) tn_thermo_csv_row(thermo, &row);
             if (!isfinite(row.total)) {
                 st = tn_error(TN_ERR_NUMERIC, "total energy is not finite at step %ld", sys.step);
                 break;
@@ -230,16 +234,15 @@ int cmd_md(int argc, char **argv)
             meta.forces_valid = 1;
             if ((st = tn_checkpoint_write(o.checkpoint, &sys, &meta)) != TN_OK) break;
         }
-        double now = tn_wall_time();
-        if (!o.quiet && (now - last_progress > 2.0 || sys.step == o.steps)) {
+        if (progress_now) {
+            double now = tn_wall_time();
             last_progress = now;
             double done_steps = (double)(sys.step - first_step), elapsed = now - wall_start;
             double rate = done_steps / (elapsed > 0 ? elapsed : 1e-9);
             char eta[32];
             format_duration((o.steps - sys.step) / (rate > 0 ? rate : 1e-9), eta, sizeof eta);
             fprintf(stderr, "\rstep %ld/%ld  t = %.4g ps  %.3g ns/day  %.3g node-steps/s  ETA %s  E_tot = %.8g eV   ",
-                    sys.step, o.steps, sys.time, rate * o.md.dt * 1e-3 * 86400.0, rate * sys.n_nodes, eta,
-                    log_now ? row.total : NAN);
+                    sys.step, o.steps, sys.time, rate * o.md.dt * 1e-3 * 86400.0, rate * sys.n_nodes, eta, row.total);
         }
     }
     if (!o.quiet) fputc('\n', stderr);

@@ -7,8 +7,19 @@
 
 tn_md_params tn_md_default_params(void)
 {
-    tn_md_params p = {.dt = 0.010, .thermostat = 0, .target_temperature = 300.0, .tau = 1.0};
+    tn_md_params p = {.dt = 0.005, .thermostat = 0, .target_temperature = 300.0, .tau = 1.0};
     return p;
+}
+
+double tn_md_recommended_dt(const tn_system *sys)
+{
+    double shortest = INFINITY;
+    for (int i = 0; i < sys->n_nodes; i++)
+        if (sys->next[i] >= 0 && sys->length0[i] < shortest) shortest = sys->length0[i];
+    if (!isfinite(shortest)) return 0.005;
+    /* Round down to two significant digits so logs show e.g. 2.4 fs, not 2.4999 fs. */
+    double dt = 0.005 * shortest / 20.0 * (1.0 + 1e-6), scale = pow(10.0, floor(log10(dt)) - 1.0);
+    return floor(dt / scale) * scale;
 }
 
 tn_status tn_md_init(tn_md *md, const tn_md_params *params, tn_forcefield *ff, tn_neigh *neigh)

@@ -12,8 +12,12 @@ typedef struct {
     double tau;                 /* Berendsen coupling time [ps] */
 } tn_md_params;
 
-/* Default: dt = 10 fs (stable for 2 nm segments, docs/model.md), NVE, tau = 1 ps. */
+/* Default: dt = 5 fs (for 2 nm segments, docs/model.md), NVE, tau = 1 ps. */
 tn_md_params tn_md_default_params(void);
+
+/* Recommended time step for the system: 5 fs x (shortest rest length / 20 A), since the stiffest
+ * (axial) mode has omega_max = 2 sqrt(K_str / (rho L0^2)) ~ 1 / L0 (docs/model.md). */
+double tn_md_recommended_dt(const tn_system *sys);
 
 typedef struct {
     tn_md_params params;
