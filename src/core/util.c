@@ -20,6 +20,17 @@ void *tn_calloc(size_t count, size_t size, const char *what)
     return p;
 }
 
+tn_status tn_reserve(void **buf, size_t *cap, size_t count, size_t elem_size, const char *what)
+{
+    if (count <= *cap && *buf != NULL) return TN_OK;
+    size_t grown_cap = count + count / 2 + 16;
+    void *grown = realloc(*buf, grown_cap * elem_size);
+    if (grown == NULL) return tn_error(TN_ERR_NOMEM, "cannot allocate %s (%zu elements)", what, count);
+    *buf = grown;
+    *cap = grown_cap;
+    return TN_OK;
+}
+
 enum { SUM_BLOCK = 2048 };
 
 double tn_sum_fixed(const double *values, size_t n)

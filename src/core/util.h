@@ -5,6 +5,11 @@
 
 double tn_wall_time(void);   /* seconds, monotonic */
 
+/* Grows *buf (capacity *cap elements) to hold at least count elements of elem_size bytes, with
+ * headroom; records an error naming `what` on failure. */
+#include "tubenet/tubenet.h"
+tn_status tn_reserve(void **buf, size_t *cap, size_t count, size_t elem_size, const char *what);
+
 /* calloc that records an error message naming `what` on failure. */
 void *tn_calloc(size_t count, size_t size, const char *what);
 

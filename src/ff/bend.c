@@ -57,10 +57,10 @@ static tn_status bend_compute(tn_term *self, tn_system *sys, const struct tn_nei
     (void)neigh;
     bend_data *d = self->data;
     int n = sys->n_nodes + sys->n_ghost;
-    TN_TRY(tn_scratch_reserve((void **)&d->node_forces, &d->cap_forces, (size_t)n, sizeof *d->node_forces, "bend"));
-    TN_TRY(tn_scratch_reserve((void **)&d->node_energy, &d->cap_energy, (size_t)n, sizeof *d->node_energy, "bend"));
+    TN_TRY(tn_reserve((void **)&d->node_forces, &d->cap_forces, (size_t)n, sizeof *d->node_forces, "bend"));
+    TN_TRY(tn_reserve((void **)&d->node_energy, &d->cap_energy, (size_t)n, sizeof *d->node_energy, "bend"));
     int n_blocks = (n + TN_BLOCK - 1) / TN_BLOCK;
-    TN_TRY(tn_scratch_reserve((void **)&d->blocks, &d->cap_blocks, (size_t)n_blocks, sizeof *d->blocks, "bend"));
+    TN_TRY(tn_reserve((void **)&d->blocks, &d->cap_blocks, (size_t)n_blocks, sizeof *d->blocks, "bend"));
     const int want_sums = request->energy || request->virial;
     const int n_owned = sys->n_nodes;
     const tn_bend_params *params = &d->params;

@@ -18,12 +18,12 @@ static tn_status stretch_compute(tn_term *self, tn_system *sys, const struct tn_
     (void)neigh;
     stretch_data *d = self->data;
     int n = sys->n_nodes + sys->n_ghost;
-    TN_TRY(tn_scratch_reserve((void **)&d->force_on_first, &d->cap_force, (size_t)n, sizeof *d->force_on_first,
+    TN_TRY(tn_reserve((void **)&d->force_on_first, &d->cap_force, (size_t)n, sizeof *d->force_on_first,
                               "stretch"));
-    TN_TRY(tn_scratch_reserve((void **)&d->segment_energy, &d->cap_energy, (size_t)n, sizeof *d->segment_energy,
+    TN_TRY(tn_reserve((void **)&d->segment_energy, &d->cap_energy, (size_t)n, sizeof *d->segment_energy,
                               "stretch"));
     int n_blocks = (n + TN_BLOCK - 1) / TN_BLOCK;
-    TN_TRY(tn_scratch_reserve((void **)&d->blocks, &d->cap_blocks, (size_t)n_blocks, sizeof *d->blocks, "stretch"));
+    TN_TRY(tn_reserve((void **)&d->blocks, &d->cap_blocks, (size_t)n_blocks, sizeof *d->blocks, "stretch"));
     const int want_sums = request->energy || request->virial;
     const int n_owned = sys->n_nodes;
     int collapsed = -1;

@@ -1,8 +1,9 @@
-/* Shared helpers of the bonded terms: growable scratch arrays and fixed-order block accumulation
- * of energy and virial (results bitwise independent of the thread count). */
+/* Shared helpers of the bonded terms: fixed-order block accumulation of energy and virial
+ * (results bitwise independent of the thread count). Scratch arrays grow with tn_reserve(). */
 #ifndef TN_FF_TERM_SCRATCH_H
 #define TN_FF_TERM_SCRATCH_H
 #include "ff/forcefield.h"
+#include "core/util.h"
 #include <stddef.h>
 
 enum { TN_BLOCK = 1024 };  /* elements per accumulation block */
@@ -11,9 +12,6 @@ typedef struct {
     double energy;
     double virial[3][3];
 } tn_block_sum;
-
-/* Grows *buf to at least count elements of elem_size bytes. */
-tn_status tn_scratch_reserve(void **buf, size_t *cap, size_t count, size_t elem_size, const char *what);
 
 /* Adds the block sums in block order into result. */
 void tn_block_sums_reduce(const tn_block_sum *blocks, int n_blocks, tn_term_result *result);

@@ -42,13 +42,8 @@ tn_status tn_system_add_type(tn_system *sys, int n1, int n2, int *type_index)
         }
     tn_tube_type type;
     TN_TRY(tn_tube_type_init(&type, n1, n2));
-    if (sys->n_types == sys->cap_types) {
-        int cap = sys->cap_types ? 2 * sys->cap_types : 4;
-        tn_tube_type *grown = realloc(sys->types, (size_t)cap * sizeof *grown);
-        if (!grown) return tn_error(TN_ERR_NOMEM, "cannot grow tube type table");
-        sys->types = grown;
-        sys->cap_types = cap;
-    }
+    TN_TRY(tn_reserve((void **)&sys->types, &sys->cap_types, (size_t)sys->n_types + 1, sizeof *sys->types,
+                      "the tube type table"));
     sys->types[sys->n_types] = type;
     *type_index = sys->n_types++;
     return TN_OK;
@@ -79,13 +74,8 @@ tn_status tn_system_add_tube(tn_system *sys, int type, int n_nodes, const double
     if (n_nodes < 2) return tn_error(TN_ERR_INPUT, "a tube needs at least 2 nodes, got %d", n_nodes);
     if (sys->n_ghost) return tn_error(TN_ERR_STATE, "cannot add tubes while ghost nodes exist");
     TN_TRY(reserve_nodes(sys, sys->n_nodes + n_nodes));
-    if (sys->n_tubes == sys->cap_tubes) {
-        int cap = sys->cap_tubes ? 2 * sys->cap_tubes : 16;
-        tn_tube *grown = realloc(sys->tubes, (size_t)cap * sizeof *grown);
-        if (!grown) return tn_error(TN_ERR_NOMEM, "cannot grow tube table");
-        sys->tubes = grown;
-        sys->cap_tubes = cap;
-    }
+    TN_TRY(tn_reserve((void **)&sys->tubes, &sys->cap_tubes, (size_t)sys->n_tubes + 1, sizeof *sys->tubes,
+                      "the tube table"));
     int first = sys->n_nodes;
     long first_gid = first ? sys->gid[first - 1] + 1 : 0;
     tn_tube *tube = &sys->tubes[sys->n_tubes];

@@ -8,6 +8,7 @@
 #define TN_MODEL_SYSTEM_H
 #include "model/box.h"
 #include "model/tube_type.h"
+#include <stddef.h>
 
 typedef struct {
     long gid;        /* global tube id (0-based) */
@@ -18,9 +19,11 @@ typedef struct {
 
 typedef struct tn_system {
     tn_box box;
-    int n_types, cap_types;
+    int n_types;
+    size_t cap_types;
     tn_tube_type *types;          /* (n_types) */
-    int n_tubes, cap_tubes;
+    int n_tubes;
+    size_t cap_tubes;
     tn_tube *tubes;               /* (n_tubes) */
 
     int n_nodes;                  /* owned nodes */

@@ -1,6 +1,6 @@
 #include "neigh/neigh.h"
 #include "core/error.h"
-#include "ff/term_scratch.h"
+#include "core/util.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -66,30 +66,20 @@ tn_status tn_neigh_build(tn_neigh *nl, tn_system *sys)
                             "range %g A (cutoff + skin); enlarge the box or shorten the segments",
                             box->length[a], "xyz"[a], r_list);
     int n = sys->n_nodes + sys->n_ghost;
-    size_t cap = nl->cap_nodes;
-    TN_TRY(tn_scratch_reserve((void **)&nl->segment_of_node, &cap, (size_t)n, sizeof(int), "neighbour list"));
-    cap = nl->cap_nodes;
-    TN_TRY(tn_scratch_reserve((void **)&nl->reference, &cap, (size_t)n, sizeof *nl->reference, "neighbour list"));
-    nl->cap_nodes = cap;
+    TN_TRY(tn_reserve((void **)&nl->segment_of_node, &nl->cap_segment_of_node, (size_t)n, sizeof(int), "neighbour list"));
+    TN_TRY(tn_reserve((void **)&nl->reference, &nl->cap_reference, (size_t)n, sizeof *nl->reference, "neighbour list"));
 
     int ns = 0;
     for (int i = 0; i < n; i++) {
         nl->segment_of_node[i] = sys->next[i] >= 0 ? ns : -1;
         ns += sys->next[i] >= 0;
     }
-    size_t cap_s = nl->cap_segments;
-    TN_TRY(tn_scratch_reserve((void **)&nl->segment_node, &cap_s, (size_t)ns, sizeof(int), "neighbour list"));
-    cap_s = nl->cap_segments;
-    TN_TRY(tn_scratch_reserve((void **)&nl->offset, &cap_s, (size_t)ns + 1, sizeof(int), "neighbour list"));
-    cap_s = nl->cap_segments;
-    TN_TRY(tn_scratch_reserve((void **)&nl->center, &cap_s, (size_t)ns, sizeof *nl->center, "neighbour list"));
-    cap_s = nl->cap_segments;
-    TN_TRY(tn_scratch_reserve((void **)&nl->cell_of, &cap_s, (size_t)ns, sizeof(int), "neighbour list"));
-    cap_s = nl->cap_segments;
-    TN_TRY(tn_scratch_reserve((void **)&nl->cell_items, &cap_s, (size_t)ns, sizeof(int), "neighbour list"));
-    cap_s = nl->cap_segments;
-    TN_TRY(tn_scratch_reserve((void **)&nl->row_count, &cap_s, (size_t)ns + 1, sizeof(int), "neighbour list"));
-    nl->cap_segments = cap_s;
+    TN_TRY(tn_reserve((void **)&nl->segment_node, &nl->cap_segment_node, (size_t)ns, sizeof(int), "neighbour list"));
+    TN_TRY(tn_reserve((void **)&nl->offset, &nl->cap_offset, (size_t)ns + 1, sizeof(int), "neighbour list"));
+    TN_TRY(tn_reserve((void **)&nl->center, &nl->cap_center, (size_t)ns, sizeof *nl->center, "neighbour list"));
+    TN_TRY(tn_reserve((void **)&nl->cell_of, &nl->cap_cell_of, (size_t)ns, sizeof(int), "neighbour list"));
+    TN_TRY(tn_reserve((void **)&nl->cell_items, &nl->cap_cell_items, (size_t)ns, sizeof(int), "neighbour list"));
+    TN_TRY(tn_reserve((void **)&nl->row_count, &nl->cap_row_count, (size_t)ns + 1, sizeof(int), "neighbour list"));
     nl->n_segments = ns;
 
     /* Segment centres, wrapped into the box on periodic axes; bounds of the grid. */
@@ -136,7 +126,7 @@ tn_status tn_neigh_build(tn_neigh *nl, tn_system *sys)
         cell_size[widest] = (hi[widest] - lo[widest]) / n_cells[widest];
         total_cells = (size_t)n_cells[0] * (size_t)n_cells[1] * (size_t)n_cells[2];
     }
-    TN_TRY(tn_scratch_reserve((void **)&nl->cell_start, &nl->cap_cells, total_cells + 1, sizeof(int), "cell list"));
+    TN_TRY(tn_reserve((void **)&nl->cell_start, &nl->cap_cells, total_cells + 1, sizeof(int), "cell list"));
 
     /* Counting sort of segments into cells (segment order kept within a cell). */
     memset(nl->cell_start, 0, (total_cells + 1) * sizeof(int));
@@ -194,7 +184,7 @@ tn_status tn_neigh_build(tn_neigh *nl, tn_system *sys)
         if (pass == 0) {
             nl->offset[0] = 0;
             for (int s = 0; s < ns; s++) nl->offset[s + 1] = nl->offset[s] + nl->row_count[s];
-            TN_TRY(tn_scratch_reserve((void **)&nl->partner, &nl->cap_partners, (size_t)nl->offset[ns] + 1,
+            TN_TRY(tn_reserve((void **)&nl->partner, &nl->cap_partners, (size_t)nl->offset[ns] + 1,
                                       sizeof(int), "neighbour pairs"));
         }
     }

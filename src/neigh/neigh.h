@@ -27,7 +27,8 @@ typedef struct tn_neigh {
     int n_nodes_built;      /* owned + ghost nodes at the last build */
 
     /* private */
-    size_t cap_nodes, cap_segments, cap_partners;
+    size_t cap_segment_of_node, cap_reference, cap_segment_node, cap_offset, cap_center, cap_cell_of,
+        cap_cell_items, cap_row_count, cap_partners;
     double (*center)[3];
     int *cell_of, *cell_start, *cell_items;
     size_t cap_cells;
