@@ -97,9 +97,9 @@ int cmd_energy(int argc, char **argv)
             printf("stretch     %18.9f eV\n", ff.energy[TN_TERM_STRETCH]);
             printf("bend        %18.9f eV   (%d buckled nodes)\n", ff.energy[TN_TERM_BEND], buckled);
             printf("vdw         %18.9f eV%s\n", ff.energy[TN_TERM_VDW],
-                   tn_forcefield_has_kind(&ff, TN_TERM_VDW) ? "" : "   (term not implemented yet)");
+                   tn_forcefield_has_kind(&ff, TN_TERM_VDW) ? "" : "   (term not available yet: missing_terms in --json)");
             printf("crosslink   %18.9f eV%s\n", ff.energy[TN_TERM_CROSSLINK],
-                   tn_forcefield_has_kind(&ff, TN_TERM_CROSSLINK) ? "" : "   (term not implemented yet)");
+                   tn_forcefield_has_kind(&ff, TN_TERM_CROSSLINK) ? "" : "   (term not available yet: missing_terms in --json)");
             printf("total       %18.9f eV\n", ff.potential_energy);
             if (forces_path) printf("forces      written to %s\n", forces_path);
         }

@@ -138,7 +138,7 @@ static tn_status read_body(binary_stream *s, const char *path, tn_system *sys, t
     }
     ok = ok && get(s, &n_nodes, sizeof n_nodes) && n_nodes == total && n_nodes < (1L << 31);
     tn_status st = ok ? TN_OK : corrupt(path, "inconsistent tube table");
-    /* Build the topology with placeholder geometry, then overwrite the per-node state. */
+    /* Build the topology with temporary zero geometry, then overwrite the per-node state. */
     double (*zeros)[3] = NULL;
     double *unit = NULL;
     int max_nodes = 2;
