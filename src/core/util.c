@@ -66,6 +66,17 @@ double tn_sum_fixed(const double *values, size_t n)
     return total;
 }
 
+void tn_fnv1a(uint64_t *hash, const void *data, size_t n)
+{
+    const unsigned char *p = data;
+    uint64_t h = *hash;
+    for (size_t i = 0; i < n; i++) {
+        h ^= p[i];
+        h *= 0x100000001b3ULL;
+    }
+    *hash = h;
+}
+
 int tn_num_threads(void)
 {
 #ifdef _OPENMP

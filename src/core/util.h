@@ -17,6 +17,11 @@ void *tn_calloc(size_t count, size_t size, const char *what);
  * so the result is bitwise independent of the number of threads. */
 double tn_sum_fixed(const double *values, size_t n);
 
+/* 64-bit FNV-1a hash: continue from *hash (start with TN_FNV1A_INIT). */
+#include <stdint.h>
+#define TN_FNV1A_INIT 0xcbf29ce484222325ULL
+void tn_fnv1a(uint64_t *hash, const void *data, size_t n);
+
 /* Number of OpenMP threads in use (1 without OpenMP). */
 int tn_num_threads(void);
 #endif

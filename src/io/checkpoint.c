@@ -1,5 +1,6 @@
 #include "io/checkpoint.h"
 #include "core/error.h"
+#include "core/util.h"
 #include "io/atomic_file.h"
 #include <errno.h>
 #include <stdlib.h>
@@ -14,20 +15,11 @@ typedef struct {
     int failed;
 } binary_stream;
 
-static void fnv1a(uint64_t *hash, const void *data, size_t n)
-{
-    const unsigned char *p = data;
-    for (size_t i = 0; i < n; i++) {
-        *hash ^= p[i];
-        *hash *= 0x100000001b3ULL;
-    }
-}
-
 static void put(binary_stream *s, const void *data, size_t n)
 {
     if (s->failed) return;
     if (n && fwrite(data, 1, n, s->file) != n) s->failed = 1;
-    fnv1a(&s->hash, data, n);
+    tn_fnv1a(&s->hash, data, n);
 }
 
 static int get(binary_stream *s, void *data, size_t n)
@@ -37,7 +29,7 @@ static int get(binary_stream *s, void *data, size_t n)
         s->failed = 1;
         return 0;
     }
-    fnv1a(&s->hash, data, n);
+    tn_fnv1a(&s->hash, data, n);
     return 1;
 }
 
@@ -45,7 +37,7 @@ tn_status tn_checkpoint_write(const char *path, const tn_system *sys, const tn_c
 {
     tn_atomic_file f;
     TN_TRY(tn_atomic_open(&f, path));
-    binary_stream s = {f.file, 0xcbf29ce484222325ULL, 0};
+    binary_stream s = {f.file, TN_FNV1A_INIT, 0};
     uint32_t version = CHECKPOINT_VERSION, endian = 0x01020304u;
     put(&s, CHECKPOINT_MAGIC, sizeof CHECKPOINT_MAGIC);
     put(&s, &version, sizeof version);
@@ -179,7 +171,7 @@ tn_status tn_checkpoint_read(const char *path, tn_system *sys, tn_checkpoint_met
     tn_system_init(sys, &empty);
     FILE *file = fopen(path, "rb");
     if (!file) return tn_error(TN_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
-    binary_stream s = {file, 0xcbf29ce484222325ULL, 0};
+    binary_stream s = {file, TN_FNV1A_INIT, 0};
     tn_status st = read_body(&s, path, sys, meta);
     fclose(file);
     if (st != TN_OK) tn_system_destroy(sys);

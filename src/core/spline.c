@@ -1,0 +1,183 @@
+#include "core/spline.h"
+#include "core/error.h"
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_spline.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Derivatives at the nodes of a natural cubic spline through (i * h, y_i), i < n, stride `stride`. */
+static tn_status spline_node_derivatives(int n, double h, const double *y, int stride, double *dy, int dstride)
+{
+    if (n < 3) {
+        for (int i = 0; i < n; i++) dy[i * dstride] = n == 2 ? (y[stride] - y[0]) / h : 0.0;
+        return TN_OK;
+    }
+    double *xs = malloc((size_t)n * sizeof *xs), *ys = malloc((size_t)n * sizeof *ys);
+    gsl_spline *spline = gsl_spline_alloc(gsl_interp_cspline, (size_t)n);
+    tn_status st = TN_OK;
+    if (!xs || !ys || !spline) st = tn_error(TN_ERR_NOMEM, "spline of %d nodes", n);
+    if (st == TN_OK) {
+        for (int i = 0; i < n; i++) {
+            xs[i] = i * h;
+            ys[i] = y[i * stride];
+        }
+        if (gsl_spline_init(spline, xs, ys, (size_t)n) != GSL_SUCCESS)
+            st = tn_error(TN_ERR_NUMERIC, "natural cubic spline construction failed");
+        for (int i = 0; st == TN_OK && i < n; i++) dy[i * dstride] = gsl_spline_eval_deriv(spline, xs[i], NULL);
+    }
+    if (spline) gsl_spline_free(spline);
+    free(xs);
+    free(ys);
+    return st;
+}
+
+tn_status tn_cubic1d_build(tn_cubic1d *s, int n, double x0, double dx, const double *values)
+{
+    memset(s, 0, sizeof *s);
+    if (n < 2 || !(dx > 0)) return tn_error(TN_ERR_STATE, "cubic1d: need >= 2 nodes and dx > 0");
+    s->f = malloc((size_t)n * sizeof *s->f);
+    s->fx = malloc((size_t)n * sizeof *s->fx);
+    if (!s->f || !s->fx) {
+        tn_cubic1d_free(s);
+        return tn_error(TN_ERR_NOMEM, "cubic1d of %d nodes", n);
+    }
+    s->n = n;
+    s->x0 = x0;
+    s->dx = dx;
+    memcpy(s->f, values, (size_t)n * sizeof *s->f);
+    tn_status st = spline_node_derivatives(n, dx, values, 1, s->fx, 1);
+    if (st != TN_OK) tn_cubic1d_free(s);
+    return st;
+}
+
+void tn_cubic1d_free(tn_cubic1d *s)
+{
+    free(s->f);
+    free(s->fx);
+    memset(s, 0, sizeof *s);
+}
+
+/* Cell index and local coordinate t in [0, 1]; clamped reports whether x was outside. */
+static inline int locate(double x, double x0, double dx, int n, double *t, int *clamped)
+{
+    double u = (x - x0) / dx;
+    *clamped = 0;
+    if (!(u > 0.0)) { /* also NaN */
+        *clamped = u < 0.0 || u != u;
+        *t = 0.0;
+        return 0;
+    }
+    if (u >= n - 1) {
+        *clamped = u > n - 1;
+        *t = 1.0;
+        return n - 2;
+    }
+    int i = (int)u;
+    *t = u - i;
+    return i;
+}
+
+double tn_cubic1d_eval(const tn_cubic1d *s, double x, double *dfdx)
+{
+    double t;
+    int clamped;
+    int i = locate(x, s->x0, s->dx, s->n, &t, &clamped);
+    double t2 = t * t, t3 = t2 * t;
+    double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t, h01 = -2 * t3 + 3 * t2, h11 = t3 - t2;
+    double f0 = s->f[i], f1 = s->f[i + 1], d0 = s->fx[i] * s->dx, d1 = s->fx[i + 1] * s->dx;
+    if (dfdx) {
+        double g00 = 6 * t2 - 6 * t, g10 = 3 * t2 - 4 * t + 1, g01 = -6 * t2 + 6 * t, g11 = 3 * t2 - 2 * t;
+        *dfdx = clamped ? 0.0 : (g00 * f0 + g10 * d0 + g01 * f1 + g11 * d1) / s->dx;
+    }
+    return h00 * f0 + h10 * d0 + h01 * f1 + h11 * d1;
+}
+
+tn_status tn_bicubic_build(tn_bicubic *s, int nx, int ny, double x0, double dx, double y0, double dy,
+                           const double *values)
+{
+    memset(s, 0, sizeof *s);
+    if (nx < 2 || ny < 2 || !(dx > 0) || !(dy > 0)) return tn_error(TN_ERR_STATE, "bicubic: bad grid");
+    size_t n = (size_t)nx * (size_t)ny;
+    s->f = malloc(n * sizeof(double));
+    s->fx = malloc(n * sizeof(double));
+    s->fy = malloc(n * sizeof(double));
+    s->fxy = malloc(n * sizeof(double));
+    if (!s->f || !s->fx || !s->fy || !s->fxy) {
+        tn_bicubic_free(s);
+        return tn_error(TN_ERR_NOMEM, "bicubic table of %d x %d nodes", nx, ny);
+    }
+    s->nx = nx;
+    s->ny = ny;
+    s->x0 = x0;
+    s->dx = dx;
+    s->y0 = y0;
+    s->dy = dy;
+    memcpy(s->f, values, n * sizeof(double));
+    tn_status st = TN_OK;
+    /* d/dy along rows, d/dx along columns, d2/dxdy as d/dx of d/dy (tensor-product spline derivatives). */
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i < nx; i++) {
+        tn_status row = spline_node_derivatives(ny, dy, s->f + (size_t)i * ny, 1, s->fy + (size_t)i * ny, 1);
+        if (row != TN_OK) {
+#pragma omp atomic write
+            st = row;
+        }
+    }
+#pragma omp parallel for schedule(static)
+    for (int j = 0; j < ny; j++) {
+        tn_status col = spline_node_derivatives(nx, dx, s->f + j, ny, s->fx + j, ny);
+        if (col == TN_OK) col = spline_node_derivatives(nx, dx, s->fy + j, ny, s->fxy + j, ny);
+        if (col != TN_OK) {
+#pragma omp atomic write
+            st = col;
+        }
+    }
+    if (st != TN_OK) tn_bicubic_free(s);
+    return st;
+}
+
+void tn_bicubic_free(tn_bicubic *s)
+{
+    free(s->f);
+    free(s->fx);
+    free(s->fy);
+    free(s->fxy);
+    memset(s, 0, sizeof *s);
+}
+
+double tn_bicubic_eval(const tn_bicubic *s, double x, double y, double *dfdx, double *dfdy)
+{
+    double t, u;
+    int cx, cy;
+    int i = locate(x, s->x0, s->dx, s->nx, &t, &cx);
+    int j = locate(y, s->y0, s->dy, s->ny, &u, &cy);
+    /* Hermite basis in t (x) and u (y) and their derivatives. */
+    double t2 = t * t, t3 = t2 * t, u2 = u * u, u3 = u2 * u;
+    double a[4] = {2 * t3 - 3 * t2 + 1, (t3 - 2 * t2 + t) * s->dx, -2 * t3 + 3 * t2, (t3 - t2) * s->dx};
+    double b[4] = {2 * u3 - 3 * u2 + 1, (u3 - 2 * u2 + u) * s->dy, -2 * u3 + 3 * u2, (u3 - u2) * s->dy};
+    double da[4] = {(6 * t2 - 6 * t) / s->dx, 3 * t2 - 4 * t + 1, (-6 * t2 + 6 * t) / s->dx, 3 * t2 - 2 * t};
+    double db[4] = {(6 * u2 - 6 * u) / s->dy, 3 * u2 - 4 * u + 1, (-6 * u2 + 6 * u) / s->dy, 3 * u2 - 2 * u};
+    size_t k00 = (size_t)i * s->ny + j, k01 = k00 + 1, k10 = k00 + s->ny, k11 = k10 + 1;
+    /* value/derivative matrix: rows = x basis (f@i, fx@i, f@i+1, fx@i+1), cols = y basis */
+    double m[4][4] = {
+        {s->f[k00], s->fy[k00], s->f[k01], s->fy[k01]},
+        {s->fx[k00], s->fxy[k00], s->fx[k01], s->fxy[k01]},
+        {s->f[k10], s->fy[k10], s->f[k11], s->fy[k11]},
+        {s->fx[k10], s->fxy[k10], s->fx[k11], s->fxy[k11]},
+    };
+    double value = 0.0, gx = 0.0, gy = 0.0;
+    for (int p = 0; p < 4; p++) {
+        double row = 0.0, row_dy = 0.0;
+        for (int q = 0; q < 4; q++) {
+            row += m[p][q] * b[q];
+            row_dy += m[p][q] * db[q];
+        }
+        value += a[p] * row;
+        gx += da[p] * row;
+        gy += a[p] * row_dy;
+    }
+    if (dfdx) *dfdx = cx ? 0.0 : gx;
+    if (dfdy) *dfdy = cy ? 0.0 : gy;
+    return value;
+}

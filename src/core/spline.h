@@ -1,0 +1,33 @@
+/* Cubic interpolation on uniform grids with O(1) evaluation: node values plus node derivatives
+ * taken from natural cubic splines (GSL), evaluated as cubic Hermite (1-D) and bicubic Hermite
+ * (2-D) patches. The interpolant is C1; its derivatives are exact derivatives of the interpolated
+ * function, so forces computed from them are the exact gradient of the interpolated energy. */
+#ifndef TN_CORE_SPLINE_H
+#define TN_CORE_SPLINE_H
+#include "tubenet/tubenet.h"
+
+typedef struct {
+    int n;          /* nodes */
+    double x0, dx;  /* x_i = x0 + i dx */
+    double *f, *fx; /* (n) values and derivatives */
+} tn_cubic1d;
+
+typedef struct {
+    int nx, ny;                 /* nodes along x (slow index) and y (fast index) */
+    double x0, dx, y0, dy;
+    double *f, *fx, *fy, *fxy;  /* (nx * ny), index i * ny + j */
+} tn_bicubic;
+
+/* Builds from node values (copied). Natural end conditions. */
+tn_status tn_cubic1d_build(tn_cubic1d *s, int n, double x0, double dx, const double *values);
+void tn_cubic1d_free(tn_cubic1d *s);
+/* Value at x clamped to the grid range; *dfdx (may be NULL) gets the derivative (0 outside). */
+double tn_cubic1d_eval(const tn_cubic1d *s, double x, double *dfdx);
+
+/* values: (nx * ny), row-major with y fastest. */
+tn_status tn_bicubic_build(tn_bicubic *s, int nx, int ny, double x0, double dx, double y0, double dy,
+                           const double *values);
+void tn_bicubic_free(tn_bicubic *s);
+/* Value at (x, y) clamped to the grid; derivatives (may be NULL) are 0 along a clamped axis. */
+double tn_bicubic_eval(const tn_bicubic *s, double x, double y, double *dfdx, double *dfdy);
+#endif

@@ -1,0 +1,469 @@
+#include "ff/tpm_table.h"
+#include "core/constants.h"
+#include "core/error.h"
+#include "core/util.h"
+#include "io/atomic_file.h"
+#include "model/tube_type.h"
+#include <errno.h>
+#include <gsl/gsl_errno.h>
+#include <gsl/gsl_integration.h>
+#include <gsl/gsl_min.h>
+#include <gsl/gsl_roots.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+tn_tpm_params tn_tpm_default_params(double radius)
+{
+    tn_tpm_params p;
+    memset(&p, 0, sizeof p);
+    p.radius = radius;
+    p.eps_lj = 0.00284;
+    p.sigma = 3.4;
+    p.r_cut0 = 2.16 * 3.4;
+    p.r_cut = 3.0 * 3.4;
+    p.n_sigma = tn_surface_density();
+    /* 0.5 A arc spacing converges u_inf to 1e-5 relative (128 points for (26,0), 88 for (10,10)). */
+    int n = (int)ceil(2.0 * TN_PI * radius / 0.5);
+    p.n_angles = 4 * ((n + 3) / 4);
+    if (p.n_angles < 16) p.n_angles = 16;
+    p.n_h = 1000;
+    p.n_x = 1000;
+    return p;
+}
+
+/* Eqs. 2.12-2.13: LJ with the cubic smooth cutoff, as a function of r^2. */
+static inline double lj_cut(const tn_tpm_params *p, double r2)
+{
+    if (r2 >= p->r_cut * p->r_cut) return 0.0;
+    double s2 = p->sigma * p->sigma / r2, s6 = s2 * s2 * s2;
+    double v = 4.0 * p->eps_lj * (s6 * s6 - s6);
+    if (r2 > p->r_cut0 * p->r_cut0) {
+        double tau = (sqrt(r2) - p->r_cut0) / (p->r_cut - p->r_cut0);
+        v *= 1.0 - tau * tau * (3.0 - 2.0 * tau);
+    }
+    return v;
+}
+
+/* The squared transverse distances d^2 between points of the two circles (periodic rule, n_angles
+ * per circle) that are within the cutoff, merged into weighted classes (the symmetries
+ * (phi1, phi2) -> (-phi1, -phi2) and -> (pi - phi2, pi - phi1) make most of them equal). */
+typedef struct {
+    int n;
+    double *d2, *weight;
+    double prefactor;  /* n_sigma^2 R^2 (2 pi / N)^2 */
+} circle_pairs;
+
+static int compare_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static tn_status circle_pairs_make(const tn_tpm_params *p, double h, circle_pairs *cp)
+{
+    int na = p->n_angles;
+    double *all = malloc((size_t)na * na * sizeof *all);
+    cp->d2 = malloc((size_t)na * na * sizeof *cp->d2);
+    cp->weight = malloc((size_t)na * na * sizeof *cp->weight);
+    if (!all || !cp->d2 || !cp->weight) {
+        free(all);
+        free(cp->d2);
+        free(cp->weight);
+        return tn_error(TN_ERR_NOMEM, "TPM quadrature pairs");
+    }
+    double dphi = 2.0 * TN_PI / na, rc2 = p->r_cut * p->r_cut, R = p->radius;
+    int m = 0;
+    for (int i = 0; i < na; i++)
+        for (int j = 0; j < na; j++) {
+            double a = h + R * cos(j * dphi) - R * cos(i * dphi), b = R * (sin(j * dphi) - sin(i * dphi));
+            double d2 = a * a + b * b;
+            if (d2 < rc2) all[m++] = d2;
+        }
+    qsort(all, (size_t)m, sizeof *all, compare_double);
+    cp->n = 0;
+    for (int k = 0; k < m; k++) {
+        if (cp->n > 0 && all[k] - cp->d2[cp->n - 1] <= 1e-12 * (1.0 + all[k])) {
+            cp->weight[cp->n - 1] += 1.0;
+            continue;
+        }
+        cp->d2[cp->n] = all[k];
+        cp->weight[cp->n] = 1.0;
+        cp->n++;
+    }
+    free(all);
+    cp->prefactor = p->n_sigma * p->n_sigma * R * R * dphi * dphi;
+    return TN_OK;
+}
+
+static void circle_pairs_free(circle_pairs *cp)
+{
+    free(cp->d2);
+    free(cp->weight);
+}
+
+/* Cross-section pair density f_h(s): energy per unit length squared between two cross-sections a
+ * distance s apart; u_inf = 2 int_0^inf f ds, u_s(h, x) = int_{-x}^inf f(|s|) ds. */
+static double section_density(const tn_tpm_params *p, const circle_pairs *cp, double s)
+{
+    double s2 = s * s, sum = 0.0;
+    for (int k = 0; k < cp->n; k++) sum += cp->weight[k] * lj_cut(p, cp->d2[k] + s2);
+    return cp->prefactor * sum;
+}
+
+typedef struct {
+    const tn_tpm_params *p;
+    const circle_pairs *cp;
+} density_ctx;
+
+static double density_gsl(double s, void *ctx)
+{
+    density_ctx *c = ctx;
+    return section_density(c->p, c->cp, s);
+}
+
+/* int_a^b f_h(s) ds by adaptive Gauss-Kronrod, split where the pairs' cutoffs start. */
+static double integrate_density(const tn_tpm_params *p, const circle_pairs *cp, double a, double b)
+{
+    if (!(b > a)) return 0.0;
+    gsl_integration_workspace *w = gsl_integration_workspace_alloc(2000);
+    density_ctx ctx = {p, cp};
+    gsl_function F = {density_gsl, &ctx};
+    double total = 0.0;
+    /* Subintervals of <= 0.5 A keep the integrand smooth enough for 1e-11 relative accuracy. */
+    int pieces = (int)ceil((b - a) / 0.5);
+    for (int k = 0; k < pieces; k++) {
+        double lo = a + (b - a) * k / pieces, hi = a + (b - a) * (k + 1) / pieces, value, err;
+        gsl_integration_qag(&F, lo, hi, 1e-14, 1e-11, 2000, GSL_INTEG_GAUSS41, w, &value, &err);
+        total += value;
+    }
+    gsl_integration_workspace_free(w);
+    return total;
+}
+
+double tn_tpm_direct_u_inf(const tn_tpm_params *p, double h)
+{
+    circle_pairs cp;
+    if (circle_pairs_make(p, h, &cp) != TN_OK) return NAN;
+    double u = 2.0 * integrate_density(p, &cp, 0.0, p->r_cut);
+    circle_pairs_free(&cp);
+    return u;
+}
+
+double tn_tpm_direct_u_semi(const tn_tpm_params *p, double h, double x)
+{
+    circle_pairs cp;
+    if (circle_pairs_make(p, h, &cp) != TN_OK) return NAN;
+    double u;
+    if (x >= 0.0) u = integrate_density(p, &cp, 0.0, fmin(x, p->r_cut)) + integrate_density(p, &cp, 0.0, p->r_cut);
+    else u = integrate_density(p, &cp, fmin(-x, p->r_cut), p->r_cut);
+    circle_pairs_free(&cp);
+    return u;
+}
+
+/* ---- characteristic numbers ---- */
+
+static double u_inf_gsl(double h, void *params) { return tn_tpm_direct_u_inf(params, h); }
+
+static tn_status characteristic_numbers(tn_tpm_table *t)
+{
+    const tn_tpm_params *p = &t->params;
+    double R2 = 2.0 * p->radius;
+    /* Bracket the minimum from the table column, then Brent on the direct quadrature. */
+    int best = 0;
+    for (int i = 1; i < t->u_inf.n; i++)
+        if (t->u_inf.f[i] < t->u_inf.f[best]) best = i;
+    double dh = t->u_inf.dx, h_best = t->u_inf.x0 + best * dh;
+    gsl_function F = {u_inf_gsl, (void *)p};
+    gsl_min_fminimizer *m = gsl_min_fminimizer_alloc(gsl_min_fminimizer_brent);
+    if (!m) return tn_error(TN_ERR_NOMEM, "minimizer");
+    tn_status st = TN_OK;
+    if (gsl_min_fminimizer_set(m, &F, h_best, h_best - 2 * dh, h_best + 2 * dh) != GSL_SUCCESS)
+        st = tn_error(TN_ERR_NUMERIC, "TPM: cannot bracket the minimum of u_inf near h = %g A", h_best);
+    for (int it = 0; st == TN_OK && it < 100; it++) {
+        gsl_min_fminimizer_iterate(m);
+        if (gsl_min_fminimizer_x_upper(m) - gsl_min_fminimizer_x_lower(m) < 1e-8) break;
+    }
+    if (st == TN_OK) t->h_eq = gsl_min_fminimizer_x_minimum(m);
+    gsl_min_fminimizer_free(m);
+    TN_TRY(st);
+    double u0 = tn_tpm_direct_u_inf(p, t->h_eq);
+    t->well_depth = -u0;
+    /* K_vdW by a 5-point second difference (step 0.02 A: truncation ~1e-6 relative). */
+    double e = 0.02;
+    double up1 = tn_tpm_direct_u_inf(p, t->h_eq + e), um1 = tn_tpm_direct_u_inf(p, t->h_eq - e);
+    double up2 = tn_tpm_direct_u_inf(p, t->h_eq + 2 * e), um2 = tn_tpm_direct_u_inf(p, t->h_eq - 2 * e);
+    t->stiffness = (-up2 + 16 * up1 - 30 * u0 + 16 * um1 - um2) / (12 * e * e);
+    /* Zero crossing below h_eq. */
+    gsl_root_fsolver *r = gsl_root_fsolver_alloc(gsl_root_fsolver_brent);
+    if (!r) return tn_error(TN_ERR_NOMEM, "root solver");
+    double lo = R2 + 1.5, hi = t->h_eq;
+    if (tn_tpm_direct_u_inf(p, lo) <= 0.0 || gsl_root_fsolver_set(r, &F, lo, hi) != GSL_SUCCESS) {
+        gsl_root_fsolver_free(r);
+        return tn_error(TN_ERR_NUMERIC, "TPM: u_inf has no zero between gaps 1.5 A and %g A", hi - R2);
+    }
+    for (int it = 0; it < 100; it++) {
+        gsl_root_fsolver_iterate(r);
+        if (gsl_root_fsolver_x_upper(r) - gsl_root_fsolver_x_lower(r) < 1e-9) break;
+    }
+    t->zero_gap = gsl_root_fsolver_root(r) - R2;
+    gsl_root_fsolver_free(r);
+    return TN_OK;
+}
+
+/* ---- tables ---- */
+
+static tn_status check_params(const tn_tpm_params *p)
+{
+    if (!(p->radius > 0 && p->eps_lj > 0 && p->sigma > 0 && p->r_cut0 > 0 && p->r_cut > p->r_cut0 && p->n_sigma > 0) ||
+        p->n_angles < 8 || p->n_angles % 4 || p->n_h < 10 || p->n_x < 10 || p->n_x % 2)
+        return tn_error(TN_ERR_INPUT, "TPM: invalid table parameters (R %g A, r_c %g A, %d angles, %d x %d grid)",
+                        p->radius, p->r_cut, p->n_angles, p->n_h, p->n_x);
+    return TN_OK;
+}
+
+static void table_geometry(const tn_tpm_params *p, double *h_max, double *x_max)
+{
+    *h_max = 2.0 * p->radius + p->r_cut;
+    *x_max = p->r_cut + 0.25;
+}
+
+/* Computes the node values: u_inf (n_h + 1) and u_s ((n_h + 1) x (n_x + 1)), spec 2.3 with the
+ * corner rule (linear extrapolation in h into the overlap corner). */
+static tn_status compute_nodes(const tn_tpm_params *p, double *u_inf, double *u_semi)
+{
+    double h_max, x_max;
+    table_geometry(p, &h_max, &x_max);
+    const int nh = p->n_h, nx = p->n_x, K = nx / 2;
+    const double dh = h_max / nh, dx = 2.0 * x_max / nx;
+    const int i_a = 1 + (int)floor((2.0 * p->radius + 0.25) / dh);
+    const int j_a = (int)floor((x_max - 0.5) / dx) - 1;
+    if (i_a + 1 > nh) return tn_error(TN_ERR_INPUT, "TPM: grid too coarse");
+    /* 3-point Gauss-Legendre per grid interval of the cumulative integral in s. */
+    static const double gl_x[3] = {-0.7745966692414834, 0.0, 0.7745966692414834};
+    static const double gl_w[3] = {0.5555555555555556, 0.8888888888888888, 0.5555555555555556};
+    tn_status status = TN_OK;
+#pragma omp parallel for schedule(dynamic, 4)
+    for (int i = 0; i <= nh; i++) {
+        double *row = u_semi + (size_t)i * (nx + 1);
+        if (i == nh) { /* h = 2R + r_c: beyond every pair */
+            for (int j = 0; j <= nx; j++) row[j] = 0.0;
+            u_inf[i] = 0.0;
+            continue;
+        }
+        circle_pairs cp;
+        if (circle_pairs_make(p, i * dh, &cp) != TN_OK) {
+#pragma omp atomic write
+            status = TN_ERR_NOMEM;
+            continue;
+        }
+        int overlap_row = i < i_a;
+        int k_min = overlap_row ? K - j_a : 0;
+        /* tail[k] = int_{s_k}^{s_K} f ds, s_k = k dx */
+        double *tail = malloc((size_t)(K + 1) * sizeof *tail);
+        if (!tail) {
+            circle_pairs_free(&cp);
+#pragma omp atomic write
+            status = TN_ERR_NOMEM;
+            continue;
+        }
+        tail[K] = 0.0;
+        for (int k = K - 1; k >= k_min; k--) {
+            double mid = (k + 0.5) * dx, acc = 0.0;
+            for (int q = 0; q < 3; q++) acc += gl_w[q] * section_density(p, &cp, mid + 0.5 * dx * gl_x[q]);
+            tail[k] = tail[k + 1] + 0.5 * dx * acc;
+        }
+        if (overlap_row) {
+            for (int j = 0; j <= j_a; j++) row[j] = tail[K - j];
+        } else {
+            double total = 2.0 * tail[0];
+            u_inf[i] = total;
+            for (int j = 0; j <= K; j++) row[j] = tail[K - j];        /* x = -s: behind the end */
+            for (int j = K + 1; j <= nx; j++) row[j] = total - tail[j - K]; /* complementarity */
+        }
+        free(tail);
+        circle_pairs_free(&cp);
+    }
+    if (status != TN_OK) return tn_error(status, "TPM: out of memory while computing tables");
+    /* Corner rule: overlapping rows, columns j > j_a, and u_inf below i_a. */
+    for (int i = 0; i < i_a; i++) {
+        const double *ra = u_semi + (size_t)i_a * (nx + 1), *rb = u_semi + (size_t)(i_a + 1) * (nx + 1);
+        double *row = u_semi + (size_t)i * (nx + 1);
+        for (int j = j_a + 1; j <= nx; j++) row[j] = ra[j] + (i - i_a) * (rb[j] - ra[j]);
+        u_inf[i] = u_inf[i_a] + (i - i_a) * (u_inf[i_a + 1] - u_inf[i_a]);
+    }
+    return TN_OK;
+}
+
+static tn_status build_splines(tn_tpm_table *t, const double *u_inf, const double *u_semi)
+{
+    const tn_tpm_params *p = &t->params;
+    table_geometry(p, &t->h_max, &t->x_max);
+    double dh = t->h_max / p->n_h, dx = 2.0 * t->x_max / p->n_x;
+    TN_TRY(tn_cubic1d_build(&t->u_inf, p->n_h + 1, 0.0, dh, u_inf));
+    return tn_bicubic_build(&t->u_semi, p->n_h + 1, p->n_x + 1, 0.0, dh, -t->x_max, dx, u_semi);
+}
+
+tn_status tn_tpm_table_build(const tn_tpm_params *p, tn_tpm_table *t)
+{
+    memset(t, 0, sizeof *t);
+    TN_TRY(check_params(p));
+    t->params = *p;
+    size_t n_semi = (size_t)(p->n_h + 1) * (p->n_x + 1);
+    double *u_inf = malloc((size_t)(p->n_h + 1) * sizeof *u_inf), *u_semi = malloc(n_semi * sizeof *u_semi);
+    tn_status st = (u_inf && u_semi) ? TN_OK : tn_error(TN_ERR_NOMEM, "TPM tables");
+    if (st == TN_OK) st = compute_nodes(p, u_inf, u_semi);
+    if (st == TN_OK) st = build_splines(t, u_inf, u_semi);
+    free(u_inf);
+    free(u_semi);
+    if (st == TN_OK) st = characteristic_numbers(t);
+    if (st != TN_OK) tn_tpm_table_free(t);
+    return st;
+}
+
+void tn_tpm_table_free(tn_tpm_table *t)
+{
+    tn_cubic1d_free(&t->u_inf);
+    tn_bicubic_free(&t->u_semi);
+}
+
+/* ---- disk cache ---- */
+
+static const char TPM_MAGIC[8] = {'T', 'N', 'T', 'P', 'M', '\n', '\0', '1'};
+
+/* Parameters as a padding-free record: what the cache key and the file header hold. */
+typedef struct {
+    double d[6];
+    int32_t n[4];
+} packed_params;
+
+static packed_params pack_params(const tn_tpm_params *p)
+{
+    packed_params k = {{p->radius, p->eps_lj, p->sigma, p->r_cut0, p->r_cut, p->n_sigma},
+                       {p->n_angles, p->n_h, p->n_x, 3 /* quadrature scheme: GL3 per x interval */}};
+    return k;
+}
+
+static uint64_t params_hash(const tn_tpm_params *p)
+{
+    uint64_t h = TN_FNV1A_INIT;
+    packed_params k = pack_params(p);
+    tn_fnv1a(&h, &k, sizeof k);
+    return h;
+}
+
+static void cache_file_name(const tn_tpm_params *p, const char *dir, char *out, size_t n)
+{
+    snprintf(out, n, "%s/tpm_R%.5f_%016llx.table", dir, p->radius, (unsigned long long)params_hash(p));
+}
+
+static const char *default_cache_dir(char *buffer, size_t n)
+{
+    const char *env = getenv("TUBENET_CACHE_DIR");
+    if (env && *env) return env;
+    const char *home = getenv("HOME");
+    if (!home || !*home) return NULL;
+    snprintf(buffer, n, "%s/.cache/tubenet", home);
+    return buffer;
+}
+
+static void make_dirs(const char *dir)
+{
+    char path[1024];
+    snprintf(path, sizeof path, "%s", dir);
+    for (char *c = path + 1; *c; c++)
+        if (*c == '/') {
+            *c = '\0';
+            mkdir(path, 0755);
+            *c = '/';
+        }
+    mkdir(path, 0755);
+}
+
+/* Returns TN_OK only for a file with exactly these parameters and a valid checksum. */
+static tn_status cache_read(const char *path, const tn_tpm_params *p, tn_tpm_table *t)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) return TN_ERR_IO;
+    char magic[8];
+    packed_params stored, wanted = pack_params(p);
+    double numbers[4];
+    uint64_t hash = TN_FNV1A_INIT, checksum;
+    size_t n_inf = (size_t)p->n_h + 1, n_semi = n_inf * ((size_t)p->n_x + 1);
+    double *u_inf = malloc(n_inf * sizeof *u_inf), *u_semi = malloc(n_semi * sizeof *u_semi);
+    tn_status st = TN_ERR_CORRUPT;
+    if (u_inf && u_semi && fread(magic, 1, 8, f) == 8 && memcmp(magic, TPM_MAGIC, 8) == 0 &&
+        fread(&stored, sizeof stored, 1, f) == 1 && memcmp(&stored, &wanted, sizeof stored) == 0 &&
+        fread(numbers, sizeof numbers, 1, f) == 1 && fread(u_inf, sizeof *u_inf, n_inf, f) == n_inf &&
+        fread(u_semi, sizeof *u_semi, n_semi, f) == n_semi && fread(&checksum, sizeof checksum, 1, f) == 1) {
+        tn_fnv1a(&hash, magic, 8);
+        tn_fnv1a(&hash, &stored, sizeof stored);
+        tn_fnv1a(&hash, numbers, sizeof numbers);
+        tn_fnv1a(&hash, u_inf, n_inf * sizeof *u_inf);
+        tn_fnv1a(&hash, u_semi, n_semi * sizeof *u_semi);
+        char extra;
+        if (hash == checksum && fread(&extra, 1, 1, f) == 0) st = TN_OK;
+    }
+    fclose(f);
+    if (st == TN_OK) {
+        memset(t, 0, sizeof *t);
+        t->params = *p;
+        st = build_splines(t, u_inf, u_semi);
+        t->h_eq = numbers[0];
+        t->well_depth = numbers[1];
+        t->zero_gap = numbers[2];
+        t->stiffness = numbers[3];
+    }
+    free(u_inf);
+    free(u_semi);
+    return st;
+}
+
+static tn_status cache_write(const char *path, const tn_tpm_table *t)
+{
+    tn_atomic_file f;
+    TN_TRY(tn_atomic_open(&f, path));
+    packed_params key = pack_params(&t->params);
+    double numbers[4] = {t->h_eq, t->well_depth, t->zero_gap, t->stiffness};
+    uint64_t hash = TN_FNV1A_INIT;
+    size_t n_semi = (size_t)t->u_semi.nx * t->u_semi.ny;
+    tn_fnv1a(&hash, TPM_MAGIC, 8);
+    tn_fnv1a(&hash, &key, sizeof key);
+    tn_fnv1a(&hash, numbers, sizeof numbers);
+    tn_fnv1a(&hash, t->u_inf.f, (size_t)t->u_inf.n * sizeof(double));
+    tn_fnv1a(&hash, t->u_semi.f, n_semi * sizeof(double));
+    fwrite(TPM_MAGIC, 1, 8, f.file);
+    fwrite(&key, sizeof key, 1, f.file);
+    fwrite(numbers, sizeof numbers, 1, f.file);
+    fwrite(t->u_inf.f, sizeof(double), (size_t)t->u_inf.n, f.file);
+    fwrite(t->u_semi.f, sizeof(double), n_semi, f.file);
+    fwrite(&hash, sizeof hash, 1, f.file);
+    return tn_atomic_commit(&f);
+}
+
+tn_status tn_tpm_table_load_or_build(const tn_tpm_params *p, const char *cache_dir, tn_tpm_table *t,
+                                     int *from_cache, char *cache_path, size_t cache_path_size)
+{
+    TN_TRY(check_params(p));
+    char dir_buffer[768], path[1024] = "";
+    const char *dir = cache_dir ? cache_dir : default_cache_dir(dir_buffer, sizeof dir_buffer);
+    if (from_cache) *from_cache = 0;
+    if (dir) {
+        cache_file_name(p, dir, path, sizeof path);
+        if (cache_read(path, p, t) == TN_OK) {
+            if (from_cache) *from_cache = 1;
+            if (cache_path) snprintf(cache_path, cache_path_size, "%s", path);
+            return TN_OK;
+        }
+    }
+    TN_TRY(tn_tpm_table_build(p, t));
+    if (dir) {
+        make_dirs(dir);
+        /* A cache that cannot be written is not an error: the tables are in memory. */
+        if (cache_write(path, t) != TN_OK) path[0] = '\0';
+    }
+    if (cache_path) snprintf(cache_path, cache_path_size, "%s", path);
+    return TN_OK;
+}

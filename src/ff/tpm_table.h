@@ -1,0 +1,74 @@
+/* Parallel-tube potential densities of the tubular potential method (spec Section 2; seed
+ * Eqs. 2.12-2.14, 2.20): u_inf(h), the energy per unit length of two parallel infinite tubes at
+ * axis distance h, and u_s(h, x), the density on a cross-section of tube 1 at axial offset x from
+ * the end of a parallel semi-infinite tube 2 (x > 0: inside its span). Computed by quadrature of
+ * the smoothly cut carbon LJ potential over both tube surfaces, tabulated on uniform grids with
+ * C1 cubic interpolation, and cached on disk keyed by every parameter. */
+#ifndef TN_FF_TPM_TABLE_H
+#define TN_FF_TPM_TABLE_H
+#include "core/spline.h"
+#include <stddef.h>
+
+typedef struct {
+    double radius;      /* R [A], one radius per table set */
+    double eps_lj;      /* C-C LJ well depth [eV], 0.00284 (AIREBO) */
+    double sigma;       /* C-C LJ length [A], 3.4 */
+    double r_cut0;      /* start of the cubic cutoff S(tau) [A], 2.16 sigma */
+    double r_cut;       /* end of the cutoff [A], 3 sigma */
+    double n_sigma;     /* surface atom density [1/A^2] */
+    int n_angles;       /* quadrature points per circle (periodic rule), multiple of 4 */
+    int n_h, n_x;       /* table grid intervals along h and x */
+} tn_tpm_params;
+
+typedef struct {
+    tn_tpm_params params;
+    double h_max;          /* 2R + r_cut: u = 0 beyond [A] */
+    double x_max;          /* r_cut + 0.25 A: x is clamped to [-x_max, x_max] */
+    tn_cubic1d u_inf;      /* u_inf(h) [eV/A], h in [0, h_max] */
+    tn_bicubic u_semi;     /* u_s(h, x) [eV/A] */
+    /* Characteristic numbers from direct quadrature (spec 2.4). */
+    double h_eq;           /* axis distance of the minimum of u_inf [A] */
+    double well_depth;     /* -u_inf(h_eq) [eV/A] */
+    double zero_gap;       /* gap where u_inf = 0 [A] */
+    double stiffness;      /* K_vdW = d2u_inf/dh2 at h_eq [eV/A^3] */
+} tn_tpm_table;
+
+/* Parameters of spec 1.1-1.2 for radius R: n_angles from a 0.5 A arc spacing, 1000 x 1000 grid. */
+tn_tpm_params tn_tpm_default_params(double radius);
+
+/* Direct quadrature (no table): u_inf(h) and u_s(h, x) [eV/A]. */
+double tn_tpm_direct_u_inf(const tn_tpm_params *p, double h);
+double tn_tpm_direct_u_semi(const tn_tpm_params *p, double h, double x);
+
+/* Computes the tables (seconds; OpenMP parallel). */
+tn_status tn_tpm_table_build(const tn_tpm_params *p, tn_tpm_table *table);
+
+/* Loads the tables from cache_dir if a file with exactly these parameters exists and passes its
+ * checksum; otherwise builds them and writes the cache atomically (a corrupt or mismatched file
+ * is rebuilt, never trusted). cache_dir NULL: $TUBENET_CACHE_DIR, else $HOME/.cache/tubenet, else
+ * no caching. *from_cache (may be NULL) tells which happened. */
+tn_status tn_tpm_table_load_or_build(const tn_tpm_params *p, const char *cache_dir, tn_tpm_table *table,
+                                     int *from_cache, char *cache_path, size_t cache_path_size);
+
+void tn_tpm_table_free(tn_tpm_table *table);
+
+/* Interpolated densities and their derivatives (may be NULL). Zero for h >= h_max. */
+static inline double tn_tpm_u_inf(const tn_tpm_table *t, double h, double *du_dh)
+{
+    if (h >= t->h_max) {
+        if (du_dh) *du_dh = 0.0;
+        return 0.0;
+    }
+    return tn_cubic1d_eval(&t->u_inf, h, du_dh);
+}
+
+static inline double tn_tpm_u_semi(const tn_tpm_table *t, double h, double x, double *du_dh, double *du_dx)
+{
+    if (h >= t->h_max) {
+        if (du_dh) *du_dh = 0.0;
+        if (du_dx) *du_dx = 0.0;
+        return 0.0;
+    }
+    return tn_bicubic_eval(&t->u_semi, h, x, du_dh, du_dx);
+}
+#endif
