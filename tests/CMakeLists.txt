@@ -14,8 +14,14 @@ tubenet_test(test_io)
 
 # Command-line tests (release build only).
 if(NOT TUBENET_SANITIZE)
-  foreach(case energy errors resume lammps)
+  foreach(case energy errors resume lammps tpm)
     add_test(NAME cli_${case} COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:tubenet> ${case})
     set_tests_properties(cli_${case} PROPERTIES LABELS "cli" TIMEOUT 300 SKIP_RETURN_CODE 77)
   endforeach()
+endif()
+
+tubenet_test(test_tpm_table)
+if(NOT TUBENET_SANITIZE)
+  add_test(NAME test_tpm_table_full COMMAND test_tpm_table full)
+  set_tests_properties(test_tpm_table_full PROPERTIES LABELS "physics" TIMEOUT 600)
 endif()

@@ -40,7 +40,7 @@ errors)
     grep -q "none.sample" "$W/err" || fail "missing file message: $(cat "$W/err")"
     "$TN" energy "$W/bad.sample" --frobnicate 2> "$W/err"; [ $? -eq 2 ] || fail "unknown option must exit 2"
     "$TN" nosuchcommand 2> /dev/null; [ $? -eq 2 ] || fail "unknown command must exit 2"
-    for c in energy md build-tube convert; do "$TN" $c --help > /dev/null || fail "$c --help"; done
+    for c in energy md build-tube convert tpm-table; do "$TN" $c --help > /dev/null || fail "$c --help"; done
     ;;
 resume)
     # A run killed at step 200 and resumed matches a straight run bit for bit (sample, log, dump).
@@ -75,6 +75,19 @@ lammps)
     "$TN" convert "$W/film.sample" "$W/film2.data" > /dev/null || fail "convert to data"
     out2=$("$TN" energy "$W/film2.data" --chirality 10,10 --periodic xy --json) || fail "energy on converted"
     echo "$out2" | grep -q '"nodes": 2040' || fail "converted node count: $out2"
+    ;;
+tpm)
+    # Tubular-potential tables of (26,0): the dissertation's numbers (Section 2.2.2) through the CLI;
+    # the second call reads the cache.
+    out=$("$TN" tpm-table --chirality 26,0 --cache-dir "$W/cache" --json --csv "$W/u.csv") || fail "tpm-table"
+    close "$(echo "$out" | json_get well_depth_eV_per_A)" 0.123 1.5e-4 || fail "well depth: $out"
+    close "$(echo "$out" | json_get equilibrium_gap_A)" 3.15 0.005 || fail "equilibrium gap: $out"
+    close "$(echo "$out" | json_get zero_energy_gap_A)" 2.686 0.005 || fail "zero-energy gap: $out"
+    close "$(echo "$out" | json_get stiffness_eV_per_A3)" 0.4585 0.0025 || fail "stiffness: $out"
+    echo "$out" | grep -q '"from_cache": 0' || fail "first call should compute: $out"
+    out=$("$TN" tpm-table --chirality 26,0 --cache-dir "$W/cache" --json) || fail "tpm-table (cached)"
+    echo "$out" | grep -q '"from_cache": 1' || fail "second call should read the cache: $out"
+    [ "$(wc -l < "$W/u.csv")" -gt 700 ] || fail "u_inf curve too short"
     ;;
 *)
     fail "unknown case"
