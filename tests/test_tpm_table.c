@@ -162,6 +162,40 @@ static void test_full_tables(void)
         }
         printf("    table vs direct quadrature near the minimum: %.2e relative\n", worst);
         CHECK(worst < 1e-4, "table interpolation error %.2e", worst);
+        /* A(h): knots of spec 3.2 (independent codes agree to 0.002) and the table-E values. */
+        static const double knots1010[21] = {1.3871, 1.3543, 1.3235, 1.2945, 1.2672, 1.2493, 1.2496, 1.2445, 1.2371, 1.2300, 1.2236,
+                                             1.2181, 1.2132, 1.2090, 1.2053, 1.2017, 1.1982, 1.1949, 1.1917, 1.1887, 1.1861};
+        static const double knots260[21] = {1.3951, 1.3709, 1.3477, 1.3256, 1.3045, 1.2902, 1.2903, 1.2856, 1.2789, 1.2723, 1.2664,
+                                            1.2611, 1.2564, 1.2521, 1.2483, 1.2446, 1.2410, 1.2374, 1.2340, 1.2309, 1.2277};
+        const double *knots = cases[c].n1 == 10 ? knots1010 : knots260;
+        CHECK(t.n_a_knots == 21, "A(h) has %d knots", t.n_a_knots);
+        double worst_a = 0;
+        for (int k = 0; k < t.n_a_knots && k < 21; k++) worst_a = fmax(worst_a, fabs(t.a_knot_value[k] - knots[k]));
+        printf("    A(h) knots: max deviation from spec 3.2 %.1e; A at table-E gap %.5f\n", worst_a,
+               tn_tpm_correction_a(&t, 2 * p.radius + (cases[c].n1 == 10 ? 3.14 : 3.15), NULL));
+        CHECK(worst_a < 0.002, "A(h) knots deviate by %g", worst_a);
+        CHECK_CLOSE(tn_tpm_correction_a(&t, 2 * p.radius + (cases[c].n1 == 10 ? 3.14 : 3.15), NULL),
+                    cases[c].n1 == 10 ? 1.24931 : 1.29023, 1e-4, 0);
+        CHECK_CLOSE(tn_tpm_correction_a(&t, 2 * p.radius + 0.5, NULL), knots[0], 0, 0.002); /* constant below H_A0 */
+        /* G(h, X) against Simpson integration of the u_inf spline, and its derivatives. */
+        double worst_g = 0, worst_dg = 0, hg = t.h_eq + 0.3;
+        for (double X = -14.0; X <= 14.0; X += 1.75) {
+            int n = 4000;
+            double simpson = 0;
+            for (int q = 0; q <= n; q++) {
+                double s = X * q / n, w = (q == 0 || q == n) ? 1 : (q % 2 ? 4 : 2);
+                simpson += w * tn_tpm_u_inf(&t, sqrt(hg * hg + s * s), NULL);
+            }
+            simpson *= X / n / 3.0;
+            double dgh, dgx, e = 1e-5;
+            worst_g = fmax(worst_g, fabs(tn_tpm_g(&t, hg, X, &dgh, &dgx) - simpson));
+            double fdh = (tn_tpm_g(&t, hg + e, X, NULL, NULL) - tn_tpm_g(&t, hg - e, X, NULL, NULL)) / (2 * e);
+            double fdx = (tn_tpm_g(&t, hg, X + e, NULL, NULL) - tn_tpm_g(&t, hg, X - e, NULL, NULL)) / (2 * e);
+            worst_dg = fmax(worst_dg, fmax(fabs(fdh - dgh), fabs(fdx - dgx)));
+        }
+        printf("    G(h, X): |G - Simpson| <= %.1e eV, derivatives vs FD <= %.1e\n", worst_g, worst_dg);
+        CHECK(worst_g < 1e-7, "G deviates from its integral by %g eV", worst_g);
+        CHECK(worst_dg < 1e-6, "G derivatives deviate by %g", worst_dg);
         check_identities(&t, cases[c].n1 == 10 ? "(10,10) production" : "(26,0) production");
         check_derivatives(&t, "production");
         tn_tpm_table_free(&t);

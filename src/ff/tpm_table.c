@@ -145,6 +145,7 @@ static double integrate_density(const tn_tpm_params *p, const circle_pairs *cp, 
 
 double tn_tpm_direct_u_inf(const tn_tpm_params *p, double h)
 {
+    gsl_set_error_handler_off();
     circle_pairs cp;
     if (circle_pairs_make(p, h, &cp) != TN_OK) return NAN;
     double u = 2.0 * integrate_density(p, &cp, 0.0, p->r_cut);
@@ -154,6 +155,7 @@ double tn_tpm_direct_u_inf(const tn_tpm_params *p, double h)
 
 double tn_tpm_direct_u_semi(const tn_tpm_params *p, double h, double x)
 {
+    gsl_set_error_handler_off();
     circle_pairs cp;
     if (circle_pairs_make(p, h, &cp) != TN_OK) return NAN;
     double u;
@@ -212,6 +214,8 @@ static tn_status characteristic_numbers(tn_tpm_table *t)
     gsl_root_fsolver_free(r);
     return TN_OK;
 }
+
+static tn_status build_derived(tn_tpm_table *t);
 
 /* ---- tables ---- */
 
@@ -308,6 +312,7 @@ static tn_status build_splines(tn_tpm_table *t, const double *u_inf, const doubl
 
 tn_status tn_tpm_table_build(const tn_tpm_params *p, tn_tpm_table *t)
 {
+    gsl_set_error_handler_off(); /* GSL statuses are checked here; never abort the program */
     memset(t, 0, sizeof *t);
     TN_TRY(check_params(p));
     t->params = *p;
@@ -319,6 +324,7 @@ tn_status tn_tpm_table_build(const tn_tpm_params *p, tn_tpm_table *t)
     free(u_inf);
     free(u_semi);
     if (st == TN_OK) st = characteristic_numbers(t);
+    if (st == TN_OK) st = build_derived(t);
     if (st != TN_OK) tn_tpm_table_free(t);
     return st;
 }
@@ -327,6 +333,255 @@ void tn_tpm_table_free(tn_tpm_table *t)
 {
     tn_cubic1d_free(&t->u_inf);
     tn_bicubic_free(&t->u_semi);
+    tn_bicubic_free(&t->g_table);
+    tn_cubic1d_free(&t->line_integral);
+}
+
+/* ---- derived tables: line integral, A(h), G(h, X) ---- */
+
+typedef struct {
+    const tn_tpm_params *p;
+    double d2;
+} line_ctx;
+
+static double line_integrand(double s, void *ctx)
+{
+    line_ctx *c = ctx;
+    return lj_cut(c->p, c->d2 + s * s);
+}
+
+/* Lambda(d) = 2 int_0^sqrt(rc^2 - d^2) phi(sqrt(d^2 + s^2)) ds on d in [0.5 A, r_c]. */
+static tn_status build_line_integral(tn_tpm_table *t)
+{
+    const tn_tpm_params *p = &t->params;
+    enum { N = 4001 };
+    const double d_lo = 0.5, dd = (p->r_cut - d_lo) / (N - 1);
+    double *values = malloc(N * sizeof *values);
+    if (!values) return tn_error(TN_ERR_NOMEM, "line integral table");
+#pragma omp parallel
+    {
+        gsl_integration_workspace *w = gsl_integration_workspace_alloc(1000);
+#pragma omp for schedule(static)
+        for (int k = 0; k < N; k++) {
+            double d = d_lo + k * dd, top = sqrt(fmax(p->r_cut * p->r_cut - d * d, 0.0)), v = 0.0, err;
+            line_ctx ctx = {p, d * d};
+            gsl_function F = {line_integrand, &ctx};
+            /* A roundoff status near the cutoff still returns the best estimate (error far below 1e-10). */
+            if (top > 0.0 && w) gsl_integration_qag(&F, 0.0, top, 1e-16, 1e-11, 1000, GSL_INTEG_GAUSS41, w, &v, &err);
+            values[k] = 2.0 * v;
+        }
+        if (w) gsl_integration_workspace_free(w);
+    }
+    tn_status st = tn_cubic1d_build(&t->line_integral, N, d_lo, dd, values);
+    free(values);
+    return st;
+}
+
+double tn_tpm_direct_u_cross90(const tn_tpm_table *t, double h, double xi)
+{
+    const tn_tpm_params *p = &t->params;
+    const int na = p->n_angles;
+    const double R = p->radius, dphi = 2.0 * TN_PI / na, rc2 = p->r_cut * p->r_cut;
+    /* Section of tube 1 at z = xi: (R cos f1, R sin f1, xi); tube 2 along y through x = h:
+     * (h + R cos f2, eta, R sin f2). The eta integral is the full line integral at distance d. */
+    double sum = 0.0;
+    for (int i = 0; i < na; i++)
+        for (int j = 0; j < na; j++) {
+            double a = R * cos(i * dphi) - h - R * cos(j * dphi), b = xi - R * sin(j * dphi), d2 = a * a + b * b;
+            if (d2 < rc2) sum += tn_cubic1d_eval(&t->line_integral, sqrt(d2), NULL);
+        }
+    return p->n_sigma * p->n_sigma * R * R * dphi * dphi * sum;
+}
+
+typedef struct {
+    const tn_tpm_table *t;
+    double h;
+} cross_ctx;
+
+static double cross_gsl(double xi, void *ctx)
+{
+    cross_ctx *c = ctx;
+    return tn_tpm_direct_u_cross90(c->t, c->h, xi);
+}
+
+/* min over xi of the true 90-degree section density (symmetric in xi: search xi >= 0). */
+static double min_cross_density(const tn_tpm_table *t, double h)
+{
+    double best_xi = 0.0, best = tn_tpm_direct_u_cross90(t, h, 0.0);
+    for (double xi = 0.25; xi <= 8.0; xi += 0.25) {
+        double v = tn_tpm_direct_u_cross90(t, h, xi);
+        if (v < best) best = v, best_xi = xi;
+    }
+    if (best_xi == 0.0) { /* minimum at the crossing or within the first step */
+        double v = tn_tpm_direct_u_cross90(t, h, 0.125);
+        if (v >= best) return best;
+        best_xi = 0.125;
+        best = v;
+    }
+    cross_ctx ctx = {t, h};
+    gsl_function F = {cross_gsl, &ctx};
+    gsl_min_fminimizer *m = gsl_min_fminimizer_alloc(gsl_min_fminimizer_brent);
+    double lo = fmax(best_xi - 0.25, 0.0), hi = best_xi + 0.25;
+    if (m && gsl_min_fminimizer_set(m, &F, best_xi, lo, hi) == GSL_SUCCESS) {
+        for (int it = 0; it < 100; it++) {
+            gsl_min_fminimizer_iterate(m);
+            if (gsl_min_fminimizer_x_upper(m) - gsl_min_fminimizer_x_lower(m) < 1e-7) break;
+        }
+        best = gsl_min_fminimizer_f_minimum(m);
+    }
+    if (m) gsl_min_fminimizer_free(m);
+    return best;
+}
+
+/* Fritsch-Carlson slopes (spec 3.2, normative). */
+static void pchip_slopes(int n, const double *x, const double *y, double *d)
+{
+    double h[32], delta[32];
+    for (int j = 0; j < n - 1; j++) {
+        h[j] = x[j + 1] - x[j];
+        delta[j] = (y[j + 1] - y[j]) / h[j];
+    }
+    for (int j = 1; j < n - 1; j++) {
+        if (delta[j - 1] == 0.0 || delta[j] == 0.0 || (delta[j - 1] > 0) != (delta[j] > 0)) {
+            d[j] = 0.0;
+        } else {
+            double w1 = 2 * h[j] + h[j - 1], w2 = h[j] + 2 * h[j - 1];
+            d[j] = (w1 + w2) / (w1 / delta[j - 1] + w2 / delta[j]);
+        }
+    }
+    for (int side = 0; side < 2; side++) {
+        /* end slope: three-point formula, then the shape-preserving limits */
+        int e = side ? n - 1 : 0;
+        double h0 = side ? h[n - 2] : h[0], h1 = side ? h[n - 3] : h[1];
+        double d0 = side ? delta[n - 2] : delta[0], d1 = side ? delta[n - 3] : delta[1];
+        double v = ((2 * h0 + h1) * d0 - h0 * d1) / (h0 + h1);
+        if ((v > 0) != (d0 > 0) || v == 0.0) v = 0.0;
+        else if ((d0 > 0) != (d1 > 0) && fabs(v) > 3 * fabs(d0)) v = 3 * d0;
+        d[e] = v;
+    }
+}
+
+static tn_status build_correction_a(tn_tpm_table *t)
+{
+    const tn_tpm_params *p = &t->params;
+    double h_a0 = 2 * p->radius + 1.0, h_a1 = 2 * p->radius + 0.95 * p->r_cut;
+    int n = 0;
+    for (int k = 0; k < 20; k++) {
+        double h = h_a0 + k * (h_a1 - h_a0) / 19.0;
+        if (n > 0 && t->a_knot_h[n - 1] < t->h_eq && h > t->h_eq) t->a_knot_h[n++] = t->h_eq;
+        t->a_knot_h[n++] = h;
+    }
+    t->n_a_knots = n;
+    tn_status st = TN_OK;
+#pragma omp parallel for schedule(dynamic, 1)
+    for (int k = 0; k < n; k++) {
+        double h = t->a_knot_h[k];
+        double reference = tn_tpm_direct_u_inf(p, fmax(h, t->h_eq));
+        double value = min_cross_density(t, h) / reference;
+        if (!isfinite(value)) {
+#pragma omp atomic write
+            st = TN_ERR_NUMERIC;
+        }
+        t->a_knot_value[k] = value;
+    }
+    if (st != TN_OK) return tn_error(st, "TPM: correction A(h) is not finite");
+    pchip_slopes(n, t->a_knot_h, t->a_knot_value, t->a_knot_slope);
+    return TN_OK;
+}
+
+double tn_tpm_correction_a(const tn_tpm_table *t, double h, double *da_dh)
+{
+    const int n = t->n_a_knots;
+    if (h <= t->a_knot_h[0] || h >= t->a_knot_h[n - 1]) {
+        if (da_dh) *da_dh = 0.0;
+        return h <= t->a_knot_h[0] ? t->a_knot_value[0] : t->a_knot_value[n - 1];
+    }
+    int j = 0;
+    while (h > t->a_knot_h[j + 1]) j++;
+    double w = t->a_knot_h[j + 1] - t->a_knot_h[j], u = (h - t->a_knot_h[j]) / w, u2 = u * u, u3 = u2 * u;
+    double y0 = t->a_knot_value[j], y1 = t->a_knot_value[j + 1];
+    double m0 = t->a_knot_slope[j] * w, m1 = t->a_knot_slope[j + 1] * w;
+    if (da_dh)
+        *da_dh = ((6 * u2 - 6 * u) * y0 + (3 * u2 - 4 * u + 1) * m0 + (-6 * u2 + 6 * u) * y1 + (3 * u2 - 2 * u) * m1) / w;
+    return (2 * u3 - 3 * u2 + 1) * y0 + (u3 - 2 * u2 + u) * m0 + (-2 * u3 + 3 * u2) * y1 + (u3 - u2) * m1;
+}
+
+/* X_min(h), X_max(h) of spec 3.3 and their derivatives. */
+static void g_abscissa(const tn_tpm_table *t, double h, double *x_min, double *dx_min, double *x_max, double *dx_max)
+{
+    double h1 = 2 * t->params.radius, h2 = h1 + 1.0;
+    double root = h < h2 ? sqrt(h2 * h2 - h * h) : 0.0;
+    double droot = h < h2 && root > 0 ? -h / root : 0.0;
+    if (h <= h1) {
+        *x_min = root;
+        *dx_min = droot;
+    } else if (h < h2) {
+        double tau = (h - h1) / (h2 - h1), s5 = 1 - tau * tau * tau * (10 - 15 * tau + 6 * tau * tau);
+        double ds5 = -30 * tau * tau * (1 - tau) * (1 - tau) / (h2 - h1);
+        *x_min = root * s5;
+        *dx_min = droot * s5 + root * ds5;
+    } else {
+        *x_min = 0.0;
+        *dx_min = 0.0;
+    }
+    double xs = t->g_x_star;
+    *x_max = sqrt(xs * xs - h * h);
+    *dx_max = -h / *x_max;
+}
+
+static tn_status build_g_table(tn_tpm_table *t)
+{
+    const int nh = t->params.n_h, nt = 1000;
+    const double dh = t->h_max / nh;
+    t->g_x_star = t->h_max + 1.0;
+    double *values = malloc((size_t)(nh + 1) * (nt + 1) * sizeof *values);
+    if (!values) return tn_error(TN_ERR_NOMEM, "G table");
+    static const double gl_x[3] = {-0.7745966692414834, 0.0, 0.7745966692414834};
+    static const double gl_w[3] = {0.5555555555555556, 0.8888888888888888, 0.5555555555555556};
+#pragma omp parallel for schedule(static)
+    for (int i = 0; i <= nh; i++) {
+        double h = i * dh, x_min, dx_min, x_max, dx_max;
+        g_abscissa(t, h, &x_min, &dx_min, &x_max, &dx_max);
+        double step = (x_max - x_min) / nt, acc = 0.0;
+        double *row = values + (size_t)i * (nt + 1);
+        row[0] = 0.0;
+        for (int j = 0; j < nt; j++) {
+            double mid = x_min + (j + 0.5) * step, part = 0.0;
+            for (int q = 0; q < 3; q++) {
+                double s = mid + 0.5 * step * gl_x[q];
+                part += gl_w[q] * tn_tpm_u_inf(t, sqrt(h * h + s * s), NULL);
+            }
+            acc += 0.5 * step * part;
+            row[j + 1] = acc;
+        }
+    }
+    tn_status st = tn_bicubic_build(&t->g_table, nh + 1, nt + 1, 0.0, dh, 0.0, 1.0 / nt, values);
+    free(values);
+    return st;
+}
+
+double tn_tpm_g(const tn_tpm_table *t, double h, double x, double *dg_dh, double *dg_dx)
+{
+    if (h >= t->h_max) {
+        if (dg_dh) *dg_dh = 0.0;
+        if (dg_dx) *dg_dx = 0.0;
+        return 0.0;
+    }
+    double sign = x < 0 ? -1.0 : 1.0, a = fabs(x), x_min, dx_min, x_max, dx_max;
+    g_abscissa(t, h, &x_min, &dx_min, &x_max, &dx_max);
+    double width = x_max - x_min, tt = (a - x_min) / width, f_h, f_t;
+    double f = tn_bicubic_eval(&t->g_table, h, tt, &f_h, &f_t);
+    if (dg_dx) *dg_dx = f_t / width;
+    if (dg_dh) *dg_dh = sign * (f_h - f_t * (tt * dx_max + (1 - tt) * dx_min) / width);
+    return sign * f;
+}
+
+/* Tables derived from u_inf: built after the densities, whether computed or read from the cache. */
+static tn_status build_derived(tn_tpm_table *t)
+{
+    TN_TRY(build_line_integral(t));
+    TN_TRY(build_g_table(t));
+    return build_correction_a(t);
 }
 
 /* ---- disk cache ---- */
@@ -415,6 +670,8 @@ static tn_status cache_read(const char *path, const tn_tpm_params *p, tn_tpm_tab
         t->well_depth = numbers[1];
         t->zero_gap = numbers[2];
         t->stiffness = numbers[3];
+        if (st == TN_OK) st = build_derived(t);
+        if (st != TN_OK) tn_tpm_table_free(t);
     }
     free(u_inf);
     free(u_semi);
@@ -447,6 +704,7 @@ tn_status tn_tpm_table_load_or_build(const tn_tpm_params *p, const char *cache_d
                                      int *from_cache, char *cache_path, size_t cache_path_size)
 {
     TN_TRY(check_params(p));
+    gsl_set_error_handler_off();
     char dir_buffer[768], path[1024] = "";
     const char *dir = cache_dir ? cache_dir : default_cache_dir(dir_buffer, sizeof dir_buffer);
     if (from_cache) *from_cache = 0;

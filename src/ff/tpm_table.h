@@ -26,6 +26,13 @@ typedef struct {
     double x_max;          /* r_cut + 0.25 A: x is clamped to [-x_max, x_max] */
     tn_cubic1d u_inf;      /* u_inf(h) [eV/A], h in [0, h_max] */
     tn_bicubic u_semi;     /* u_s(h, x) [eV/A] */
+    /* Correction A(h) of the segment-infinite tube approximation (spec 3.2): PCHIP through 21 knots. */
+    int n_a_knots;
+    double a_knot_h[21], a_knot_value[21], a_knot_slope[21];
+    /* G(h, X) = int_0^X u_inf(sqrt(h^2 + s^2)) ds as F(h, t) on X = X_min(h) + t (X_max(h) - X_min(h)) (spec 3.3). */
+    tn_bicubic g_table;
+    double g_x_star;       /* X* = h_max + 1 A */
+    tn_cubic1d line_integral; /* Lambda(d) = int phi(sqrt(d^2 + s^2)) ds over the whole line [eV A^-1 ... per atom pair] */
     /* Characteristic numbers from direct quadrature (spec 2.4). */
     double h_eq;           /* axis distance of the minimum of u_inf [A] */
     double well_depth;     /* -u_inf(h_eq) [eV/A] */
@@ -51,6 +58,16 @@ tn_status tn_tpm_table_load_or_build(const tn_tpm_params *p, const char *cache_d
                                      int *from_cache, char *cache_path, size_t cache_path_size);
 
 void tn_tpm_table_free(tn_tpm_table *table);
+
+/* A(h) and dA/dh (may be NULL): constant outside the knot range (spec 3.2). */
+double tn_tpm_correction_a(const tn_tpm_table *t, double h, double *da_dh);
+
+/* The true density on a cross-section of a segment crossing an infinite tube at 90 degrees, at
+ * distance xi from the crossing (direct surface quadrature) [eV/A]. */
+double tn_tpm_direct_u_cross90(const tn_tpm_table *t, double h, double xi);
+
+/* G(h, X) and its partial derivatives (may be NULL), odd in X (spec 3.3). */
+double tn_tpm_g(const tn_tpm_table *t, double h, double x, double *dg_dh, double *dg_dx);
 
 /* Interpolated densities and their derivatives (may be NULL). Zero for h >= h_max. */
 static inline double tn_tpm_u_inf(const tn_tpm_table *t, double h, double *du_dh)
