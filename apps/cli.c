@@ -1,5 +1,7 @@
 #include "cli.h"
 #include "core/error.h"
+#include "core/util.h"
+#include "ff/vdw_tpm.h"
 #include "io/lammps.h"
 #include "io/sample.h"
 #include <errno.h>
@@ -186,4 +188,39 @@ int cli_args_next(cli_args *a, const char **name, const char **value)
     }
     *value = a->argv[a->index++];
     return 1;
+}
+
+tn_status cli_forcefield_setup(cli_forcefield *c, const tn_system *sys, tn_ff_options options, int no_vdw, int quiet)
+{
+    memset(c, 0, sizeof *c);
+    tn_forcefield_init(&c->ff);
+    if (!no_vdw && sys->n_types > 0) {
+        const tn_tube_type *type = &sys->types[0];
+        for (int t = 1; t < sys->n_types; t++)
+            if (fabs(sys->types[t].radius - type->radius) > 1e-9)
+                return tn_error(TN_ERR_INPUT, "the tubular potential needs one tube radius; the sample has (%d,%d) and (%d,%d)",
+                                type->n1, type->n2, sys->types[t].n1, sys->types[t].n2);
+        tn_tpm_params p = tn_tpm_default_params(type->radius);
+        int from_cache = 0;
+        char path[1024];
+        double t0 = tn_wall_time();
+        TN_TRY(tn_tpm_table_load_or_build(&p, NULL, &c->table, &from_cache, path, sizeof path));
+        c->have_table = 1;
+        if (!quiet && !from_cache)
+            fprintf(stderr, "tubenet: computed tubular-potential tables for (%d,%d) in %.1f s%s%s\n", type->n1, type->n2,
+                    tn_wall_time() - t0, path[0] ? ", cached in " : "", path);
+        options.tpm_table = &c->table;
+        double cutoff = tn_vdw_tpm_list_cutoff(&c->table, sys);
+        TN_TRY(tn_neigh_init(&c->neigh, cutoff, 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
+        c->have_neigh = 1;
+    }
+    return tn_forcefield_standard(&c->ff, &options);
+}
+
+void cli_forcefield_destroy(cli_forcefield *c)
+{
+    tn_forcefield_destroy(&c->ff);
+    if (c->have_table) tn_tpm_table_free(&c->table);
+    if (c->have_neigh) tn_neigh_destroy(&c->neigh);
+    memset(c, 0, sizeof *c);
 }

@@ -3,6 +3,7 @@
 #define TN_APPS_CLI_H
 #include "core/units.h"
 #include "ff/standard.h"
+#include "neigh/neigh.h"
 #include "model/system.h"
 #include <stdio.h>
 
@@ -30,6 +31,18 @@ void cli_sample_options_default(cli_sample_options *o);
 int cli_sample_option(cli_sample_options *o, const char *name, const char *value, tn_status *status);
 tn_status cli_load_system(const char *path, const cli_sample_options *o, tn_system *sys);
 extern const char *cli_sample_options_help;
+
+/* The force field of a command: stretch + bend (+ tubular vdW with its tables and neighbour list
+ * unless no_vdw). Tables come from the cache (computed on first use for a chirality). */
+typedef struct {
+    tn_forcefield ff;
+    tn_tpm_table table;
+    int have_table;
+    tn_neigh neigh;
+    int have_neigh;
+} cli_forcefield;
+tn_status cli_forcefield_setup(cli_forcefield *c, const tn_system *sys, tn_ff_options options, int no_vdw, int quiet);
+void cli_forcefield_destroy(cli_forcefield *c);
 
 /* Minimal JSON object writer on stdout. */
 typedef struct { FILE *out; int n_fields; } cli_json;

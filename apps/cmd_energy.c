@@ -10,6 +10,7 @@ static const char *energy_help =
     "  --forces FILE     write per-node forces as CSV: id,tube,k,x_A,y_A,z_A,fx_eV_per_A,fy_eV_per_A,\n"
     "                    fz_eV_per_A,energy_eV,buckled\n"
     "  --no-buckling     harmonic bending only (no buckling kinks)\n"
+    "  --no-vdw          leave out the tubular van der Waals term\n"
     "  --json            one JSON object on stdout: stretch_eV, bend_eV, vdw_eV, crosslink_eV, total_eV,\n"
     "                    missing_terms, nodes, tubes, buckled_nodes\n";
 
@@ -27,12 +28,12 @@ static tn_status write_forces(const char *path, const tn_system *sys)
 
 int cmd_energy(int argc, char **argv)
 {
-    static const char *const flags[] = {"json", "no-buckling", "help", "file-masses", NULL};
+    static const char *const flags[] = {"json", "no-buckling", "no-vdw", "help", "file-masses", NULL};
     cli_sample_options sample_opts;
     cli_sample_options_default(&sample_opts);
     tn_ff_options ff_opts = tn_ff_default_options();
     const char *sample_path = NULL, *forces_path = NULL;
-    int json = 0;
+    int json = 0, no_vdw = 0;
     cli_args args;
     static const char *const valued[] = {"forces", CLI_SAMPLE_VALUED, NULL};
     cli_args_init(&args, argc, argv, flags, valued);
@@ -50,6 +51,8 @@ int cmd_energy(int argc, char **argv)
             json = 1;
         } else if (strcmp(name, "no-buckling") == 0) {
             ff_opts.bend_params.buckling = 0;
+        } else if (strcmp(name, "no-vdw") == 0) {
+            no_vdw = 1;
         } else if (strcmp(name, "forces") == 0) {
             forces_path = value;
         } else if (!cli_sample_option(&sample_opts, name, value, &st)) {
@@ -62,13 +65,17 @@ int cmd_energy(int argc, char **argv)
 
     tn_system sys;
     if (cli_load_system(sample_path, &sample_opts, &sys) != TN_OK) return cli_fail("energy");
-    tn_forcefield ff;
+    cli_forcefield cf;
     tn_ff_request request = {.energy = 1, .virial = 1, .node_energy = 1};
     int rc = 0;
-    if (tn_forcefield_standard(&ff, &ff_opts) != TN_OK || tn_forcefield_compute(&ff, &sys, NULL, &request) != TN_OK ||
+    tn_forcefield *ffp = &cf.ff;
+    if (cli_forcefield_setup(&cf, &sys, ff_opts, no_vdw, json) != TN_OK ||
+        (cf.have_neigh && tn_neigh_build(&cf.neigh, &sys) != TN_OK) ||
+        tn_forcefield_compute(ffp, &sys, cf.have_neigh ? &cf.neigh : NULL, &request) != TN_OK ||
         tn_system_check_finite(&sys, sample_path) != TN_OK || (forces_path && write_forces(forces_path, &sys) != TN_OK)) {
         rc = cli_fail("energy");
     } else {
+        tn_forcefield ff = cf.ff;
         int buckled = 0;
         for (int i = 0; i < sys.n_nodes; i++) buckled += sys.buckled[i];
         char missing[128] = "[";
@@ -104,7 +111,7 @@ int cmd_energy(int argc, char **argv)
             if (forces_path) printf("forces      written to %s\n", forces_path);
         }
     }
-    tn_forcefield_destroy(&ff);
+    cli_forcefield_destroy(&cf);
     tn_system_destroy(&sys);
     return rc;
 }

@@ -32,6 +32,7 @@ static const char *md_help =
     "  --resume               continue from --checkpoint FILE if it exists (same options otherwise);\n"
     "                         thermo and dump files are cut back to the checkpoint and appended\n"
     "  --no-buckling          harmonic bending only\n"
+    "  --no-vdw               leave out the tubular van der Waals term\n"
     "  --quiet                no progress line\n"
     "  --json                 one JSON object on stdout: steps, wall_s, node_steps_per_s, ns_per_day,\n"
     "                         stretch_eV, bend_eV, vdw_eV, crosslink_eV, potential_eV, kinetic_eV, total_eV,\n"
@@ -40,7 +41,7 @@ static const char *md_help =
 typedef struct {
     const char *sample, *thermo, *dump, *out, *checkpoint;
     long steps, thermo_every, dump_every, checkpoint_every;
-    int have_steps, resume, quiet, json, have_init_temp, have_dt;
+    int have_steps, resume, quiet, json, have_init_temp, have_dt, no_vdw;
     double init_temp;
     unsigned long seed;
     tn_md_params md;
@@ -50,7 +51,7 @@ typedef struct {
 
 static int parse(int argc, char **argv, md_options *o)
 {
-    static const char *const flags[] = {"json", "no-buckling", "help", "resume", "quiet", "file-masses", NULL};
+    static const char *const flags[] = {"json", "no-buckling", "no-vdw", "help", "resume", "quiet", "file-masses", NULL};
     memset(o, 0, sizeof *o);
     o->thermo_every = 100;
     o->dump_every = 1000;
@@ -117,6 +118,8 @@ static int parse(int argc, char **argv, md_options *o)
             o->json = 1;
         } else if (strcmp(name, "no-buckling") == 0) {
             o->ff.bend_params.buckling = 0;
+        } else if (strcmp(name, "no-vdw") == 0) {
+            o->no_vdw = 1;
         } else if (!cli_sample_option(&o->sample_opts, name, value, &st)) {
             return cli_usage_error("md", "unknown option --%s", name);
         }
@@ -170,11 +173,12 @@ int cmd_md(int argc, char **argv)
     }
 
     if (!o.have_dt) o.md.dt = tn_md_recommended_dt(&sys);
-    tn_forcefield ff;
+    cli_forcefield cf;
     tn_md md;
     FILE *thermo = NULL, *dump = NULL;
-    tn_status st = tn_forcefield_standard(&ff, &o.ff);
-    if (st == TN_OK) st = tn_md_init(&md, &o.md, &ff, NULL);
+    tn_status st = cli_forcefield_setup(&cf, &sys, o.ff, o.no_vdw, o.quiet);
+    tn_forcefield *ffp = &cf.ff;
+    if (st == TN_OK) st = tn_md_init(&md, &o.md, ffp, cf.have_neigh ? &cf.neigh : NULL);
     if (st == TN_OK && o.thermo && !(thermo = open_log(o.thermo, resumed, "the thermo log"))) st = TN_ERR_IO;
     if (st == TN_OK && o.dump && !(dump = open_log(o.dump, resumed, "the dump"))) st = TN_ERR_IO;
     if (st != TN_OK) goto done;
@@ -196,7 +200,7 @@ int cmd_md(int argc, char **argv)
     }
     if (st != TN_OK) goto done;
     tn_thermo_row row;
-    tn_thermo_collect(&sys, &ff, &row);
+    tn_thermo_collect(&sys, ffp, &row);
     double initial_total = row.total;
     if (!resumed) {
         if (thermo) tn_thermo_csv_row(thermo, &row);
@@ -220,7 +224,7 @@ int cmd_md(int argc, char **argv)
         md.request = (tn_ff_request){.energy = log_now || dump_now, .virial = log_now, .node_energy = dump_now};
         if ((st = tn_md_step(&md, &sys)) != TN_OK) break;
         if (log_now) {
-            tn_thermo_collect(&sys, &ff, &row);
+            tn_thermo_collect(&sys, ffp, &row);
             if (thermo_now) tn_thermo_csv_row(thermo, &row);
             if (!isfinite(row.total)) {
                 st = tn_error(TN_ERR_NUMERIC, "total energy is not finite at step %ld", sys.step);
@@ -248,7 +252,7 @@ int cmd_md(int argc, char **argv)
     if (!o.quiet) fputc('\n', stderr);
     if (st != TN_OK) goto done;
     double wall = tn_wall_time() - wall_start;
-    if (sys.step == first_step) tn_thermo_collect(&sys, &ff, &row);
+    if (sys.step == first_step) tn_thermo_collect(&sys, ffp, &row);
     if (o.out && (st = tn_sample_write(o.out, &sys)) != TN_OK) goto done;
     long steps_done = sys.step - first_step;
     double node_steps = (double)steps_done * sys.n_nodes / (wall > 0 ? wall : 1e-9);
@@ -286,7 +290,7 @@ int cmd_md(int argc, char **argv)
 done:
     if (thermo && fclose(thermo) != 0 && st == TN_OK) st = tn_error(TN_ERR_IO, "%s: write failed", o.thermo);
     if (dump && fclose(dump) != 0 && st == TN_OK) st = tn_error(TN_ERR_IO, "%s: write failed", o.dump);
-    tn_forcefield_destroy(&ff);
+    cli_forcefield_destroy(&cf);
     tn_system_destroy(&sys);
     return st == TN_OK ? 0 : cli_fail("md");
 }

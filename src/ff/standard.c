@@ -1,5 +1,6 @@
 #include "ff/standard.h"
 #include "ff/stretch.h"
+#include "ff/vdw_tpm.h"
 #include "core/error.h"
 
 tn_ff_options tn_ff_default_options(void)
@@ -18,6 +19,10 @@ tn_status tn_forcefield_standard(tn_forcefield *ff, const tn_ff_options *options
     }
     if (options->bend) {
         TN_TRY(tn_bend_create(&options->bend_params, &term));
+        TN_TRY(tn_forcefield_add(ff, term));
+    }
+    if (options->tpm_table) { /* after bending: the tubular potential reads buckling flags */
+        TN_TRY(tn_vdw_tpm_create(options->tpm_table, &term));
         TN_TRY(tn_forcefield_add(ff, term));
     }
     return TN_OK;

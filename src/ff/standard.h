@@ -3,11 +3,13 @@
 #define TN_FF_STANDARD_H
 #include "ff/bend.h"
 #include "ff/forcefield.h"
+#include "ff/tpm_table.h"
 
 typedef struct {
     int stretch;              /* include the stretching term */
     int bend;                 /* include the bending term */
     tn_bend_params bend_params;
+    const tn_tpm_table *tpm_table; /* tables of the tubular vdW term (borrowed); NULL: no vdW term */
 } tn_ff_options;
 
 tn_ff_options tn_ff_default_options(void);

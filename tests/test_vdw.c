@@ -1,0 +1,227 @@
+/* The tubular vdW term in a system: finite-difference forces of the total energy, zero total force
+ * and torque, virial, NVE of two parallel (10,10) tubes released at a 4 A gap, periodic images.
+ * Usage: test_vdw [full] (full: production tables and the long NVE run). */
+#include "core/error.h"
+#include "ff/standard.h"
+#include "ff/vdw_tpm.h"
+#include "md/md.h"
+#include "neigh/neigh.h"
+#include "test_systems.h"
+#include <string.h>
+
+static tn_tpm_table table;
+
+static void load_table(int coarse)
+{
+    tn_tube_type tt;
+    REQUIRE_OK(tn_tube_type_init(&tt, 10, 10));
+    tn_tpm_params p = tn_tpm_default_params(tt.radius);
+    if (coarse) p.n_h = p.n_x = 300;
+    REQUIRE_OK(tn_tpm_table_build(&p, &table));
+}
+
+static double vdw_energy(tn_term *term, tn_system *sys, tn_neigh *nl)
+{
+    tn_ff_request req = {.energy = 1};
+    tn_term_result r = {0};
+    memset(sys->force, 0, (size_t)sys->n_nodes * sizeof *sys->force);
+    REQUIRE_OK(term->compute(term, sys, nl, &req, &r));
+    return r.energy;
+}
+
+/* Tubes crossing and lying side by side at contact distance, with bends and a periodic boundary. */
+static void make_contact_system(tn_system *sys, int periodic)
+{
+    tn_box box = make_box(240.0, periodic, periodic, 0);
+    tn_system_init(sys, &box);
+    int type;
+    REQUIRE_OK(tn_system_add_type(sys, 10, 10, &type));
+    const double h = 2 * 6.78478 + 3.3;
+    double pos[8][3], l0[8];
+    for (int t = 0; t < 4; t++) {
+        for (int j = 0; j < 7; j++) {
+            double s = -60 + 20 * j, wiggle = 0.3 * sin(0.7 * j + t);
+            switch (t) {
+            case 0: pos[j][0] = 120 + s; pos[j][1] = 110 + wiggle; pos[j][2] = 50; break;               /* along x */
+            case 1: pos[j][0] = 120 + s * 0.96; pos[j][1] = 110 + h + 0.01 * s + wiggle; pos[j][2] = 50.5; break;
+            case 2: pos[j][0] = 115 + wiggle; pos[j][1] = 120 + s; pos[j][2] = 50 + h + 0.4; break;    /* crossing */
+            default: pos[j][0] = 5 + 0.5 * s; pos[j][1] = 200 + 0.8 * s; pos[j][2] = 50 + 0.05 * s; break; /* across the boundary */
+            }
+            l0[j] = 20.0;
+        }
+        REQUIRE_OK(tn_system_add_tube(sys, type, 7, (const double(*)[3])pos, NULL, NULL, l0));
+    }
+}
+
+static void test_fd_and_balance(void)
+{
+    for (int periodic = 0; periodic < 2; periodic++) {
+        tn_system sys;
+        make_contact_system(&sys, periodic);
+        tn_term *term;
+        REQUIRE_OK(tn_vdw_tpm_create(&table, &term));
+        tn_neigh nl;
+        REQUIRE_OK(tn_neigh_init(&nl, tn_vdw_tpm_list_cutoff(&table, &sys), 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
+        REQUIRE_OK(tn_neigh_build(&nl, &sys));
+        tn_ff_request req = {.energy = 1, .virial = 1, .node_energy = 1};
+        tn_term_result r = {0};
+        memset(sys.force, 0, (size_t)sys.n_nodes * sizeof *sys.force);
+        memset(sys.node_energy, 0, (size_t)sys.n_nodes * sizeof *sys.node_energy);
+        REQUIRE_OK(term->compute(term, &sys, &nl, &req, &r));
+        int n = sys.n_nodes;
+        double (*force)[3] = malloc((size_t)n * sizeof *force);
+        memcpy(force, sys.force, (size_t)n * sizeof *force);
+        double fscale = 0, sum[3] = {0, 0, 0}, torque[3] = {0, 0, 0}, esum = 0, virial[3][3] = {{0}};
+        for (int i = 0; i < n; i++) {
+            double x[3];
+            tn_system_unwrapped(&sys, i, x);
+            esum += sys.node_energy[i];
+            for (int a = 0; a < 3; a++) {
+                fscale = fscale > fabs(force[i][a]) ? fscale : fabs(force[i][a]);
+                sum[a] += force[i][a];
+                for (int b = 0; b < 3; b++) virial[a][b] += x[a] * force[i][b];
+            }
+            torque[0] += x[1] * force[i][2] - x[2] * force[i][1];
+            torque[1] += x[2] * force[i][0] - x[0] * force[i][2];
+            torque[2] += x[0] * force[i][1] - x[1] * force[i][0];
+        }
+        CHECK(r.energy < -5.0, "contact system must bind (E = %g eV)", r.energy);
+        CHECK_CLOSE(esum, r.energy, 1e-10, 1e-12);
+        for (int a = 0; a < 3; a++) {
+            CHECK(fabs(sum[a]) < 1e-10 * fscale * n, "total force %g", sum[a]);
+            if (!periodic) {
+                CHECK(fabs(torque[a]) < 1e-9 * fscale * n * 100, "total torque %g", torque[a]);
+                for (int b = 0; b < 3; b++)
+                    CHECK(fabs(virial[a][b] - r.virial[a][b]) < 1e-8 * (fabs(virial[a][b]) + fscale * 100),
+                          "virial[%d][%d] %g vs %g", a, b, r.virial[a][b], virial[a][b]);
+            }
+        }
+        /* Best of three steps (1e-4 .. 1e-6 A): near-parallel pairs (tubes 0 and 1) carry ~1e-11 eV of round-off in the
+         * energy, which limits small steps (see test_tpm_segment). */
+        double worst = 0;
+        for (int i = 0; i < n; i++)
+            for (int a = 0; a < 3; a++) {
+                double best = INFINITY;
+                for (double e = 1e-4; e > 5e-7; e /= 10) {
+                    double x0 = sys.pos[i][a];
+                    sys.pos[i][a] = x0 + e;
+                    double up = vdw_energy(term, &sys, &nl);
+                    sys.pos[i][a] = x0 - e;
+                    double dn = vdw_energy(term, &sys, &nl);
+                    sys.pos[i][a] = x0;
+                    best = fmin(best, fabs(-(up - dn) / (2 * e) - force[i][a]) / fscale);
+                }
+                worst = fmax(worst, best);
+            }
+        printf("  %s box: E_vdW = %.6f eV, max |F| = %.4f eV/A, FD error %.1e of max |F|, |sum F| = %.1e\n",
+               periodic ? "periodic" : "open", r.energy, fscale, worst, fabs(sum[0]) + fabs(sum[1]) + fabs(sum[2]));
+        CHECK(worst < 5e-6, "vdW forces vs finite differences: %.2e", worst);
+        free(force);
+        tn_neigh_destroy(&nl);
+        term->destroy(term);
+        tn_system_destroy(&sys);
+    }
+}
+
+/* The same configuration translated by a box vector (and wrapped) gives the same energy and forces. */
+static void test_periodic_images(void)
+{
+    tn_system a, b;
+    make_contact_system(&a, 1);
+    make_contact_system(&b, 1);
+    for (int i = 0; i < b.n_nodes; i++) {
+        b.pos[i][0] += 240.0 * 0.37; /* not a box vector: a shift; then images must not matter */
+        b.pos[i][1] -= 240.0 * 0.81;
+        tn_box_wrap(&b.box, b.pos[i], b.image[i]);
+    }
+    tn_term *term;
+    REQUIRE_OK(tn_vdw_tpm_create(&table, &term));
+    tn_neigh na, nb;
+    REQUIRE_OK(tn_neigh_init(&na, tn_vdw_tpm_list_cutoff(&table, &a), 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
+    REQUIRE_OK(tn_neigh_init(&nb, tn_vdw_tpm_list_cutoff(&table, &b), 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
+    REQUIRE_OK(tn_neigh_build(&na, &a));
+    REQUIRE_OK(tn_neigh_build(&nb, &b));
+    double ea = vdw_energy(term, &a, &na), eb = vdw_energy(term, &b, &nb), worst = 0;
+    for (int i = 0; i < a.n_nodes; i++)
+        for (int k = 0; k < 3; k++) worst = fmax(worst, fabs(a.force[i][k] - b.force[i][k]));
+    printf("  translated periodic system: energy difference %.1e eV, force difference %.1e eV/A\n", fabs(ea - eb), worst);
+    CHECK(fabs(ea - eb) < 1e-9 * fabs(ea), "translation changes the energy: %.12g vs %.12g", ea, eb);
+    CHECK(worst < 1e-7, "translation changes forces by %g", worst); /* round-off of near-parallel pairs */
+    tn_neigh_destroy(&na);
+    tn_neigh_destroy(&nb);
+    term->destroy(term);
+    tn_system_destroy(&a);
+    tn_system_destroy(&b);
+}
+
+/* Two parallel (10,10) tubes, 20 segments of 2 nm, released at a 4 A gap in NVE. */
+static void test_nve_pair(long steps)
+{
+    tn_box box = make_box(2000.0, 0, 0, 0);
+    tn_system sys;
+    tn_system_init(&sys, &box);
+    int type;
+    REQUIRE_OK(tn_system_add_type(&sys, 10, 10, &type));
+    double pos[21][3], l0[21];
+    const double gap0 = 4.0, R = table.params.radius;
+    for (int t = 0; t < 2; t++) {
+        for (int j = 0; j < 21; j++) {
+            pos[j][0] = 1000 + (t ? 2 * R + gap0 : 0);
+            pos[j][1] = 1000;
+            pos[j][2] = 800 + 20.0 * j;
+            l0[j] = 20.0;
+        }
+        REQUIRE_OK(tn_system_add_tube(&sys, type, 21, (const double(*)[3])pos, NULL, NULL, l0));
+    }
+    tn_ff_options opt = tn_ff_default_options();
+    opt.tpm_table = &table;
+    tn_forcefield ff;
+    REQUIRE_OK(tn_forcefield_standard(&ff, &opt));
+    tn_neigh nl;
+    REQUIRE_OK(tn_neigh_init(&nl, tn_vdw_tpm_list_cutoff(&table, &sys), 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
+    tn_md md;
+    tn_md_params mp = tn_md_default_params();
+    mp.dt = 0.0025; /* the collision at gap 2.8 A is stiff: 5 fs gives 1.1e-4 eV per node, 2.5 fs 2.8e-5 */
+    REQUIRE_OK(tn_md_init(&md, &mp, &ff, &nl));
+    REQUIRE_OK(tn_md_compute_forces(&md, &sys));
+    double e0 = ff.potential_energy + tn_system_kinetic_energy(&sys), max_drift = 0, gap_min = 1e9, gap_max = 0;
+    double gap_sum = 0, p_max = 0;
+    long count = 0;
+    for (long s = 1; s <= steps; s++) {
+        REQUIRE_OK(tn_md_step(&md, &sys));
+        if (s % 20) continue;
+        double e = ff.potential_energy + tn_system_kinetic_energy(&sys);
+        max_drift = fmax(max_drift, fabs(e - e0));
+        double cx[2] = {0, 0};
+        for (int i = 0; i < sys.n_nodes; i++) cx[sys.tube[i]] += sys.pos[i][0] / 21.0;
+        double gap = cx[1] - cx[0] - 2 * R;
+        gap_min = fmin(gap_min, gap);
+        gap_max = fmax(gap_max, gap);
+        gap_sum += gap;
+        count++;
+        double p[3];
+        tn_system_momentum(&sys, p);
+        p_max = fmax(p_max, sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]));
+    }
+    double gap_mean = gap_sum / count;
+    printf("  NVE pair, %ld steps of 2.5 fs: gap %.3f .. %.3f A (mean %.3f), |dE| <= %.2e eV (%.2e per node), |P| <= %.1e\n",
+           steps, gap_min, gap_max, gap_mean, max_drift, max_drift / sys.n_nodes, p_max);
+    CHECK(gap_max < 4.05 && gap_min > 2.3 && gap_min < 3.14, "the pair must oscillate about the equilibrium gap");
+    CHECK(gap_mean > 2.9 && gap_mean < 3.6, "mean gap %.3f A should be near 3.14 A", gap_mean);
+    CHECK(max_drift / sys.n_nodes < 5e-5, "energy drift %.2e eV per node", max_drift / sys.n_nodes);
+    CHECK(p_max < 1e-8, "momentum %.2e", p_max);
+    tn_neigh_destroy(&nl);
+    tn_forcefield_destroy(&ff);
+    tn_system_destroy(&sys);
+}
+
+int main(int argc, char **argv)
+{
+    int full = argc > 1 && strcmp(argv[1], "full") == 0;
+    load_table(!full);
+    test_fd_and_balance();
+    test_periodic_images();
+    test_nve_pair(full ? 20000 : 2000);
+    tn_tpm_table_free(&table);
+    return tn_test_report(full ? "test_vdw full" : "test_vdw");
+}
