@@ -11,6 +11,7 @@ static const char *energy_help =
     "                    fz_eV_per_A,energy_eV,buckled\n"
     "  --no-buckling     harmonic bending only (no buckling kinks)\n"
     "  --no-vdw          leave out the tubular van der Waals term\n"
+    "  --vdw-mode MODE   chain (default: segment-chain assembly, spec 3.7) or segment (pairwise)\n"
     "  --json            one JSON object on stdout: stretch_eV, bend_eV, vdw_eV, crosslink_eV, total_eV,\n"
     "                    missing_terms, nodes, tubes, buckled_nodes\n";
 
@@ -35,7 +36,7 @@ int cmd_energy(int argc, char **argv)
     const char *sample_path = NULL, *forces_path = NULL;
     int json = 0, no_vdw = 0;
     cli_args args;
-    static const char *const valued[] = {"forces", CLI_SAMPLE_VALUED, NULL};
+    static const char *const valued[] = {"forces", "vdw-mode", CLI_SAMPLE_VALUED, NULL};
     cli_args_init(&args, argc, argv, flags, valued);
     const char *name, *value;
     int got;
@@ -53,6 +54,10 @@ int cmd_energy(int argc, char **argv)
             ff_opts.bend_params.buckling = 0;
         } else if (strcmp(name, "no-vdw") == 0) {
             no_vdw = 1;
+        } else if (strcmp(name, "vdw-mode") == 0) {
+            if (strcmp(value, "chain") != 0 && strcmp(value, "segment") != 0)
+                return cli_usage_error("energy", "--vdw-mode '%s' must be chain or segment", value);
+            ff_opts.vdw_segment_segment = strcmp(value, "segment") == 0;
         } else if (strcmp(name, "forces") == 0) {
             forces_path = value;
         } else if (!cli_sample_option(&sample_opts, name, value, &st)) {

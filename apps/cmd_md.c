@@ -33,6 +33,7 @@ static const char *md_help =
     "                         thermo and dump files are cut back to the checkpoint and appended\n"
     "  --no-buckling          harmonic bending only\n"
     "  --no-vdw               leave out the tubular van der Waals term\n"
+    "  --vdw-mode MODE        chain (default: segment-chain assembly, spec 3.7) or segment (pairwise)\n"
     "  --quiet                no progress line\n"
     "  --json                 one JSON object on stdout: steps, wall_s, node_steps_per_s, ns_per_day,\n"
     "                         stretch_eV, bend_eV, vdw_eV, crosslink_eV, potential_eV, kinetic_eV, total_eV,\n"
@@ -61,7 +62,7 @@ static int parse(int argc, char **argv, md_options *o)
     o->ff = tn_ff_default_options();
     cli_sample_options_default(&o->sample_opts);
     cli_args args;
-    static const char *const valued[] = {"steps", "dt", "temp", "tau", "init-temp", "seed", "thermo", "thermo-every", "dump", "dump-every", "out", "checkpoint", "checkpoint-every", CLI_SAMPLE_VALUED, NULL};
+    static const char *const valued[] = {"steps", "dt", "temp", "tau", "init-temp", "seed", "thermo", "thermo-every", "dump", "dump-every", "out", "checkpoint", "checkpoint-every", "vdw-mode", CLI_SAMPLE_VALUED, NULL};
     cli_args_init(&args, argc, argv, flags, valued);
     const char *name, *value;
     int got;
@@ -120,6 +121,10 @@ static int parse(int argc, char **argv, md_options *o)
             o->ff.bend_params.buckling = 0;
         } else if (strcmp(name, "no-vdw") == 0) {
             o->no_vdw = 1;
+        } else if (strcmp(name, "vdw-mode") == 0) {
+            if (strcmp(value, "chain") != 0 && strcmp(value, "segment") != 0)
+                return cli_usage_error("md", "--vdw-mode '%s' must be chain or segment", value);
+            o->ff.vdw_segment_segment = strcmp(value, "segment") == 0;
         } else if (!cli_sample_option(&o->sample_opts, name, value, &st)) {
             return cli_usage_error("md", "unknown option --%s", name);
         }

@@ -67,6 +67,10 @@ lammps)
     out=$("$TN" energy "$W/film.data" --chirality 10,10 --periodic xy --json) || fail "energy on data file"
     echo "$out" | grep -q '"nodes": 2040' || fail "node count: $out"
     close "$(echo "$out" | json_get stretch_eV)" 0 1e-6 || fail "straight tubes at rest: stretch $out"
+    # Tubes of one layer meet in T-junctions: segment-chain and segment-segment assemblies agree (0.5 %).
+    vc=$(echo "$out" | json_get vdw_eV)
+    vs=$("$TN" energy "$W/film.data" --chirality 10,10 --periodic xy --json --vdw-mode segment | json_get vdw_eV)
+    awk -v a="$vc" -v b="$vs" 'BEGIN { exit !(a < -1 && (a - b) / b < 0.005 && (b - a) / b < 0.005) }' || fail "vdW chain $vc vs segment $vs"
     close "$(echo "$out" | json_get bend_eV)" 0 1e-6 || fail "straight tubes at rest: bend $out"
     out=$("$TN" energy "$W/film.data" --chirality 10,10 --periodic xy --segment-length 11A --json) || fail "energy --segment-length"
     # 2000 segments of 10 A with L0 = 11 A: U = 2000 * K_str * 11 * (1/11)^2 / 2 = 69901.545 eV

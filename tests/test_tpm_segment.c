@@ -250,7 +250,7 @@ static void test_forces(void)
            "segment-segment %.1e; alpha < 3 deg (all): %.1e; F_T.t + U_e %.1e; segment-segment |sum F| %.1e, "
            "|sum r x F| %.1e (relative)\n",
            n_cases, worst_st, worst_semi, worst_ue, worst_ss, worst_np, worst_axial, worst_sum, worst_torque);
-    CHECK(worst_np < 2e-4, "near-parallel forces: %.2e", worst_np);
+    CHECK(worst_np < 5e-6, "near-parallel forces (blend zone): %.2e", worst_np);
     CHECK(worst_st < 1e-6, "ST forces: %.2e", worst_st);
     CHECK(worst_semi < 1e-6, "SST forces: %.2e", worst_semi);
     CHECK(worst_ue < 1e-6, "U_e: %.2e", worst_ue);
@@ -269,7 +269,7 @@ static void test_parallel_switch(void)
     double u_below = st_energy(3.2, below, -7, 13), u_above = st_energy(3.2, above, -7, 13);
     printf("  parallel switch: U_ST %.10f / %.10f eV just below / above (jump %.1e eV)\n", u_below, u_above,
            fabs(u_below - u_above));
-    CHECK(fabs(u_below - u_above) < 1e-6, "U_ST jumps by %g eV at the parallel switch", fabs(u_below - u_above));
+    CHECK(fabs(u_below - u_above) < 1e-8, "U_ST jumps by %g eV at the parallel switch", fabs(u_below - u_above));
 }
 
 int main(int argc, char **argv)

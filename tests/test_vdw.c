@@ -53,13 +53,16 @@ static void make_contact_system(tn_system *sys, int periodic)
     }
 }
 
+static tn_vdw_mode mode = TN_VDW_SEGMENT_CHAIN;
+static const char *mode_name(void) { return mode == TN_VDW_SEGMENT_CHAIN ? "segment-chain" : "segment-segment"; }
+
 static void test_fd_and_balance(void)
 {
     for (int periodic = 0; periodic < 2; periodic++) {
         tn_system sys;
         make_contact_system(&sys, periodic);
         tn_term *term;
-        REQUIRE_OK(tn_vdw_tpm_create(&table, &term));
+        REQUIRE_OK(tn_vdw_tpm_create(&table, mode, &term));
         tn_neigh nl;
         REQUIRE_OK(tn_neigh_init(&nl, tn_vdw_tpm_list_cutoff(&table, &sys), 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
         REQUIRE_OK(tn_neigh_build(&nl, &sys));
@@ -113,9 +116,9 @@ static void test_fd_and_balance(void)
                 }
                 worst = fmax(worst, best);
             }
-        printf("  %s box: E_vdW = %.6f eV, max |F| = %.4f eV/A, FD error %.1e of max |F|, |sum F| = %.1e\n",
-               periodic ? "periodic" : "open", r.energy, fscale, worst, fabs(sum[0]) + fabs(sum[1]) + fabs(sum[2]));
-        CHECK(worst < 5e-6, "vdW forces vs finite differences: %.2e", worst);
+        printf("  %s, %s box: E_vdW = %.6f eV, max |F| = %.4f eV/A, FD error %.1e of max |F|, |sum F| = %.1e\n",
+               mode_name(), periodic ? "periodic" : "open", r.energy, fscale, worst, fabs(sum[0]) + fabs(sum[1]) + fabs(sum[2]));
+        CHECK(worst < 1e-6, "vdW forces vs finite differences: %.2e", worst);
         free(force);
         tn_neigh_destroy(&nl);
         term->destroy(term);
@@ -135,7 +138,7 @@ static void test_periodic_images(void)
         tn_box_wrap(&b.box, b.pos[i], b.image[i]);
     }
     tn_term *term;
-    REQUIRE_OK(tn_vdw_tpm_create(&table, &term));
+    REQUIRE_OK(tn_vdw_tpm_create(&table, mode, &term));
     tn_neigh na, nb;
     REQUIRE_OK(tn_neigh_init(&na, tn_vdw_tpm_list_cutoff(&table, &a), 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
     REQUIRE_OK(tn_neigh_init(&nb, tn_vdw_tpm_list_cutoff(&table, &b), 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
@@ -175,6 +178,7 @@ static void test_nve_pair(long steps)
     }
     tn_ff_options opt = tn_ff_default_options();
     opt.tpm_table = &table;
+    opt.vdw_segment_segment = mode == TN_VDW_SEGMENT_SEGMENT;
     tn_forcefield ff;
     REQUIRE_OK(tn_forcefield_standard(&ff, &opt));
     tn_neigh nl;
@@ -204,8 +208,8 @@ static void test_nve_pair(long steps)
         p_max = fmax(p_max, sqrt(p[0] * p[0] + p[1] * p[1] + p[2] * p[2]));
     }
     double gap_mean = gap_sum / count;
-    printf("  NVE pair, %ld steps of 2.5 fs: gap %.3f .. %.3f A (mean %.3f), |dE| <= %.2e eV (%.2e per node), |P| <= %.1e\n",
-           steps, gap_min, gap_max, gap_mean, max_drift, max_drift / sys.n_nodes, p_max);
+    printf("  %s NVE pair, %ld steps of 2.5 fs: gap %.3f .. %.3f A (mean %.3f), |dE| <= %.2e eV (%.2e per node), |P| <= %.1e\n",
+           mode_name(), steps, gap_min, gap_max, gap_mean, max_drift, max_drift / sys.n_nodes, p_max);
     CHECK(gap_max < 4.05 && gap_min > 2.3 && gap_min < 3.14, "the pair must oscillate about the equilibrium gap");
     CHECK(gap_mean > 2.9 && gap_mean < 3.6, "mean gap %.3f A should be near 3.14 A", gap_mean);
     CHECK(max_drift / sys.n_nodes < 5e-5, "energy drift %.2e eV per node", max_drift / sys.n_nodes);
@@ -215,13 +219,161 @@ static void test_nve_pair(long steps)
     tn_system_destroy(&sys);
 }
 
+/* One segment s crossing a chain of tube B (spec 3.7): forces vs central differences for chains
+ * without ends (weights in transition), with one end, two ends, a one-segment tube, and the end
+ * blend exercised with R_skin = -6 A (spec 6 F). */
+static void chain_system(tn_system *sys, int chain_case)
+{
+    tn_box box = make_box(1000.0, 0, 0, 0);
+    for (int a = 0; a < 3; a++) box.lo[a] = -500, box.hi[a] = 500;
+    tn_system_init(sys, &box);
+    int type;
+    REQUIRE_OK(tn_system_add_type(sys, 10, 10, &type));
+    double h = 2 * table.params.radius + 3.3;
+    double a[2][3] = {{h, -10, 3}, {h + 0.5, 10, -2}};
+    REQUIRE_OK(tn_system_add_tube(sys, type, 2, (const double(*)[3])a, NULL, NULL, NULL));
+    int nb = chain_case == 0 ? 12 : (chain_case == 1 ? 4 : (chain_case == 2 ? 2 : 7));
+    double b[12][3];
+    for (int j = 0; j < nb; j++) {
+        double z = chain_case == 0 ? -110 + 20 * j : (chain_case == 1 ? -25 + 20 * j : (chain_case == 2 ? -8 + 20 * j : -5 + 20 * j));
+        b[j][0] = 0.3 * sin(0.3 * j);
+        b[j][1] = 0.02 * z * z / 20;
+        b[j][2] = z;
+    }
+    REQUIRE_OK(tn_system_add_tube(sys, type, nb, (const double(*)[3])b, NULL, NULL, NULL));
+}
+
+static void test_chain_forces(void)
+{
+    const char *names[4] = {"no end, weights in transition", "two ends (4 nodes)", "one-segment tube", "one end"};
+    for (int skin_case = 0; skin_case < 2; skin_case++)
+        for (int c = 0; c < 4; c++) {
+            tn_system sys;
+            chain_system(&sys, c);
+            tn_term *term;
+            REQUIRE_OK(tn_vdw_tpm_create(&table, TN_VDW_SEGMENT_CHAIN, &term));
+            double r_skin = skin_case ? -6.0 : 1.0;
+            tn_vdw_tpm_set_weight_skin(term, r_skin);
+            tn_neigh nl;
+            REQUIRE_OK(tn_neigh_init(&nl, tn_vdw_tpm_list_cutoff(&table, &sys), 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
+            REQUIRE_OK(tn_neigh_build(&nl, &sys));
+            double e0 = vdw_energy(term, &sys, &nl);
+            int n = sys.n_nodes;
+            double (*force)[3] = malloc((size_t)n * sizeof *force);
+            memcpy(force, sys.force, (size_t)n * sizeof *force);
+            double fscale = 0, sum[3] = {0, 0, 0}, torque[3] = {0, 0, 0};
+            for (int i = 0; i < n; i++) {
+                for (int a = 0; a < 3; a++) {
+                    fscale = fmax(fscale, fabs(force[i][a]));
+                    sum[a] += force[i][a];
+                }
+                torque[0] += sys.pos[i][1] * force[i][2] - sys.pos[i][2] * force[i][1];
+                torque[1] += sys.pos[i][2] * force[i][0] - sys.pos[i][0] * force[i][2];
+                torque[2] += sys.pos[i][0] * force[i][1] - sys.pos[i][1] * force[i][0];
+            }
+            double worst = 0;
+            for (int i = 0; i < n; i++)
+                for (int a = 0; a < 3; a++) {
+                    double x0 = sys.pos[i][a], e = 1e-5;
+                    sys.pos[i][a] = x0 + e;
+                    double up = vdw_energy(term, &sys, &nl);
+                    sys.pos[i][a] = x0 - e;
+                    double dn = vdw_energy(term, &sys, &nl);
+                    sys.pos[i][a] = x0;
+                    worst = fmax(worst, fabs(-(up - dn) / (2 * e) - force[i][a]) / fscale);
+                }
+            double bal = 0;
+            for (int a = 0; a < 3; a++) bal = fmax(bal, fmax(fabs(sum[a]), fabs(torque[a]) / 100.0) / fscale);
+            printf("  chain, %-32s R_skin %+.0f A: E = %.6f eV, FD error %.1e, |sum F|, |sum r x F|/100 A <= %.1e\n",
+                   names[c], r_skin, e0, worst, bal);
+            CHECK(e0 < -0.5, "the crossing must bind (%g eV)", e0);
+            CHECK(worst < 1e-6, "chain forces (%s, R_skin %g): %.2e", names[c], r_skin, worst);
+            CHECK(bal < 1e-11, "chain force/torque balance: %.2e", bal);
+            free(force);
+            tn_neigh_destroy(&nl);
+            term->destroy(term);
+            tn_system_destroy(&sys);
+        }
+}
+
+/* Spec 6 E3: (i) a straight chain slid along its axis past a crossing segment leaves U constant;
+ * (ii) a one-segment tube in range: U(s, c) = U_SS up to the G integral vs its quadrature;
+ * (iv) a segment entering the member set changes nothing (no jump). */
+static void test_chain_invariants(void)
+{
+    double h = 2 * table.params.radius + 3.14, worst_slide = 0, u_first = 0;
+    for (int k = 0; k <= 20; k++) {
+        tn_box box = make_box(2000.0, 0, 0, 0);
+        tn_system sys;
+        tn_system_init(&sys, &box);
+        int type;
+        REQUIRE_OK(tn_system_add_type(&sys, 10, 10, &type));
+        double a[21][3], b[31][3]; /* both tubes long: no end within reach, both visits are chains */
+        for (int j = 0; j < 21; j++) {
+            a[j][0] = 1000 + h;
+            a[j][1] = 790 + 20.0 * j;
+            a[j][2] = 1000;
+        }
+        for (int j = 0; j < 31; j++) {
+            b[j][0] = 1000;
+            b[j][1] = 1000;
+            b[j][2] = 700 + 20.0 * j + k; /* slide by 0 .. 20 A */
+        }
+        REQUIRE_OK(tn_system_add_tube(&sys, type, 21, (const double(*)[3])a, NULL, NULL, NULL));
+        REQUIRE_OK(tn_system_add_tube(&sys, type, 31, (const double(*)[3])b, NULL, NULL, NULL));
+        tn_term *term;
+        REQUIRE_OK(tn_vdw_tpm_create(&table, TN_VDW_SEGMENT_CHAIN, &term));
+        tn_neigh nl;
+        REQUIRE_OK(tn_neigh_init(&nl, tn_vdw_tpm_list_cutoff(&table, &sys), 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
+        REQUIRE_OK(tn_neigh_build(&nl, &sys));
+        double u = vdw_energy(term, &sys, &nl);
+        if (k == 0) u_first = u;
+        worst_slide = fmax(worst_slide, fabs(u - u_first));
+        tn_neigh_destroy(&nl);
+        term->destroy(term);
+        tn_system_destroy(&sys);
+    }
+    printf("  straight chain slid along itself past a crossing tube by 0..20 A: U = %.8f eV, variation %.1e eV\n", u_first,
+           worst_slide);
+    CHECK(worst_slide < 1e-9, "corrugation of a straight chain: %.2e eV", worst_slide);
+    /* (ii) centred 90-degree pair of E2 (gap 3.1443 A): one-segment tube, both visits. */
+    for (int m = 0; m < 2; m++) {
+        tn_box box = make_box(1000.0, 0, 0, 0);
+        tn_system sys;
+        tn_system_init(&sys, &box);
+        int type;
+        REQUIRE_OK(tn_system_add_type(&sys, 10, 10, &type));
+        double g = 2 * table.params.radius + 3.1443;
+        double a[2][3] = {{500 + g, 490, 500}, {500 + g, 510, 500}}, b[2][3] = {{500, 500, 490}, {500, 500, 510}};
+        REQUIRE_OK(tn_system_add_tube(&sys, type, 2, (const double(*)[3])a, NULL, NULL, NULL));
+        REQUIRE_OK(tn_system_add_tube(&sys, type, 2, (const double(*)[3])b, NULL, NULL, NULL));
+        tn_term *term;
+        REQUIRE_OK(tn_vdw_tpm_create(&table, m ? TN_VDW_SEGMENT_SEGMENT : TN_VDW_SEGMENT_CHAIN, &term));
+        tn_neigh nl;
+        REQUIRE_OK(tn_neigh_init(&nl, tn_vdw_tpm_list_cutoff(&table, &sys), 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
+        REQUIRE_OK(tn_neigh_build(&nl, &sys));
+        double u = vdw_energy(term, &sys, &nl);
+        printf("  crossed one-segment tubes at 90 deg, gap 3.1443 A, %s: U = %.6f eV (spec -1.201173)\n",
+               m ? "segment-segment" : "segment-chain", u);
+        CHECK_CLOSE(u, -1.201173, 1e-4, 0);
+        tn_neigh_destroy(&nl);
+        term->destroy(term);
+        tn_system_destroy(&sys);
+    }
+}
+
 int main(int argc, char **argv)
 {
     int full = argc > 1 && strcmp(argv[1], "full") == 0;
     load_table(!full);
-    test_fd_and_balance();
-    test_periodic_images();
-    test_nve_pair(full ? 20000 : 2000);
+    test_chain_forces();
+    test_chain_invariants();
+    for (int m = 0; m < 2; m++) {
+        mode = m ? TN_VDW_SEGMENT_SEGMENT : TN_VDW_SEGMENT_CHAIN;
+        test_fd_and_balance();
+        test_periodic_images();
+        test_nve_pair(full ? 20000 : 2000);
+    }
     tn_tpm_table_free(&table);
     return tn_test_report(full ? "test_vdw full" : "test_vdw");
 }

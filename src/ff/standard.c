@@ -22,7 +22,8 @@ tn_status tn_forcefield_standard(tn_forcefield *ff, const tn_ff_options *options
         TN_TRY(tn_forcefield_add(ff, term));
     }
     if (options->tpm_table) { /* after bending: the tubular potential reads buckling flags */
-        TN_TRY(tn_vdw_tpm_create(options->tpm_table, &term));
+        TN_TRY(tn_vdw_tpm_create(options->tpm_table,
+                                 options->vdw_segment_segment ? TN_VDW_SEGMENT_SEGMENT : TN_VDW_SEGMENT_CHAIN, &term));
         TN_TRY(tn_forcefield_add(ff, term));
     }
     return TN_OK;

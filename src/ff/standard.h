@@ -10,6 +10,7 @@ typedef struct {
     int bend;                 /* include the bending term */
     tn_bend_params bend_params;
     const tn_tpm_table *tpm_table; /* tables of the tubular vdW term (borrowed); NULL: no vdW term */
+    int vdw_segment_segment;       /* 1: segment-segment assembly instead of segment-chain (default) */
 } tn_ff_options;
 
 tn_ff_options tn_ff_default_options(void);

@@ -182,7 +182,7 @@ static void parallel_semi_deficit(const tn_tpm_table *t, const double r1[3], con
 
 /* ---- general branch ---- */
 
-void tn_tpm_segment_infinite(const tn_tpm_table *t, const tn_tpm_constants *k, const double r1[3], const double r2[3],
+static void general_infinite(const tn_tpm_table *t, const tn_tpm_constants *k, const double r1[3], const double r2[3],
                              const double c[3], const double dir[3], tn_tpm_result *out)
 {
     reduced_geometry g;
@@ -206,7 +206,7 @@ void tn_tpm_segment_infinite(const tn_tpm_table *t, const tn_tpm_constants *k, c
     partials_to_forces(&g, &p, out->f1, out->f2);
 }
 
-void tn_tpm_segment_semi_deficit(const tn_tpm_table *t, const tn_tpm_constants *k, const double r1[3],
+static void general_semi_deficit(const tn_tpm_table *t, const tn_tpm_constants *k, const double r1[3],
                                  const double r2[3], const double end[3], const double dir[3], tn_tpm_result *out)
 {
     reduced_geometry g;
@@ -244,6 +244,82 @@ void tn_tpm_segment_semi_deficit(const tn_tpm_table *t, const tn_tpm_constants *
     out->energy = p.u;
     out->u_e = p.u_e;
     partials_to_forces(&g, &p, out->f1, out->f2);
+}
+
+/* Weight W of the general formula, W = S(tau), tau = (cos^2 - cos^2 3deg) / (1 - 1e-6 - cos^2 3deg),
+ * and its gradient with respect to r2 (that for r1 is the opposite). Returns -1 outside the blend
+ * zone (general formula alone), 0 in the parallel zone. */
+static double blend_weight(const double r1[3], const double r2[3], const double dir[3], double grad_r2[3])
+{
+    double e[3];
+    for (int a = 0; a < 3; a++) e[a] = r2[a] - r1[a];
+    double L = sqrt(dot3(e, e));
+    for (int a = 0; a < 3; a++) e[a] /= L;
+    double c = dot3(e, dir), c2 = c * c;
+    const double s2_blend = sin(TN_TPM_BLEND_DEGREES * 3.14159265358979323846 / 180.0);
+    const double c2_blend = 1.0 - s2_blend * s2_blend, c2_parallel = 1.0 - TN_TPM_PARALLEL_SIN2;
+    if (c2 <= c2_blend) return -1.0;
+    if (c2 >= c2_parallel) return 0.0;
+    double span = c2_parallel - c2_blend, tau = (c2 - c2_blend) / span;
+    double w = 1.0 - tau * tau * (3.0 - 2.0 * tau), dw_dtau = 6.0 * tau * (tau - 1.0);
+    /* d(c^2)/d r2 = 2 c (dir - c e) / L */
+    for (int a = 0; a < 3; a++) grad_r2[a] = dw_dtau / span * 2.0 * c * (dir[a] - c * e[a]) / L;
+    return w;
+}
+
+typedef void (*segment_fn)(const tn_tpm_table *, const tn_tpm_constants *, const double *, const double *,
+                           const double *, const double *, tn_tpm_result *);
+
+/* U = W U_general + (1 - W) U_parallel inside the blend zone, with the exact gradient. */
+static void blended(segment_fn general, segment_fn parallel, const tn_tpm_table *t, const tn_tpm_constants *k,
+                    const double r1[3], const double r2[3], const double p[3], const double dir[3], tn_tpm_result *out)
+{
+    double grad[3];
+    double w = blend_weight(r1, r2, dir, grad);
+    if (w < 0.0) {
+        general(t, k, r1, r2, p, dir, out);
+        return;
+    }
+    if (w == 0.0) {
+        parallel(t, k, r1, r2, p, dir, out);
+        return;
+    }
+    tn_tpm_result g, q;
+    general(t, k, r1, r2, p, dir, &g);
+    parallel(t, k, r1, r2, p, dir, &q);
+    double du = g.energy - q.energy;
+    out->energy = w * g.energy + (1 - w) * q.energy;
+    out->u_e = w * g.u_e + (1 - w) * q.u_e;
+    for (int a = 0; a < 3; a++) {
+        out->f1[a] = w * g.f1[a] + (1 - w) * q.f1[a] + du * grad[a];  /* grad_r1 W = -grad_r2 W */
+        out->f2[a] = w * g.f2[a] + (1 - w) * q.f2[a] - du * grad[a];
+    }
+}
+
+static void parallel_infinite_fn(const tn_tpm_table *t, const tn_tpm_constants *k, const double *r1, const double *r2,
+                                 const double *c, const double *dir, tn_tpm_result *out)
+{
+    (void)k;
+    parallel_infinite(t, r1, r2, c, dir, out);
+}
+
+static void parallel_semi_fn(const tn_tpm_table *t, const tn_tpm_constants *k, const double *r1, const double *r2,
+                             const double *e, const double *dir, tn_tpm_result *out)
+{
+    (void)k;
+    parallel_semi_deficit(t, r1, r2, e, dir, out);
+}
+
+void tn_tpm_segment_infinite(const tn_tpm_table *t, const tn_tpm_constants *k, const double r1[3], const double r2[3],
+                             const double c[3], const double dir[3], tn_tpm_result *out)
+{
+    blended(general_infinite, parallel_infinite_fn, t, k, r1, r2, c, dir, out);
+}
+
+void tn_tpm_segment_semi_deficit(const tn_tpm_table *t, const tn_tpm_constants *k, const double r1[3],
+                                 const double r2[3], const double end[3], const double dir[3], tn_tpm_result *out)
+{
+    blended(general_semi_deficit, parallel_semi_fn, t, k, r1, r2, end, dir, out);
 }
 
 /* Squared distance of node q to segment (r1, r2) (spec 3.6 near-node rule). */

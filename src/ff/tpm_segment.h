@@ -7,8 +7,12 @@
 #define TN_FF_TPM_SEGMENT_H
 #include "ff/tpm_table.h"
 
-/* Below this 1 - cos^2(alpha) the parallel formulas are used (spec 3.5, 4.4). */
+/* Below this 1 - cos^2(alpha) the parallel formulas alone are used (spec 3.5, 4.4). */
 #define TN_TPM_PARALLEL_SIN2 1e-6
+/* Between it and alpha = 3 degrees the general and parallel formulas are blended with a cubic
+ * smooth step in cos^2(alpha) (the optional angle switch of spec 3.5, always on here), so U and the
+ * forces are continuous where the sources switch hard. */
+#define TN_TPM_BLEND_DEGREES 3.0
 
 typedef struct {
     double energy;      /* [eV] */

@@ -1,6 +1,8 @@
 /* The tubular van der Waals term (spec 3.8): every segment s against the segments of other tubes
  * and against its own tube beyond N_ex = 5 positions, each pair visited from both sides and
- * halved. Assembly mode in this version: segment-segment (spec 3.6, `mesont` TPMType 0). */
+ * halved. Assembly modes: segment-chain (spec 3.7, the default: weighted equivalent straight tube
+ * per chain, tube ends, segment-segment fallback for buckled or folded chains) and
+ * segment-segment (spec 3.6). */
 #ifndef TN_FF_VDW_TPM_H
 #define TN_FF_VDW_TPM_H
 #include "ff/forcefield.h"
@@ -10,8 +12,14 @@ struct tn_neigh;
 
 enum { TN_TPM_OWN_TUBE_EXCLUSION = 5 }; /* N_ex: own-tube segments within 5 positions do not interact */
 
+typedef enum { TN_VDW_SEGMENT_CHAIN = 0, TN_VDW_SEGMENT_SEGMENT = 1 } tn_vdw_mode;
+
 /* table: borrowed, must outlive the term; all tubes must have the table's radius. */
-tn_status tn_vdw_tpm_create(const tn_tpm_table *table, tn_term **term);
+tn_status tn_vdw_tpm_create(const tn_tpm_table *table, tn_vdw_mode mode, tn_term **term);
+
+/* R_skin of the weights (spec 3.7.2, 1 A). Only for tests of the end blend (spec 6 F: -6 A moves
+ * the blend zone inside the physical reach). The list range must then still cover D_mem. */
+void tn_vdw_tpm_set_weight_skin(tn_term *term, double r_skin);
 
 /* Neighbour-list range for the system (spec 3.7.3): 2 l_max + r_c + R_skin + C3 with l_max of the
  * longest segment allowed (1.25 x the longest rest length), plus the skin. */
