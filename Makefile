@@ -31,6 +31,7 @@ demo: build
 
 bench: build
 	$(BUILD)/bench/bench_intra
+	sh bench/bench_film.sh $(BUILD)/tubenet
 
 clean:
 	rm -rf $(BUILD) $(ASAN_BUILD)
