@@ -362,6 +362,118 @@ static void test_chain_invariants(void)
     }
 }
 
+/* Energy of a system of tube A (fixed) and tube B shifted by `shift` (3-vector), with forces. */
+static double shifted_energy(const double (*a)[3], int na, const double (*b)[3], int nb, const double shift[3],
+                             double *axial_force_b, const double axis[3])
+{
+    tn_box box = make_box(4000.0, 0, 0, 0);
+    tn_system sys;
+    tn_system_init(&sys, &box);
+    int type;
+    REQUIRE_OK(tn_system_add_type(&sys, 10, 10, &type));
+    double moved[40][3];
+    for (int j = 0; j < nb; j++)
+        for (int k = 0; k < 3; k++) moved[j][k] = b[j][k] + shift[k];
+    REQUIRE_OK(tn_system_add_tube(&sys, type, na, a, NULL, NULL, NULL));
+    REQUIRE_OK(tn_system_add_tube(&sys, type, nb, (const double(*)[3])moved, NULL, NULL, NULL));
+    tn_term *term;
+    REQUIRE_OK(tn_vdw_tpm_create(&table, mode, &term));
+    tn_neigh nl;
+    REQUIRE_OK(tn_neigh_init(&nl, tn_vdw_tpm_list_cutoff(&table, &sys), 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
+    REQUIRE_OK(tn_neigh_build(&nl, &sys));
+    double u = vdw_energy(term, &sys, &nl);
+    if (axial_force_b) {
+        *axial_force_b = 0;
+        for (int j = 0; j < nb; j++)
+            for (int k = 0; k < 3; k++) *axial_force_b += sys.force[na + j][k] * axis[k];
+    }
+    tn_neigh_destroy(&nl);
+    term->destroy(term);
+    tn_system_destroy(&sys);
+    return u;
+}
+
+/* Largest jump of a scanned energy beyond what its slope explains: each step compared with the mean
+ * of its neighbours, |dE_k - (dE_k-1 + dE_k+1)/2|, relative to the largest step (O(h^2) for a C1
+ * energy; a discontinuity J shows up as ~J). */
+static double scan_roughness(const double *e, int n, double *max_step)
+{
+    double worst = 0, biggest = 1e-14;
+    for (int k = 1; k < n; k++) biggest = fmax(biggest, fabs(e[k] - e[k - 1]));
+    for (int k = 2; k < n - 1; k++)
+        worst = fmax(worst, fabs((e[k] - e[k - 1]) - 0.5 * ((e[k - 1] - e[k - 2]) + (e[k + 1] - e[k]))));
+    *max_step = biggest;
+    return worst / biggest;
+}
+
+static void test_continuity(void)
+{
+    const double R = table.params.radius;
+    /* (1) A tube end moving past a crossing segment at 60 degrees (gap 3.2 A). */
+    double a[11][3], b[8][3];
+    for (int j = 0; j < 11; j++) { /* through (2000 + 2R + 3.2, 2000, 2000) at 60 degrees to z */
+        double t = -100 + 20.0 * j;
+        a[j][0] = 2000 + 2 * R + 3.2;
+        a[j][1] = 2000 + t * sin(TN_PI / 3);
+        a[j][2] = 2000 + t * cos(TN_PI / 3);
+    }
+    for (int j = 0; j < 8; j++) { /* along z, its end at z = 2000 */
+        b[j][0] = 2000;
+        b[j][1] = 2000;
+        b[j][2] = 1860 + 20.0 * j;
+    }
+    enum { N1 = 161 };
+    double e1[N1], z_axis[3] = {0, 0, 1};
+    for (int k = 0; k < N1; k++) {
+        double shift[3] = {0, 0, -40.0 + 0.5 * k};
+        e1[k] = shifted_energy((const double(*)[3])a, 11, (const double(*)[3])b, 8, shift, NULL, z_axis);
+    }
+    double step1, rough1 = scan_roughness(e1, N1, &step1);
+    /* (2) Tube B approaching laterally from beyond the neighbour range to contact with A. */
+    enum { N2 = 200 };
+    double e2[N2], x_axis[3] = {1, 0, 0};
+    for (int k = 0; k < N2; k++) {
+        double shift[3] = {-80.0 + 0.4 * k, 0, 60};
+        e2[k] = shifted_energy((const double(*)[3])a, 11, (const double(*)[3])b, 8, shift, NULL, x_axis);
+    }
+    double step2, rough2 = scan_roughness(e2, N2, &step2);
+    printf("  %s continuity: end past a crossing: roughness %.1e of the largest step %.1e eV; lateral approach from "
+           "beyond the list range: roughness %.1e of %.1e eV\n",
+           mode_name(), rough1, step1, rough2, step2);
+    CHECK(rough1 < 0.05, "energy jumps while a tube end passes a crossing: %.2e", rough1);
+    CHECK(rough2 < 0.05, "energy jumps while a tube enters the interaction range: %.2e", rough2);
+    CHECK(fabs(e2[0]) < 1e-12, "a tube beyond the range must not interact (%.2e eV)", e2[0]);
+
+    /* (3) Two parallel tubes, one end of each inside the other (spec 3.4): slide by 0..20 A. The energy
+     * is linear in the overlap; its ripple and the spurious axial force stay far below |u_inf|. */
+    double p[11][3], q[11][3];
+    for (int j = 0; j < 11; j++) {
+        p[j][0] = 2000, p[j][1] = 2000, p[j][2] = 1800 + 20.0 * j;                  /* z 1800 .. 2000 */
+        q[j][0] = 2000 + 2 * R + 3.144, q[j][1] = 2000, q[j][2] = 1900 + 20.0 * j; /* z 1900 .. 2100 */
+    }
+    enum { N3 = 81 };
+    double e3[N3], f3[N3], sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (int k = 0; k < N3; k++) {
+        double shift[3] = {0, 0, 0.25 * k};
+        e3[k] = shifted_energy((const double(*)[3])p, 11, (const double(*)[3])q, 11, shift, &f3[k], z_axis);
+        double x = 0.25 * k;
+        sx += x, sy += e3[k], sxx += x * x, sxy += x * e3[k];
+    }
+    double slope = (N3 * sxy - sx * sy) / (N3 * sxx - sx * sx), icpt = (sy - slope * sx) / N3, ripple = 0, fdev = 0;
+    double fmean = 0;
+    for (int k = 0; k < N3; k++) fmean += f3[k] / N3;
+    for (int k = 0; k < N3; k++) {
+        ripple = fmax(ripple, fabs(e3[k] - (icpt + slope * 0.25 * k)));
+        fdev = fmax(fdev, fabs(f3[k] - fmean));
+    }
+    printf("  %s sliding with ends inside: slope %.5f eV/A (|u_inf| = 0.0988), energy ripple %.1e eV, axial force "
+           "ripple %.1e eV/A\n",
+           mode_name(), slope, ripple, fdev);
+    CHECK(fabs(slope - 0.0988) < 0.002, "pull-out slope %.5f eV/A should be |u_inf|", slope);
+    CHECK(ripple < 2e-4, "sliding energy ripple %.2e eV", ripple);
+    CHECK(fdev < 1e-3, "spurious axial force ripple %.2e eV/A", fdev);
+}
+
 int main(int argc, char **argv)
 {
     int full = argc > 1 && strcmp(argv[1], "full") == 0;
@@ -373,6 +485,7 @@ int main(int argc, char **argv)
         test_fd_and_balance();
         test_periodic_images();
         test_nve_pair(full ? 20000 : 2000);
+        test_continuity();
     }
     tn_tpm_table_free(&table);
     return tn_test_report(full ? "test_vdw full" : "test_vdw");
