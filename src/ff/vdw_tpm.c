@@ -120,10 +120,12 @@ static inline void add_virial(thread_acc *acc, const double x[3], const double c
         for (int b = 0; b < 3; b++) acc->virial[3 * a + b] += (x[a] - cs[a]) * scale * f[b];
 }
 
-#define TPM_T_JUNCTION_GAP 1.5 /* [A], see visit_chain */
+#define TPM_T_JUNCTION_GAP 2.5 /* [A], see visit_chain */
 
-/* Shortest distance between the line (p, unit m) and the segment (r1, r2). */
-static double line_segment_distance(const double p[3], const double m[3], const double r1[3], const double r2[3])
+/* Shortest distance between the line (p, unit m) and the segment (r1, r2); *along gets the position
+ * of the closest line point along m from p. */
+static double line_segment_distance(const double p[3], const double m[3], const double r1[3], const double r2[3],
+                                    double *along)
 {
     double a[3], b[3];
     for (int k = 0; k < 3; k++) {
@@ -141,6 +143,7 @@ static double line_segment_distance(const double p[3], const double m[3], const 
     if (u > 1.0) u = 1.0;
     double d[3];
     for (int k = 0; k < 3; k++) d[k] = ap[k] + u * bp[k];
+    *along = am + u * bm;
     return sqrt(dot3(d, d));
 }
 
@@ -203,13 +206,25 @@ static double visit_chain(const visit_ctx *c, thread_acc *acc, int i1, int i2, c
         else
             for (int a = 0; a < 3; a++) M[a] /= lambda;
     }
-    /* Decided (not in the spec): a chain with a tube end whose equivalent line passes within
-     * 2R + 1.5 A of the axis of s (the end of a tube pointing at the side of s, a T-junction) uses the
-     * segment-segment form. There U_ST's G integral excludes the overlap zone (spec 3.3) while the end
-     * deficit's quadrature of u_inf does not, so U_ST + delta loses all meaning (1e12 eV seen in films). */
-    if (!buckled && (sys->prev[node[0]] < 0 || sys->next[node[nc]] < 0) &&
-        line_segment_distance(Qc, M, r1, r2) < 2.0 * R + TPM_T_JUNCTION_GAP)
-        buckled = 1;
+    /* Decided (not in the spec): when the equivalent line passes within 2R + 2.5 A of the axis of s
+     * *behind* a tube end of the chain (the end of a tube pointing at the side of s: a T-junction),
+     * the chain uses the segment-segment form. There the end deficit must cancel U_ST over the part
+     * of the line outside the tube, but U_ST's G integral excludes the overlap zone (spec 3.3) and
+     * the deficit's 20-point quadrature of the steep u_inf does not match it: U_ST + delta lost all
+     * meaning (1e12 eV in the reference film) or jumped by eV at close approach. */
+    if (!buckled && (sys->prev[node[0]] < 0 || sys->next[node[nc]] < 0)) {
+        double along, dist = line_segment_distance(Qc, M, r1, r2, &along);
+        if (dist < 2.0 * R + TPM_T_JUNCTION_GAP) {
+            double va[3], vb[3];
+            for (int a = 0; a < 3; a++) {
+                va[a] = q[0][a] - Qc[a];
+                vb[a] = q[nc][a] - Qc[a];
+            }
+            /* end a sits at Q_c - D_a M, end b at Q_c + D_b M (3.7.6) */
+            double behind_a = -(along + sqrt(dot3(va, va))), behind_b = along - sqrt(dot3(vb, vb));
+            if ((sys->prev[node[0]] < 0 && behind_a > 0.0) || (sys->next[node[nc]] < 0 && behind_b > 0.0)) buckled = 1;
+        }
+    }
     if (buckled) {
         double u = 0.0;
         for (int i = 0; i < nc; i++) u += visit_segment_pair(c, acc, i1, i2, r1, r2, cs, &mem[i]);
