@@ -493,6 +493,7 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
     /* The list must reach every member (spec 3.7.3) for the current segment lengths. */
     double longest = 0.0;
     int max_row = 0;
+#pragma omp parallel for schedule(static) reduction(max : longest, max_row)
     for (int s = 0; s < ns; s++) {
         int i = nl->segment_node[s], j = sys->next[i];
         double dr[3] = {sys->pos[j][0] - sys->pos[i][0], sys->pos[j][1] - sys->pos[i][1], sys->pos[j][2] - sys->pos[i][2]};
@@ -519,14 +520,14 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
         acc->force = d->thread_forces + (size_t)t * n * 3;
         acc->node_energy = request->node_energy ? d->thread_node_energy + (size_t)t * n : NULL;
         memset(acc->virial, 0, sizeof acc->virial);
-        memset(acc->force, 0, (size_t)n * 3 * sizeof(double));
-        if (acc->node_energy) memset(acc->node_energy, 0, (size_t)n * sizeof(double));
     }
     visit_ctx ctx = {table, &d->constants, sys, radius, table->params.r_cut, d->r_skin};
     const tn_vdw_mode mode = d->mode;
 #pragma omp parallel
     {
         thread_acc *acc = &d->acc[thread_id()];
+        memset(acc->force, 0, (size_t)n * 3 * sizeof(double)); /* each thread clears its own buffer */
+        if (acc->node_energy) memset(acc->node_energy, 0, (size_t)n * sizeof(double));
 #pragma omp for schedule(dynamic, 16)
         for (int s = 0; s < ns; s++) d->segment_energy[s] = visit(&ctx, nl, mode, acc, s);
     }
