@@ -148,8 +148,9 @@ static void parallel_infinite(const tn_tpm_table *t, const double r1[3], const d
     }
 }
 
-static void parallel_semi_deficit(const tn_tpm_table *t, const double r1[3], const double r2[3], const double end[3],
-                                  const double dir[3], tn_tpm_result *out)
+/* raw = 0: the deficit sum of u_s - u_inf (spec 3.4); raw = 1: the raw sum of u_s. */
+static void parallel_semi(const tn_tpm_table *t, const double r1[3], const double r2[3], const double end[3],
+                          const double dir[3], int raw, tn_tpm_result *out)
 {
     double e[3];
     for (int a = 0; a < 3; a++) e[a] = r2[a] - r1[a];
@@ -161,8 +162,8 @@ static void parallel_semi_deficit(const tn_tpm_table *t, const double r1[3], con
         for (int a = 0; a < 3; a++) p[a] = r1[a] + theta * (r2[a] - r1[a]);
         double h = line_distance(p, end, dir, n);
         double x = (p[0] - end[0]) * dir[0] + (p[1] - end[1]) * dir[1] + (p[2] - end[2]) * dir[2];
-        double ds_dh, ds_dx, di_dh;
-        double d = tn_tpm_u_semi(t, h, x, &ds_dh, &ds_dx) - tn_tpm_u_inf(t, h, &di_dh);
+        double ds_dh, ds_dx, di_dh = 0.0;
+        double d = tn_tpm_u_semi(t, h, x, &ds_dh, &ds_dx) - (raw ? 0.0 : tn_tpm_u_inf(t, h, &di_dh));
         double dd_dh = ds_dh - di_dh;
         sum += w * d;
         sum_dx += w * ds_dx;
@@ -206,12 +207,12 @@ static void general_infinite(const tn_tpm_table *t, const tn_tpm_constants *k, c
     partials_to_forces(&g, &p, out->f1, out->f2);
 }
 
-static void general_semi_deficit(const tn_tpm_table *t, const tn_tpm_constants *k, const double r1[3],
-                                 const double r2[3], const double end[3], const double dir[3], tn_tpm_result *out)
+static void general_semi(const tn_tpm_table *t, const tn_tpm_constants *k, const double r1[3], const double r2[3],
+                         const double end[3], const double dir[3], int raw, tn_tpm_result *out)
 {
     reduced_geometry g;
     if (!reduce(r1, r2, end, dir, &g)) {
-        parallel_semi_deficit(t, r1, r2, end, dir, out);
+        parallel_semi(t, r1, r2, end, dir, raw, out);
         return;
     }
     corrections cr;
@@ -223,8 +224,8 @@ static void general_semi_deficit(const tn_tpm_table *t, const tn_tpm_constants *
         double theta = 0.5 * (1.0 + gl20_x[q]), w = 0.5 * gl20_w[q] * delta;
         double xi = g.xi1 + theta * delta;
         double ht = sqrt(g.h * g.h + xi * xi * ca2), xt = xi * g.cos_a - cr.c_e * eta_e;
-        double ds_dh, ds_dx, di_dh;
-        double d = tn_tpm_u_semi(t, ht, xt, &ds_dh, &ds_dx) - tn_tpm_u_inf(t, ht, &di_dh);
+        double ds_dh, ds_dx, di_dh = 0.0;
+        double d = tn_tpm_u_semi(t, ht, xt, &ds_dh, &ds_dx) - (raw ? 0.0 : tn_tpm_u_inf(t, ht, &di_dh));
         double dd_dh = ds_dh - di_dh, inv_ht = ht > 1e-6 ? 1.0 / ht : 0.0;
         double fp = dd_dh * xi * ca2 * inv_ht + ds_dx * g.cos_a;
         sum += w * d;
@@ -307,7 +308,26 @@ static void parallel_semi_fn(const tn_tpm_table *t, const tn_tpm_constants *k, c
                              const double *e, const double *dir, tn_tpm_result *out)
 {
     (void)k;
-    parallel_semi_deficit(t, r1, r2, e, dir, out);
+    parallel_semi(t, r1, r2, e, dir, 0, out);
+}
+
+static void parallel_semi_raw_fn(const tn_tpm_table *t, const tn_tpm_constants *k, const double *r1, const double *r2,
+                                 const double *e, const double *dir, tn_tpm_result *out)
+{
+    (void)k;
+    parallel_semi(t, r1, r2, e, dir, 1, out);
+}
+
+static void general_semi_deficit(const tn_tpm_table *t, const tn_tpm_constants *k, const double *r1, const double *r2,
+                                 const double *e, const double *dir, tn_tpm_result *out)
+{
+    general_semi(t, k, r1, r2, e, dir, 0, out);
+}
+
+static void general_semi_raw(const tn_tpm_table *t, const tn_tpm_constants *k, const double *r1, const double *r2,
+                             const double *e, const double *dir, tn_tpm_result *out)
+{
+    general_semi(t, k, r1, r2, e, dir, 1, out);
 }
 
 void tn_tpm_segment_infinite(const tn_tpm_table *t, const tn_tpm_constants *k, const double r1[3], const double r2[3],
@@ -320,6 +340,12 @@ void tn_tpm_segment_semi_deficit(const tn_tpm_table *t, const tn_tpm_constants *
                                  const double r2[3], const double end[3], const double dir[3], tn_tpm_result *out)
 {
     blended(general_semi_deficit, parallel_semi_fn, t, k, r1, r2, end, dir, out);
+}
+
+void tn_tpm_segment_semi_raw(const tn_tpm_table *t, const tn_tpm_constants *k, const double r1[3], const double r2[3],
+                             const double end[3], const double dir[3], tn_tpm_result *out)
+{
+    blended(general_semi_raw, parallel_semi_raw_fn, t, k, r1, r2, end, dir, out);
 }
 
 /* Squared distance of node q to segment (r1, r2) (spec 3.6 near-node rule). */
@@ -375,11 +401,13 @@ double tn_tpm_segment_segment(const tn_tpm_table *t, const tn_tpm_constants *k, 
     for (int a = 0; a < 3; a++) dir[a] = q_far[a] - q_near[a];
     double ell = sqrt(dot3(dir, dir));
     for (int a = 0; a < 3; a++) dir[a] /= ell;
-    /* U_SS = delta(end at the near node) - delta(end at the far node), both running along dir:
-     * the U_ST of the common line cancels (spec 3.4, consistency). */
+    /* U_SS = delta(end at the near node) - delta(end at the far node), both running along dir: the
+     * U_ST of the common line cancels (spec 3.4, consistency), and so do the u_inf terms of the two
+     * deficits at the same quadrature points. The raw sums are used: where the line passes through s
+     * (a tube end pointing at s) u_inf there is huge and its cancellation would leave round-off. */
     tn_tpm_result near, far;
-    tn_tpm_segment_semi_deficit(t, k, r1, r2, q_near, dir, &near);
-    tn_tpm_segment_semi_deficit(t, k, r1, r2, q_far, dir, &far);
+    tn_tpm_segment_semi_raw(t, k, r1, r2, q_near, dir, &near);
+    tn_tpm_segment_semi_raw(t, k, r1, r2, q_far, dir, &far);
     for (int a = 0; a < 3; a++) {
         f_r1[a] += near.f1[a] - far.f1[a];
         f_r2[a] += near.f2[a] - far.f2[a];

@@ -36,6 +36,10 @@ void tn_tpm_segment_infinite(const tn_tpm_table *t, const tn_tpm_constants *k, c
 void tn_tpm_segment_semi_deficit(const tn_tpm_table *t, const tn_tpm_constants *k, const double r1[3],
                                  const double r2[3], const double e[3], const double dir[3], tn_tpm_result *out);
 
+/* The raw 20-point sum C_u sum_k w_k u_s (spec 3.4 before the deficit form), same conventions. */
+void tn_tpm_segment_semi_raw(const tn_tpm_table *t, const tn_tpm_constants *k, const double r1[3], const double r2[3],
+                             const double e[3], const double dir[3], tn_tpm_result *out);
+
 /* Segment-segment energy U_SS(s, j) (spec 3.6) of segment s = (r1, r2) against segment j = (qa, qb)
  * of another tube, with the forces on all four nodes (added to f_r1, f_r2, f_qa, f_qb). ids of qa and
  * qb break ties of the near-node choice. Returns U_SS [eV]. */

@@ -45,6 +45,8 @@ typedef struct {
     size_t cap_thread_node_energy;
     double *segment_energy;      /* (segments): energy of the visits of segment s (already halved) */
     size_t cap_segment_energy;
+    double (*seg_center)[3], (*seg_vec)[3], *seg_ell;
+    size_t cap_seg_center, cap_seg_vec, cap_seg_ell;
     thread_acc *acc;
     int n_acc;
 } vdw_data;
@@ -55,6 +57,10 @@ typedef struct {
     const tn_tpm_constants *k;
     tn_system *sys;
     double radius, r_cut, r_skin;
+    /* per segment (list index), computed once per force call */
+    const double (*seg_center)[3];  /* first node + half the minimum-image segment vector [A] */
+    const double (*seg_vec)[3];     /* minimum-image segment vector [A] */
+    const double *seg_ell;          /* half-diagonal sqrt((L/2)^2 + R^2) [A] */
 } visit_ctx;
 
 static double half_diagonal(double length, double radius) { return sqrt(0.25 * length * length + radius * radius); }
@@ -394,39 +400,35 @@ static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, th
         r2[a] = r1[a] + d12[a];
         cs[a] = r1[a] + 0.5 * d12[a];
     }
-    const double ell_s = half_diagonal(sqrt(dot3(d12, d12)), c->radius);
-    /* Members (3.7.2, 3.7.4 step 1). */
-    int nm = 0;
+    const double ell_s = c->seg_ell[s], reach = ell_s + c->r_cut + c->r_skin;
+    /* Members (3.7.2, 3.7.4 step 1): centre distance below D_hi + C3. */
+    int nm = 0, sorted = 1;
     for (int p = nl->offset[s]; p < nl->offset[s + 1]; p++) {
-        const int ja = nl->segment_node[nl->partner[p]], jb = sys->next[ja];
+        const int t = nl->partner[p], ja = nl->segment_node[t];
         if (sys->tube[ja] == sys->tube[i1] && abs(sys->k[ja] - sys->k[i1]) <= TN_TPM_OWN_TUBE_EXCLUSION) continue;
-        member *m = &acc->members[nm];
-        double dq[3], dab[3];
-        for (int a = 0; a < 3; a++) {
-            dq[a] = sys->pos[ja][a] - cs[a];
-            dab[a] = sys->pos[jb][a] - sys->pos[ja][a];
-        }
-        tn_box_min_image(&sys->box, dq);
-        tn_box_min_image(&sys->box, dab);
         double mid[3];
+        for (int a = 0; a < 3; a++) mid[a] = c->seg_center[t][a] - cs[a];
+        tn_box_min_image(&sys->box, mid);
+        double d_hi = reach + c->seg_ell[t], d_mem = d_hi + TPM_MEMBER_MARGIN, d2 = dot3(mid, mid);
+        if (d2 >= d_mem * d_mem) continue;
+        member *m = &acc->members[nm];
         for (int a = 0; a < 3; a++) {
-            m->qa[a] = cs[a] + dq[a];
-            m->qb[a] = m->qa[a] + dab[a];
-            mid[a] = m->qa[a] + 0.5 * dab[a] - cs[a];
+            m->qa[a] = cs[a] + mid[a] - 0.5 * c->seg_vec[t][a];
+            m->qb[a] = m->qa[a] + c->seg_vec[t][a];
         }
-        m->length = sqrt(dot3(dab, dab));
-        m->ell = half_diagonal(m->length, c->radius);
-        m->dist = sqrt(dot3(mid, mid));
-        m->d_hi = ell_s + m->ell + c->r_cut + c->r_skin;
-        if (m->dist >= m->d_hi + TPM_MEMBER_MARGIN) continue;
+        m->ell = c->seg_ell[t];
+        m->length = 2.0 * sqrt(fmax(m->ell * m->ell - c->radius * c->radius, 0.0));
+        m->dist = sqrt(d2);
+        m->d_hi = d_hi;
         m->node_a = ja;
-        m->node_b = jb;
+        m->node_b = sys->next[ja];
         m->tube = sys->tube[ja];
         m->k = sys->k[ja];
+        if (nm > 0 && compare_members(&acc->members[nm - 1], m) > 0) sorted = 0;
         nm++;
     }
     if (nm == 0) return 0.0;
-    qsort(acc->members, (size_t)nm, sizeof *acc->members, compare_members);
+    if (!sorted) qsort(acc->members, (size_t)nm, sizeof *acc->members, compare_members);
     double energy = 0.0;
     for (int first = 0; first < nm;) {
         int last = first;
@@ -521,7 +523,22 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
         acc->node_energy = request->node_energy ? d->thread_node_energy + (size_t)t * n : NULL;
         memset(acc->virial, 0, sizeof acc->virial);
     }
-    visit_ctx ctx = {table, &d->constants, sys, radius, table->params.r_cut, d->r_skin};
+    TN_TRY(tn_reserve((void **)&d->seg_center, &d->cap_seg_center, (size_t)ns, sizeof *d->seg_center, "vdw segments"));
+    TN_TRY(tn_reserve((void **)&d->seg_vec, &d->cap_seg_vec, (size_t)ns, sizeof *d->seg_vec, "vdw segments"));
+    TN_TRY(tn_reserve((void **)&d->seg_ell, &d->cap_seg_ell, (size_t)ns, sizeof *d->seg_ell, "vdw segments"));
+#pragma omp parallel for schedule(static)
+    for (int s = 0; s < ns; s++) {
+        int i = nl->segment_node[s], j = sys->next[i];
+        double v[3] = {sys->pos[j][0] - sys->pos[i][0], sys->pos[j][1] - sys->pos[i][1], sys->pos[j][2] - sys->pos[i][2]};
+        tn_box_min_image(&sys->box, v);
+        for (int a = 0; a < 3; a++) {
+            d->seg_vec[s][a] = v[a];
+            d->seg_center[s][a] = sys->pos[i][a] + 0.5 * v[a];
+        }
+        d->seg_ell[s] = half_diagonal(sqrt(dot3(v, v)), radius);
+    }
+    visit_ctx ctx = {table, &d->constants, sys, radius, table->params.r_cut, d->r_skin,
+                     (const double(*)[3])d->seg_center, (const double(*)[3])d->seg_vec, d->seg_ell};
     const tn_vdw_mode mode = d->mode;
 #pragma omp parallel
     {
@@ -565,6 +582,9 @@ static void vdw_destroy(tn_term *self)
         free(d->thread_forces);
         free(d->thread_node_energy);
         free(d->segment_energy);
+        free(d->seg_center);
+        free(d->seg_vec);
+        free(d->seg_ell);
         free(d);
     }
     free(self);
