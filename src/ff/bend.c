@@ -26,8 +26,10 @@ static double triplet_energy(const tn_bend_params *p, double k_bnd, double l0, d
 {
     const double harmonic_prefactor = 2.0 * k_bnd / l0;
     if (p->buckling) {
-        double psi_c = 2.0 * atan(l0 / (2.0 * p->critical_radius));
-        if (c >= -cos(psi_c)) {  /* psi >= psi_c: buckled branch, Eq. 2.11 */
+        /* psi_c = 2 atan(x), x = L0 / (2 R_cr): cos(psi_c) = (1 - x^2) / (1 + x^2) without trigonometry */
+        double x = l0 / (2.0 * p->critical_radius), cos_psi_c = (1.0 - x * x) / (1.0 + x * x);
+        if (c >= -cos_psi_c) {  /* psi >= psi_c: buckled branch, Eq. 2.11 */
+            double psi_c = 2.0 * atan(x);
             double k_bcl = p->buckling_number * k_bnd / p->critical_radius;
             double shift = (k_bnd / p->critical_radius) *
                            (p->buckling_number * psi_c - l0 / (2.0 * p->critical_radius));

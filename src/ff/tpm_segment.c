@@ -257,8 +257,7 @@ static double blend_weight(const double r1[3], const double r2[3], const double 
     double L = sqrt(dot3(e, e));
     for (int a = 0; a < 3; a++) e[a] /= L;
     double c = dot3(e, dir), c2 = c * c;
-    const double s2_blend = sin(TN_TPM_BLEND_DEGREES * 3.14159265358979323846 / 180.0);
-    const double c2_blend = 1.0 - s2_blend * s2_blend, c2_parallel = 1.0 - TN_TPM_PARALLEL_SIN2;
+    const double c2_blend = TN_TPM_BLEND_COS2, c2_parallel = 1.0 - TN_TPM_PARALLEL_SIN2;
     if (c2 <= c2_blend) return -1.0;
     if (c2 >= c2_parallel) return 0.0;
     double span = c2_parallel - c2_blend, tau = (c2 - c2_blend) / span;

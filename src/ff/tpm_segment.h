@@ -13,6 +13,7 @@
  * smooth step in cos^2(alpha) (the optional angle switch of spec 3.5, always on here), so U and the
  * forces are continuous where the sources switch hard. */
 #define TN_TPM_BLEND_DEGREES 3.0
+#define TN_TPM_BLEND_COS2 0.99726094768413664 /* cos^2(3 degrees) */
 
 typedef struct {
     double energy;      /* [eV] */

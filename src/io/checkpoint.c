@@ -167,7 +167,7 @@ static tn_status read_body(binary_stream *s, const char *path, tn_system *sys, t
 
 tn_status tn_checkpoint_read(const char *path, tn_system *sys, tn_checkpoint_meta *meta)
 {
-    tn_box empty = {{0}, {0}, {0}, {0}};
+    tn_box empty = {0};
     tn_system_init(sys, &empty);
     FILE *file = fopen(path, "rb");
     if (!file) return tn_error(TN_ERR_IO, "%s: cannot open: %s", path, strerror(errno));

@@ -252,7 +252,7 @@ static tn_status check_bonds(const char *path, data_file *d)
 
 tn_status tn_lammps_data_read(const char *path, const tn_lammps_read_options *opt, tn_system *sys)
 {
-    tn_box empty = {{0}, {0}, {0}, {0}};
+    tn_box empty = {0};
     tn_system_init(sys, &empty);
     tn_text_reader r;
     TN_TRY(tn_text_open(&r, path));

@@ -158,7 +158,7 @@ static tn_status read_body(tn_text_reader *r, tn_system *sys)
 
 tn_status tn_sample_read(const char *path, tn_system *sys)
 {
-    tn_box empty = {{0}, {0}, {0}, {0}};
+    tn_box empty = {0};
     tn_system_init(sys, &empty);
     tn_text_reader r;
     TN_TRY(tn_text_open(&r, path));

@@ -6,6 +6,7 @@
 typedef struct {
     double lo[3], hi[3];   /* bounds [A] */
     double length[3];      /* hi - lo [A] */
+    double inv_length[3];  /* 1 / length [1/A] */
     int periodic[3];       /* 1: periodic along the axis */
 } tn_box;
 
@@ -15,7 +16,7 @@ void tn_box_set(tn_box *box, const double lo[3], const double hi[3], const int p
 static inline void tn_box_min_image(const tn_box *box, double d[3])
 {
     for (int a = 0; a < 3; a++)
-        if (box->periodic[a]) d[a] -= box->length[a] * rint(d[a] / box->length[a]);
+        if (box->periodic[a]) d[a] -= box->length[a] * rint(d[a] * box->inv_length[a]);
 }
 
 /* Wraps x into [lo, hi) along periodic axes, updating the image counter. */
