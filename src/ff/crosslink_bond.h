@@ -1,0 +1,31 @@
+/* The effective cross-link bond of Section 2.2.4: the Morse potential with quintic cutoff (Eq. 2.34)
+ * and the CL length between two cylindrical segments in the centre-to-centre (C-C, Eq. 2.48) and
+ * surface-to-surface (S-S, Eqs. 2.47, 2.49) geometric bond models with the direction parameter gamma,
+ * with the gradients of Eqs. 2.51-2.64 in the corrected forms of seed-errata.md.
+ * (The force term, insertion and breaking of issue 4 build on this module.) */
+#ifndef TN_FF_CROSSLINK_BOND_H
+#define TN_FF_CROSSLINK_BOND_H
+
+typedef enum { TN_GBM_CENTER = 0, TN_GBM_SURFACE = 1 } tn_gbm;
+
+typedef struct {
+    tn_gbm gbm;      /* geometric bond model */
+    double r0;       /* equilibrium CL length [A] */
+    double eps0;     /* well depth [eV] */
+    double a;        /* Morse parameter [1/A] (stiffness 2 a^2 eps0) */
+    double gamma;    /* direction parameter [-] */
+    double r_star;   /* start of the cutoff, 3.2 A */
+    double r_cut;    /* end of the cutoff (and breaking length), 4.4 A */
+} tn_cl_params;
+
+/* Eq. 2.34: phi(r) = eps0 e^{-a(r - r0)} [e^{-a(r - r0)} - 2] S(tau), S = 1 - tau^3 (10 - 15 tau + 6 tau^2),
+ * tau = (r - r_*)/(r_c - r_*). *dphi_dr (may be NULL) gets the derivative. */
+double tn_cl_potential(const tn_cl_params *p, double r, double *dphi_dr);
+
+/* CL length r (C-C: Eq. 2.48 solved for r; S-S: Eq. 2.49) between segment 1 (nodes r11, r12, radius
+ * R1) and segment 2 (r21, r22, R2) with the CL ends at the fixed parameters t1, t2 (Eq. 2.45), and
+ * its gradient grad[k] = dr/d(node k) for nodes (r11, r12, r21, r22). Returns -1 when the geometry
+ * is degenerate (a partner's CL point on the other segment's axis, B_i -> 0, errata). */
+double tn_cl_bond_length(const tn_cl_params *p, double R1, double R2, const double r11[3], const double r12[3],
+                         const double r21[3], const double r22[3], double t1, double t2, double grad[4][3]);
+#endif
