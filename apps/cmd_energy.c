@@ -102,6 +102,8 @@ int cmd_energy(int argc, char **argv)
             cli_json_integer(&j, "nodes", sys.n_nodes);
             cli_json_integer(&j, "tubes", sys.n_tubes);
             cli_json_integer(&j, "buckled_nodes", buckled);
+            cli_json_integer(&j, "crosslinks", sys.crosslinks.n);
+            cli_json_integer(&j, "broken_crosslinks", sys.crosslinks.n_broken);
             cli_json_end(&j);
         } else {
             printf("sample      %s: %d tubes, %d nodes, %d segments\n", sample_path, sys.n_tubes, sys.n_nodes,
@@ -110,8 +112,8 @@ int cmd_energy(int argc, char **argv)
             printf("bend        %18.9f eV   (%d buckled nodes)\n", ff.energy[TN_TERM_BEND], buckled);
             printf("vdw         %18.9f eV%s\n", ff.energy[TN_TERM_VDW],
                    tn_forcefield_has_kind(&ff, TN_TERM_VDW) ? "" : "   (term not available yet: missing_terms in --json)");
-            printf("crosslink   %18.9f eV%s\n", ff.energy[TN_TERM_CROSSLINK],
-                   tn_forcefield_has_kind(&ff, TN_TERM_CROSSLINK) ? "" : "   (term not available yet: missing_terms in --json)");
+            printf("crosslink   %18.9f eV   (%d cross-links, %ld broken)\n", ff.energy[TN_TERM_CROSSLINK],
+                   sys.crosslinks.n, sys.crosslinks.n_broken);
             printf("total       %18.9f eV\n", ff.potential_energy);
             if (forces_path) printf("forces      written to %s\n", forces_path);
         }

@@ -19,7 +19,7 @@ energy)
     out=$("$TN" energy "$W/a.sample" --json) || fail "energy exit code"
     close "$(echo "$out" | json_get bend_eV)" 1.08963 1e-5 || fail "bend_eV: $out"
     close "$(echo "$out" | json_get stretch_eV)" 0 1e-12 || fail "stretch_eV: $out"
-    echo "$out" | grep -q '"missing_terms": \["crosslink"\]' || fail "missing_terms: $out"
+    echo "$out" | grep -q '"missing_terms": \[\]' || fail "missing_terms: $out"
     echo "$out" | grep -q '"total_eV"' || fail "total_eV: $out"
     "$TN" build-tube --length 40A --segment-length 2nm --bend-angle 0.4rad --out "$W/b.sample" >/dev/null || fail "build-tube"
     out=$("$TN" energy "$W/b.sample" --json --forces "$W/f.csv") || fail "energy exit code"

@@ -187,7 +187,7 @@ static void test_forcefield_sum(void)
     REQUIRE_OK(tn_forcefield_standard(&ff, &opt));
     tn_ff_request req = {.energy = 1, .virial = 1, .node_energy = 1};
     REQUIRE_OK(tn_forcefield_compute(&ff, &sys, NULL, &req));
-    CHECK(ff.n_terms == 2, "standard force field has %d terms", ff.n_terms);
+    CHECK(ff.n_terms == 3, "standard force field has %d terms (stretch, bend, crosslink)", ff.n_terms);
     CHECK_CLOSE(ff.potential_energy, ff.energy[TN_TERM_STRETCH] + ff.energy[TN_TERM_BEND], 1e-14, 0);
     CHECK(ff.energy[TN_TERM_STRETCH] > 0 && ff.energy[TN_TERM_BEND] > 0, "both terms positive");
     double sum = 0;

@@ -1,4 +1,5 @@
 #include "ff/standard.h"
+#include "ff/crosslink.h"
 #include "ff/stretch.h"
 #include "ff/vdw_tpm.h"
 #include "core/error.h"
@@ -19,6 +20,10 @@ tn_status tn_forcefield_standard(tn_forcefield *ff, const tn_ff_options *options
     }
     if (options->bend) {
         TN_TRY(tn_bend_create(&options->bend_params, &term));
+        TN_TRY(tn_forcefield_add(ff, term));
+    }
+    { /* cross-links (no cost without CLs) */
+        TN_TRY(tn_crosslink_term_create(&term));
         TN_TRY(tn_forcefield_add(ff, term));
     }
     if (options->tpm_table) { /* after bending: the tubular potential reads buckling flags */

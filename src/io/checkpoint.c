@@ -7,7 +7,7 @@
 #include <string.h>
 
 static const char CHECKPOINT_MAGIC[8] = {'T', 'N', 'C', 'K', 'P', 'T', '\n', '\0'};
-enum { CHECKPOINT_VERSION = 1 };
+enum { CHECKPOINT_VERSION = 2 }; /* 2: cross-links */
 
 typedef struct {
     FILE *file;
@@ -70,6 +70,12 @@ tn_status tn_checkpoint_write(const char *path, const tn_system *sys, const tn_c
     put(&s, sys->mass, n * sizeof *sys->mass);
     put(&s, sys->length0, n * sizeof *sys->length0);
     put(&s, sys->buckled, n * sizeof *sys->buckled);
+    const tn_crosslink_set *cls = &sys->crosslinks;
+    int32_t cl_counts[2] = {cls->n_params, cls->n};
+    put(&s, cl_counts, sizeof cl_counts);
+    put(&s, cls->params, (size_t)cls->n_params * sizeof *cls->params);
+    put(&s, cls->names, (size_t)cls->n_params * sizeof cls->names[0]);
+    put(&s, cls->items, (size_t)cls->n * sizeof *cls->items);
     uint64_t checksum = s.hash;
     put(&s, &checksum, sizeof checksum);
     if (s.failed) {
@@ -155,6 +161,19 @@ static tn_status read_body(binary_stream *s, const char *path, tn_system *sys, t
         !get(s, sys->mass, n * sizeof *sys->mass) || !get(s, sys->length0, n * sizeof *sys->length0) ||
         !get(s, sys->buckled, n * sizeof *sys->buckled))
         return corrupt(path, "truncated node data");
+    int32_t cl_counts[2];
+    if (!get(s, cl_counts, sizeof cl_counts) || cl_counts[0] < 0 || cl_counts[0] > TN_CL_MAX_PARAMS || cl_counts[1] < 0)
+        return corrupt(path, "bad cross-link table");
+    tn_crosslink_set *cls = &sys->crosslinks;
+    cls->n_params = cl_counts[0];
+    if (!get(s, cls->params, (size_t)cls->n_params * sizeof *cls->params) ||
+        !get(s, cls->names, (size_t)cls->n_params * sizeof cls->names[0]))
+        return corrupt(path, "truncated cross-link parameters");
+    for (int m = 0; m < cl_counts[1]; m++) {
+        tn_crosslink cl;
+        if (!get(s, &cl, sizeof cl)) return corrupt(path, "truncated cross-links");
+        if (tn_crosslinks_add(cls, &cl) != TN_OK) return corrupt(path, "invalid cross-link");
+    }
     uint64_t expected = s->hash, stored;
     if (!get(s, &stored, sizeof stored)) return corrupt(path, "missing checksum");
     if (stored != expected) return corrupt(path, "checksum mismatch");

@@ -82,6 +82,52 @@ static tn_status read_tube(tn_text_reader *r, tn_system *sys, long expected_id)
     return st;
 }
 
+/* param NAME gbm cc|ss r0 X eps0 X a X gamma X r_star X r_cut X */
+static tn_status read_cl_params(tn_text_reader *r, tn_system *sys)
+{
+    if (r->n_tokens != 16 || strcmp(r->tokens[0], "param") != 0 || strcmp(r->tokens[2], "gbm") != 0)
+        return tn_text_error(r, "expected 'param NAME gbm cc|ss r0 X eps0 X a X gamma X r_star X r_cut X'");
+    tn_cl_params p = {0};
+    if (strcmp(r->tokens[3], "cc") == 0) p.gbm = TN_GBM_CENTER;
+    else if (strcmp(r->tokens[3], "ss") == 0) p.gbm = TN_GBM_SURFACE;
+    else return tn_text_error(r, "geometric bond model '%s' must be cc or ss", r->tokens[3]);
+    const char *names[6] = {"r0", "eps0", "a", "gamma", "r_star", "r_cut"};
+    double *fields[6] = {&p.r0, &p.eps0, &p.a, &p.gamma, &p.r_star, &p.r_cut};
+    for (int f = 0; f < 6; f++) {
+        if (strcmp(r->tokens[4 + 2 * f], names[f]) != 0)
+            return tn_text_error(r, "expected '%s' at field %d, found '%s'", names[f], 5 + 2 * f, r->tokens[4 + 2 * f]);
+        TN_TRY(tn_text_double(r, 5 + 2 * f, names[f], fields[f]));
+    }
+    int index;
+    tn_status st = tn_crosslinks_add_params(&sys->crosslinks, r->tokens[1], &p, &index);
+    return st == TN_OK ? TN_OK : tn_text_error(r, "%s", tn_last_error());
+}
+
+/* cl SEG1 T1 SEG2 T2 PARAM BROKEN BREAK_STEP BX BY BZ */
+static tn_status read_crosslink(tn_text_reader *r, tn_system *sys)
+{
+    if (r->n_tokens != 11 || strcmp(r->tokens[0], "cl") != 0)
+        return tn_text_error(r, "expected 'cl SEG1 T1 SEG2 T2 PARAM BROKEN BREAK_STEP BX BY BZ'");
+    tn_crosslink cl = {0};
+    TN_TRY(tn_text_long(r, 1, "segment id", &cl.seg1_gid));
+    TN_TRY(tn_text_double(r, 2, "t1", &cl.t1));
+    TN_TRY(tn_text_long(r, 3, "segment id", &cl.seg2_gid));
+    TN_TRY(tn_text_double(r, 4, "t2", &cl.t2));
+    TN_TRY(tn_text_int(r, 5, "parameter index", &cl.param));
+    TN_TRY(tn_text_int(r, 6, "broken flag", &cl.broken));
+    TN_TRY(tn_text_long(r, 7, "break step", &cl.break_step));
+    for (int k = 0; k < 3; k++) TN_TRY(tn_text_double(r, 8 + k, "break position", &cl.break_pos[k]));
+    long ids[2] = {cl.seg1_gid, cl.seg2_gid};
+    for (int q = 0; q < 2; q++) {
+        int i = tn_system_local_index(sys, ids[q]);
+        if (i < 0 || sys->next[i] < 0)
+            return tn_text_error(r, "cross-link segment %ld is not the first node of a segment", ids[q]);
+    }
+    if (cl.broken != 0 && cl.broken != 1) return tn_text_error(r, "broken flag '%s' must be 0 or 1", r->tokens[6]);
+    tn_status st = tn_crosslinks_add(&sys->crosslinks, &cl);
+    return st == TN_OK ? TN_OK : tn_text_error(r, "%s", tn_last_error());
+}
+
 static tn_status read_body(tn_text_reader *r, tn_system *sys)
 {
     if (!tn_text_next(r) || strcmp(r->tokens[0], "tubenet_sample") != 0)
@@ -142,6 +188,20 @@ static tn_status read_body(tn_text_reader *r, tn_system *sys)
             if (tubes_read == n_tubes) return tn_text_error(r, "more tubes than the %ld declared", n_tubes);
             TN_TRY(read_tube(r, sys, tubes_read));
             tubes_read++;
+        } else if (strcmp(key, "crosslink_params") == 0 || strcmp(key, "crosslinks") == 0) {
+            if (tubes_read != n_tubes || n_tubes < 0)
+                return tn_text_error(r, "'%s' must follow all tubes", key);
+            TN_TRY(expect_tokens(r, 2));
+            long count;
+            TN_TRY(tn_text_long(r, 1, "count", &count));
+            if (count < 0) return tn_text_error(r, "count %ld must be >= 0", count);
+            const int params_section = strcmp(key, "crosslink_params") == 0; /* key dies with the next line */
+            for (long m = 0; m < count; m++) {
+                if (!tn_text_next(r))
+                    return tn_error(TN_ERR_INPUT, "%s:%d: end of file inside '%s' (%ld of %ld)", r->path, r->line_number,
+                                    params_section ? "crosslink_params" : "crosslinks", m, count);
+                TN_TRY(params_section ? read_cl_params(r, sys) : read_crosslink(r, sys));
+            }
         } else if (strcmp(key, "end") == 0) {
             if (n_tubes < 0) return tn_text_error(r, "'end' before 'tubes N'");
             if (tubes_read != n_tubes)
@@ -190,6 +250,23 @@ tn_status tn_sample_write(const char *path, const tn_system *sys)
             fprintf(out, "%.17g %.17g %.17g %d %d %d %.17g %.17g %.17g %.17g\n", sys->pos[i][0], sys->pos[i][1],
                     sys->pos[i][2], sys->image[i][0], sys->image[i][1], sys->image[i][2], sys->vel[i][0],
                     sys->vel[i][1], sys->vel[i][2], sys->length0[i]);
+        }
+    }
+    const tn_crosslink_set *cls = &sys->crosslinks;
+    if (cls->n_params > 0 || cls->n > 0) {
+        fprintf(out, "# cross-links: segments by the global id of their first node (0-based, file order)\n");
+        fprintf(out, "crosslink_params %d\n", cls->n_params);
+        for (int i = 0; i < cls->n_params; i++) {
+            const tn_cl_params *p = &cls->params[i];
+            fprintf(out, "param %s gbm %s r0 %.17g eps0 %.17g a %.17g gamma %.17g r_star %.17g r_cut %.17g\n",
+                    cls->names[i], p->gbm == TN_GBM_CENTER ? "cc" : "ss", p->r0, p->eps0, p->a, p->gamma, p->r_star,
+                    p->r_cut);
+        }
+        fprintf(out, "crosslinks %d\n", cls->n);
+        for (int m = 0; m < cls->n; m++) {
+            const tn_crosslink *cl = &cls->items[m];
+            fprintf(out, "cl %ld %.17g %ld %.17g %d %d %ld %.17g %.17g %.17g\n", cl->seg1_gid, cl->t1, cl->seg2_gid, cl->t2,
+                    cl->param, cl->broken, cl->break_step, cl->break_pos[0], cl->break_pos[1], cl->break_pos[2]);
         }
     }
     fprintf(out, "end\n");

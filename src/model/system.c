@@ -30,6 +30,7 @@ void tn_system_destroy(tn_system *sys)
     free(sys->length0);
     free(sys->buckled);
     free(sys->node_energy);
+    tn_crosslinks_destroy(&sys->crosslinks);
     memset(sys, 0, sizeof *sys);
 }
 
@@ -203,4 +204,20 @@ tn_status tn_system_check_finite(const tn_system *sys, const char *where)
                                 "at step %ld (time step too large or overlapping tubes?)",
                                 where, sys->gid[i], sys->tube[i], sys->k[i], sys->step);
     return TN_OK;
+}
+
+int tn_system_local_index(const tn_system *sys, long gid)
+{
+    int n = sys->n_nodes + sys->n_ghost;
+    if (gid >= 0 && gid < n && sys->gid[gid] == gid) return (int)gid; /* serial runs: gid == index */
+    int lo = 0, hi = sys->n_nodes - 1;                                 /* owned nodes are sorted by gid */
+    while (lo <= hi) {
+        int mid = (lo + hi) / 2;
+        if (sys->gid[mid] == gid) return mid;
+        if (sys->gid[mid] < gid) lo = mid + 1;
+        else hi = mid - 1;
+    }
+    for (int i = sys->n_nodes; i < n; i++)
+        if (sys->gid[i] == gid) return i;
+    return -1;
 }

@@ -7,6 +7,7 @@
 #ifndef TN_MODEL_SYSTEM_H
 #define TN_MODEL_SYSTEM_H
 #include "model/box.h"
+#include "model/crosslinks.h"
 #include "model/tube_type.h"
 #include <stddef.h>
 
@@ -42,6 +43,7 @@ typedef struct tn_system {
     double *length0;              /* (n) rest length L0 of segment (i, next[i]) [A]; 0 where next < 0 */
     unsigned char *buckled;       /* (n) 1 while the node's bending energy is on the buckled branch */
     double *node_energy;          /* (n) potential energy per node [eV], filled when requested */
+    tn_crosslink_set crosslinks;  /* cross-links between segments (intact and broken) */
 
     long step;                    /* MD step counter */
     double time;                  /* simulated time [ps] */
@@ -76,6 +78,9 @@ int tn_system_segment_count(const tn_system *sys);
 double tn_system_total_mass(const tn_system *sys);
 double tn_system_kinetic_energy(const tn_system *sys);
 void tn_system_momentum(const tn_system *sys, double p[3]);
+
+/* Local index of the node with global id gid, -1 if it is not here. */
+int tn_system_local_index(const tn_system *sys, long gid);
 
 /* Checks every position, velocity and force is finite; names the first bad node. */
 tn_status tn_system_check_finite(const tn_system *sys, const char *where);

@@ -1,0 +1,201 @@
+/* Cross-link term in a system: finite-difference forces, zero total force and torque (Eq. 2.65),
+ * virial, breaking at r_c (permanent, recorded), presets, and the CL records in sample files and
+ * checkpoints. */
+#include "core/error.h"
+#include "ff/crosslink.h"
+#include "io/checkpoint.h"
+#include "io/sample.h"
+#include "test_systems.h"
+#include <string.h>
+#include <unistd.h>
+
+/* Two parallel (26,0) tubes of 6 nodes at gap 3.15 A, slightly bent, with CLs of two presets. */
+static void make_crosslinked(tn_system *sys)
+{
+    tn_box box = make_box(600.0, 1, 1, 0);
+    tn_system_init(sys, &box);
+    int type;
+    REQUIRE_OK(tn_system_add_type(sys, 26, 0, &type));
+    double R = sys->types[type].radius, pos[6][3];
+    for (int t = 0; t < 2; t++) {
+        for (int j = 0; j < 6; j++) {
+            pos[j][0] = 590 + (t ? 2 * R + 3.15 : 0) + 0.3 * sin(1.3 * j + t); /* tube 1 crosses x = 600 */
+            pos[j][1] = 300 + 0.2 * cos(0.7 * j);
+            pos[j][2] = 250 + 20.0 * j + 0.4 * t;
+        }
+        REQUIRE_OK(tn_system_add_tube(sys, type, 6, (const double(*)[3])pos, NULL, NULL, NULL));
+    }
+    tn_cl_params pl2, ph1;
+    REQUIRE_OK(tn_cl_preset("PL_2", &pl2));
+    REQUIRE_OK(tn_cl_preset("PH_1", &ph1));
+    int i_pl2, i_ph1;
+    REQUIRE_OK(tn_crosslinks_add_params(&sys->crosslinks, "PL_2", &pl2, &i_pl2));
+    REQUIRE_OK(tn_crosslinks_add_params(&sys->crosslinks, "PH_1", &ph1, &i_ph1));
+    const struct { int s1, s2; double t1, t2; int param; } cls[4] = {
+        {0, 6, 0.3, 0.25, 0}, {2, 8, 0.5, 0.5, 0}, {3, 9, 0.8, 0.7, 1}, {1, 7, 0.9, 0.88, 1}};
+    for (int m = 0; m < 4; m++) {
+        tn_crosslink cl = {.seg1_gid = cls[m].s1, .seg2_gid = cls[m].s2, .t1 = cls[m].t1, .t2 = cls[m].t2,
+                           .param = cls[m].param ? i_ph1 : i_pl2, .broken = 0, .break_step = -1};
+        REQUIRE_OK(tn_crosslinks_add(&sys->crosslinks, &cl));
+    }
+}
+
+static double cl_energy(tn_term *term, tn_system *sys)
+{
+    tn_ff_request req = {.energy = 1};
+    tn_term_result r = {0};
+    memset(sys->force, 0, (size_t)sys->n_nodes * sizeof *sys->force);
+    REQUIRE_OK(term->compute(term, sys, NULL, &req, &r));
+    return r.energy;
+}
+
+static void test_forces(void)
+{
+    tn_system sys;
+    make_crosslinked(&sys);
+    tn_term *term;
+    REQUIRE_OK(tn_crosslink_term_create(&term));
+    tn_ff_request req = {.energy = 1, .virial = 1, .node_energy = 1};
+    tn_term_result r = {0};
+    memset(sys.node_energy, 0, (size_t)sys.n_nodes * sizeof *sys.node_energy);
+    REQUIRE_OK(term->compute(term, &sys, NULL, &req, &r));
+    int n = sys.n_nodes;
+    double (*force)[3] = malloc((size_t)n * sizeof *force);
+    memcpy(force, sys.force, (size_t)n * sizeof *force);
+    double scale = 0, sum[3] = {0, 0, 0}, torque[3] = {0, 0, 0}, virial[3][3] = {{0}}, esum = 0;
+    for (int i = 0; i < n; i++) {
+        double x[3];
+        tn_system_unwrapped(&sys, i, x);
+        esum += sys.node_energy[i];
+        for (int a = 0; a < 3; a++) {
+            scale = fmax(scale, fabs(force[i][a]));
+            sum[a] += force[i][a];
+            for (int b = 0; b < 3; b++) virial[a][b] += x[a] * force[i][b];
+        }
+        torque[0] += x[1] * force[i][2] - x[2] * force[i][1];
+        torque[1] += x[2] * force[i][0] - x[0] * force[i][2];
+        torque[2] += x[0] * force[i][1] - x[1] * force[i][0];
+    }
+    CHECK(r.energy < -5.0, "four CLs near equilibrium must bind (E = %g eV)", r.energy);
+    CHECK_CLOSE(esum, r.energy, 1e-12, 1e-12);
+    double worst = 0, balance = 0;
+    for (int a = 0; a < 3; a++) {
+        balance = fmax(balance, fmax(fabs(sum[a]), fabs(torque[a]) / 300.0) / scale);
+        for (int b = 0; b < 3; b++)
+            CHECK(fabs(virial[a][b] - r.virial[a][b]) < 1e-9 * (fabs(virial[a][b]) + 100 * scale), "virial %d %d", a, b);
+    }
+    for (int i = 0; i < n; i++)
+        for (int a = 0; a < 3; a++) {
+            double x0 = sys.pos[i][a], e = 1e-6;
+            sys.pos[i][a] = x0 + e;
+            double up = cl_energy(term, &sys);
+            sys.pos[i][a] = x0 - e;
+            double dn = cl_energy(term, &sys);
+            sys.pos[i][a] = x0;
+            worst = fmax(worst, fabs(-(up - dn) / (2 * e) - force[i][a]) / scale);
+        }
+    printf("  4 CLs (PL_2 S-S, PH_1 C-C) across a periodic boundary: U_CL = %.6f eV, FD error %.1e of max |F| %.3g "
+           "eV/A, balance %.1e\n",
+           r.energy, worst, scale, balance);
+    CHECK(worst < 1e-7, "CL forces vs finite differences: %.2e", worst);
+    CHECK(balance < 1e-12, "zero total force and torque (Eq. 2.65): %.2e", balance);
+    CHECK(sys.crosslinks.n_broken == 0, "no CL may break near equilibrium");
+    free(force);
+    term->destroy(term);
+    tn_system_destroy(&sys);
+}
+
+static void test_breaking(void)
+{
+    tn_system sys;
+    make_crosslinked(&sys);
+    tn_term *term;
+    REQUIRE_OK(tn_crosslink_term_create(&term));
+    double e0 = cl_energy(term, &sys);
+    /* Pull tube 1 away from tube 0 in steps; every CL breaks once its length reaches r_c = 4.4 A. */
+    double last = e0;
+    int steps = 0;
+    for (; steps < 60 && sys.crosslinks.n_broken < 4; steps++) {
+        for (int i = 6; i < 12; i++) sys.pos[i][0] += 0.1;
+        sys.step++;
+        last = cl_energy(term, &sys);
+    }
+    CHECK(sys.crosslinks.n_broken == 4, "all 4 CLs must break when pulled 6 A apart (%ld broke)", sys.crosslinks.n_broken);
+    CHECK(last == 0.0, "broken CLs carry no energy (%g eV)", last);
+    for (int m = 0; m < 4; m++) {
+        const tn_crosslink *cl = &sys.crosslinks.items[m];
+        CHECK(cl->broken && cl->break_step > 0 && cl->break_step <= steps, "CL %d break record (step %ld)", m, cl->break_step);
+        CHECK(cl->break_pos[2] > 240 && cl->break_pos[2] < 360, "CL %d break position z %g", m, cl->break_pos[2]);
+    }
+    /* Moving back does not re-form them (re-formation is a later feature). */
+    for (int i = 6; i < 12; i++) sys.pos[i][0] -= 0.1 * steps;
+    CHECK(cl_energy(term, &sys) == 0.0 && sys.crosslinks.n_broken == 4, "broken CLs stay broken");
+    printf("  pulling the tubes apart: all CLs broken within %.1f A (energy %.3f -> 0 eV)\n", 0.1 * steps, e0);
+    term->destroy(term);
+    tn_system_destroy(&sys);
+}
+
+static void test_files(void)
+{
+    char path[128], ckpt[128];
+    snprintf(path, sizeof path, "/tmp/tubenet_cl_%d.sample", (int)getpid());
+    snprintf(ckpt, sizeof ckpt, "/tmp/tubenet_cl_%d.ckpt", (int)getpid());
+    tn_system a, b, c;
+    make_crosslinked(&a);
+    a.crosslinks.items[2].broken = 1;
+    a.crosslinks.items[2].break_step = 77;
+    a.crosslinks.items[2].break_pos[1] = 1.5;
+    a.crosslinks.n_broken = 1;
+    REQUIRE_OK(tn_sample_write(path, &a));
+    REQUIRE_OK(tn_sample_read(path, &b));
+    tn_checkpoint_meta meta = {.seed = 1, .forces_valid = 0};
+    REQUIRE_OK(tn_checkpoint_write(ckpt, &a, &meta));
+    REQUIRE_OK(tn_checkpoint_read(ckpt, &c, &meta));
+    const tn_system *copies[2] = {&b, &c};
+    for (int q = 0; q < 2; q++) {
+        const tn_crosslink_set *x = &a.crosslinks, *y = &copies[q]->crosslinks;
+        int same = x->n == y->n && x->n_params == y->n_params && x->n_broken == y->n_broken;
+        for (int m = 0; same && m < x->n; m++)
+            same = memcmp(&x->items[m], &y->items[m], sizeof x->items[m]) == 0;
+        for (int i = 0; same && i < x->n_params; i++)
+            same = memcmp(&x->params[i], &y->params[i], sizeof x->params[i]) == 0 && strcmp(x->names[i], y->names[i]) == 0;
+        CHECK(same, "cross-links not restored exactly by the %s", q ? "checkpoint" : "sample file");
+    }
+    /* A CL naming a node that does not start a segment is rejected with file and line. */
+    FILE *f = fopen(path, "a");
+    fclose(f);
+    char text[4096];
+    f = fopen(path, "r");
+    size_t len = fread(text, 1, sizeof text - 1, f);
+    fclose(f);
+    text[len] = '\0';
+    char *cl_line = strstr(text, "\ncl 0 ");
+    CHECK(cl_line != NULL, "sample has CL lines");
+    if (cl_line) {
+        cl_line[4] = '5'; /* node 5 is the last node of tube 0: no segment starts there */
+        f = fopen(path, "w");
+        fputs(text, f);
+        fclose(f);
+        tn_system d;
+        CHECK(tn_sample_read(path, &d) == TN_ERR_INPUT, "bad CL segment accepted");
+        CHECK(strstr(tn_last_error(), "segment 5") != NULL && strstr(tn_last_error(), path) != NULL, "message: %s",
+              tn_last_error());
+    }
+    tn_cl_params p;
+    CHECK(tn_cl_preset("PX_9", &p) == TN_ERR_INPUT && strstr(tn_last_error(), "PL_1"), "unknown preset message");
+    REQUIRE_OK(tn_cl_preset("PH_2", &p));
+    CHECK(p.gbm == TN_GBM_SURFACE && p.r0 == 1.71 && p.eps0 == 19.2 && p.a == 1.3 && p.gamma == 0.64, "PH_2 values");
+    remove(path);
+    remove(ckpt);
+    tn_system_destroy(&a);
+    tn_system_destroy(&b);
+    tn_system_destroy(&c);
+}
+
+int main(void)
+{
+    test_forces();
+    test_breaking();
+    test_files();
+    return tn_test_report("test_crosslink");
+}
