@@ -3,6 +3,8 @@
  * checkpoints. */
 #include "core/error.h"
 #include "ff/crosslink.h"
+#include "ff/standard.h"
+#include "md/md.h"
 #include "io/checkpoint.h"
 #include "io/sample.h"
 #include "test_systems.h"
@@ -192,8 +194,45 @@ static void test_files(void)
     tn_system_destroy(&c);
 }
 
+/* NVE with CLs (stretch + bend + CL, no vdW): energy conserved, momentum zero; a slightly perturbed
+ * pair vibrates without breaking. */
+static void test_nve(void)
+{
+    tn_system sys;
+    make_crosslinked(&sys);
+    /* PL_2 only: its S-S bond (r0 = 2.79 A, about the gap) holds the pair without the vdW repulsion,
+     * which the PH_1 C-C bond (r0 = 0.81 A between centre lines) needs. */
+    for (int m = 0; m < sys.crosslinks.n; m++) sys.crosslinks.items[m].param = 0;
+    tn_velocities_init(&sys, 50.0, 9);
+    tn_ff_options opt = tn_ff_default_options();
+    tn_forcefield ff;
+    REQUIRE_OK(tn_forcefield_standard(&ff, &opt));
+    tn_md md;
+    tn_md_params mp = tn_md_default_params();
+    mp.dt = 0.001; /* the CLs contract from 3.15 to 2.79 A onto the steep Morse wall: 1 fs (2 fs: 1.9e-2 eV, 0.5 fs: 7e-4 eV) */
+    REQUIRE_OK(tn_md_init(&md, &mp, &ff, NULL));
+    REQUIRE_OK(tn_md_compute_forces(&md, &sys));
+    double e0 = ff.potential_energy + tn_system_kinetic_energy(&sys), worst = 0, pmax = 0;
+    for (int s = 1; s <= 20000; s++) {
+        REQUIRE_OK(tn_md_step(&md, &sys));
+        if (s % 50) continue;
+        worst = fmax(worst, fabs(ff.potential_energy + tn_system_kinetic_energy(&sys) - e0));
+        double p[3];
+        tn_system_momentum(&sys, p);
+        pmax = fmax(pmax, fabs(p[0]) + fabs(p[1]) + fabs(p[2]));
+    }
+    printf("  NVE with 4 PL_2 CLs, 20000 steps of 1 fs at 50 K: |dE| <= %.2e eV (E_CL %.4f eV), |P| <= %.1e, %ld broken\n",
+           worst, ff.energy[TN_TERM_CROSSLINK], pmax, sys.crosslinks.n_broken);
+    CHECK(sys.crosslinks.n_broken == 0, "no CL may break at 50 K");
+    CHECK(worst < 1e-3 * fabs(e0) + 1e-3, "energy drift %.2e eV", worst);
+    CHECK(pmax < 1e-8, "momentum %.2e", pmax);
+    tn_forcefield_destroy(&ff);
+    tn_system_destroy(&sys);
+}
+
 int main(void)
 {
+    test_nve();
     test_forces();
     test_breaking();
     test_files();
