@@ -1,0 +1,87 @@
+#include "build/crosslink_insert.h"
+#include "core/constants.h"
+#include "core/error.h"
+#include "core/rng.h"
+#include "ff/crosslink_bond.h"
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* Parameter t in [0, 1] of the point of segment (a, b) closest to p. */
+static double closest_t(const double a[3], const double b[3], const double p[3])
+{
+    double d[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]}, q[3] = {p[0] - a[0], p[1] - a[1], p[2] - a[2]};
+    double dd = d[0] * d[0] + d[1] * d[1] + d[2] * d[2];
+    double t = dd > 0 ? (q[0] * d[0] + q[1] * d[1] + q[2] * d[2]) / dd : 0.0;
+    return t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
+}
+
+tn_status tn_crosslinks_insert(tn_system *sys, const tn_neigh *nl, const tn_cl_insert_options *o,
+                               tn_cl_insert_report *rep)
+{
+    memset(rep, 0, sizeof *rep);
+    tn_crosslink_set *set = &sys->crosslinks;
+    if (o->param < 0 || o->param >= set->n_params) return tn_error(TN_ERR_INPUT, "insertion: no CL parameter set %d", o->param);
+    if (!(o->linear_density >= 0 && o->tolerance > 0 && o->gap > 0))
+        return tn_error(TN_ERR_INPUT, "insertion: density %g 1/A must be >= 0, tolerance %g A and gap %g A > 0",
+                        o->linear_density, o->tolerance, o->gap);
+    const int ns = nl->n_segments;
+    if (ns == 0) return tn_error(TN_ERR_INPUT, "insertion: the sample has no segments");
+    /* cumulative segment lengths: segments drawn uniformly in tube length */
+    double *cum = malloc((size_t)ns * sizeof *cum), total = 0.0;
+    if (!cum) return tn_error(TN_ERR_NOMEM, "insertion");
+    for (int s = 0; s < ns; s++) {
+        total += sys->length0[nl->segment_node[s]];
+        cum[s] = total;
+    }
+    rep->target = lround(total * o->linear_density / 2.0); /* N_CL = N_T L_T n_CL / 2 */
+    long max_attempts = o->max_attempts > 0 ? o->max_attempts : 2000 * (rep->target + 1);
+    const tn_cl_params *params = &set->params[o->param];
+    for (long attempt = 0; rep->inserted < rep->target && attempt < max_attempts; attempt++) {
+        rep->attempts++;
+        double u[4];
+        tn_rng_uniform4(o->seed, TN_RNG_CROSSLINK, (uint64_t)attempt, 0, u);
+        double pick = u[0] * total;
+        int lo = 0, hi = ns - 1;
+        while (lo < hi) {
+            int mid = (lo + hi) / 2;
+            if (cum[mid] < pick) lo = mid + 1;
+            else hi = mid;
+        }
+        const int s = lo, a1 = nl->segment_node[s], a2 = sys->next[a1];
+        const int n_partners = nl->offset[s + 1] - nl->offset[s];
+        if (n_partners == 0) continue;
+        const int j = nl->partner[nl->offset[s] + (int)(u[1] * n_partners)], b1 = nl->segment_node[j], b2 = sys->next[b1];
+        if (sys->tube[a1] == sys->tube[b1] && abs(sys->k[a1] - sys->k[b1]) <= 5) continue;
+        /* unwrapped node positions around a1 */
+        double x[4][3];
+        const int nodes[4] = {a1, a2, b1, b2};
+        for (int n = 0; n < 4; n++) {
+            double d[3];
+            for (int k = 0; k < 3; k++) d[k] = sys->pos[nodes[n]][k] - sys->pos[a1][k];
+            tn_box_min_image(&sys->box, d);
+            for (int k = 0; k < 3; k++) x[n][k] = sys->pos[a1][k] + d[k];
+        }
+        double t1 = u[2], p1[3];
+        for (int k = 0; k < 3; k++) p1[k] = x[0][k] + t1 * (x[1][k] - x[0][k]);
+        double t2 = closest_t(x[2], x[3], p1), grad[4][3];
+        double r = tn_cl_bond_length(params, sys->types[sys->type[a1]].radius, sys->types[sys->type[b1]].radius, x[0], x[1],
+                                     x[2], x[3], t1, t2, grad);
+        if (r < 0.0 || fabs(r - o->gap) > o->tolerance || r >= params->r_cut) continue;
+        tn_crosslink cl = {.seg1_gid = sys->gid[a1], .seg2_gid = sys->gid[b1], .t1 = t1, .t2 = t2, .param = o->param,
+                           .broken = 0, .break_step = -1};
+        tn_status st = tn_crosslinks_add(set, &cl);
+        if (st != TN_OK) {
+            free(cum);
+            return st;
+        }
+        rep->inserted++;
+    }
+    free(cum);
+    rep->reached = rep->inserted >= rep->target;
+    rep->linear_density = total > 0 ? 2.0 * rep->inserted / total : 0.0;
+    rep->volume_density = rep->inserted / tn_box_volume(&sys->box);
+    double R = sys->n_types ? sys->types[0].radius : 1.0;
+    rep->degree = rep->linear_density / (2.0 * TN_PI * R * tn_surface_density());
+    return TN_OK;
+}
