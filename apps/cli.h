@@ -59,6 +59,7 @@ int cmd_md(int argc, char **argv);
 int cmd_build_tube(int argc, char **argv);
 int cmd_convert(int argc, char **argv);
 int cmd_tpm_table(int argc, char **argv);
+int cmd_crosslink(int argc, char **argv);
 
 
 /* Argument iterator: "--name value", "--name=value", flags (names listed in `flags`, NULL-ended),

@@ -17,6 +17,7 @@ static const command commands[] = {
     {"md", cmd_md, "molecular dynamics (velocity Verlet, NVE or Berendsen thermostat)"},
     {"build-tube", cmd_build_tube, "a single straight or uniformly bent nanotube"},
     {"convert", cmd_convert, "convert between tubenet samples and LAMMPS data files"},
+    {"crosslink", cmd_crosslink, "insert cross-links at a linear density (acceptance-rejection)"},
     {"tpm-table", cmd_tpm_table, "tubular-potential tables of a chirality: depth, gap, stiffness"},
 };
 

@@ -40,7 +40,7 @@ errors)
     grep -q "none.sample" "$W/err" || fail "missing file message: $(cat "$W/err")"
     "$TN" energy "$W/bad.sample" --frobnicate 2> "$W/err"; [ $? -eq 2 ] || fail "unknown option must exit 2"
     "$TN" nosuchcommand 2> /dev/null; [ $? -eq 2 ] || fail "unknown command must exit 2"
-    for c in energy md build-tube convert tpm-table; do "$TN" $c --help > /dev/null || fail "$c --help"; done
+    for c in energy md build-tube convert tpm-table crosslink; do "$TN" $c --help > /dev/null || fail "$c --help"; done
     ;;
 resume)
     # A run killed at step 200 and resumed matches a straight run bit for bit (sample, log, dump).
@@ -75,6 +75,15 @@ lammps)
     out=$("$TN" energy "$W/film.data" --chirality 10,10 --periodic xy --segment-length 11A --json) || fail "energy --segment-length"
     # 2000 segments of 10 A with L0 = 11 A: U = 2000 * K_str * 11 * (1/11)^2 / 2 = 69901.545 eV
     close "$(echo "$out" | json_get stretch_eV)" 69901.545 1e-2 || fail "stretch with --segment-length 11A: $out"
+    # Cross-link insertion at 0.5 /nm: target reached, deterministic by seed, bonded in the energy.
+    "$TN" crosslink "$W/film.data" --chirality 10,10 --periodic xy --preset SS_10_10 --density 0.5/nm --seed 4 \
+        --out "$W/cl1.sample" > /dev/null || fail "crosslink"
+    "$TN" crosslink "$W/film.data" --chirality 10,10 --periodic xy --preset SS_10_10 --density 0.5/nm --seed 4 \
+        --out "$W/cl2.sample" > /dev/null || fail "crosslink (again)"
+    cmp -s "$W/cl1.sample" "$W/cl2.sample" || fail "crosslink insertion is not deterministic for a seed"
+    out=$("$TN" energy "$W/cl1.sample" --json) || fail "energy of the cross-linked sample"
+    echo "$out" | grep -q '"crosslinks": 500' || fail "N_CL = 40 tubes x 500 A x 0.05 /A / 2 = 500: $out"
+    awk -v e="$(echo "$out" | json_get crosslink_eV)" 'BEGIN { exit !(e < -100) }' || fail "CLs must bind: $out"
     "$TN" convert "$W/film.data" "$W/film.sample" --chirality 10,10 --periodic xy > /dev/null || fail "convert to sample"
     "$TN" convert "$W/film.sample" "$W/film2.data" > /dev/null || fail "convert to data"
     out2=$("$TN" energy "$W/film2.data" --chirality 10,10 --periodic xy --json) || fail "energy on converted"

@@ -1,0 +1,132 @@
+/* tubenet crosslink SAMPLE: insert cross-links by acceptance-rejection (Section 3.2.1). */
+#include "build/crosslink_insert.h"
+#include "cli.h"
+#include "core/error.h"
+#include "ff/tpm_table.h"
+#include "io/sample.h"
+#include <math.h>
+#include <string.h>
+
+static const char *crosslink_help =
+    "usage: tubenet crosslink SAMPLE --out FILE [options]\n\n"
+    "Adds cross-links at random points of random segments, each to a segment of another tube whose CL\n"
+    "length (of the preset's bond model) is within the tolerance of the equilibrium gap, until the\n"
+    "linear density n_CL (CL ends per tube length) is reached (Sections 3.2.1-3.2.2).\n\n"
+    "  --preset NAME      PL_1, PL_2, PH_1, PH_2 ((26,0), Table 2.2) or SS_10_10 (default PL_2)\n"
+    "  --r0 L --eps0 E --a K --gamma G --gbm cc|ss   override preset parameters\n"
+    "  --density N        n_CL, e.g. 0.5/nm (required)\n"
+    "  --gap L            equilibrium gap (default: the tubular potential's, e.g. 3.15 A for (26,0))\n"
+    "  --tolerance L      accepted |r - gap| (default 0.5 A)\n"
+    "  --seed S           (default 1)\n"
+    "  --out FILE         the cross-linked sample\n"
+    "  --json             target, inserted, attempts, reached, n_CL_per_nm, n_V_per_nm3, f_CL\n";
+
+int cmd_crosslink(int argc, char **argv)
+{
+    static const char *const flags[] = {"json", "help", "file-masses", NULL};
+    static const char *const valued[] = {"preset", "r0", "eps0", "a", "gamma", "gbm", "density", "gap", "tolerance", "seed",
+                                         "out", CLI_SAMPLE_VALUED, NULL};
+    cli_sample_options sample_opts;
+    cli_sample_options_default(&sample_opts);
+    const char *sample = NULL, *out = NULL, *preset = "PL_2";
+    double density = -1, gap = -1, tolerance = 0.5, r0 = -1, eps0 = -1, a = -1, gamma = -1;
+    const char *gbm = NULL;
+    long seed = 1;
+    int json = 0;
+    cli_args args;
+    cli_args_init(&args, argc, argv, flags, valued);
+    const char *name, *value;
+    int got;
+    while ((got = cli_args_next(&args, &name, &value)) > 0) {
+        tn_status st = TN_OK;
+        if (!name) {
+            if (sample) return cli_usage_error("crosslink", "more than one SAMPLE given ('%s')", value);
+            sample = value;
+        } else if (strcmp(name, "help") == 0) {
+            printf("%s\n%s", crosslink_help, cli_sample_options_help);
+            return 0;
+        } else if (strcmp(name, "json") == 0) json = 1;
+        else if (strcmp(name, "preset") == 0) preset = value;
+        else if (strcmp(name, "r0") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &r0);
+        else if (strcmp(name, "eps0") == 0) st = cli_quantity(name, value, TN_DIM_ENERGY, &eps0);
+        else if (strcmp(name, "a") == 0) st = cli_quantity(name, value, TN_DIM_INV_LENGTH, &a);
+        else if (strcmp(name, "gamma") == 0) st = cli_quantity(name, value, TN_DIM_NONE, &gamma);
+        else if (strcmp(name, "gbm") == 0) gbm = value;
+        else if (strcmp(name, "density") == 0) st = cli_quantity(name, value, TN_DIM_INV_LENGTH, &density);
+        else if (strcmp(name, "gap") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &gap);
+        else if (strcmp(name, "tolerance") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &tolerance);
+        else if (strcmp(name, "seed") == 0) st = cli_long(name, value, 0, &seed);
+        else if (strcmp(name, "out") == 0) out = value;
+        else if (!cli_sample_option(&sample_opts, name, value, &st)) return cli_usage_error("crosslink", "unknown option --%s", name);
+        if (st != TN_OK) return cli_fail("crosslink");
+    }
+    if (got < 0) return cli_fail("crosslink");
+    if (!sample || !out) return cli_usage_error("crosslink", "need SAMPLE and --out FILE");
+    if (!(density >= 0)) return cli_usage_error("crosslink", "missing --density, e.g. 0.5/nm");
+    if (gbm && strcmp(gbm, "cc") != 0 && strcmp(gbm, "ss") != 0) return cli_usage_error("crosslink", "--gbm must be cc or ss");
+    tn_cl_params p;
+    if (tn_cl_preset(preset, &p) != TN_OK) return cli_fail("crosslink");
+    if (r0 > 0) p.r0 = r0;
+    if (eps0 > 0) p.eps0 = eps0;
+    if (a > 0) p.a = a;
+    if (gamma > 0) p.gamma = gamma;
+    if (gbm) p.gbm = strcmp(gbm, "cc") == 0 ? TN_GBM_CENTER : TN_GBM_SURFACE;
+    tn_system sys;
+    if (cli_load_system(sample, &sample_opts, &sys) != TN_OK) return cli_fail("crosslink");
+    tn_status st = TN_OK;
+    if (gap <= 0 && sys.n_types > 0) { /* the equilibrium gap of the tubular potential */
+        tn_tpm_params tp = tn_tpm_default_params(sys.types[0].radius);
+        tn_tpm_table table;
+        st = tn_tpm_table_load_or_build(&tp, NULL, &table, NULL, NULL, 0);
+        if (st == TN_OK) {
+            gap = table.h_eq - 2 * tp.radius;
+            tn_tpm_table_free(&table);
+        }
+    }
+    int param = -1;
+    char pname[32];
+    snprintf(pname, sizeof pname, "%s%s", preset, (r0 > 0 || eps0 > 0 || a > 0 || gamma > 0 || gbm) ? "_custom" : "");
+    if (st == TN_OK) st = tn_crosslinks_add_params(&sys.crosslinks, pname, &p, &param);
+    double longest = 0;
+    for (int i = 0; i < sys.n_nodes; i++) longest = fmax(longest, sys.length0[i]);
+    tn_neigh nl;
+    int have_nl = 0;
+    if (st == TN_OK) st = tn_neigh_init(&nl, 1.25 * longest + 2 * sys.types[0].radius + gap + tolerance + 1.0, 0.0, 5);
+    if (st == TN_OK) {
+        have_nl = 1;
+        st = tn_neigh_build(&nl, &sys);
+    }
+    tn_cl_insert_report rep;
+    tn_cl_insert_options o = {.param = param, .linear_density = density, .gap = gap, .tolerance = tolerance,
+                              .seed = (uint64_t)seed};
+    if (st == TN_OK) st = tn_crosslinks_insert(&sys, &nl, &o, &rep);
+    if (st == TN_OK) st = tn_sample_write(out, &sys);
+    if (st == TN_OK) {
+        if (json) {
+            cli_json j;
+            cli_json_begin(&j);
+            cli_json_integer(&j, "target", rep.target);
+            cli_json_integer(&j, "inserted", rep.inserted);
+            cli_json_integer(&j, "attempts", rep.attempts);
+            cli_json_integer(&j, "reached", rep.reached);
+            cli_json_number(&j, "n_CL_per_nm", rep.linear_density * 10.0);
+            cli_json_number(&j, "n_V_per_nm3", rep.volume_density * 1000.0);
+            cli_json_number(&j, "f_CL", rep.degree);
+            cli_json_number(&j, "gap_A", gap);
+            cli_json_end(&j);
+        } else {
+            printf("%s %ld of %ld cross-links (%s, gap %.3f +- %.2f A) in %ld attempts\n", rep.reached ? "inserted" : "only",
+                   rep.inserted, rep.target, pname, gap, tolerance, rep.attempts);
+            printf("n_CL = %.4g /nm, n_V = %.4g /nm^3, f_CL = %.4g; wrote %s\n", rep.linear_density * 10,
+                   rep.volume_density * 1000, rep.degree, out);
+        }
+    }
+    if (have_nl) tn_neigh_destroy(&nl);
+    tn_system_destroy(&sys);
+    if (st == TN_OK && !rep.reached) {
+        fprintf(stderr, "tubenet crosslink: warning: the target density was not reached (%ld of %ld CLs)\n", rep.inserted,
+                rep.target);
+        return 3;
+    }
+    return st == TN_OK ? 0 : cli_fail("crosslink");
+}
