@@ -37,7 +37,7 @@ static const char *md_help =
     "  --quiet                no progress line\n"
     "  --json                 one JSON object on stdout: steps, wall_s, node_steps_per_s, ns_per_day,\n"
     "                         stretch_eV, bend_eV, vdw_eV, crosslink_eV, potential_eV, kinetic_eV, total_eV,\n"
-    "                         temperature_K, initial_total_eV, buckled_nodes\n";
+    "                         temperature_K, initial_total_eV, buckled_nodes, crosslinks, broken_crosslinks\n";
 
 typedef struct {
     const char *sample, *thermo, *dump, *out, *checkpoint;
@@ -283,6 +283,8 @@ int cmd_md(int argc, char **argv)
         cli_json_number(&j, "initial_total_eV", initial_total);
         cli_json_number(&j, "temperature_K", row.temperature);
         cli_json_integer(&j, "buckled_nodes", row.buckled_nodes);
+        cli_json_integer(&j, "crosslinks", row.crosslinks);
+        cli_json_integer(&j, "broken_crosslinks", row.broken_crosslinks);
         cli_json_end(&j);
     } else {
         printf("steps %ld (to step %ld, t = %.6g ps) in %.3f s: %.4g node-steps/s, %.4g ns/day\n", steps_done, sys.step,

@@ -14,6 +14,8 @@ typedef struct {
     double total;             /* [eV] */
     double pressure[3];       /* diagonal of the pressure tensor [GPa] */
     int buckled_nodes;
+    long broken_crosslinks;   /* cumulative */
+    int crosslinks;           /* all, intact and broken */
 } tn_thermo_row;
 
 /* Fills a row from the system and the last force evaluation (which must have computed energies). */
