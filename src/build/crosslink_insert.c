@@ -52,7 +52,7 @@ tn_status tn_crosslinks_insert(tn_system *sys, const tn_neigh *nl, const tn_cl_i
         const int n_partners = nl->offset[s + 1] - nl->offset[s];
         if (n_partners == 0) continue;
         const int j = nl->partner[nl->offset[s] + (int)(u[1] * n_partners)], b1 = nl->segment_node[j], b2 = sys->next[b1];
-        if (sys->tube[a1] == sys->tube[b1] && abs(sys->k[a1] - sys->k[b1]) <= 5) continue;
+        if (sys->tube[a1] == sys->tube[b1] && tn_system_index_distance(sys, a1, b1) <= 5) continue;
         /* unwrapped node positions around a1 */
         double x[4][3];
         const int nodes[4] = {a1, a2, b1, b2};

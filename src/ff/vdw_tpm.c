@@ -380,6 +380,15 @@ static double visit_chain(const visit_ctx *c, thread_acc *acc, int i1, int i2, c
     return 0.5 * energy;
 }
 
+static void reverse_members(member *m, int n)
+{
+    for (int i = 0, j = n - 1; i < j; i++, j--) {
+        member tmp = m[i];
+        m[i] = m[j];
+        m[j] = tmp;
+    }
+}
+
 static int compare_members(const void *a, const void *b)
 {
     const member *x = a, *y = b;
@@ -405,7 +414,7 @@ static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, th
     int nm = 0, sorted = 1;
     for (int p = nl->offset[s]; p < nl->offset[s + 1]; p++) {
         const int t = nl->partner[p], ja = nl->segment_node[t];
-        if (sys->tube[ja] == sys->tube[i1] && abs(sys->k[ja] - sys->k[i1]) <= TN_TPM_OWN_TUBE_EXCLUSION) continue;
+        if (sys->tube[ja] == sys->tube[i1] && tn_system_index_distance(sys, ja, i1) <= TN_TPM_OWN_TUBE_EXCLUSION) continue;
         double mid[3];
         for (int a = 0; a < 3; a++) mid[a] = c->seg_center[t][a] - cs[a];
         tn_box_min_image(&sys->box, mid);
@@ -429,6 +438,24 @@ static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, th
     }
     if (nm == 0) return 0.0;
     if (!sorted) qsort(acc->members, (size_t)nm, sizeof *acc->members, compare_members);
+    /* Rings (closed tubes): a run may pass from segment n-1 to segment 0. Rotate each ring's block so
+     * that it starts after its last gap; runs are then consecutive modulo n. */
+    for (int b0 = 0; b0 < nm;) {
+        int b1 = b0 + 1;
+        while (b1 < nm && acc->members[b1].tube == acc->members[b0].tube) b1++;
+        const tn_tube *tube = &sys->tubes[acc->members[b0].tube];
+        if (tube->closed && acc->members[b0].k == 0 && acc->members[b1 - 1].k == tube->n_nodes - 1) {
+            int last_gap = -1;
+            for (int m = b0 + 1; m < b1; m++)
+                if (acc->members[m].k != acc->members[m - 1].k + 1) last_gap = m;
+            if (last_gap > 0) {
+                reverse_members(acc->members + b0, last_gap - b0);
+                reverse_members(acc->members + last_gap, b1 - last_gap);
+                reverse_members(acc->members + b0, b1 - b0);
+            }
+        }
+        b0 = b1;
+    }
     double energy = 0.0;
     for (int first = 0; first < nm;) {
         int last = first;
@@ -439,7 +466,9 @@ static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, th
             first++;
             continue;
         }
-        while (last + 1 < nm && acc->members[last + 1].tube == m0->tube && acc->members[last + 1].k == acc->members[last].k + 1)
+        const tn_tube *tube = &sys->tubes[m0->tube];
+        while (last + 1 < nm && acc->members[last + 1].tube == m0->tube && last + 1 - first < tube->n_nodes &&
+               acc->members[last + 1].k == (tube->closed ? (acc->members[last].k + 1) % tube->n_nodes : acc->members[last].k + 1))
             last++;
         int nc = last - first + 1;
         /* Chain nodes unwrapped along the chain from the first member's image (3.7.4 step 4). */

@@ -7,7 +7,7 @@
 #include <string.h>
 
 static const char CHECKPOINT_MAGIC[8] = {'T', 'N', 'C', 'K', 'P', 'T', '\n', '\0'};
-enum { CHECKPOINT_VERSION = 2 }; /* 2: cross-links */
+enum { CHECKPOINT_VERSION = 3 }; /* 2: cross-links, 3: closed tubes */
 
 typedef struct {
     FILE *file;
@@ -58,7 +58,7 @@ tn_status tn_checkpoint_write(const char *path, const tn_system *sys, const tn_c
     }
     put(&s, &n_tubes, sizeof n_tubes);
     for (int t = 0; t < sys->n_tubes; t++) {
-        int32_t tube[2] = {sys->tubes[t].type, sys->tubes[t].n_nodes};
+        int32_t tube[3] = {sys->tubes[t].type, sys->tubes[t].n_nodes, sys->tubes[t].closed};
         put(&s, tube, sizeof tube);
     }
     put(&s, &n_nodes, sizeof n_nodes);
@@ -123,7 +123,7 @@ static tn_status read_body(binary_stream *s, const char *path, tn_system *sys, t
         free(type_map);
         return corrupt(path, "bad tube count");
     }
-    int32_t (*tubes)[2] = malloc((size_t)(n_tubes ? n_tubes : 1) * sizeof *tubes);
+    int32_t (*tubes)[3] = malloc((size_t)(n_tubes ? n_tubes : 1) * sizeof *tubes);
     if (!tubes) {
         free(type_map);
         return tn_error(TN_ERR_NOMEM, "checkpoint tube table");
@@ -131,7 +131,7 @@ static tn_status read_body(binary_stream *s, const char *path, tn_system *sys, t
     int64_t total = 0;
     int ok = get(s, tubes, (size_t)n_tubes * sizeof *tubes);
     for (int t = 0; ok && t < n_tubes; t++) {
-        ok = tubes[t][0] >= 0 && tubes[t][0] < n_types && tubes[t][1] >= 2;
+        ok = tubes[t][0] >= 0 && tubes[t][0] < n_types && tubes[t][1] >= 2 && (tubes[t][2] == 0 || tubes[t][2] == 1);
         total += tubes[t][1];
     }
     ok = ok && get(s, &n_nodes, sizeof n_nodes) && n_nodes == total && n_nodes < (1L << 31);
@@ -149,7 +149,8 @@ static tn_status read_body(binary_stream *s, const char *path, tn_system *sys, t
         for (int j = 0; unit && j < max_nodes; j++) unit[j] = 1.0;
     }
     for (int t = 0; st == TN_OK && t < n_tubes; t++)
-        st = tn_system_add_tube(sys, type_map[tubes[t][0]], tubes[t][1], (const double(*)[3])zeros, NULL, NULL, unit);
+        st = tn_system_add_tube_ex(sys, type_map[tubes[t][0]], tubes[t][1], (const double(*)[3])zeros, NULL, NULL, unit,
+                                   tubes[t][2]);
     free(zeros);
     free(unit);
     free(tubes);

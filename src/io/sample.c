@@ -23,9 +23,11 @@ static tn_status expect_tokens(const tn_text_reader *r, int n)
 
 static tn_status read_tube(tn_text_reader *r, tn_system *sys, long expected_id)
 {
-    /* tube ID chirality N1 N2 nodes N */
-    if (r->n_tokens != 7 || strcmp(r->tokens[2], "chirality") != 0 || strcmp(r->tokens[5], "nodes") != 0)
-        return tn_text_error(r, "expected 'tube ID chirality N1 N2 nodes N'");
+    /* tube ID chirality N1 N2 nodes N [closed] */
+    if ((r->n_tokens != 7 && r->n_tokens != 8) || strcmp(r->tokens[2], "chirality") != 0 ||
+        strcmp(r->tokens[5], "nodes") != 0 || (r->n_tokens == 8 && strcmp(r->tokens[7], "closed") != 0))
+        return tn_text_error(r, "expected 'tube ID chirality N1 N2 nodes N [closed]'");
+    const int closed = r->n_tokens == 8;
     long id;
     int n1, n2, n_nodes;
     TN_TRY(tn_text_long(r, 1, "tube id", &id));
@@ -33,7 +35,8 @@ static tn_status read_tube(tn_text_reader *r, tn_system *sys, long expected_id)
     TN_TRY(tn_text_int(r, 3, "chiral index n1", &n1));
     TN_TRY(tn_text_int(r, 4, "chiral index n2", &n2));
     TN_TRY(tn_text_int(r, 6, "node count", &n_nodes));
-    if (n_nodes < 2) return tn_text_error(r, "tube %ld: node count %d must be >= 2", id, n_nodes);
+    if (n_nodes < (closed ? 3 : 2))
+        return tn_text_error(r, "tube %ld: node count %d must be >= %d", id, n_nodes, closed ? 3 : 2);
     int type;
     if (tn_tube_type_init(&(tn_tube_type){0}, n1, n2) != TN_OK)
         return tn_text_error(r, "tube %ld: invalid chirality (%d,%d)", id, n1, n2);
@@ -64,15 +67,15 @@ static tn_status read_tube(tn_text_reader *r, tn_system *sys, long expected_id)
         }
         if (st == TN_OK) st = tn_text_double(r, 9, "rest length l0", &length0[j]);
         if (st != TN_OK) break;
-        if (j < n_nodes - 1 && !(length0[j] > 0.0))
+        if ((j < n_nodes - 1 || closed) && !(length0[j] > 0.0))
             st = tn_text_error(r, "tube %ld node %d: rest length l0 = %s must be positive", id, j, r->tokens[9]);
-        else if (j == n_nodes - 1 && length0[j] != 0.0)
+        else if (j == n_nodes - 1 && !closed && length0[j] != 0.0)
             st = tn_text_error(r, "tube %ld: the last node has no segment, its l0 must be 0 (found %s)", id,
                                r->tokens[9]);
     }
     if (st == TN_OK) {
-        st = tn_system_add_tube(sys, type, n_nodes, (const double(*)[3])pos, (const int(*)[3])image,
-                                (const double(*)[3])vel, length0);
+        st = tn_system_add_tube_ex(sys, type, n_nodes, (const double(*)[3])pos, (const int(*)[3])image,
+                                   (const double(*)[3])vel, length0, closed);
         if (st != TN_OK) st = tn_error(st, "%s:%d: %s", r->path, r->line_number, tn_last_error());
     }
     free(pos);
@@ -244,7 +247,8 @@ tn_status tn_sample_write(const char *path, const tn_system *sys)
     for (int t = 0; t < sys->n_tubes; t++) {
         const tn_tube *tube = &sys->tubes[t];
         const tn_tube_type *type = &sys->types[tube->type];
-        fprintf(out, "tube %d chirality %d %d nodes %d\n", t, type->n1, type->n2, tube->n_nodes);
+        fprintf(out, "tube %d chirality %d %d nodes %d%s\n", t, type->n1, type->n2, tube->n_nodes,
+                tube->closed ? " closed" : "");
         for (int j = 0; j < tube->n_nodes; j++) {
             int i = tube->first_node + j;
             fprintf(out, "%.17g %.17g %.17g %d %d %d %.17g %.17g %.17g %.17g\n", sys->pos[i][0], sys->pos[i][1],

@@ -7,7 +7,7 @@
  *   step N                       # optional, default 0
  *   time T                       # optional, ps, default 0
  *   tubes N_TUBES
- *   tube ID chirality N1 N2 nodes N
+ *   tube ID chirality N1 N2 nodes N [closed]   # closed: a ring through the periodic box
  *   x y z ix iy iz vx vy vz l0   # N lines: A, image flags, A/ps, rest length of the segment to
  *   ...                          #          the next node (A; 0 on the last node)
  *   end

@@ -71,8 +71,24 @@ static tn_status reserve_nodes(tn_system *sys, int needed)
 tn_status tn_system_add_tube(tn_system *sys, int type, int n_nodes, const double (*pos)[3],
                              const int (*image)[3], const double (*vel)[3], const double *length0)
 {
+    return tn_system_add_tube_ex(sys, type, n_nodes, pos, image, vel, length0, 0);
+}
+
+int tn_system_index_distance(const tn_system *sys, int i, int j)
+{
+    int d = abs(sys->k[i] - sys->k[j]);
+    const tn_tube *t = &sys->tubes[sys->tube[i]];
+    if (t->closed && t->n_nodes - d < d) d = t->n_nodes - d;
+    return d;
+}
+
+tn_status tn_system_add_tube_ex(tn_system *sys, int type, int n_nodes, const double (*pos)[3], const int (*image)[3],
+                                const double (*vel)[3], const double *length0, int closed)
+{
     if (type < 0 || type >= sys->n_types) return tn_error(TN_ERR_STATE, "tube type %d does not exist", type);
-    if (n_nodes < 2) return tn_error(TN_ERR_INPUT, "a tube needs at least 2 nodes, got %d", n_nodes);
+    if (n_nodes < (closed ? 3 : 2))
+        return tn_error(TN_ERR_INPUT, "a %s tube needs at least %d nodes, got %d", closed ? "closed" : "", closed ? 3 : 2,
+                        n_nodes);
     if (sys->n_ghost) return tn_error(TN_ERR_STATE, "cannot add tubes while ghost nodes exist");
     TN_TRY(reserve_nodes(sys, sys->n_nodes + n_nodes));
     TN_TRY(tn_reserve((void **)&sys->tubes, &sys->cap_tubes, (size_t)sys->n_tubes + 1, sizeof *sys->tubes,
@@ -84,6 +100,7 @@ tn_status tn_system_add_tube(tn_system *sys, int type, int n_nodes, const double
     tube->type = type;
     tube->first_node = first;
     tube->n_nodes = n_nodes;
+    tube->closed = closed ? 1 : 0;
     for (int j = 0; j < n_nodes; j++) {
         int i = first + j;
         for (int a = 0; a < 3; a++) {
@@ -99,24 +116,25 @@ tn_status tn_system_add_tube(tn_system *sys, int type, int n_nodes, const double
         sys->tube[i] = (int)tube->gid;
         sys->k[i] = j;
         sys->type[i] = type;
-        sys->prev[i] = j > 0 ? i - 1 : -1;
-        sys->next[i] = j < n_nodes - 1 ? i + 1 : -1;
+        sys->prev[i] = j > 0 ? i - 1 : (closed ? first + n_nodes - 1 : -1);
+        sys->next[i] = j < n_nodes - 1 ? i + 1 : (closed ? first : -1);
         sys->buckled[i] = 0;
         sys->node_energy[i] = 0.0;
     }
     for (int j = 0; j < n_nodes; j++) {
         int i = first + j;
-        if (j == n_nodes - 1) {
+        if (j == n_nodes - 1 && !closed) {
             sys->length0[i] = 0.0;
             continue;
         }
+        int jn = (j + 1) % n_nodes; /* the closing segment of a ring joins node n-1 to node 0 */
         double l0;
         if (length0) {
             l0 = length0[j];
         } else {
-            double d[3] = {pos[j + 1][0] - pos[j][0], pos[j + 1][1] - pos[j][1], pos[j + 1][2] - pos[j][2]};
+            double d[3] = {pos[jn][0] - pos[j][0], pos[jn][1] - pos[j][1], pos[jn][2] - pos[j][2]};
             if (image)
-                for (int a = 0; a < 3; a++) d[a] += (image[j + 1][a] - image[j][a]) * sys->box.length[a];
+                for (int a = 0; a < 3; a++) d[a] += (image[jn][a] - image[j][a]) * sys->box.length[a];
             tn_box_min_image(&sys->box, d);
             l0 = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
         }

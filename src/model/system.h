@@ -15,7 +15,8 @@ typedef struct {
     long gid;        /* global tube id (0-based) */
     int type;        /* index into tn_system.types */
     int first_node;  /* local index of node k = 0 */
-    int n_nodes;     /* >= 2 */
+    int n_nodes;     /* >= 2 (>= 3 when closed) */
+    int closed;      /* 1: a ring, the last node bonded to the first (a tube periodic through the box) */
 } tn_tube;
 
 typedef struct tn_system {
@@ -61,6 +62,14 @@ tn_status tn_system_add_type(tn_system *sys, int n1, int n2, int *type_index);
  * Positions are wrapped into the box on periodic axes; masses follow the half-segment rule. */
 tn_status tn_system_add_tube(tn_system *sys, int type, int n_nodes, const double (*pos)[3],
                              const int (*image)[3], const double (*vel)[3], const double *length0);
+
+/* Same, with closed = 1 for a ring (an infinite tube periodic through the box): node n-1 is bonded to
+ * node 0 and length0 (if given) has n_nodes entries, the last for the closing segment. */
+tn_status tn_system_add_tube_ex(tn_system *sys, int type, int n_nodes, const double (*pos)[3], const int (*image)[3],
+                                const double (*vel)[3], const double *length0, int closed);
+
+/* Distance along the tube between nodes i and j of one tube, in positions (periodic for rings). */
+int tn_system_index_distance(const tn_system *sys, int i, int j);
 
 /* Node mass = rho * (half rest length of each adjacent segment) (spec 1.2). */
 void tn_system_assign_masses(tn_system *sys);

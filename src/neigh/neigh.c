@@ -168,7 +168,7 @@ tn_status tn_neigh_build(tn_neigh *nl, tn_system *sys)
                             if (t == s) continue;
                             int node_t = nl->segment_node[t];
                             if (sys->tube[node_t] == sys->tube[node_s] &&
-                                abs(sys->k[node_t] - sys->k[node_s]) <= nl->n_exclude)
+                                tn_system_index_distance(sys, node_t, node_s) <= nl->n_exclude)
                                 continue;
                             double d[3] = {nl->center[t][0] - nl->center[s][0], nl->center[t][1] - nl->center[s][1],
                                            nl->center[t][2] - nl->center[s][2]};
