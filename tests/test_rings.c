@@ -34,6 +34,17 @@ static void make_rings(tn_system *sys, double gap, double wiggle)
     }
 }
 
+/* Full force field (segment-chain or segment-segment vdW) and its neighbour list for sys. */
+static void setup(tn_system *sys, int segment_mode, tn_forcefield *ff, tn_neigh *nl)
+{
+    tn_ff_options opt = tn_ff_default_options();
+    opt.tpm_table = &table;
+    opt.vdw_segment_segment = segment_mode;
+    REQUIRE_OK(tn_forcefield_standard(ff, &opt));
+    REQUIRE_OK(tn_neigh_init(nl, tn_vdw_tpm_list_cutoff(&table, sys), 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
+    REQUIRE_OK(tn_neigh_build(nl, sys));
+}
+
 static void test_topology_and_energy(void)
 {
     tn_system sys;
@@ -43,14 +54,9 @@ static void test_topology_and_energy(void)
     CHECK(tn_system_segment_count(&sys) == 20, "a ring of n nodes has n segments (%d)", tn_system_segment_count(&sys));
     CHECK_CLOSE(tn_system_total_mass(&sys), 2 * 200.0 * sys.types[0].linear_density, 1e-12, 0);
     for (int m = 0; m < 2; m++) {
-        tn_ff_options opt = tn_ff_default_options();
-        opt.tpm_table = &table;
-        opt.vdw_segment_segment = m;
         tn_forcefield ff;
-        REQUIRE_OK(tn_forcefield_standard(&ff, &opt));
         tn_neigh nl;
-        REQUIRE_OK(tn_neigh_init(&nl, tn_vdw_tpm_list_cutoff(&table, &sys), 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
-        REQUIRE_OK(tn_neigh_build(&nl, &sys));
+        setup(&sys, m, &ff, &nl);
         tn_ff_request req = {.energy = 1, .virial = 1};
         REQUIRE_OK(tn_forcefield_compute(&ff, &sys, &nl, &req));
         double expected = 200.0 * tn_tpm_u_inf(&table, 2 * table.params.radius + 3.1443, NULL);
@@ -76,14 +82,9 @@ static void test_forces(void)
     for (int m = 0; m < 2; m++) {
         tn_system sys;
         make_rings(&sys, 3.3, 0.4);
-        tn_ff_options opt = tn_ff_default_options();
-        opt.tpm_table = &table;
-        opt.vdw_segment_segment = m;
         tn_forcefield ff;
-        REQUIRE_OK(tn_forcefield_standard(&ff, &opt));
         tn_neigh nl;
-        REQUIRE_OK(tn_neigh_init(&nl, tn_vdw_tpm_list_cutoff(&table, &sys), 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
-        REQUIRE_OK(tn_neigh_build(&nl, &sys));
+        setup(&sys, m, &ff, &nl);
         total_energy(&ff, &sys, &nl);
         int n = sys.n_nodes;
         double (*force)[3] = malloc((size_t)n * sizeof *force), scale = 0, sum[3] = {0, 0, 0};

@@ -401,13 +401,11 @@ static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, th
 {
     tn_system *sys = c->sys;
     const int i1 = nl->segment_node[s], i2 = sys->next[i1];
-    double r1[3], r2[3], cs[3], d12[3];
-    for (int a = 0; a < 3; a++) d12[a] = sys->pos[i2][a] - sys->pos[i1][a];
-    tn_box_min_image(&sys->box, d12);
-    for (int a = 0; a < 3; a++) {
+    double r1[3], r2[3], cs[3];
+    for (int a = 0; a < 3; a++) { /* the segment vector was formed once per force call */
         r1[a] = sys->pos[i1][a];
-        r2[a] = r1[a] + d12[a];
-        cs[a] = r1[a] + 0.5 * d12[a];
+        r2[a] = r1[a] + c->seg_vec[s][a];
+        cs[a] = c->seg_center[s][a];
     }
     const double ell_s = c->seg_ell[s], reach = ell_s + c->r_cut + c->r_skin;
     /* Members (3.7.2, 3.7.4 step 1): centre distance below D_hi + C3. */
