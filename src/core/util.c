@@ -53,7 +53,7 @@ double tn_sum_fixed(const double *values, size_t n)
         }
         return total;
     }
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= 4 * TN_PAR_MIN_NODES)
     for (size_t b = 0; b < nblocks; b++) {
         double s = 0.0;
         size_t hi = (b + 1) * SUM_BLOCK < n ? (b + 1) * SUM_BLOCK : n;

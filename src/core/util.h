@@ -22,6 +22,10 @@ double tn_sum_fixed(const double *values, size_t n);
 #define TN_FNV1A_INIT 0xcbf29ce484222325ULL
 void tn_fnv1a(uint64_t *hash, const void *data, size_t n);
 
+/* Loops over fewer items than these run on one thread: a parallel region costs a few microseconds
+ * (far more when cores are shared), more than the work of a small system. */
+enum { TN_PAR_MIN_NODES = 4096, TN_PAR_MIN_SEGMENTS = 48 };
+
 /* Number of OpenMP threads in use (1 without OpenMP). */
 int tn_num_threads(void);
 #endif

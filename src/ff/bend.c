@@ -1,6 +1,7 @@
 #include "ff/bend.h"
 #include "core/constants.h"
 #include "core/error.h"
+#include "core/util.h"
 #include "ff/term_scratch.h"
 #include <math.h>
 #include <stdlib.h>
@@ -69,7 +70,7 @@ static tn_status bend_compute(tn_term *self, tn_system *sys, const struct tn_nei
     int degenerate = -1;
 
     /* Pass 1: per internal node, the three forces of its triplet. */
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_NODES)
     for (int b = 0; b < n_blocks; b++) {
         tn_block_sum sum = {0};
         int hi = (b + 1) * TN_BLOCK < n ? (b + 1) * TN_BLOCK : n;
@@ -122,7 +123,7 @@ static tn_status bend_compute(tn_term *self, tn_system *sys, const struct tn_nei
                         sys->gid[degenerate], sys->tube[degenerate]);
 
     /* Pass 2: gather, node i is the "next" of prev[i]'s triplet and the "prev" of next[i]'s. */
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_NODES)
     for (int i = 0; i < n; i++) {
         int p = sys->prev[i], q = sys->next[i];
         double f[3] = {0.0, 0.0, 0.0}, e = 0.0;

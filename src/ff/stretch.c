@@ -1,5 +1,6 @@
 #include "ff/stretch.h"
 #include "core/error.h"
+#include "core/util.h"
 #include "ff/term_scratch.h"
 #include <math.h>
 #include <stdlib.h>
@@ -29,7 +30,7 @@ static tn_status stretch_compute(tn_term *self, tn_system *sys, const struct tn_
     int collapsed = -1;
 
     /* Pass 1: per segment. */
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_NODES)
     for (int b = 0; b < n_blocks; b++) {
         tn_block_sum sum = {0};
         int hi = (b + 1) * TN_BLOCK < n ? (b + 1) * TN_BLOCK : n;
@@ -67,7 +68,7 @@ static tn_status stretch_compute(tn_term *self, tn_system *sys, const struct tn_
                         sys->gid[collapsed], sys->tube[collapsed]);
 
     /* Pass 2: each node gathers its two segments (no write conflicts, fixed order). */
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_NODES)
     for (int i = 0; i < n; i++) {
         int p = sys->prev[i];
         double f[3] = {0.0, 0.0, 0.0};

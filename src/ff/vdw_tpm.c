@@ -505,7 +505,8 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
             return tn_error(TN_ERR_INPUT, "vdw: tube type (%d,%d) has radius %g A, the tables are for %g A; one "
                                           "chirality per sample",
                             sys->types[t].n1, sys->types[t].n2, sys->types[t].radius, radius);
-    const int n = sys->n_nodes + sys->n_ghost, ns = nl->n_segments, threads = thread_count();
+    const int n = sys->n_nodes + sys->n_ghost, ns = nl->n_segments;
+    const int threads = ns >= TN_PAR_MIN_SEGMENTS ? thread_count() : 1;
     TN_TRY(tn_reserve((void **)&d->thread_forces, &d->cap_thread_forces, (size_t)threads * n * 3, sizeof(double),
                       "vdw thread forces"));
     if (request->node_energy)
@@ -522,7 +523,7 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
     /* The list must reach every member (spec 3.7.3) for the current segment lengths. */
     double longest = 0.0;
     int max_row = 0;
-#pragma omp parallel for schedule(static) reduction(max : longest, max_row)
+#pragma omp parallel for schedule(static) reduction(max : longest, max_row) num_threads(threads)
     for (int s = 0; s < ns; s++) {
         int i = nl->segment_node[s], j = sys->next[i];
         double dr[3] = {sys->pos[j][0] - sys->pos[i][0], sys->pos[j][1] - sys->pos[i][1], sys->pos[j][2] - sys->pos[i][2]};
@@ -553,7 +554,7 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
     TN_TRY(tn_reserve((void **)&d->seg_center, &d->cap_seg_center, (size_t)ns, sizeof *d->seg_center, "vdw segments"));
     TN_TRY(tn_reserve((void **)&d->seg_vec, &d->cap_seg_vec, (size_t)ns, sizeof *d->seg_vec, "vdw segments"));
     TN_TRY(tn_reserve((void **)&d->seg_ell, &d->cap_seg_ell, (size_t)ns, sizeof *d->seg_ell, "vdw segments"));
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(threads)
     for (int s = 0; s < ns; s++) {
         int i = nl->segment_node[s], j = sys->next[i];
         double v[3] = {sys->pos[j][0] - sys->pos[i][0], sys->pos[j][1] - sys->pos[i][1], sys->pos[j][2] - sys->pos[i][2]};
@@ -567,8 +568,13 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
     visit_ctx ctx = {table, &d->constants, sys, radius, table->params.r_cut, d->r_skin,
                      (const double(*)[3])d->seg_center, (const double(*)[3])d->seg_vec, d->seg_ell};
     const tn_vdw_mode mode = d->mode;
-#pragma omp parallel
+    int team = 1; /* the threads that really ran (fewer than asked when OMP_DYNAMIC is on) */
+#pragma omp parallel num_threads(threads)
     {
+#ifdef _OPENMP
+#pragma omp master
+        team = omp_get_num_threads();
+#endif
         thread_acc *acc = &d->acc[thread_id()];
         memset(acc->force, 0, (size_t)n * 3 * sizeof(double)); /* each thread clears its own buffer */
         if (acc->node_energy) memset(acc->node_energy, 0, (size_t)n * sizeof(double));
@@ -576,15 +582,15 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
         for (int s = 0; s < ns; s++) d->segment_energy[s] = visit(&ctx, nl, mode, acc, s);
     }
     /* Reduce the thread buffers in thread order (bitwise reproducible for a given thread count). */
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) num_threads(threads)
     for (int i = 0; i < n; i++)
-        for (int t = 0; t < threads; t++) {
+        for (int t = 0; t < team; t++) {
             for (int a = 0; a < 3; a++) sys->force[i][a] += d->acc[t].force[3 * i + a];
             if (request->node_energy) sys->node_energy[i] += d->acc[t].node_energy[i];
         }
     if (request->energy || request->virial) {
         result->energy += tn_sum_fixed(d->segment_energy, (size_t)ns);
-        for (int t = 0; t < threads; t++)
+        for (int t = 0; t < team; t++)
             for (int a = 0; a < 3; a++)
                 for (int b = 0; b < 3; b++) result->virial[a][b] += d->acc[t].virial[3 * a + b];
     }

@@ -1,6 +1,7 @@
 #include "md/md.h"
 #include "core/constants.h"
 #include "core/error.h"
+#include "core/util.h"
 #include "core/rng.h"
 #include <math.h>
 #include <stddef.h>
@@ -50,7 +51,7 @@ tn_status tn_md_compute_forces(tn_md *md, tn_system *sys)
 static tn_status check_forces(const tn_system *sys)
 {
     int bad = -1;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (sys->n_nodes >= TN_PAR_MIN_NODES)
     for (int i = 0; i < sys->n_nodes; i++)
         if (!isfinite(sys->force[i][0] + sys->force[i][1] + sys->force[i][2])) {
 #pragma omp atomic write
@@ -74,7 +75,7 @@ tn_status tn_md_step(tn_md *md, tn_system *sys)
     const int n = sys->n_nodes;
 
     /* Half kick + drift. */
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_NODES)
     for (int i = 0; i < n; i++) {
         double c = half_dt_ftm2v / sys->mass[i];
         for (int a = 0; a < 3; a++) {
@@ -89,7 +90,7 @@ tn_status tn_md_step(tn_md *md, tn_system *sys)
     TN_TRY(check_forces(sys));
 
     /* Second half kick. */
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_NODES)
     for (int i = 0; i < n; i++) {
         double c = half_dt_ftm2v / sys->mass[i];
         for (int a = 0; a < 3; a++) sys->vel[i][a] += c * sys->force[i][a];
@@ -104,7 +105,7 @@ tn_status tn_md_step(tn_md *md, tn_system *sys)
             if (lambda2 < 0.25) lambda2 = 0.25;
             if (lambda2 > 4.0) lambda2 = 4.0;
             double lambda = sqrt(lambda2);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_NODES)
             for (int i = 0; i < n; i++)
                 for (int a = 0; a < 3; a++) sys->vel[i][a] *= lambda;
         }

@@ -148,7 +148,7 @@ tn_status tn_neigh_build(tn_neigh *nl, tn_system *sys)
 
     /* Two passes over rows: count, then fill; each row is independent (parallel, deterministic). */
     for (int pass = 0; pass < 2; pass++) {
-#pragma omp parallel for schedule(dynamic, 64)
+#pragma omp parallel for schedule(dynamic, 64) if (ns >= TN_PAR_MIN_SEGMENTS)
         for (int s = 0; s < ns; s++) {
             int cell = nl->cell_of[s];
             int cx = cell % n_cells[0], cy = (cell / n_cells[0]) % n_cells[1], cz = cell / (n_cells[0] * n_cells[1]);
@@ -201,7 +201,7 @@ tn_status tn_neigh_update(tn_neigh *nl, tn_system *sys, int *rebuilt)
     if (!need) {
         const double limit2 = 0.25 * nl->skin * nl->skin;
         int moved = 0;
-#pragma omp parallel for schedule(static) reduction(| : moved)
+#pragma omp parallel for schedule(static) reduction(| : moved) if (n >= TN_PAR_MIN_NODES)
         for (int i = 0; i < n; i++) {
             double u[3];
             tn_system_unwrapped(sys, i, u);
