@@ -224,3 +224,40 @@ void cli_forcefield_destroy(cli_forcefield *c)
     if (c->have_neigh) tn_neigh_destroy(&c->neigh);
     memset(c, 0, sizeof *c);
 }
+
+const char *cli_cl_options_help =
+    "  --preset NAME      CL parameters: PL_1, PL_2, PH_1, PH_2 ((26,0), Table 2.2) or SS_10_10\n"
+    "  --r0 L --eps0 E --a K --gamma G --gbm cc|ss   override preset parameters\n";
+
+void cli_cl_options_default(cli_cl_options *o, const char *preset)
+{
+    *o = (cli_cl_options){.preset = preset, .r0 = -1, .eps0 = -1, .a = -1, .gamma = -1, .gbm = NULL};
+}
+
+int cli_cl_option(cli_cl_options *o, const char *name, const char *value, tn_status *st)
+{
+    if (strcmp(name, "preset") == 0) o->preset = value;
+    else if (strcmp(name, "r0") == 0) *st = cli_quantity(name, value, TN_DIM_LENGTH, &o->r0);
+    else if (strcmp(name, "eps0") == 0) *st = cli_quantity(name, value, TN_DIM_ENERGY, &o->eps0);
+    else if (strcmp(name, "a") == 0) *st = cli_quantity(name, value, TN_DIM_INV_LENGTH, &o->a);
+    else if (strcmp(name, "gamma") == 0) *st = cli_quantity(name, value, TN_DIM_NONE, &o->gamma);
+    else if (strcmp(name, "gbm") == 0) {
+        o->gbm = value;
+        if (strcmp(value, "cc") != 0 && strcmp(value, "ss") != 0)
+            *st = tn_error(TN_ERR_INPUT, "--gbm: '%s' must be cc (centre-to-centre) or ss (surface-to-surface)", value);
+    } else return 0;
+    return 1;
+}
+
+tn_status cli_cl_params(const cli_cl_options *o, tn_cl_params *p, char *name, size_t name_size)
+{
+    TN_TRY(tn_cl_preset(o->preset, p));
+    if (o->r0 > 0) p->r0 = o->r0;
+    if (o->eps0 > 0) p->eps0 = o->eps0;
+    if (o->a > 0) p->a = o->a;
+    if (o->gamma > 0) p->gamma = o->gamma;
+    if (o->gbm) p->gbm = strcmp(o->gbm, "cc") == 0 ? TN_GBM_CENTER : TN_GBM_SURFACE;
+    int custom = o->r0 > 0 || o->eps0 > 0 || o->a > 0 || o->gamma > 0 || o->gbm;
+    snprintf(name, name_size, "%.20s%s", o->preset, custom ? "_custom" : "");
+    return TN_OK;
+}

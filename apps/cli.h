@@ -32,6 +32,20 @@ int cli_sample_option(cli_sample_options *o, const char *name, const char *value
 tn_status cli_load_system(const char *path, const cli_sample_options *o, tn_system *sys);
 extern const char *cli_sample_options_help;
 
+/* Cross-link parameters: --preset NAME with overrides --r0 --eps0 --a --gamma --gbm cc|ss. */
+typedef struct {
+    const char *preset;
+    double r0, eps0, a, gamma; /* <= 0: from the preset */
+    const char *gbm;
+} cli_cl_options;
+#define CLI_CL_VALUED "preset", "r0", "eps0", "a", "gamma", "gbm"
+void cli_cl_options_default(cli_cl_options *o, const char *preset);
+/* Handles the options above; returns 1 if the option was one of them. */
+int cli_cl_option(cli_cl_options *o, const char *name, const char *value, tn_status *status);
+/* The parameters and the set's name (the preset's, with "_custom" when overridden). */
+tn_status cli_cl_params(const cli_cl_options *o, tn_cl_params *p, char *name, size_t name_size);
+extern const char *cli_cl_options_help;
+
 /* The force field of a command: stretch + bend (+ tubular vdW with its tables and neighbour list
  * unless no_vdw). Tables come from the cache (computed on first use for a chirality). */
 typedef struct {
@@ -60,6 +74,7 @@ int cmd_build_tube(int argc, char **argv);
 int cmd_convert(int argc, char **argv);
 int cmd_tpm_table(int argc, char **argv);
 int cmd_crosslink(int argc, char **argv);
+int cmd_pullout(int argc, char **argv);
 
 
 /* Argument iterator: "--name value", "--name=value", flags (names listed in `flags`, NULL-ended),

@@ -12,8 +12,7 @@ static const char *crosslink_help =
     "Adds cross-links at random points of random segments, each to a segment of another tube whose CL\n"
     "length (of the preset's bond model) is within the tolerance of the equilibrium gap, until the\n"
     "linear density n_CL (CL ends per tube length) is reached (Sections 3.2.1-3.2.2).\n\n"
-    "  --preset NAME      PL_1, PL_2, PH_1, PH_2 ((26,0), Table 2.2) or SS_10_10 (default PL_2)\n"
-    "  --r0 L --eps0 E --a K --gamma G --gbm cc|ss   override preset parameters\n"
+    "  (default preset PL_2; see the CL parameter options below)\n"
     "  --density N        n_CL, e.g. 0.5/nm (required)\n"
     "  --gap L            equilibrium gap (default: the tubular potential's, e.g. 3.15 A for (26,0))\n"
     "  --tolerance L      accepted |r - gap| (default 0.5 A)\n"
@@ -24,13 +23,14 @@ static const char *crosslink_help =
 int cmd_crosslink(int argc, char **argv)
 {
     static const char *const flags[] = {"json", "help", "file-masses", NULL};
-    static const char *const valued[] = {"preset", "r0", "eps0", "a", "gamma", "gbm", "density", "gap", "tolerance", "seed",
+    static const char *const valued[] = {CLI_CL_VALUED, "density", "gap", "tolerance", "seed",
                                          "out", CLI_SAMPLE_VALUED, NULL};
     cli_sample_options sample_opts;
     cli_sample_options_default(&sample_opts);
-    const char *sample = NULL, *out = NULL, *preset = "PL_2";
-    double density = -1, gap = -1, tolerance = 0.5, r0 = -1, eps0 = -1, a = -1, gamma = -1;
-    const char *gbm = NULL;
+    const char *sample = NULL, *out = NULL;
+    double density = -1, gap = -1, tolerance = 0.5;
+    cli_cl_options cl_opts;
+    cli_cl_options_default(&cl_opts, "PL_2");
     long seed = 1;
     int json = 0;
     cli_args args;
@@ -43,15 +43,11 @@ int cmd_crosslink(int argc, char **argv)
             if (sample) return cli_usage_error("crosslink", "more than one SAMPLE given ('%s')", value);
             sample = value;
         } else if (strcmp(name, "help") == 0) {
-            printf("%s\n%s", crosslink_help, cli_sample_options_help);
+            printf("%s%s\n%s", crosslink_help, cli_cl_options_help, cli_sample_options_help);
             return 0;
         } else if (strcmp(name, "json") == 0) json = 1;
-        else if (strcmp(name, "preset") == 0) preset = value;
-        else if (strcmp(name, "r0") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &r0);
-        else if (strcmp(name, "eps0") == 0) st = cli_quantity(name, value, TN_DIM_ENERGY, &eps0);
-        else if (strcmp(name, "a") == 0) st = cli_quantity(name, value, TN_DIM_INV_LENGTH, &a);
-        else if (strcmp(name, "gamma") == 0) st = cli_quantity(name, value, TN_DIM_NONE, &gamma);
-        else if (strcmp(name, "gbm") == 0) gbm = value;
+        else if (cli_cl_option(&cl_opts, name, value, &st)) {
+        }
         else if (strcmp(name, "density") == 0) st = cli_quantity(name, value, TN_DIM_INV_LENGTH, &density);
         else if (strcmp(name, "gap") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &gap);
         else if (strcmp(name, "tolerance") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &tolerance);
@@ -63,14 +59,9 @@ int cmd_crosslink(int argc, char **argv)
     if (got < 0) return cli_fail("crosslink");
     if (!sample || !out) return cli_usage_error("crosslink", "need SAMPLE and --out FILE");
     if (!(density >= 0)) return cli_usage_error("crosslink", "missing --density, e.g. 0.5/nm");
-    if (gbm && strcmp(gbm, "cc") != 0 && strcmp(gbm, "ss") != 0) return cli_usage_error("crosslink", "--gbm must be cc or ss");
     tn_cl_params p;
-    if (tn_cl_preset(preset, &p) != TN_OK) return cli_fail("crosslink");
-    if (r0 > 0) p.r0 = r0;
-    if (eps0 > 0) p.eps0 = eps0;
-    if (a > 0) p.a = a;
-    if (gamma > 0) p.gamma = gamma;
-    if (gbm) p.gbm = strcmp(gbm, "cc") == 0 ? TN_GBM_CENTER : TN_GBM_SURFACE;
+    char pname[32];
+    if (cli_cl_params(&cl_opts, &p, pname, sizeof pname) != TN_OK) return cli_fail("crosslink");
     tn_system sys;
     if (cli_load_system(sample, &sample_opts, &sys) != TN_OK) return cli_fail("crosslink");
     tn_status st = TN_OK;
@@ -84,8 +75,6 @@ int cmd_crosslink(int argc, char **argv)
         }
     }
     int param = -1;
-    char pname[32];
-    snprintf(pname, sizeof pname, "%s%s", preset, (r0 > 0 || eps0 > 0 || a > 0 || gamma > 0 || gbm) ? "_custom" : "");
     if (st == TN_OK) st = tn_crosslinks_add_params(&sys.crosslinks, pname, &p, &param);
     double longest = 0;
     for (int i = 0; i < sys.n_nodes; i++) longest = fmax(longest, sys.length0[i]);

@@ -18,6 +18,7 @@ static const command commands[] = {
     {"build-tube", cmd_build_tube, "a single straight or uniformly bent nanotube"},
     {"convert", cmd_convert, "convert between tubenet samples and LAMMPS data files"},
     {"crosslink", cmd_crosslink, "insert cross-links at a linear density (acceptance-rejection)"},
+    {"pullout", cmd_pullout, "pullout test of the central tube of a cross-linked seven-tube bundle"},
     {"tpm-table", cmd_tpm_table, "tubular-potential tables of a chirality: depth, gap, stiffness"},
 };
 

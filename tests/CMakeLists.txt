@@ -17,7 +17,8 @@ function(tubenet_physics_test name program)
     target_link_libraries(${program} PRIVATE tubenet_lib)
   endif()
   add_test(NAME ${name} COMMAND ${program} ${ARGN})
-  set_tests_properties(${name} PROPERTIES LABELS "physics" TIMEOUT 600)
+  set_tests_properties(${name} PROPERTIES LABELS "physics" TIMEOUT 600
+                       ENVIRONMENT "TUBENET_CACHE_DIR=${CMAKE_BINARY_DIR}/tpm-cache")
 endfunction()
 
 tubenet_test(test_units_model)
@@ -37,10 +38,11 @@ tubenet_physics_test(test_tpm_segment_full test_tpm_segment full)
 tubenet_physics_test(test_vdw_full test_vdw full)
 tubenet_physics_test(test_assembly test_assembly)
 tubenet_physics_test(test_tpm_exact test_tpm_exact)
+tubenet_physics_test(test_pullout test_pullout)
 
 # Command-line tests (release build only); tables cached once per build tree.
 if(NOT TUBENET_SANITIZE)
-  foreach(case energy errors resume lammps tpm)
+  foreach(case energy errors resume lammps tpm pullout)
     add_test(NAME cli_${case} COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:tubenet> ${case})
     set_tests_properties(cli_${case} PROPERTIES LABELS "cli" TIMEOUT 300 SKIP_RETURN_CODE 77
                          ENVIRONMENT "TUBENET_CACHE_DIR=${CMAKE_BINARY_DIR}/tpm-cache")

@@ -102,6 +102,29 @@ tpm)
     echo "$out" | grep -q '"from_cache": 1' || fail "second call should read the cache: $out"
     [ "$(wc -l < "$W/u.csv")" -gt 700 ] || fail "u_inf curve too short"
     ;;
+pullout)
+    # A short pull of the 12 nm regular bundle (2 nm segments) to past the CL breaking; JSON, CSV, PNG.
+    out=$("$TN" pullout --length 12nm --segment-length 2nm --distance 4.6A --relax 10ps --csv "$W/p.csv" \
+          --sample "$W/bundle.sample" --out "$W/final.sample" --json --quiet) || fail "pullout exit code"
+    for k in E_p_GPa S_p_max_GPa dz_max_A relaxed_gap_A; do
+        v=$(echo "$out" | json_get $k); [ -n "$v" ] || fail "no $k in $out"
+    done
+    awk -v e="$(echo "$out" | json_get E_p_GPa)" 'BEGIN { exit !(e > 3 && e < 6) }' || fail "E_p: $out"
+    awk -v s="$(echo "$out" | json_get S_p_max_GPa)" 'BEGIN { exit !(s > 2 && s < 4) }' || fail "S_p_max: $out"
+    close "$(echo "$out" | json_get broken_fraction)" 1 0 || fail "all centre CLs should break by 4.6 A: $out"
+    [ "$(head -1 "$W/p.csv")" = "dz_A,stress_GPa,force_eV_per_A,broken_fraction,gap_A,time_ps,temperature_K,potential_eV" ] \
+        || fail "csv header: $(head -1 "$W/p.csv")"
+    [ "$(wc -l < "$W/p.csv")" -ge 400 ] || fail "csv should hold a row per 0.01 A"
+    if command -v gnuplot > /dev/null; then
+        [ -s "$W/p.png" ] || fail "no PNG plot"
+        echo "$out" | grep -q '"png"' || fail "png not reported"
+    fi
+    "$TN" energy "$W/bundle.sample" --json > /dev/null || fail "the bundle sample must load"
+    grep -q "^crosslinks 72" "$W/bundle.sample" || fail "72 CLs in the sample: $(grep crosslinks "$W/bundle.sample")"
+    "$TN" pullout --distribution diagonal 2> "$W/err"; [ $? -eq 2 ] || fail "bad --distribution must be a usage error"
+    "$TN" pullout --length 3nm 2> "$W/err" && fail "too short bundle accepted"
+    grep -q "3 segments" "$W/err" || fail "short bundle message: $(cat "$W/err")"
+    ;;
 *)
     fail "unknown case"
     ;;

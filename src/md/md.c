@@ -4,6 +4,8 @@
 #include "core/util.h"
 #include "core/rng.h"
 #include <math.h>
+#include <stdlib.h>
+#include <string.h>
 #include <stddef.h>
 
 tn_md_params tn_md_default_params(void)
@@ -36,6 +38,7 @@ tn_status tn_md_init(tn_md *md, const tn_md_params *params, tn_forcefield *ff, t
     md->ff = ff;
     md->neigh = neigh;
     md->request = (tn_ff_request){.energy = 1, .virial = 1, .node_energy = 0};
+    md->drive = NULL;
     md->forces_valid = 0;
     return TN_OK;
 }
@@ -74,14 +77,16 @@ tn_status tn_md_step(tn_md *md, tn_system *sys)
     const double half_dt_ftm2v = 0.5 * dt * TN_FTM2V;
     const int n = sys->n_nodes;
 
-    /* Half kick + drift. */
+    /* Half kick + drift (driven components move at their prescribed velocity). */
 #pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_NODES)
     for (int i = 0; i < n; i++) {
         double c = half_dt_ftm2v / sys->mass[i];
-        for (int a = 0; a < 3; a++) {
-            sys->vel[i][a] += c * sys->force[i][a];
-            sys->pos[i][a] += dt * sys->vel[i][a];
-        }
+        for (int a = 0; a < 3; a++) sys->vel[i][a] += c * sys->force[i][a];
+    }
+    if (md->drive) tn_md_drive_apply(md->drive, sys);
+#pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_NODES)
+    for (int i = 0; i < n; i++) {
+        for (int a = 0; a < 3; a++) sys->pos[i][a] += dt * sys->vel[i][a];
         tn_box_wrap(&sys->box, sys->pos[i], sys->image[i]);
     }
     sys->step++;
@@ -95,22 +100,65 @@ tn_status tn_md_step(tn_md *md, tn_system *sys)
         double c = half_dt_ftm2v / sys->mass[i];
         for (int a = 0; a < 3; a++) sys->vel[i][a] += c * sys->force[i][a];
     }
+    if (md->drive) tn_md_drive_apply(md->drive, sys); /* before the thermostat reads the temperature */
 
     if (md->params.thermostat) {
         /* Berendsen: lambda^2 = 1 + (dt / tau) (T_0 / T - 1), limited to [0.25, 4] per step so a cold
-         * start or a hot spike cannot blow up the scaling. */
+         * start or a hot spike cannot blow up the scaling. Only the velocities relative to the centre of
+         * mass are scaled (the drift of the whole sample is not heat: scaling it would amplify round-off
+         * momentum of a sample at rest exponentially). */
         double t = tn_temperature(sys);
         if (t > 0.0) {
             double lambda2 = 1.0 + (dt / md->params.tau) * (md->params.target_temperature / t - 1.0);
             if (lambda2 < 0.25) lambda2 = 0.25;
             if (lambda2 > 4.0) lambda2 = 4.0;
-            double lambda = sqrt(lambda2);
+            double lambda = sqrt(lambda2), v_cm[3], mass = tn_system_total_mass(sys);
+            tn_system_momentum(sys, v_cm);
+            for (int a = 0; a < 3; a++) v_cm[a] = mass > 0.0 ? v_cm[a] / mass : 0.0;
 #pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_NODES)
             for (int i = 0; i < n; i++)
-                for (int a = 0; a < 3; a++) sys->vel[i][a] *= lambda;
+                for (int a = 0; a < 3; a++) sys->vel[i][a] = v_cm[a] + lambda * (sys->vel[i][a] - v_cm[a]);
         }
     }
+    if (md->drive) tn_md_drive_apply(md->drive, sys);
     return TN_OK;
+}
+
+void tn_md_drive_init(tn_md_drive *drive)
+{
+    memset(drive, 0, sizeof *drive);
+}
+
+void tn_md_drive_destroy(tn_md_drive *drive)
+{
+    free(drive->node);
+    free(drive->axes);
+    free(drive->velocity);
+    tn_md_drive_init(drive);
+}
+
+tn_status tn_md_drive_add(tn_md_drive *drive, int node, unsigned axes, const double v[3])
+{
+    if (node < 0) return tn_error(TN_ERR_INPUT, "driven node index %d", node);
+    size_t cap = drive->cap, count = (size_t)drive->n + 1;
+    TN_TRY(tn_reserve((void **)&drive->node, &cap, count, sizeof *drive->node, "driven nodes"));
+    cap = drive->cap;
+    TN_TRY(tn_reserve((void **)&drive->axes, &cap, count, sizeof *drive->axes, "driven nodes"));
+    cap = drive->cap;
+    TN_TRY(tn_reserve((void **)&drive->velocity, &cap, count, sizeof *drive->velocity, "driven nodes"));
+    drive->cap = cap;
+    drive->node[drive->n] = node;
+    drive->axes[drive->n] = (unsigned char)(axes & 7u);
+    for (int a = 0; a < 3; a++) drive->velocity[drive->n][a] = v[a];
+    drive->n++;
+    return TN_OK;
+}
+
+void tn_md_drive_apply(const tn_md_drive *drive, tn_system *sys)
+{
+    for (int m = 0; m < drive->n; m++)
+        for (int a = 0; a < 3; a++)
+            if (drive->axes[m] >> a & 1u) sys->vel[drive->node[m]][a] = drive->velocity[m][a];
 }
 
 double tn_degrees_of_freedom(const tn_system *sys)
@@ -121,7 +169,11 @@ double tn_degrees_of_freedom(const tn_system *sys)
 
 double tn_temperature(const tn_system *sys)
 {
-    return 2.0 * tn_system_kinetic_energy(sys) / (tn_degrees_of_freedom(sys) * TN_BOLTZMANN);
+    /* kinetic energy relative to the centre of mass, over 3N - 3 degrees of freedom */
+    double p[3], mass = tn_system_total_mass(sys), ke = tn_system_kinetic_energy(sys);
+    tn_system_momentum(sys, p);
+    if (mass > 0.0) ke -= 0.5 * (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) / mass * TN_MVV2E;
+    return 2.0 * fmax(ke, 0.0) / (tn_degrees_of_freedom(sys) * TN_BOLTZMANN);
 }
 
 void tn_remove_momentum(tn_system *sys)

@@ -19,12 +19,30 @@ tn_md_params tn_md_default_params(void);
  * (axial) mode has omega_max = 2 sqrt(K_str / (rho L0^2)) ~ 1 / L0 (docs/model.md). */
 double tn_md_recommended_dt(const tn_system *sys);
 
+/* Prescribed-velocity constraints (pulled or clamped nodes, clip layers): along each flagged axis a
+ * driven node moves at its given velocity whatever the force on it; the other axes stay free. */
+typedef struct {
+    int n;
+    size_t cap;
+    int *node;              /* local node index */
+    unsigned char *axes;    /* bit a set: axis a is prescribed */
+    double (*velocity)[3];  /* prescribed velocity [A/ps] (used on flagged axes) */
+} tn_md_drive;
+
+void tn_md_drive_init(tn_md_drive *drive);
+void tn_md_drive_destroy(tn_md_drive *drive);
+/* Adds node i with the axes mask (bit a: axis a) and velocity v. */
+tn_status tn_md_drive_add(tn_md_drive *drive, int node, unsigned axes, const double v[3]);
+/* Sets the driven velocity components of sys to their prescribed values. */
+void tn_md_drive_apply(const tn_md_drive *drive, tn_system *sys);
+
 typedef struct {
     tn_md_params params;
     tn_forcefield *ff;
     tn_neigh *neigh;        /* NULL when no term needs neighbours */
     tn_ff_request request;  /* what the next force call computes (energies on logging steps) */
     int forces_valid;       /* sys->force belongs to the current positions */
+    const tn_md_drive *drive; /* prescribed-velocity nodes (NULL: none); set after tn_md_init */
 } tn_md;
 
 /* Checks parameters; neigh may be NULL only if ff needs none. */
@@ -39,7 +57,7 @@ tn_status tn_md_step(tn_md *md, tn_system *sys);
 
 /* Degrees of freedom 3N - 3 (total momentum removed), at least 1. */
 double tn_degrees_of_freedom(const tn_system *sys);
-/* Kinetic temperature 2 E_kin / (dof k_B) [K]. */
+/* Kinetic temperature 2 E_kin / (dof k_B) [K], E_kin relative to the centre of mass. */
 double tn_temperature(const tn_system *sys);
 
 /* Maxwell-Boltzmann velocities at temperature T from counter-based streams keyed by node gid

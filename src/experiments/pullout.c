@@ -1,0 +1,238 @@
+#include "experiments/pullout.h"
+#include "core/constants.h"
+#include "core/error.h"
+#include "core/util.h"
+#include <gsl/gsl_multifit.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+tn_pullout_options tn_pullout_default_options(void)
+{
+    return (tn_pullout_options){.central_tube = 0,
+                                .velocity = 0.01,
+                                .distance = 8.0,
+                                .relax_time = 20.0,
+                                .relax_tau = 0.1,
+                                .sample_dz = 0.01,
+                                .theta_deg = 20.3,
+                                .seed = 1};
+}
+
+void tn_pullout_curve_destroy(tn_pullout_curve *c)
+{
+    free(c->points);
+    memset(c, 0, sizeof *c);
+}
+
+/* Axial force of the field on the pulled tube: the stretch and bend forces of a tube sum to zero,
+ * so this is the force of the other tubes (CLs and vdW), -F_p of Eq. 2.30. */
+static double tube_axial_force(const tn_system *sys, const tn_tube *t)
+{
+    double f = 0.0;
+    for (int k = 0; k < t->n_nodes; k++) f += sys->force[t->first_node + k][2];
+    return f;
+}
+
+/* CLs with one end on tube `tube`: total and broken. */
+static void tube_crosslinks(const tn_system *sys, int tube, long *total, long *broken)
+{
+    *total = *broken = 0;
+    const tn_crosslink_set *set = &sys->crosslinks;
+    for (int m = 0; m < set->n; m++) {
+        const tn_crosslink *cl = &set->items[m];
+        int a = tn_system_local_index(sys, cl->seg1_gid), b = tn_system_local_index(sys, cl->seg2_gid);
+        if (a < 0 || b < 0 || (sys->tube[a] != tube && sys->tube[b] != tube)) continue;
+        (*total)++;
+        if (cl->broken) (*broken)++;
+    }
+}
+
+/* Mean surface gap between the pulled tube and the tubes whose axes lie within 1.5 diameters (in x-y,
+ * node by node along the tube, as the tubes stay parallel to z). */
+static double mean_gap(const tn_system *sys, int tube)
+{
+    const tn_tube *c = &sys->tubes[tube];
+    const double radius = sys->types[c->type].radius;
+    double sum = 0.0;
+    long count = 0;
+    for (int t = 0; t < sys->n_tubes; t++) {
+        const tn_tube *o = &sys->tubes[t];
+        if (t == tube || o->n_nodes != c->n_nodes) continue;
+        double r_other = sys->types[o->type].radius, acc = 0.0;
+        int near = 1;
+        for (int k = 0; k < c->n_nodes && near; k++) {
+            double d[3];
+            for (int a = 0; a < 3; a++) d[a] = sys->pos[o->first_node + k][a] - sys->pos[c->first_node + k][a];
+            tn_box_min_image(&sys->box, d);
+            double rho = hypot(d[0], d[1]);
+            if (rho > 3.0 * (radius + r_other)) near = 0;
+            acc += rho - radius - r_other;
+        }
+        if (near) {
+            sum += acc;
+            count += c->n_nodes;
+        }
+    }
+    return count ? sum / count : NAN;
+}
+
+static tn_status set_pins(tn_md_drive *drive, const tn_system *sys, int central, double velocity, int rigid)
+{
+    drive->n = 0;
+    for (int t = 0; t < sys->n_tubes; t++) {
+        double v[3] = {0.0, 0.0, t == central ? velocity : 0.0};
+        int n = rigid ? sys->tubes[t].n_nodes : 1;
+        for (int k = 0; k < n; k++) TN_TRY(tn_md_drive_add(drive, sys->tubes[t].first_node + k, 1u << 2, v));
+    }
+    return TN_OK;
+}
+
+static tn_status push_point(tn_pullout_curve *c, const tn_pullout_point *p)
+{
+    TN_TRY(tn_reserve((void **)&c->points, &c->cap, (size_t)c->n + 1, sizeof *c->points, "pullout curve"));
+    c->points[c->n++] = *p;
+    return TN_OK;
+}
+
+tn_status tn_pullout_run(tn_system *sys, tn_md *md, const tn_pullout_options *o, tn_pullout_curve *curve,
+                         tn_pullout_progress progress, void *ctx)
+{
+    if (o->central_tube < 0 || o->central_tube >= sys->n_tubes)
+        return tn_error(TN_ERR_INPUT, "pullout: tube %d does not exist", o->central_tube);
+    if (!sys->box.periodic[2] || !sys->tubes[o->central_tube].closed)
+        return tn_error(TN_ERR_INPUT, "pullout: the bundle must be periodic along z with closed tubes");
+    if (!(o->velocity > 0.0 && o->distance > 0.0 && o->sample_dz > 0.0 && o->relax_time >= 0.0 && o->relax_tau > 0.0))
+        return tn_error(TN_ERR_INPUT, "pullout: velocity %g A/ps, distance %g A, sample spacing %g A must be positive",
+                        o->velocity, o->distance, o->sample_dz);
+    memset(curve, 0, sizeof *curve);
+    const tn_tube *pulled = &sys->tubes[o->central_tube];
+    const double radius = sys->types[pulled->type].radius;
+    curve->area = 2.0 * M_PI * radius * sys->box.length[2] * o->theta_deg / 30.0;
+
+    tn_md_drive drive;
+    tn_md_drive_init(&drive);
+    tn_status st = set_pins(&drive, sys, o->central_tube, 0.0, o->rigid);
+    const tn_md_params run_params = md->params;
+    md->drive = &drive;
+    md->request = (tn_ff_request){.energy = 0, .virial = 0, .node_energy = 0};
+
+    if (run_params.thermostat && run_params.target_temperature > 0.0 && tn_system_kinetic_energy(sys) == 0.0)
+        tn_velocities_init(sys, run_params.target_temperature, o->seed);
+    tn_md_drive_apply(&drive, sys);
+    /* Relaxation: the CLs pull the tubes together against the vdW repulsion (Eq. 2.24). */
+    long relax_steps = (long)ceil(o->relax_time / md->params.dt);
+    md->params.thermostat = 1;
+    md->params.tau = o->relax_tau;
+    if (!(run_params.thermostat)) md->params.target_temperature = 0.0;
+    for (long s = 0; s < relax_steps && st == TN_OK; s++) st = tn_md_step(md, sys);
+    md->params = run_params;
+    if (st == TN_OK) {
+        md->request.energy = 1;
+        st = tn_md_compute_forces(md, sys);
+    }
+    long total = 0, broken = 0;
+    tube_crosslinks(sys, o->central_tube, &total, &broken);
+    curve->crosslinks = total;
+    curve->relaxed_gap = mean_gap(sys, o->central_tube);
+    const double to_gpa = TN_EVA3_GPA / curve->area;
+    if (st == TN_OK) {
+        double f = tube_axial_force(sys, pulled);
+        tn_pullout_point p0 = {0.0, -f * to_gpa, f, total ? (double)broken / total : 0.0, curve->relaxed_gap, sys->time,
+                               tn_temperature(sys), md->ff->potential_energy};
+        st = push_point(curve, &p0);
+    }
+
+    /* The pull: Delta z = V_p t; each point averages the force over its interval. */
+    if (st == TN_OK) st = set_pins(&drive, sys, o->central_tube, o->velocity, o->rigid);
+    const double dt = md->params.dt, t0 = sys->time;
+    const long steps_per_point = (long)fmax(1.0, round(o->sample_dz / (o->velocity * dt)));
+    const long n_points = (long)ceil(o->distance / (o->velocity * dt * steps_per_point));
+    for (long q = 1; q <= n_points && st == TN_OK; q++) {
+        double f_sum = 0.0;
+        for (long s = 0; s < steps_per_point && st == TN_OK; s++) {
+            md->request.energy = s == steps_per_point - 1;
+            st = tn_md_step(md, sys);
+            f_sum += tube_axial_force(sys, pulled);
+        }
+        if (st != TN_OK) break;
+        double f = f_sum / steps_per_point;
+        tube_crosslinks(sys, o->central_tube, &total, &broken);
+        /* the mean force belongs to the middle of the interval */
+        double dz = o->velocity * (sys->time - t0 - 0.5 * (steps_per_point - 1) * dt);
+        tn_pullout_point p = {dz, -f * to_gpa, f, total ? (double)broken / total : 0.0, mean_gap(sys, o->central_tube),
+                              sys->time, tn_temperature(sys), md->ff->potential_energy};
+        st = push_point(curve, &p);
+        if (st == TN_OK && progress) progress(ctx, sys, &p, (double)q / n_points);
+    }
+    md->drive = NULL;
+    md->params = run_params;
+    tn_md_drive_destroy(&drive);
+    return st;
+}
+
+/* Linear interpolation of S_p at dz. */
+static double stress_at(const tn_pullout_curve *c, double dz)
+{
+    for (int i = 1; i < c->n; i++)
+        if (c->points[i].dz >= dz) {
+            const tn_pullout_point *a = &c->points[i - 1], *b = &c->points[i];
+            double w = (dz - a->dz) / (b->dz - a->dz);
+            return a->stress + w * (b->stress - a->stress);
+        }
+    return NAN;
+}
+
+tn_status tn_pullout_analyze(const tn_pullout_curve *c, double gap0, double fit_dz, double secant_dz,
+                             tn_pullout_summary *s)
+{
+    memset(s, 0, sizeof *s);
+    if (c->n < 4) return tn_error(TN_ERR_INPUT, "pullout analysis: %d curve points, need at least 4", c->n);
+    int best = 0;
+    for (int i = 1; i < c->n; i++)
+        if (c->points[i].stress > c->points[best].stress) best = i;
+    s->max_stress = c->points[best].stress;
+    s->dz_at_max = c->points[best].dz;
+    s->final_broken_fraction = c->points[c->n - 1].broken_fraction;
+
+    /* Slope at zero: least-squares S = c0 + c1 dz + c2 dz^2 over [0, fit_dz] (GSL). */
+    int m = 0;
+    while (m < c->n && c->points[m].dz <= fit_dz * (1.0 + 1e-9)) m++;
+    if (m < 4) return tn_error(TN_ERR_INPUT, "pullout analysis: %d points within the fit range %g A, need 4", m, fit_dz);
+    gsl_matrix *X = gsl_matrix_alloc((size_t)m, 3);
+    gsl_vector *y = gsl_vector_alloc((size_t)m), *coef = gsl_vector_alloc(3);
+    gsl_matrix *cov = gsl_matrix_alloc(3, 3);
+    gsl_multifit_linear_workspace *w = gsl_multifit_linear_alloc((size_t)m, 3);
+    if (!X || !y || !coef || !cov || !w) {
+        gsl_matrix_free(X), gsl_vector_free(y), gsl_vector_free(coef), gsl_matrix_free(cov);
+        gsl_multifit_linear_free(w);
+        return tn_error(TN_ERR_NOMEM, "pullout fit");
+    }
+    for (int i = 0; i < m; i++) {
+        double x = c->points[i].dz;
+        gsl_matrix_set(X, (size_t)i, 0, 1.0);
+        gsl_matrix_set(X, (size_t)i, 1, x);
+        gsl_matrix_set(X, (size_t)i, 2, x * x);
+        gsl_vector_set(y, (size_t)i, c->points[i].stress);
+    }
+    double chisq;
+    int rc = gsl_multifit_linear(X, y, coef, cov, &chisq, w);
+    double slope = gsl_vector_get(coef, 1);
+    gsl_matrix_free(X), gsl_vector_free(y), gsl_vector_free(coef), gsl_matrix_free(cov);
+    gsl_multifit_linear_free(w);
+    if (rc) return tn_error(TN_ERR_NUMERIC, "pullout fit failed (GSL error %d)", rc);
+    s->stiffness = gap0 * slope;
+    double s_secant = stress_at(c, secant_dz);
+    s->stiffness_secant = gap0 * (s_secant - c->points[0].stress) / secant_dz;
+    return TN_OK;
+}
+
+void tn_pullout_csv(FILE *out, const tn_pullout_curve *c)
+{
+    fprintf(out, "dz_A,stress_GPa,force_eV_per_A,broken_fraction,gap_A,time_ps,temperature_K,potential_eV\n");
+    for (int i = 0; i < c->n; i++) {
+        const tn_pullout_point *p = &c->points[i];
+        fprintf(out, "%.6f,%.9g,%.9g,%.6f,%.6f,%.6f,%.6g,%.10g\n", p->dz, p->stress, p->force, p->broken_fraction, p->gap,
+                p->time, p->temperature, p->potential);
+    }
+}
