@@ -227,11 +227,12 @@ void cli_forcefield_destroy(cli_forcefield *c)
 
 const char *cli_cl_options_help =
     "  --preset NAME      CL parameters: PL_1, PL_2, PH_1, PH_2 ((26,0), Table 2.2) or SS_10_10\n"
-    "  --r0 L --eps0 E --a K --gamma G --gbm cc|ss   override preset parameters\n";
+    "  --r0 L --eps0 E --a K --gamma G --gbm cc|ss   override preset parameters\n"
+    "  --r-star L --r-cut L   start and end of the CL cutoff, Eq. 2.34 (default 3.2A, 4.4A; a CL breaks at r_c)\n";
 
 void cli_cl_options_default(cli_cl_options *o, const char *preset)
 {
-    *o = (cli_cl_options){.preset = preset, .r0 = -1, .eps0 = -1, .a = -1, .gamma = -1, .gbm = NULL};
+    *o = (cli_cl_options){.preset = preset, .r0 = -1, .eps0 = -1, .a = -1, .gamma = -1, .r_star = -1, .r_cut = -1, .gbm = NULL};
 }
 
 int cli_cl_option(cli_cl_options *o, const char *name, const char *value, tn_status *st)
@@ -241,6 +242,8 @@ int cli_cl_option(cli_cl_options *o, const char *name, const char *value, tn_sta
     else if (strcmp(name, "eps0") == 0) *st = cli_quantity(name, value, TN_DIM_ENERGY, &o->eps0);
     else if (strcmp(name, "a") == 0) *st = cli_quantity(name, value, TN_DIM_INV_LENGTH, &o->a);
     else if (strcmp(name, "gamma") == 0) *st = cli_quantity(name, value, TN_DIM_NONE, &o->gamma);
+    else if (strcmp(name, "r-star") == 0) *st = cli_quantity(name, value, TN_DIM_LENGTH, &o->r_star);
+    else if (strcmp(name, "r-cut") == 0) *st = cli_quantity(name, value, TN_DIM_LENGTH, &o->r_cut);
     else if (strcmp(name, "gbm") == 0) {
         o->gbm = value;
         if (strcmp(value, "cc") != 0 && strcmp(value, "ss") != 0)
@@ -256,8 +259,12 @@ tn_status cli_cl_params(const cli_cl_options *o, tn_cl_params *p, char *name, si
     if (o->eps0 > 0) p->eps0 = o->eps0;
     if (o->a > 0) p->a = o->a;
     if (o->gamma > 0) p->gamma = o->gamma;
+    if (o->r_star > 0) p->r_star = o->r_star;
+    if (o->r_cut > 0) p->r_cut = o->r_cut;
+    if (!(p->r_cut > p->r_star))
+        return tn_error(TN_ERR_INPUT, "cross-link cutoff: r_* = %g A must be below r_c = %g A", p->r_star, p->r_cut);
     if (o->gbm) p->gbm = strcmp(o->gbm, "cc") == 0 ? TN_GBM_CENTER : TN_GBM_SURFACE;
-    int custom = o->r0 > 0 || o->eps0 > 0 || o->a > 0 || o->gamma > 0 || o->gbm;
+    int custom = o->r0 > 0 || o->eps0 > 0 || o->a > 0 || o->gamma > 0 || o->r_star > 0 || o->r_cut > 0 || o->gbm;
     snprintf(name, name_size, "%.20s%s", o->preset, custom ? "_custom" : "");
     return TN_OK;
 }

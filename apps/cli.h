@@ -35,10 +35,10 @@ extern const char *cli_sample_options_help;
 /* Cross-link parameters: --preset NAME with overrides --r0 --eps0 --a --gamma --gbm cc|ss. */
 typedef struct {
     const char *preset;
-    double r0, eps0, a, gamma; /* <= 0: from the preset */
+    double r0, eps0, a, gamma, r_star, r_cut; /* <= 0: from the preset */
     const char *gbm;
 } cli_cl_options;
-#define CLI_CL_VALUED "preset", "r0", "eps0", "a", "gamma", "gbm"
+#define CLI_CL_VALUED "preset", "r0", "eps0", "a", "gamma", "gbm", "r-star", "r-cut"
 void cli_cl_options_default(cli_cl_options *o, const char *preset);
 /* Handles the options above; returns 1 if the option was one of them. */
 int cli_cl_option(cli_cl_options *o, const char *name, const char *value, tn_status *status);

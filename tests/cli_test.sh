@@ -124,6 +124,8 @@ pullout)
     "$TN" pullout --distribution diagonal 2> "$W/err"; [ $? -eq 2 ] || fail "bad --distribution must be a usage error"
     "$TN" pullout --length 3nm 2> "$W/err" && fail "too short bundle accepted"
     grep -q "3 segments" "$W/err" || fail "short bundle message: $(cat "$W/err")"
+    "$TN" pullout --r-star 4.5A 2> "$W/err" && fail "r_* above r_c accepted"
+    grep -q "r_\* = 4.5 A" "$W/err" || fail "cutoff message: $(cat "$W/err")"
     ;;
 *)
     fail "unknown case"

@@ -5,6 +5,7 @@
 #include "ff/standard.h"
 #include "ff/vdw_tpm.h"
 #include "io/checkpoint.h"
+#include "io/lammps.h"
 #include "io/sample.h"
 #include "md/md.h"
 #include "test_systems.h"
@@ -134,6 +135,30 @@ static void test_files(void)
               "closed tubes restored by the %s", q ? "checkpoint" : "sample file");
         CHECK(memcmp(a.length0, x->length0, (size_t)a.n_nodes * sizeof *a.length0) == 0, "closing rest lengths restored");
     }
+    /* LAMMPS data: the closing bond (last node to first) makes the molecule a ring again */
+    char data[128];
+    snprintf(data, sizeof data, "/tmp/tubenet_rings_%d.data", (int)getpid());
+    REQUIRE_OK(tn_lammps_data_write(data, &a));
+    tn_lammps_read_options lo = {.n1 = 10, .n2 = 10, .segment_length0 = 20.0, .periodic = {1, 1, 1}};
+    tn_system d;
+    REQUIRE_OK(tn_lammps_data_read(data, &lo, &d));
+    CHECK(d.n_tubes == 2 && d.tubes[0].closed && d.tubes[1].closed && d.next[9] == 0 && d.prev[10] == 19,
+          "closed tubes restored from the LAMMPS data file (%d tubes)", d.n_tubes);
+    double max_dx = 0;
+    for (int i = 0; i < a.n_nodes; i++)
+        for (int k = 0; k < 3; k++) max_dx = fmax(max_dx, fabs(a.pos[i][k] - d.pos[i][k]));
+    CHECK(max_dx == 0.0 && memcmp(a.length0, d.length0, (size_t)a.n_nodes * sizeof *a.length0) == 0,
+          "positions and closing rest lengths from the data file (max dx %g)", max_dx);
+    tn_system_destroy(&d);
+    /* a bond inside a molecule that is neither consecutive nor closing is refused */
+    FILE *f = fopen(data, "w");
+    fprintf(f, "bad\n\n4 atoms\n1 bonds\n1 atom types\n0 100 xlo xhi\n0 100 ylo yhi\n0 100 zlo zhi\n\nAtoms # full\n\n"
+               "1 1 1 0 0 0 0\n2 1 1 0 0 0 20\n3 1 1 0 0 0 40\n4 1 1 0 0 0 60\n\nBonds\n\n1 1 1 3\n");
+    fclose(f);
+    CHECK(tn_lammps_data_read(data, &lo, &d) == TN_ERR_INPUT && strstr(tn_last_error(), "1-3"),
+          "bond 1-3 refused: %s", tn_last_error());
+    tn_system_destroy(&d);
+    remove(data);
     remove(path);
     remove(ckpt);
     tn_system_destroy(&a);

@@ -37,6 +37,7 @@ tn_status tn_lammps_data_write(const char *path, const tn_system *sys)
         if (node_atom_type(sys, i) == 2 && mass_inner == 0.0) mass_inner = sys->mass[i];
     }
     if (mass_inner == 0.0) mass_inner = mass_end;
+    if (mass_end == 0.0) mass_end = mass_inner; /* rings have no end nodes */
     fprintf(out, "LAMMPS data file written by tubenet %s: %d tubes, %d nodes (atom type 1 = tube end, 2 = inner)\n\n",
             TUBENET_VERSION, sys->n_tubes, sys->n_nodes);
     fprintf(out, "%d atoms\n%d bonds\n%d angles\n2 atom types\n1 bond types\n1 angle types\n\n", sys->n_nodes, n_bonds,
@@ -105,6 +106,8 @@ typedef struct {
     double masses[64];
     int n_atom_types;
     long *ids_sorted, *ids_order;
+    long (*closing)[3];   /* candidate closing bonds of rings: molecule, lower id, higher id */
+    long n_closing;
 } data_file;
 
 static tn_status build_id_index(data_file *d)
@@ -241,10 +244,19 @@ static tn_status check_bonds(const char *path, data_file *d)
             return tn_error(TN_ERR_INPUT, "%s: bond %ld joins unknown atom id %ld", path, b + 1,
                             i < 0 ? d->bonds[b][0] : d->bonds[b][1]);
         const data_atom *x = &d->atoms[i], *y = &d->atoms[j];
+        if (x->mol == y->mol && labs(x->id - y->id) > 1) {
+            /* the closing bond of a ring (first to last node); checked against the molecule's ends later */
+            if (!d->closing && !(d->closing = malloc((size_t)d->n_bonds * sizeof *d->closing)))
+                return tn_error(TN_ERR_NOMEM, "%s: closing bonds", path);
+            long lo_id = x->id < y->id ? x->id : y->id, hi_id = x->id < y->id ? y->id : x->id;
+            d->closing[d->n_closing][0] = x->mol, d->closing[d->n_closing][1] = lo_id, d->closing[d->n_closing][2] = hi_id;
+            d->n_closing++;
+            continue;
+        }
         if (x->mol != y->mol || labs(x->id - y->id) != 1)
             return tn_error(TN_ERR_INPUT,
                             "%s: bond %ld joins atoms %ld (molecule %ld) and %ld (molecule %ld); the MESOCNT layout "
-                            "needs bonds between consecutive ids of one molecule",
+                            "needs bonds between consecutive ids of one molecule (or first to last: a ring)",
                             path, b + 1, x->id, x->mol, y->id, y->mol);
     }
     return TN_OK;
@@ -295,9 +307,20 @@ tn_status tn_lammps_data_read(const char *path, const tn_lammps_read_options *op
             if (st == TN_OK && n < 2)
                 st = tn_error(TN_ERR_INPUT, "%s: molecule %ld has %d atom; a tube needs at least 2 nodes", path,
                               d.atoms[first].mol, n);
+            int closed = 0;
+            for (long c = 0; c < d.n_closing && st == TN_OK; c++) {
+                if (d.closing[c][0] != d.atoms[first].mol) continue;
+                if (closed || d.closing[c][1] != d.atoms[first].id || d.closing[c][2] != d.atoms[last].id || n < 3)
+                    st = tn_error(TN_ERR_INPUT,
+                                  "%s: molecule %ld: bond %ld-%ld neither joins consecutive atoms nor closes a ring "
+                                  "of at least 3 atoms (ids %ld..%ld)",
+                                  path, d.closing[c][0], d.closing[c][1], d.closing[c][2], d.atoms[first].id,
+                                  d.atoms[last].id);
+                closed = 1;
+            }
             if (st == TN_OK)
-                st = tn_system_add_tube(sys, type, n, (const double(*)[3])pos, (const int(*)[3])image,
-                                        (const double(*)[3])vel, opt->segment_length0 > 0.0 ? length0 : NULL);
+                st = tn_system_add_tube_ex(sys, type, n, (const double(*)[3])pos, (const int(*)[3])image,
+                                           (const double(*)[3])vel, opt->segment_length0 > 0.0 ? length0 : NULL, closed);
             if (st == TN_OK && opt->use_file_masses) {
                 int base = sys->n_nodes - n;
                 for (int j = 0; j < n; j++) {
@@ -318,6 +341,7 @@ tn_status tn_lammps_data_read(const char *path, const tn_lammps_read_options *op
     }
     free(d.atoms);
     free(d.bonds);
+    free(d.closing);
     free(d.ids_sorted);
     free(d.ids_order);
     if (st != TN_OK) tn_system_destroy(sys);

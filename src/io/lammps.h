@@ -21,6 +21,7 @@ typedef struct {
 } tn_lammps_read_options;
 
 /* Reads a data file into an uninitialised *sys. Atoms of a molecule form one tube ordered by
- * atom id; bonds, when present, must join consecutive ids of one molecule. */
+ * atom id; bonds, when present, must join consecutive ids of one molecule, or its first and last atom:
+ * a closed tube (ring through the periodic box, as tn_lammps_data_write writes one). */
 tn_status tn_lammps_data_read(const char *path, const tn_lammps_read_options *options, tn_system *sys);
 #endif
