@@ -75,6 +75,12 @@ int cmd_convert(int argc, char **argv);
 int cmd_tpm_table(int argc, char **argv);
 int cmd_crosslink(int argc, char **argv);
 int cmd_pullout(int argc, char **argv);
+int cmd_bundle_pullout(int argc, char **argv);
+int cmd_fit_cl(int argc, char **argv);
+/* The vdW density of Eq. 2.25: "paper" constants for (26,0) or fitted to the tubular potential ("tpm");
+ * mode NULL: paper for (26,0), tpm otherwise. */
+#include "bundle/bundle_model.h"
+tn_status cli_bundle_vdw(int n1, int n2, const char *mode, tn_vdw_density *v);
 
 
 /* Argument iterator: "--name value", "--name=value", flags (names listed in `flags`, NULL-ended),

@@ -19,7 +19,8 @@ static const char *pullout_help =
     "tubes are infinite: closed through the box), relaxes it and pulls the central tube along z at\n"
     "V_p while the surrounding tubes are held (Section 2.2.5). Node 0 of every tube is driven along z\n"
     "only. Writes S_p(dz) = -F_p/A_p (Eq. 2.22, A_p = 2 pi R_T L_T theta/30deg, theta = 20.3 deg) as CSV\n"
-    "and PNG, and reports E_p = delta_h0 dS_p/d(dz) at dz = 0, S_p,max and dz_max.\n\n"
+    "and PNG, and reports E_p = delta_h0 dS_p/d(dz) at dz = 0 (secant over 0.1 A and the fitted slope at 0),\n"
+    "S_p,max and dz_max.\n\n"
     "  --chirality N,M        tube type (default 26,0)\n"
     "  --length L             bundle length L_T = box length (default 12nm)\n"
     "  --segment-length L     Delta l_S (default 2nm; the used one divides L_T)\n"
@@ -34,8 +35,8 @@ static const char *pullout_help =
     "  --distance L           pull up to dz = L (default 8A)\n"
     "  --relax T              relaxation before the pull, strongly thermostatted (default 20ps)\n"
     "  --sample-dz L          spacing of curve points (default 0.01A); forces averaged in between\n"
-    "  --fit-range L          E_p from a quadratic fit of S_p over [0, L] (default 0.2A)\n"
-    "  --secant L             also the secant stiffness over [0, L] (default 0.1A)\n"
+    "  --secant L             E_p as the secant over [0, L] (default 0.1A)\n"
+    "  --fit-range L          also the slope at 0 of a quadratic fit over [0, L] (default 0.2A)\n"
     "  --rigid                drive every node along z (axially rigid tubes, no shear lag)\n"
     "  --dt T                 time step (default 5fs x Delta l_S / 2nm)\n"
     "  --seed S               random CL distribution and initial velocities (default 1)\n"
@@ -48,7 +49,7 @@ static const char *pullout_help =
     "  --out FILE             the final state as a tubenet sample\n"
     "  --dump FILE            LAMMPS dump for OVITO, a frame every --dump-dz (default 0.5A)\n"
     "  --quiet                no progress line\n"
-    "  --json                 E_p_GPa, E_p_secant_GPa, S_p_max_GPa, dz_max_A, relaxed_gap_A,\n"
+    "  --json                 E_p_GPa, E_p_at_zero_GPa, S_p_max_GPa, dz_max_A, relaxed_gap_A,\n"
     "                         broken_fraction, crosslinks_centre, crosslinks_surround, eps_S_eV,\n"
     "                         segment_length_A, A_p_A2, delta_h0_A, wall_s, csv\n";
 
@@ -239,7 +240,7 @@ int cmd_pullout(int argc, char **argv)
         cli_json j;
         cli_json_begin(&j);
         cli_json_number(&j, "E_p_GPa", sum.stiffness);
-        cli_json_number(&j, "E_p_secant_GPa", sum.stiffness_secant);
+        cli_json_number(&j, "E_p_at_zero_GPa", sum.stiffness_at_zero);
         cli_json_number(&j, "S_p_max_GPa", sum.max_stress);
         cli_json_number(&j, "dz_max_A", sum.dz_at_max);
         cli_json_number(&j, "relaxed_gap_A", curve.relaxed_gap);
@@ -255,8 +256,8 @@ int cmd_pullout(int argc, char **argv)
         if (png[0]) cli_json_string(&j, "png", png);
         cli_json_end(&j);
     } else {
-        printf("E_p = %.4g GPa (slope at 0, quadratic fit over %.3g A; secant over %.3g A: %.4g GPa)\n", sum.stiffness,
-               fit_range, secant, sum.stiffness_secant);
+        printf("E_p = %.4g GPa (secant over the first %.3g A; slope at 0 from a quadratic fit over %.3g A: %.4g GPa)\n",
+               sum.stiffness, secant, fit_range, sum.stiffness_at_zero);
         printf("S_p,max = %.4g GPa at dz_max = %.3f A; broken CLs of the central tube at dz = %.3g A: %.1f%%\n",
                sum.max_stress, sum.dz_at_max, po.distance, 100.0 * sum.final_broken_fraction);
         printf("relaxed gap %.4f A (delta_h0 = %.4f A without CLs); A_p = %.6g A^2; %.1f s; wrote %s%s%s\n",

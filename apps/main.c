@@ -19,6 +19,8 @@ static const command commands[] = {
     {"convert", cmd_convert, "convert between tubenet samples and LAMMPS data files"},
     {"crosslink", cmd_crosslink, "insert cross-links at a linear density (acceptance-rejection)"},
     {"pullout", cmd_pullout, "pullout test of the central tube of a cross-linked seven-tube bundle"},
+    {"bundle-pullout", cmd_bundle_pullout, "the 1-D bundle model of the pullout test (Eqs. 2.23-2.33)"},
+    {"fit-cl", cmd_fit_cl, "fit CL parameters to atomistic pullout targets through the bundle model"},
     {"tpm-table", cmd_tpm_table, "tubular-potential tables of a chirality: depth, gap, stiffness"},
 };
 

@@ -1,10 +1,11 @@
-# Tests. Label "unit": fast, also run under AddressSanitizer + UBSan (make test-asan).
+# ctest -j runs two test programs on two cores: OpenMP threads then wait passively (no spinning on
+# shared cores). Tests. Label "unit": fast, also run under AddressSanitizer + UBSan (make test-asan).
 # Label "physics": production tables and long runs (release build only). Label "cli": the command.
 function(tubenet_test name)
   add_executable(${name} ${name}.c)
   target_link_libraries(${name} PRIVATE tubenet_lib)
   add_test(NAME ${name} COMMAND ${name})
-  set_tests_properties(${name} PROPERTIES LABELS "unit" TIMEOUT 300)
+  set_tests_properties(${name} PROPERTIES LABELS "unit" TIMEOUT 300 ENVIRONMENT "OMP_WAIT_POLICY=passive")
 endfunction()
 
 # A "physics" test: a program of its own, or the "full" mode of a unit-test program.
@@ -18,7 +19,7 @@ function(tubenet_physics_test name program)
   endif()
   add_test(NAME ${name} COMMAND ${program} ${ARGN})
   set_tests_properties(${name} PROPERTIES LABELS "physics" TIMEOUT 600
-                       ENVIRONMENT "TUBENET_CACHE_DIR=${CMAKE_BINARY_DIR}/tpm-cache")
+                       ENVIRONMENT "TUBENET_CACHE_DIR=${CMAKE_BINARY_DIR}/tpm-cache;OMP_WAIT_POLICY=passive")
 endfunction()
 
 tubenet_test(test_units_model)
@@ -39,12 +40,13 @@ tubenet_physics_test(test_vdw_full test_vdw full)
 tubenet_physics_test(test_assembly test_assembly)
 tubenet_physics_test(test_tpm_exact test_tpm_exact)
 tubenet_physics_test(test_pullout test_pullout)
+tubenet_physics_test(test_bundle_model test_bundle_model)
 
 # Command-line tests (release build only); tables cached once per build tree.
 if(NOT TUBENET_SANITIZE)
-  foreach(case energy errors resume lammps tpm pullout)
+  foreach(case energy errors resume lammps tpm pullout bundle)
     add_test(NAME cli_${case} COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:tubenet> ${case})
     set_tests_properties(cli_${case} PROPERTIES LABELS "cli" TIMEOUT 300 SKIP_RETURN_CODE 77
-                         ENVIRONMENT "TUBENET_CACHE_DIR=${CMAKE_BINARY_DIR}/tpm-cache")
+                         ENVIRONMENT "TUBENET_CACHE_DIR=${CMAKE_BINARY_DIR}/tpm-cache;OMP_WAIT_POLICY=passive")
   endforeach()
 endif()

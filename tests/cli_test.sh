@@ -127,6 +127,21 @@ pullout)
     "$TN" pullout --r-star 4.5A 2> "$W/err" && fail "r_* above r_c accepted"
     grep -q "r_\* = 4.5 A" "$W/err" || fail "cutoff message: $(cat "$W/err")"
     ;;
+bundle)
+    # The bundle model with PH_2 at the high density of Table 2.1, and fit-cl's handling of bad input.
+    out=$("$TN" bundle-pullout --preset PH_2 --n0 0.49/A --n1 0.8/A --csv "$W/b.csv" --json) || fail "bundle-pullout exit"
+    close "$(echo "$out" | json_get S_p_max_GPa)" 6.4 0.192 || fail "S_p_max vs Table 2.1: $out"
+    close "$(echo "$out" | json_get dz_max_A)" 3.45 0.1035 || fail "dz_max vs Table 2.1: $out"
+    close "$(echo "$out" | json_get E_p_GPa)" 11 0.88 || fail "E_p vs Table 2.1: $out"
+    [ "$(head -1 "$W/b.csv")" = "dz_A,stress_GPa,force_eV_per_A,broken_fraction,gap_A,time_ps,temperature_K,potential_eV" ] \
+        || fail "csv header"
+    if command -v gnuplot > /dev/null; then [ -s "$W/b.png" ] || fail "no PNG"; fi
+    "$TN" fit-cl --gbm ss --a 1.3/A 2> "$W/err"; [ $? -eq 2 ] || fail "fit-cl without targets must be a usage error"
+    grep -q "targets" "$W/err" || fail "message: $(cat "$W/err")"
+    "$TN" fit-cl --E-p 11GPa --S-p-max 6.4GPa --dz-max 3.45A --sweep-a 1:2 2> "$W/err"; [ $? -eq 2 ] || fail "bad sweep"
+    "$TN" bundle-pullout --chirality 10,10 --vdw paper 2> "$W/err" && fail "paper vdW for (10,10) accepted"
+    grep -q "(26,0) only" "$W/err" || fail "message: $(cat "$W/err")"
+    ;;
 *)
     fail "unknown case"
     ;;

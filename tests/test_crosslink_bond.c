@@ -26,6 +26,19 @@ static void test_potential(void)
         worst = fmax(worst, fabs(fd - dd) / (fabs(dd) + 1.0));
     }
     CHECK(worst < 1e-7, "dphi/dr vs differences: %g (relative)", worst);
+    /* second derivative (bundle model): phi, phi' identical to tn_cl_potential, phi'' vs differences of phi' */
+    double worst2 = 0;
+    int same = 1;
+    for (double r = 1.5; r < 4.5; r += 0.0137) {
+        double d1, d2, dref, dp, dm;
+        double phi = tn_cl_potential2(&p, r, &d1, &d2);
+        same &= phi == tn_cl_potential(&p, r, &dref) && d1 == dref;
+        tn_cl_potential(&p, r + 1e-6, &dp);
+        tn_cl_potential(&p, r - 1e-6, &dm);
+        worst2 = fmax(worst2, fabs((dp - dm) / 2e-6 - d2) / (fabs(d2) + 1.0));
+    }
+    CHECK(same, "tn_cl_potential2 agrees with tn_cl_potential");
+    CHECK(worst2 < 1e-6, "d2phi/dr2 vs differences: %g (relative)", worst2);
 }
 
 static void test_parallel_reduction(void)

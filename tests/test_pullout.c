@@ -151,8 +151,8 @@ static void test_rigid_stiffness(void)
     double slope = rep.crosslinks_centre * dphi * p->gamma / curve.relaxed_gap; /* eV/A^2 */
     double expected = gap0 * slope / curve.area * TN_EVA3_GPA;
     printf("  rigid bundle: relaxed gap %.4f A (delta_h0 %.4f), E_p = %.4f GPa, closed form %.4f GPa\n",
-           curve.relaxed_gap, gap0, s.stiffness, expected);
-    CHECK_CLOSE(s.stiffness, expected, 1.5e-3, 0);
+           curve.relaxed_gap, gap0, s.stiffness_at_zero, expected);
+    CHECK_CLOSE(s.stiffness_at_zero, expected, 1.5e-3, 0);
     CHECK(curve.relaxed_gap < gap0 - 0.2, "the CLs pull the tubes together: gap %g", curve.relaxed_gap);
     tn_pullout_curve_destroy(&curve);
     rig_destroy(&r);
@@ -175,11 +175,11 @@ static void test_pull_to_break(void)
     REQUIRE_OK(tn_pullout_run(&sys, &r.md, &po, &curve, NULL, NULL));
     tn_pullout_summary s;
     REQUIRE_OK(tn_pullout_analyze(&curve, gap0, 0.2, 0.1, &s));
-    printf("  flexible bundle, 12 nm, 2 nm segments: E_p = %.4f GPa (secant %.4f), S_p,max = %.4f GPa at %.3f A, "
+    printf("  flexible bundle, 12 nm, 2 nm segments: E_p = %.4f GPa (slope at 0: %.4f), S_p,max = %.4f GPa at %.3f A, "
            "broken %.2f\n",
-           s.stiffness, s.stiffness_secant, s.max_stress, s.dz_at_max, s.final_broken_fraction);
+           s.stiffness, s.stiffness_at_zero, s.max_stress, s.dz_at_max, s.final_broken_fraction);
     CHECK(s.stiffness > 2.0 && s.stiffness < 7.4, "E_p %g GPa: below the rigid bundle's, above half of it", s.stiffness);
-    CHECK_CLOSE(s.stiffness_secant, s.stiffness, 0.05, 0);
+    CHECK_CLOSE(s.stiffness_at_zero, s.stiffness, 0.05, 0);
     CHECK(s.dz_at_max > 2.0 && s.dz_at_max < 4.5, "dz_max %g A", s.dz_at_max);
     CHECK(s.max_stress > 1.0, "S_p,max %g GPa", s.max_stress);
     CHECK(s.final_broken_fraction == 1.0, "broken fraction %g", s.final_broken_fraction);

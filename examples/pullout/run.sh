@@ -34,11 +34,11 @@ fi
 
 # summary.csv: case, E_p, E_p secant, S_p,max, dz_max, relaxed gap, wall time
 {
-    echo "case,E_p_GPa,E_p_secant_GPa,S_p_max_GPa,dz_max_A,relaxed_gap_A,wall_s"
+    echo "case,E_p_GPa,E_p_at_zero_GPa,S_p_max_GPa,dz_max_A,relaxed_gap_A,wall_s"
     for j in "$OUT"/*.json; do
         c=$(basename "$j" .json)
         get() { sed -n "s/.*\"$1\": \([-0-9.eE+]*\).*/\1/p" "$j"; }
-        echo "$c,$(get E_p_GPa),$(get E_p_secant_GPa),$(get S_p_max_GPa),$(get dz_max_A),$(get relaxed_gap_A),$(get wall_s)"
+        echo "$c,$(get E_p_GPa),$(get E_p_at_zero_GPa),$(get S_p_max_GPa),$(get dz_max_A),$(get relaxed_gap_A),$(get wall_s)"
     done
 } > "$OUT/summary.csv"
 column -s, -t < "$OUT/summary.csv" >&2 || cat "$OUT/summary.csv" >&2

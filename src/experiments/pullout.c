@@ -193,6 +193,18 @@ tn_status tn_pullout_analyze(const tn_pullout_curve *c, double gap0, double fit_
         if (c->points[i].stress > c->points[best].stress) best = i;
     s->max_stress = c->points[best].stress;
     s->dz_at_max = c->points[best].dz;
+    if (best > 0 && best + 1 < c->n) { /* parabola through the maximum and its neighbours (smooth in parameters) */
+        const tn_pullout_point *a = &c->points[best - 1], *b = &c->points[best], *d = &c->points[best + 1];
+        double h1 = b->dz - a->dz, h2 = d->dz - b->dz;
+        double s1 = (b->stress - a->stress) / h1, s2 = (d->stress - b->stress) / h2, curv = (s2 - s1) / (0.5 * (h1 + h2));
+        if (curv < 0) {
+            double slope_b = (s1 * h2 + s2 * h1) / (h1 + h2), x = -slope_b / curv;
+            if (fabs(x) <= 0.5 * fmax(h1, h2)) {
+                s->dz_at_max = b->dz + x;
+                s->max_stress = b->stress + slope_b * x + 0.5 * curv * x * x;
+            }
+        }
+    }
     s->final_broken_fraction = c->points[c->n - 1].broken_fraction;
 
     /* Slope at zero: least-squares S = c0 + c1 dz + c2 dz^2 over [0, fit_dz] (GSL). */
@@ -221,9 +233,9 @@ tn_status tn_pullout_analyze(const tn_pullout_curve *c, double gap0, double fit_
     gsl_matrix_free(X), gsl_vector_free(y), gsl_vector_free(coef), gsl_matrix_free(cov);
     gsl_multifit_linear_free(w);
     if (rc) return tn_error(TN_ERR_NUMERIC, "pullout fit failed (GSL error %d)", rc);
-    s->stiffness = gap0 * slope;
+    s->stiffness_at_zero = gap0 * slope;
     double s_secant = stress_at(c, secant_dz);
-    s->stiffness_secant = gap0 * (s_secant - c->points[0].stress) / secant_dz;
+    s->stiffness = gap0 * (s_secant - c->points[0].stress) / secant_dz;
     return TN_OK;
 }
 

@@ -55,10 +55,11 @@ tn_status tn_pullout_run(tn_system *sys, tn_md *md, const tn_pullout_options *o,
                          tn_pullout_progress progress, void *ctx);
 
 typedef struct {
-    double stiffness;          /* E_p = delta_h0 dS_p/d(Delta z) at 0, from a quadratic fit over [0, fit_dz] [GPa] */
-    double stiffness_secant;   /* delta_h0 (S_p(secant_dz) - S_p(0)) / secant_dz [GPa] */
-    double max_stress;         /* S_p,max [GPa] */
-    double dz_at_max;          /* Delta z_max [A] */
+    double stiffness;          /* E_p = delta_h0 (S_p(secant_dz) - S_p(0)) / secant_dz [GPa]: the secant over the
+                                * first 0.1 A, the reading under which the bundle model reproduces Table 2.1 */
+    double stiffness_at_zero;  /* delta_h0 dS_p/d(Delta z) at 0, from a quadratic fit over [0, fit_dz] [GPa] */
+    double max_stress;         /* S_p,max [GPa] (vertex of the parabola through the highest sample and its neighbours) */
+    double dz_at_max;          /* Delta z_max [A] (same) */
     double final_broken_fraction;
 } tn_pullout_summary;
 

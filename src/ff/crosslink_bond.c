@@ -3,19 +3,30 @@
 
 static inline double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
-double tn_cl_potential(const tn_cl_params *p, double r, double *dphi_dr)
+double tn_cl_potential2(const tn_cl_params *p, double r, double *dphi_dr, double *d2phi_dr2)
 {
-    double e = exp(-p->a * (r - p->r0));
-    double morse = p->eps0 * e * (e - 2.0), dmorse = p->eps0 * (-2.0 * p->a * e * e + 2.0 * p->a * e);
-    double tau = (r - p->r_star) / (p->r_cut - p->r_star), s = 1.0, ds = 0.0;
+    const double a = p->a, w = p->r_cut - p->r_star;
+    double e = exp(-a * (r - p->r0));
+    double m = p->eps0 * e * (e - 2.0), m1 = 2.0 * a * p->eps0 * e * (1.0 - e), m2 = 2.0 * a * a * p->eps0 * e * (2.0 * e - 1.0);
+    double tau = (r - p->r_star) / w, s = 1.0, s1 = 0.0, s2 = 0.0;
     if (tau >= 1.0) {
         s = 0.0;
     } else if (tau > 0.0) {
         s = 1.0 - tau * tau * tau * (10.0 - 15.0 * tau + 6.0 * tau * tau);
-        ds = -30.0 * tau * tau * (1.0 - tau) * (1.0 - tau) / (p->r_cut - p->r_star);
+        s1 = -30.0 * tau * tau * (1.0 - tau) * (1.0 - tau) / w;
+        s2 = -60.0 * tau * (1.0 - tau) * (1.0 - 2.0 * tau) / (w * w);
     }
-    if (dphi_dr) *dphi_dr = dmorse * s + morse * ds;
-    return morse * s;
+    *dphi_dr = m1 * s + m * s1;
+    *d2phi_dr2 = m2 * s + 2.0 * m1 * s1 + m * s2;
+    return m * s;
+}
+
+double tn_cl_potential(const tn_cl_params *p, double r, double *dphi_dr)
+{
+    double d1, d2;
+    double phi = tn_cl_potential2(p, r, &d1, &d2);
+    if (dphi_dr) *dphi_dr = d1;
+    return phi;
 }
 
 /* Per segment: axis point r_i (Eq. 2.45), unit axis l_i, length L_i. */

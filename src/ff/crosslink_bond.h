@@ -21,6 +21,8 @@ typedef struct {
 /* Eq. 2.34: phi(r) = eps0 e^{-a(r - r0)} [e^{-a(r - r0)} - 2] S(tau), S = 1 - tau^3 (10 - 15 tau + 6 tau^2),
  * tau = (r - r_*)/(r_c - r_*). *dphi_dr (may be NULL) gets the derivative. */
 double tn_cl_potential(const tn_cl_params *p, double r, double *dphi_dr);
+/* Same with the second derivative (Newton solves of the bundle model's radial balance). */
+double tn_cl_potential2(const tn_cl_params *p, double r, double *dphi_dr, double *d2phi_dr2);
 
 /* CL length r (C-C: Eq. 2.48 solved for r; S-S: Eq. 2.49) between segment 1 (nodes r11, r12, radius
  * R1) and segment 2 (r21, r22, R2) with the CL ends at the fixed parameters t1, t2 (Eq. 2.45), and
