@@ -203,10 +203,11 @@ static void test_lammps(void)
     fclose(f);
     CHECK(frames == 2 && lines == 2 * (9 + a.n_nodes), "truncated dump has %d frames, %d lines", frames, lines);
 
-    /* Bonds that do not join consecutive ids are rejected. */
+    /* Bonds that neither join consecutive ids nor close a ring (first to last) are rejected. */
     f = fopen(path_in_dir("bad.data"), "w");
-    fputs("title\n\n3 atoms\n1 bonds\n1 atom types\n1 bond types\n\n0 100 xlo xhi\n0 100 ylo yhi\n0 100 zlo zhi\n\n"
-          "Masses\n\n1 100\n\nAtoms # full\n\n1 1 1 0 1 1 1\n2 1 1 0 21 1 1\n3 1 1 0 41 1 1\n\nBonds\n\n1 1 1 3\n",
+    fputs("title\n\n4 atoms\n1 bonds\n1 atom types\n1 bond types\n\n0 100 xlo xhi\n0 100 ylo yhi\n0 100 zlo zhi\n\n"
+          "Masses\n\n1 100\n\nAtoms # full\n\n1 1 1 0 1 1 1\n2 1 1 0 21 1 1\n3 1 1 0 41 1 1\n4 1 1 0 61 1 1\n\n"
+          "Bonds\n\n1 1 1 3\n",
           f);
     fclose(f);
     CHECK(tn_lammps_data_read(path_in_dir("bad.data"), &opt, &b) == TN_ERR_INPUT, "non-consecutive bond accepted");

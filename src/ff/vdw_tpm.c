@@ -157,6 +157,23 @@ static double line_segment_distance(const double p[3], const double m[3], const 
 static double visit_segment_pair(const visit_ctx *c, thread_acc *acc, int i1, int i2, const double r1[3],
                                  const double r2[3], const double cs[3], const member *m)
 {
+    /* Out of reach: every surface point of s projects onto its axis within [0, L_s]; those of the member
+     * within the member's projection widened by R sin(angle). A gap beyond r_cut between the two
+     * ranges means no pair of surface points interacts (e.g. collinear segments of one straight tube
+     * beyond the exclusion, which otherwise cost two quadratures each for an exact zero). */
+    {
+        double e[3] = {r2[0] - r1[0], r2[1] - r1[1], r2[2] - r1[2]}, v[3] = {m->qb[0] - m->qa[0], m->qb[1] - m->qa[1], m->qb[2] - m->qa[2]};
+        double ls = sqrt(dot3(e, e)), lm = sqrt(dot3(v, v));
+        if (ls > 0.0 && lm > 0.0) {
+            for (int k = 0; k < 3; k++) e[k] /= ls;
+            double pa = (m->qa[0] - r1[0]) * e[0] + (m->qa[1] - r1[1]) * e[1] + (m->qa[2] - r1[2]) * e[2];
+            double pb = (m->qb[0] - r1[0]) * e[0] + (m->qb[1] - r1[1]) * e[1] + (m->qb[2] - r1[2]) * e[2];
+            double cosang = fabs(pb - pa) / lm, sinang = sqrt(fmax(0.0, 1.0 - cosang * cosang));
+            double lo = fmin(pa, pb) - c->radius * sinang, hi = fmax(pa, pb) + c->radius * sinang;
+            double gap = lo > ls ? lo - ls : (hi < 0.0 ? -hi : 0.0);
+            if (gap > c->r_cut + 1.0) return 0.0;
+        }
+    }
     double f[4][3] = {{0}};
     double u = tn_tpm_segment_segment(c->table, c->k, r1, r2, m->qa, m->qb, c->sys->gid[m->node_a],
                                       c->sys->gid[m->node_b], f[0], f[1], f[2], f[3]);
