@@ -2,6 +2,7 @@
  * distributions (regular / random, eps_S = eps0 n0 / n_S), prescribed-velocity drive, the stress of an
  * axially rigid bundle against the closed form of the CL layer, and a full pull to CL breaking. */
 #include "build/bundle.h"
+#include "bundle/bundle_model.h"
 #include "core/constants.h"
 #include "core/error.h"
 #include "experiments/pullout.h"
@@ -209,6 +210,43 @@ static void test_pull_to_break(void)
     tn_system_destroy(&sys);
 }
 
+/* The mesoscopic test against the bundle model (Section 2.2.5, Figure 2.12): L_T = 12 nm, n0 = n1 = 0.3 /A,
+ * PH_2, regular CLs at Delta l_S = 1 nm, 1 K: E_p within 2 %, S_p,max within 3 %. */
+static double meso_vs_bundle(void)
+{
+    tn_system sys;
+    tn_bundle_report rep;
+    tn_bundle_options b = bundle_options(120.0, 10.0, TN_CL_REGULAR);
+    build(&sys, &b, &rep);
+    rig r;
+    rig_init(&r, &sys, 1.0);
+    tn_pullout_options po = tn_pullout_default_options();
+    po.distance = 4.6;
+    tn_pullout_curve meso, bm;
+    REQUIRE_OK(tn_pullout_run(&sys, &r.md, &po, &meso, NULL, NULL));
+    tn_pullout_summary sm, sb;
+    REQUIRE_OK(tn_pullout_analyze(&meso, gap0, 0.2, 0.1, &sm));
+    tn_bundle_model_params p;
+    REQUIRE_OK(tn_bundle_model_default(26, 0, &p));
+    p.length = 120.0, p.n0 = 0.3, p.n1 = 0.3;
+    REQUIRE_OK(tn_cl_preset("PH_2", &p.cl));
+    REQUIRE_OK(tn_bundle_model_run(&p, &bm, NULL));
+    REQUIRE_OK(tn_pullout_analyze(&bm, p.vdw.gap0, 0.2, 0.1, &sb));
+    printf("  12 nm bundle, regular CLs, 1 nm segments: mesoscopic E_p %.4f GPa, S_p,max %.4f GPa at %.3f A, gap %.4f A;"
+           " bundle model %.4f GPa, %.4f GPa at %.3f A, gap %.4f A\n",
+           sm.stiffness, sm.max_stress, sm.dz_at_max, meso.relaxed_gap, sb.stiffness, sb.max_stress, sb.dz_at_max,
+           bm.relaxed_gap);
+    CHECK_CLOSE(sm.stiffness, sb.stiffness, 0.02, 0);
+    CHECK_CLOSE(sm.max_stress, sb.max_stress, 0.03, 0);
+    CHECK_CLOSE(sm.dz_at_max, sb.dz_at_max, 0.05, 0);
+    CHECK_CLOSE(meso.relaxed_gap, bm.relaxed_gap, 0.01, 0);
+    tn_pullout_curve_destroy(&meso);
+    tn_pullout_curve_destroy(&bm);
+    rig_destroy(&r);
+    tn_system_destroy(&sys);
+    return sm.stiffness;
+}
+
 int main(void)
 {
     tn_tube_type tt;
@@ -219,6 +257,7 @@ int main(void)
     test_bundle();
     test_rigid_stiffness();
     test_pull_to_break();
+    meso_vs_bundle();
     tn_tpm_table_free(&table);
     return tn_test_report("test_pullout");
 }
