@@ -142,6 +142,27 @@ bundle)
     "$TN" bundle-pullout --chirality 10,10 --vdw paper 2> "$W/err" && fail "paper vdW for (10,10) accepted"
     grep -q "(26,0) only" "$W/err" || fail "message: $(cat "$W/err")"
     ;;
+analyze)
+    # A hexagonal 7-tube bundle (the pullout builder): N_B = 7 everywhere, HOF = 1 about z; a dispersed
+    # film of straight tubes (gen_film.py): N_B ~ 1, HOF = -1/2 about z, straight tubes tau = 1.
+    "$TN" pullout --length 12nm --segment-length 2nm --distance 0.06A --relax 0.01ps --sample "$W/b.sample" \
+        --csv "$W/p.csv" --no-plot --quiet > /dev/null || fail "bundle sample"
+    out=$("$TN" analyze "$W/b.sample" --json --out "$W/b") || fail "analyze exit: $out"
+    close "$(echo "$out" | json_get mean_bundle_size)" 7 1e-12 || fail "N_B of the 7-tube bundle: $out"
+    close "$(echo "$out" | json_get hof)" 1 1e-9 || fail "HOF: $out"
+    echo "$out" | grep -q '"mean_tortuosity": null' || fail "rings have no tortuosity: $out"
+    [ "$(sed -n 2p "$W/b_bundle_pdf.csv")" = "1,0,2.4697" ] && [ "$(sed -n 8p "$W/b_bundle_pdf.csv")" = "7,1,6.5343" ] || fail "PDF row: $(sed -n 2p "$W/b_bundle_pdf.csv")"
+    grep -q "ITEM: ATOMS .* N_B strain" "$W/b.dump" || fail "dump columns"
+    gen="$(dirname "$0")/../../shared/bench/gen_film.py"
+    [ -f "$gen" ] || { echo "SKIP: $gen not found"; exit 77; }
+    python3 "$gen" "$W/film.data" --ntubes 40 --nodes 51 --box 1500 > /dev/null || fail "gen_film.py"
+    out=$("$TN" analyze "$W/film.data" --chirality 10,10 --periodic xy --json --out "$W/f") || fail "film: $out"
+    close "$(echo "$out" | json_get hof)" -0.5 1e-6 || fail "in-plane HOF: $out"
+    close "$(echo "$out" | json_get mean_tortuosity)" 1 1e-9 || fail "straight tubes: $out"
+    awk -v n="$(echo "$out" | json_get mean_bundle_size)" 'BEGIN { exit !(n >= 1 && n < 1.2) }' || fail "dispersed film N_B: $out"
+    if command -v gnuplot > /dev/null; then [ -s "$W/f_top.png" ] && [ -s "$W/f_bundle_pdf.png" ] || fail "plots"; fi
+    "$TN" analyze "$W/film.data" --chirality 10,10 --axis w 2> "$W/err"; [ $? -eq 2 ] || fail "bad axis must be a usage error"
+    ;;
 *)
     fail "unknown case"
     ;;

@@ -1,0 +1,273 @@
+/* tubenet analyze SAMPLE: structural characterization (Chapter 3): bundle size, HOF, tilt, tortuosity,
+ * density, strain; PDFs as CSV and PNG, a dump with N_B and strain per node, top and side views. */
+#include "analysis/structure.h"
+#include "cli.h"
+#include "core/error.h"
+#include "ff/tpm_table.h"
+#include "io/lammps.h"
+#include "io/plot.h"
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static const char *analyze_help =
+    "usage: tubenet analyze SAMPLE [options]\n\n"
+    "Structure of a sample (native sample or LAMMPS data file with --chirality):\n"
+    "  N_B   local bundle size of every segment: the tubes whose axes cross the plane through the\n"
+    "        segment's centre normal to it, within --parallel-angle of it, connected to it in that\n"
+    "        cross-section by surface gaps below --gap-threshold (breadth-first); its PDF, <N_B>, the\n"
+    "        equivalent diameter D = (2 R_T + dh0) sqrt(6 N_B / (pi sqrt 3)), <D> = D(<N_B>), the most\n"
+    "        probable D_0 (mode of the N_B PDF) and D_max\n"
+    "  HOF   (3 <cos^2 theta> - 1) / 2 about --axis over segments (length-weighted), tilt PDF\n"
+    "  tau   tortuosity C / L_T (end-to-end distance over contour length, unwrapped) per tube\n"
+    "  rho   material density (box along periodic axes, tube extent + 2 R_T along the others)\n"
+    "  strain PDF of the segment strain L / L0 - 1\n\n"
+    "  --axis x|y|z          orientation axis (default z)\n"
+    "  --gap L               equilibrium gap dh0 (default: the tubular potential's)\n"
+    "  --gap-threshold L     bundle neighbours (default dh0 + 1A)\n"
+    "  --parallel-angle A    bundle neighbours (default 20deg)\n"
+    "  --out PREFIX          write PREFIX_bundle_pdf.csv, PREFIX_tilt_pdf.csv, PREFIX_strain_pdf.csv,\n"
+    "                        PREFIX_tortuosity.csv, PNG plots of them, PREFIX_top.png and PREFIX_side.png\n"
+    "                        (segments coloured by N_B) and PREFIX.dump (columns N_B, strain, for OVITO)\n"
+    "  --json                mean_bundle_size, mean_bundle_diameter_nm, most_probable_bundle_diameter_nm,\n"
+    "                        max_bundle_diameter_nm, hof, mean_tilt_deg, mean_tortuosity, std_tortuosity,\n"
+    "                        density_g_cm3, segments, tubes\n";
+
+static FILE *open_out(const char *prefix, const char *suffix, char *path, size_t n)
+{
+    snprintf(path, n, "%s%s", prefix, suffix);
+    FILE *f = fopen(path, "w");
+    if (!f) tn_error(TN_ERR_IO, "%s: cannot open for writing", path);
+    return f;
+}
+
+/* Histogram PDF of values over [lo, hi) in nbins bins (density: integrates to 1). */
+static tn_status write_pdf(const char *path, const char *xname, const double *v, int n, double lo, double hi, int nbins)
+{
+    double *h = calloc((size_t)nbins, sizeof *h);
+    if (!h) return tn_error(TN_ERR_NOMEM, "histogram");
+    int used = 0;
+    for (int i = 0; i < n; i++) {
+        if (!isfinite(v[i])) continue;
+        int b = (int)floor((v[i] - lo) / (hi - lo) * nbins);
+        if (b < 0) b = 0;
+        if (b >= nbins) b = nbins - 1;
+        h[b]++, used++;
+    }
+    FILE *f = fopen(path, "w");
+    if (!f) {
+        free(h);
+        return tn_error(TN_ERR_IO, "%s: cannot open for writing", path);
+    }
+    fprintf(f, "%s,pdf\n", xname);
+    const double w = (hi - lo) / nbins;
+    for (int b = 0; b < nbins; b++) fprintf(f, "%.6g,%.6g\n", lo + (b + 0.5) * w, used ? h[b] / (used * w) : 0.0);
+    free(h);
+    return fclose(f) == 0 ? TN_OK : tn_error(TN_ERR_IO, "%s: write failed", path);
+}
+
+static void plot_pdf(const char *csv, const char *png, const char *title, const char *xlabel)
+{
+    tn_plot_series s = {1, 2, "PDF", 0};
+    if (tn_plot_csv_png(png, csv, title, xlabel, "probability density", NULL, &s, 1) != TN_OK)
+        fprintf(stderr, "tubenet analyze: warning: no plot %s: %s\n", png, tn_last_error());
+}
+
+/* Top (x-y) and side (x-z) views: every segment a line coloured by N_B (gnuplot vectors). */
+static tn_status render(const tn_system *sys, const tn_structure *s, const char *prefix)
+{
+    char seg[1024], png[1024];
+    FILE *f = open_out(prefix, "_segments.dat", seg, sizeof seg);
+    if (!f) return TN_ERR_IO;
+    int max_nb = 1;
+    for (int q = 0; q < s->n_segments; q++) {
+        int i = s->segment_node[q];
+        double v[3];
+        for (int a = 0; a < 3; a++) v[a] = sys->pos[sys->next[i]][a] - sys->pos[i][a];
+        tn_box_min_image(&sys->box, v);
+        fprintf(f, "%.6g %.6g %.6g %.6g %.6g %.6g %d\n", sys->pos[i][0] / 10, sys->pos[i][1] / 10, sys->pos[i][2] / 10,
+                v[0] / 10, v[1] / 10, v[2] / 10, s->bundle_size[q]);
+        if (s->bundle_size[q] > max_nb) max_nb = s->bundle_size[q];
+    }
+    if (fclose(f) != 0) return tn_error(TN_ERR_IO, "%s: write failed", seg);
+    if (!tn_plot_available()) {
+        remove(seg);
+        return tn_error(TN_ERR_IO, "gnuplot is not installed: no rendering");
+    }
+    const char *views[2][4] = {{"_top.png", "1:2:4:5", "x (nm)", "y (nm)"}, {"_side.png", "1:3:4:6", "x (nm)", "z (nm)"}};
+    for (int v = 0; v < 2; v++) {
+        snprintf(png, sizeof png, "%s%s", prefix, views[v][0]);
+        FILE *gp = popen("gnuplot", "w");
+        if (!gp) return tn_error(TN_ERR_IO, "cannot start gnuplot");
+        fprintf(gp, "set terminal pngcairo size 1000,1000 font \",11\"\nset output \"%s\"\nset size ratio -1\n", png);
+        fprintf(gp, "set xlabel \"%s\"\nset ylabel \"%s\"\nset cblabel \"N_B\"\nset cbrange [1:%d]\n", views[v][2],
+                views[v][3], max_nb);
+        fprintf(gp, "set palette defined (0 'blue', 1 'cyan', 2 'green', 3 'yellow', 4 'red')\nunset key\n");
+        fprintf(gp, "set title \"%s, segments coloured by local bundle size\"\n", v ? "side view" : "top view");
+        fprintf(gp, "plot \"%s\" using %s:7 with vectors nohead lw 1 lc palette\n", seg, views[v][1]);
+        if (pclose(gp) != 0) return tn_error(TN_ERR_IO, "%s: gnuplot failed", png);
+    }
+    remove(seg);
+    return TN_OK;
+}
+
+int cmd_analyze(int argc, char **argv)
+{
+    static const char *const flags[] = {"json", "help", "file-masses", NULL};
+    static const char *const valued[] = {"axis", "gap", "gap-threshold", "parallel-angle", "out", CLI_SAMPLE_VALUED, NULL};
+    cli_sample_options so;
+    cli_sample_options_default(&so);
+    const char *sample = NULL, *prefix = NULL;
+    double gap = -1, gap_threshold = -1, parallel = 20.0 * M_PI / 180.0;
+    int axis = 2, json = 0;
+    cli_args args;
+    cli_args_init(&args, argc, argv, flags, valued);
+    const char *name, *value;
+    int got;
+    while ((got = cli_args_next(&args, &name, &value)) > 0) {
+        tn_status st = TN_OK;
+        if (!name) {
+            if (sample) return cli_usage_error("analyze", "more than one SAMPLE given ('%s')", value);
+            sample = value;
+        } else if (strcmp(name, "help") == 0) {
+            printf("%s\n%s", analyze_help, cli_sample_options_help);
+            return 0;
+        } else if (strcmp(name, "json") == 0) json = 1;
+        else if (strcmp(name, "axis") == 0) {
+            if (strlen(value) != 1 || !strchr("xyz", value[0]))
+                return cli_usage_error("analyze", "--axis '%s' must be x, y or z", value);
+            axis = value[0] - 'x';
+        } else if (strcmp(name, "gap") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &gap);
+        else if (strcmp(name, "gap-threshold") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &gap_threshold);
+        else if (strcmp(name, "parallel-angle") == 0) st = cli_quantity(name, value, TN_DIM_ANGLE, &parallel);
+        else if (strcmp(name, "out") == 0) prefix = value;
+        else if (!cli_sample_option(&so, name, value, &st)) return cli_usage_error("analyze", "unknown option --%s", name);
+        if (st != TN_OK) return cli_fail("analyze");
+    }
+    if (got < 0) return cli_fail("analyze");
+    if (!sample) return cli_usage_error("analyze", "missing SAMPLE");
+    tn_system sys;
+    if (cli_load_system(sample, &so, &sys) != TN_OK) return cli_fail("analyze");
+    tn_status st = TN_OK;
+    if (gap <= 0 && sys.n_types > 0) {
+        tn_tpm_params tp = tn_tpm_default_params(sys.types[0].radius);
+        tn_tpm_table table;
+        st = tn_tpm_table_load_or_build(&tp, NULL, &table, NULL, NULL, 0);
+        if (st == TN_OK) {
+            gap = table.h_eq - 2 * tp.radius;
+            tn_tpm_table_free(&table);
+        }
+    }
+    tn_structure_options o;
+    tn_structure_default_options(&o, gap);
+    o.axis[0] = o.axis[1] = o.axis[2] = 0;
+    o.axis[axis] = 1;
+    if (gap_threshold > 0) o.gap_threshold = gap_threshold;
+    o.parallel_deg = parallel * 180.0 / M_PI;
+    tn_structure s;
+    memset(&s, 0, sizeof s);
+    if (st == TN_OK) st = tn_structure_analyze(&sys, &o, &s);
+    if (st != TN_OK) {
+        tn_system_destroy(&sys);
+        return cli_fail("analyze");
+    }
+    int max_nb = 1;
+    for (int q = 0; q < s.n_segments; q++) max_nb = s.bundle_size[q] > max_nb ? s.bundle_size[q] : max_nb;
+    /* N_B PDF by integer value; its mode gives D_0 */
+    double *count = calloc((size_t)max_nb + 1, sizeof *count);
+    if (!count) {
+        tn_structure_free(&s);
+        tn_system_destroy(&sys);
+        tn_error(TN_ERR_NOMEM, "histogram");
+        return cli_fail("analyze");
+    }
+    for (int q = 0; q < s.n_segments; q++) count[s.bundle_size[q]]++;
+    int mode = 1;
+    for (int k = 1; k <= max_nb; k++)
+        if (count[k] > count[mode]) mode = k;
+    const double d0 = tn_bundle_diameter(&s, mode), dmax = tn_bundle_diameter(&s, max_nb);
+
+    if (prefix) {
+        char path[1024], png[1024];
+        FILE *f = open_out(prefix, "_bundle_pdf.csv", path, sizeof path);
+        if (!f) st = TN_ERR_IO;
+        else {
+            fprintf(f, "N_B,pdf,D_nm\n");
+            for (int k = 1; k <= max_nb; k++)
+                fprintf(f, "%d,%.6g,%.5g\n", k, count[k] / (s.n_segments ? s.n_segments : 1), tn_bundle_diameter(&s, k) / 10);
+            if (fclose(f) != 0) st = tn_error(TN_ERR_IO, "%s: write failed", path);
+            snprintf(png, sizeof png, "%s_bundle_pdf.png", prefix);
+            if (st == TN_OK) plot_pdf(path, png, "Local bundle size", "N_B (tubes in the bundle cross-section)");
+        }
+        if (st == TN_OK) {
+            snprintf(path, sizeof path, "%s_tilt_pdf.csv", prefix);
+            st = write_pdf(path, "tilt_deg", s.tilt_deg, s.n_segments, 0.0, 90.0, 45);
+            snprintf(png, sizeof png, "%s_tilt_pdf.png", prefix);
+            if (st == TN_OK) plot_pdf(path, png, "Segment tilt to the axis", "tilt (deg)");
+        }
+        if (st == TN_OK) {
+            double lo = 0, hi = 0;
+            for (int q = 0; q < s.n_segments; q++) lo = fmin(lo, s.strain[q]), hi = fmax(hi, s.strain[q]);
+            if (hi - lo < 1e-6) lo -= 1e-3, hi += 1e-3;
+            snprintf(path, sizeof path, "%s_strain_pdf.csv", prefix);
+            st = write_pdf(path, "strain", s.strain, s.n_segments, lo, hi, 50);
+            snprintf(png, sizeof png, "%s_strain_pdf.png", prefix);
+            if (st == TN_OK) plot_pdf(path, png, "Segment strain", "L / L0 - 1");
+        }
+        if (st == TN_OK && (f = open_out(prefix, "_tortuosity.csv", path, sizeof path))) {
+            fprintf(f, "tube,tortuosity\n");
+            for (int t = 0; t < s.n_tubes; t++) fprintf(f, "%d,%.8g\n", t + 1, s.tortuosity[t]);
+            if (fclose(f) != 0) st = tn_error(TN_ERR_IO, "%s: write failed", path);
+        } else if (st == TN_OK) st = TN_ERR_IO;
+        if (st == TN_OK) {
+            /* per node: N_B and strain of the segment starting there (the last node: its previous segment) */
+            double *nb = calloc((size_t)sys.n_nodes, sizeof *nb), *strain = calloc((size_t)sys.n_nodes, sizeof *strain);
+            if (!nb || !strain) st = tn_error(TN_ERR_NOMEM, "dump columns");
+            for (int q = 0; st == TN_OK && q < s.n_segments; q++) {
+                int i = s.segment_node[q], j = sys.next[i];
+                nb[i] = s.bundle_size[q], strain[i] = s.strain[q];
+                if (j >= 0 && sys.next[j] < 0) nb[j] = s.bundle_size[q], strain[j] = s.strain[q];
+            }
+            if (st == TN_OK && (f = open_out(prefix, ".dump", path, sizeof path))) {
+                const char *names[2] = {"N_B", "strain"};
+                const double *vals[2] = {nb, strain};
+                memset(sys.force, 0, (size_t)sys.n_nodes * sizeof *sys.force);
+                if (st == TN_OK) st = tn_lammps_dump_frame_ex(f, &sys, 2, names, vals);
+                if (fclose(f) != 0 && st == TN_OK) st = tn_error(TN_ERR_IO, "%s: write failed", path);
+            } else if (st == TN_OK) st = TN_ERR_IO;
+            free(nb);
+            free(strain);
+        }
+        if (st == TN_OK && render(&sys, &s, prefix) != TN_OK)
+            fprintf(stderr, "tubenet analyze: warning: no rendering: %s\n", tn_last_error());
+    }
+    if (st == TN_OK) {
+        if (json) {
+            cli_json j;
+            cli_json_begin(&j);
+            cli_json_number(&j, "mean_bundle_size", s.mean_bundle_size);
+            cli_json_number(&j, "mean_bundle_diameter_nm", s.mean_bundle_diameter / 10);
+            cli_json_number(&j, "most_probable_bundle_diameter_nm", d0 / 10);
+            cli_json_number(&j, "max_bundle_diameter_nm", dmax / 10);
+            cli_json_integer(&j, "max_bundle_size", max_nb);
+            cli_json_number(&j, "hof", s.hof);
+            cli_json_number(&j, "mean_tilt_deg", s.mean_tilt_deg);
+            cli_json_number(&j, "mean_tortuosity", s.mean_tortuosity);
+            cli_json_number(&j, "std_tortuosity", s.std_tortuosity);
+            cli_json_number(&j, "density_g_cm3", s.density_g_cm3);
+            cli_json_integer(&j, "segments", s.n_segments);
+            cli_json_integer(&j, "tubes", s.n_tubes);
+            cli_json_end(&j);
+        } else {
+            printf("segments %d, tubes %d, material density %.4g g/cm^3\n", s.n_segments, s.n_tubes, s.density_g_cm3);
+            printf("bundle size <N_B> %.3f (max %d); <D> %.3f nm, D_0 %.3f nm, D_max %.3f nm\n", s.mean_bundle_size, max_nb,
+                   s.mean_bundle_diameter / 10, d0 / 10, dmax / 10);
+            printf("HOF about %c %.4f, mean tilt %.2f deg; tortuosity %.4f +- %.4f\n", 'x' + axis, s.hof, s.mean_tilt_deg,
+                   s.mean_tortuosity, s.std_tortuosity);
+        }
+    }
+    free(count);
+    tn_structure_free(&s);
+    tn_system_destroy(&sys);
+    return st == TN_OK ? 0 : cli_fail("analyze");
+}
