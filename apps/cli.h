@@ -78,6 +78,7 @@ int cmd_pullout(int argc, char **argv);
 int cmd_bundle_pullout(int argc, char **argv);
 int cmd_fit_cl(int argc, char **argv);
 int cmd_analyze(int argc, char **argv);
+int cmd_build(int argc, char **argv);
 /* The vdW density of Eq. 2.25: "paper" constants for (26,0) or fitted to the tubular potential ("tpm");
  * mode NULL: paper for (26,0), tpm otherwise. */
 #include "bundle/bundle_model.h"

@@ -20,6 +20,7 @@ static const command commands[] = {
     {"crosslink", cmd_crosslink, "insert cross-links at a linear density (acceptance-rejection)"},
     {"pullout", cmd_pullout, "pullout test of the central tube of a cross-linked seven-tube bundle"},
     {"bundle-pullout", cmd_bundle_pullout, "the 1-D bundle model of the pullout test (Eqs. 2.23-2.33)"},
+    {"build", cmd_build, "initial fiber or film of straight dispersed tubes (acceptance-rejection, Weibull lengths)"},
     {"analyze", cmd_analyze, "structure: bundle size, HOF, tilt, tortuosity, density, strain (Chapter 3)"},
     {"fit-cl", cmd_fit_cl, "fit CL parameters to atomistic pullout targets through the bundle model"},
     {"tpm-table", cmd_tpm_table, "tubular-potential tables of a chirality: depth, gap, stiffness"},
