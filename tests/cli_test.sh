@@ -163,6 +163,26 @@ analyze)
     if command -v gnuplot > /dev/null; then [ -s "$W/f_top.png" ] && [ -s "$W/f_bundle_pdf.png" ] || fail "plots"; fi
     "$TN" analyze "$W/film.data" --chirality 10,10 --axis w 2> "$W/err"; [ $? -eq 2 ] || fail "bad axis must be a usage error"
     ;;
+build)
+    # fibre and film builders: targets met, minimum gap reported by the analysis of the result, bad input
+    out=$("$TN" build fiber --box 100nm,100nm,100nm --density 0.02g/cm3 --length 50nm --theta-max 10deg \
+          --out "$W/fib.sample" --data "$W/fib.data" --json) || fail "build fiber: $out"
+    echo "$out" | grep -q '"reached": 1' || fail "fiber target: $out"
+    awk -v d="$(echo "$out" | json_get density_g_cm3)" 'BEGIN { exit !(d >= 0.02 && d < 0.021) }' || fail "density: $out"
+    an=$("$TN" analyze "$W/fib.sample" --json) || fail "analyze fiber"
+    awk -v h="$(echo "$an" | json_get hof)" 'BEGIN { exit !(h > 0.97 && h < 0.995) }' || fail "fiber HOF (10 deg cone): $an"
+    "$TN" energy "$W/fib.data" --chirality 10,10 --json > /dev/null || fail "LAMMPS data of the fiber must load"
+    out=$("$TN" build film --box 100nm,100nm,10nm --tubes 30 --weibull --length-min 20nm --length-max 90nm \
+          --weibull-scale 50nm --out "$W/film.sample" --json) || fail "build film: $out"
+    echo "$out" | grep -q '"tubes": 30' || fail "film tube count: $out"
+    "$TN" build film --box 50nm,50nm,4nm --density 2g/cm3 --length 40nm --max-attempts 200 --out "$W/x.sample" 2> "$W/err"
+    [ $? -eq 3 ] || fail "unreachable density must exit 3"
+    grep -q "excluded-volume" "$W/err" || fail "message: $(cat "$W/err")"
+    "$TN" build film --box 50nm,50nm --density 0.1g/cm3 --out "$W/x.sample" 2> "$W/err" && fail "two box lengths accepted"
+    grep -q "three lengths" "$W/err" || fail "box message: $(cat "$W/err")"
+    "$TN" build film --box 50nm,50nm,10nm --density 0.1g/cm3 --length 80nm --out "$W/x.sample" 2> "$W/err" && fail "long tubes"
+    grep -q "periodic image" "$W/err" || fail "long tube message: $(cat "$W/err")"
+    ;;
 *)
     fail "unknown case"
     ;;

@@ -211,7 +211,7 @@ static void test_pull_to_break(void)
 }
 
 /* The mesoscopic test against the bundle model (Section 2.2.5, Figure 2.12): L_T = 12 nm, n0 = n1 = 0.3 /A,
- * PH_2, regular CLs at Delta l_S = 1 nm, 1 K: E_p within 2 %, S_p,max within 3 %. */
+ * PH_2, 1 K; regular CLs at Delta l_S = 1 nm: E_p within 2 %, S_p,max within 3 %; random CLs at 2 nm: 10 %. */
 static double meso_vs_bundle(void)
 {
     tn_system sys;
@@ -240,6 +240,21 @@ static double meso_vs_bundle(void)
     CHECK_CLOSE(sm.max_stress, sb.max_stress, 0.03, 0);
     CHECK_CLOSE(sm.dz_at_max, sb.dz_at_max, 0.05, 0);
     CHECK_CLOSE(meso.relaxed_gap, bm.relaxed_gap, 0.01, 0);
+    tn_pullout_curve_destroy(&meso);
+    rig_destroy(&r);
+    tn_system_destroy(&sys);
+
+    /* random CLs (one z per CL, 2 nm segments): within +-10 % of the bundle model (Figure 2.12b) */
+    b = bundle_options(120.0, 20.0, TN_CL_RANDOM);
+    b.seed = 1;
+    build(&sys, &b, &rep);
+    rig_init(&r, &sys, 1.0);
+    REQUIRE_OK(tn_pullout_run(&sys, &r.md, &po, &meso, NULL, NULL));
+    REQUIRE_OK(tn_pullout_analyze(&meso, gap0, 0.2, 0.1, &sm));
+    printf("  random CLs (seed 1), 2 nm segments: E_p %.4f GPa, S_p,max %.4f GPa at %.3f A\n", sm.stiffness, sm.max_stress,
+           sm.dz_at_max);
+    CHECK_CLOSE(sm.stiffness, sb.stiffness, 0.10, 0);
+    CHECK_CLOSE(sm.max_stress, sb.max_stress, 0.10, 0);
     tn_pullout_curve_destroy(&meso);
     tn_pullout_curve_destroy(&bm);
     rig_destroy(&r);
