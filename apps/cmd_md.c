@@ -1,5 +1,6 @@
 /* tubenet md SAMPLE: molecular dynamics with logging, dumps, checkpoints and resume. */
 #include "cli.h"
+#include "core/constants.h"
 #include "core/error.h"
 #include "core/util.h"
 #include "io/checkpoint.h"
@@ -34,6 +35,11 @@ static const char *md_help =
     "  --no-buckling          harmonic bending only\n"
     "  --no-vdw               leave out the tubular van der Waals term\n"
     "  --vdw-mode MODE        chain (default: segment-chain assembly, spec 3.7) or segment (pairwise)\n"
+    "  --pistons LO,HI        walls normal to z at z = LO and HI (films, Section 3.2): harmonic repulsion of\n"
+    "                         nodes within R_T + 1 A of a wall; --piston-stiffness K (default 1 eV/A^3)\n"
+    "  --barostat AXES        Berendsen pressure coupling along AXES (e.g. xy for a film, xyz for a fibre)\n"
+    "  --pressure P           target pressure (default 0)  --tau-p T (default 10ps)\n"
+    "  --compressibility B    beta in 1/GPa or A^3/eV (default 1/GPa)\n"
     "  --quiet                no progress line\n"
     "  --json                 one JSON object on stdout: steps, wall_s, node_steps_per_s, ns_per_day,\n"
     "                         stretch_eV, bend_eV, vdw_eV, crosslink_eV, potential_eV, kinetic_eV, total_eV,\n"
@@ -43,7 +49,7 @@ typedef struct {
     const char *sample, *thermo, *dump, *out, *checkpoint;
     long steps, thermo_every, dump_every, checkpoint_every;
     int have_steps, resume, quiet, json, have_init_temp, have_dt, no_vdw;
-    double init_temp;
+    double init_temp, piston_stiffness;
     unsigned long seed;
     tn_md_params md;
     tn_ff_options ff;
@@ -62,7 +68,7 @@ static int parse(int argc, char **argv, md_options *o)
     o->ff = tn_ff_default_options();
     cli_sample_options_default(&o->sample_opts);
     cli_args args;
-    static const char *const valued[] = {"steps", "dt", "temp", "tau", "init-temp", "seed", "thermo", "thermo-every", "dump", "dump-every", "out", "checkpoint", "checkpoint-every", "vdw-mode", CLI_SAMPLE_VALUED, NULL};
+    static const char *const valued[] = {"steps", "dt", "temp", "tau", "init-temp", "seed", "thermo", "thermo-every", "dump", "dump-every", "out", "checkpoint", "checkpoint-every", "vdw-mode", "pistons", "piston-stiffness", "barostat", "pressure", "tau-p", "compressibility", CLI_SAMPLE_VALUED, NULL};
     cli_args_init(&args, argc, argv, flags, valued);
     const char *name, *value;
     int got;
@@ -125,12 +131,50 @@ static int parse(int argc, char **argv, md_options *o)
             if (strcmp(value, "chain") != 0 && strcmp(value, "segment") != 0)
                 return cli_usage_error("md", "--vdw-mode '%s' must be chain or segment", value);
             o->ff.vdw_segment_segment = strcmp(value, "segment") == 0;
+        } else if (strcmp(name, "pistons") == 0) {
+            char buf[128], *comma;
+            snprintf(buf, sizeof buf, "%s", value);
+            if (!(comma = strchr(buf, ','))) return cli_usage_error("md", "--pistons '%s' must be LO,HI", value);
+            *comma = 0;
+            o->ff.pistons = 1;
+            o->ff.walls = tn_wall_default_params(2, 0, 0);
+            st = cli_quantity(name, buf, TN_DIM_LENGTH, &o->ff.walls.lo);
+            if (st == TN_OK) st = cli_quantity(name, comma + 1, TN_DIM_LENGTH, &o->ff.walls.hi);
+            if (st == TN_OK && !(o->ff.walls.hi > o->ff.walls.lo))
+                st = tn_error(TN_ERR_INPUT, "--pistons: %s must have LO < HI", value);
+        } else if (strcmp(name, "piston-stiffness") == 0) {
+            st = cli_quantity(name, value, TN_DIM_PRESSURE, &o->piston_stiffness);
+        } else if (strcmp(name, "barostat") == 0) {
+            o->md.barostat_axes = 0;
+            for (const char *c = value; *c; c++) {
+                if (*c < 'x' || *c > 'z') return cli_usage_error("md", "--barostat '%s': axes are x, y, z", value);
+                o->md.barostat_axes |= 1u << (*c - 'x');
+            }
+            if (!o->md.barostat_axes) return cli_usage_error("md", "--barostat needs axes, e.g. xy");
+        } else if (strcmp(name, "pressure") == 0) {
+            st = cli_quantity(name, value, TN_DIM_PRESSURE, &o->md.target_pressure);
+        } else if (strcmp(name, "tau-p") == 0) {
+            st = cli_quantity(name, value, TN_DIM_TIME, &o->md.tau_p);
+        } else if (strcmp(name, "compressibility") == 0) {
+            double inv;
+            if (strstr(value, "/GPa")) { /* "1/GPa", "0.5/GPa" */
+                char buf[64];
+                snprintf(buf, sizeof buf, "%s", value);
+                *strstr(buf, "/GPa") = 0;
+                st = cli_quantity(name, buf, TN_DIM_NONE, &inv);
+                o->md.compressibility = inv * TN_EVA3_GPA;
+            } else {
+                st = cli_quantity(name, value, TN_DIM_NONE, &o->md.compressibility);
+            }
+            if (st == TN_OK && !(o->md.compressibility > 0))
+                st = tn_error(TN_ERR_INPUT, "--compressibility %s must be positive", value);
         } else if (!cli_sample_option(&o->sample_opts, name, value, &st)) {
             return cli_usage_error("md", "unknown option --%s", name);
         }
         if (st != TN_OK) return cli_fail("md");
     }
     if (got < 0) return cli_fail("md");
+    if (o->piston_stiffness > 0) o->ff.walls.stiffness = o->piston_stiffness;
     if (!o->sample) return cli_usage_error("md", "missing SAMPLE");
     if (!o->have_steps) return cli_usage_error("md", "missing --steps N");
     if (o->resume && !o->checkpoint) return cli_usage_error("md", "--resume needs --checkpoint FILE");

@@ -31,5 +31,9 @@ tn_status tn_forcefield_standard(tn_forcefield *ff, const tn_ff_options *options
                                  options->vdw_segment_segment ? TN_VDW_SEGMENT_SEGMENT : TN_VDW_SEGMENT_CHAIN, &term));
         TN_TRY(tn_forcefield_add(ff, term));
     }
+    if (options->pistons) {
+        TN_TRY(tn_wall_create(&options->walls, &term));
+        TN_TRY(tn_forcefield_add(ff, term));
+    }
     return TN_OK;
 }

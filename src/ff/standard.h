@@ -4,6 +4,7 @@
 #include "ff/bend.h"
 #include "ff/forcefield.h"
 #include "ff/tpm_table.h"
+#include "ff/wall.h"
 
 typedef struct {
     int stretch;              /* include the stretching term */
@@ -11,6 +12,8 @@ typedef struct {
     tn_bend_params bend_params;
     const tn_tpm_table *tpm_table; /* tables of the tubular vdW term (borrowed); NULL: no vdW term */
     int vdw_segment_segment;       /* 1: segment-segment assembly instead of segment-chain (default) */
+    int pistons;                   /* 1: add the wall term with `walls` */
+    tn_wall_params walls;
 } tn_ff_options;
 
 tn_ff_options tn_ff_default_options(void);

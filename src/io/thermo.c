@@ -7,17 +7,13 @@ void tn_thermo_collect(const tn_system *sys, const tn_forcefield *ff, tn_thermo_
     row->step = sys->step;
     row->time = sys->time;
     row->kinetic = tn_system_kinetic_energy(sys);
-    row->temperature = 2.0 * row->kinetic / (tn_degrees_of_freedom(sys) * TN_BOLTZMANN);
+    row->temperature = tn_temperature(sys); /* relative to the centre of mass, as the thermostat */
     for (int k = 0; k < TN_TERM_KIND_COUNT; k++) row->energy[k] = ff->energy[k];
     row->potential = ff->potential_energy;
     row->total = row->kinetic + row->potential;
-    /* P_aa = (sum m v_a v_a + W_aa) / V */
-    double volume = tn_box_volume(&sys->box);
-    for (int a = 0; a < 3; a++) {
-        double kinetic = 0.0;
-        for (int i = 0; i < sys->n_nodes; i++) kinetic += sys->mass[i] * sys->vel[i][a] * sys->vel[i][a];
-        row->pressure[a] = (kinetic * TN_MVV2E + ff->virial[a][a]) / volume * TN_EVA3_GPA;
-    }
+    double p[3];
+    tn_pressure_diagonal(sys, ff, p);
+    for (int a = 0; a < 3; a++) row->pressure[a] = p[a] * TN_EVA3_GPA;
     int buckled = 0;
     for (int i = 0; i < sys->n_nodes; i++) buckled += sys->buckled[i];
     row->buckled_nodes = buckled;

@@ -10,7 +10,8 @@
 
 tn_md_params tn_md_default_params(void)
 {
-    tn_md_params p = {.dt = 0.005, .thermostat = 0, .target_temperature = 300.0, .tau = 1.0};
+    tn_md_params p = {.dt = 0.005, .thermostat = 0, .target_temperature = 300.0, .tau = 1.0,
+                      .barostat_axes = 0, .target_pressure = 0.0, .tau_p = 10.0, .compressibility = TN_EVA3_GPA};
     return p;
 }
 
@@ -32,6 +33,9 @@ tn_status tn_md_init(tn_md *md, const tn_md_params *params, tn_forcefield *ff, t
     if (params->thermostat && !(params->tau > 0.0 && params->target_temperature >= 0.0))
         return tn_error(TN_ERR_INPUT, "thermostat: tau %g ps must be > 0 and temperature %g K >= 0", params->tau,
                         params->target_temperature);
+    if (params->barostat_axes && !(params->tau_p > 0.0 && params->compressibility > 0.0))
+        return tn_error(TN_ERR_INPUT, "barostat: tau_p %g ps and compressibility %g A^3/eV must be > 0", params->tau_p,
+                        params->compressibility);
     if (tn_forcefield_needs_neighbors(ff) && neigh == NULL)
         return tn_error(TN_ERR_STATE, "the force field needs a neighbour list");
     md->params = *params;
@@ -68,6 +72,7 @@ static tn_status check_forces(const tn_system *sys)
 
 tn_status tn_md_step(tn_md *md, tn_system *sys)
 {
+    if (md->params.barostat_axes) md->request.virial = 1; /* the barostat reads the pressure every step */
     if (!md->forces_valid) {
         tn_ff_request saved = md->request;
         TN_TRY(tn_md_compute_forces(md, sys));
@@ -121,7 +126,32 @@ tn_status tn_md_step(tn_md *md, tn_system *sys)
         }
     }
     if (md->drive) tn_md_drive_apply(md->drive, sys);
+    if (md->params.barostat_axes) {
+        /* Berendsen barostat per axis: mu_a = 1 - beta dt / (3 tau_p) (P_0 - P_aa), limited to 0.5 % per
+         * step; positions scale about the box's lower corner (image flags stay valid), the box with them. */
+        double p[3], lo[3], hi[3];
+        tn_pressure_diagonal(sys, md->ff, p);
+        for (int a = 0; a < 3; a++) {
+            lo[a] = sys->box.lo[a], hi[a] = sys->box.hi[a];
+            if (!(md->params.barostat_axes >> a & 1u)) continue;
+            double mu = 1.0 - md->params.compressibility * dt / (3.0 * md->params.tau_p) * (md->params.target_pressure - p[a]);
+            mu = fmin(1.005, fmax(0.995, mu));
+            for (int i = 0; i < n; i++) sys->pos[i][a] = lo[a] + mu * (sys->pos[i][a] - lo[a]);
+            hi[a] = lo[a] + mu * sys->box.length[a];
+        }
+        tn_box_set(&sys->box, lo, hi, sys->box.periodic);
+    }
     return TN_OK;
+}
+
+void tn_pressure_diagonal(const tn_system *sys, const tn_forcefield *ff, double p[3])
+{
+    double volume = tn_box_volume(&sys->box);
+    for (int a = 0; a < 3; a++) {
+        double kinetic = 0.0;
+        for (int i = 0; i < sys->n_nodes; i++) kinetic += sys->mass[i] * sys->vel[i][a] * sys->vel[i][a];
+        p[a] = (kinetic * TN_MVV2E + ff->virial[a][a]) / volume;
+    }
 }
 
 void tn_md_drive_init(tn_md_drive *drive)

@@ -10,9 +10,14 @@ typedef struct {
     int thermostat;             /* 0: NVE, 1: Berendsen velocity rescaling */
     double target_temperature;  /* T_0 [K] */
     double tau;                 /* Berendsen coupling time [ps] */
+    unsigned barostat_axes;     /* bit a: Berendsen pressure coupling along axis a (0: none) */
+    double target_pressure;     /* P_0 [eV/A^3] (0 for free-standing films) */
+    double tau_p;               /* pressure coupling time [ps] */
+    double compressibility;     /* beta [A^3/eV] */
 } tn_md_params;
 
-/* Default: dt = 5 fs (for 2 nm segments, docs/model.md), NVE, tau = 1 ps. */
+/* Default: dt = 5 fs (for 2 nm segments, docs/model.md), NVE, tau = 1 ps; no barostat (when on:
+ * P_0 = 0, tau_p = 10 ps, beta = 1/GPa). */
 tn_md_params tn_md_default_params(void);
 
 /* Recommended time step for the system: 5 fs x (shortest rest length / 20 A), since the stiffest
@@ -63,6 +68,10 @@ double tn_temperature(const tn_system *sys);
 /* Maxwell-Boltzmann velocities at temperature T from counter-based streams keyed by node gid
  * (independent of thread count and node order); zero total momentum; rescaled to exactly T. */
 void tn_velocities_init(tn_system *sys, double temperature, uint64_t seed);
+
+/* Diagonal of the pressure tensor P_aa = (sum m v_a^2 + W_aa) / V [eV/A^3], W from the last force call
+ * (which must have computed the virial), V the box volume. */
+void tn_pressure_diagonal(const tn_system *sys, const tn_forcefield *ff, double p[3]);
 
 /* Removes the centre-of-mass velocity. */
 void tn_remove_momentum(tn_system *sys);
