@@ -19,6 +19,8 @@ if(TUBENET_SANITIZE)
 endif()
 
 find_package(GSL REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 if(TUBENET_OPENMP)
   find_package(OpenMP REQUIRED COMPONENTS C)
@@ -36,7 +38,7 @@ endif()
 
 file(GLOB TUBENET_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/*.c)
 add_executable(tubenet ${TUBENET_APP_SOURCES})
-target_link_libraries(tubenet PRIVATE tubenet_lib)
+target_link_libraries(tubenet PRIVATE tubenet_lib PkgConfig::INIH)
 
 enable_testing()
 add_subdirectory(tests)

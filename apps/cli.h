@@ -79,6 +79,10 @@ int cmd_bundle_pullout(int argc, char **argv);
 int cmd_fit_cl(int argc, char **argv);
 int cmd_analyze(int argc, char **argv);
 int cmd_build(int argc, char **argv);
+int cmd_run(int argc, char **argv);
+typedef int (*cli_command_fn)(int argc, char **argv);
+/* The subcommand called name, NULL if none. */
+cli_command_fn cli_find_command(const char *name);
 /* The vdW density of Eq. 2.25: "paper" constants for (26,0) or fitted to the tubular potential ("tpm");
  * mode NULL: paper for (26,0), tpm otherwise. */
 #include "bundle/bundle_model.h"

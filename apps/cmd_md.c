@@ -18,6 +18,7 @@ static const char *md_help =
     "usage: tubenet md SAMPLE --steps N [options]\n\n"
     "Velocity-Verlet dynamics of the mesoscopic force field; NVE unless --temp is given.\n\n"
     "  --steps N              last step of the run (a resumed run continues to the same N)\n"
+    "  --run N                or: N steps after the SAMPLE's own step (recipes chain md stages so)\n"
     "  --dt T                 time step (default 5fs x shortest segment / 2nm, see docs/model.md)\n"
     "  --temp T               Berendsen thermostat target temperature, e.g. 300K\n"
     "  --tau T                Berendsen coupling time (default 1ps)\n"
@@ -48,7 +49,8 @@ static const char *md_help =
 typedef struct {
     const char *sample, *thermo, *dump, *out, *checkpoint;
     long steps, thermo_every, dump_every, checkpoint_every;
-    int have_steps, resume, quiet, json, have_init_temp, have_dt, no_vdw;
+    int have_steps, have_run, resume, quiet, json, have_init_temp, have_dt, no_vdw;
+    long run;
     double init_temp, piston_stiffness;
     unsigned long seed;
     tn_md_params md;
@@ -68,7 +70,7 @@ static int parse(int argc, char **argv, md_options *o)
     o->ff = tn_ff_default_options();
     cli_sample_options_default(&o->sample_opts);
     cli_args args;
-    static const char *const valued[] = {"steps", "dt", "temp", "tau", "init-temp", "seed", "thermo", "thermo-every", "dump", "dump-every", "out", "checkpoint", "checkpoint-every", "vdw-mode", "pistons", "piston-stiffness", "barostat", "pressure", "tau-p", "compressibility", CLI_SAMPLE_VALUED, NULL};
+    static const char *const valued[] = {"steps", "run", "dt", "temp", "tau", "init-temp", "seed", "thermo", "thermo-every", "dump", "dump-every", "out", "checkpoint", "checkpoint-every", "vdw-mode", "pistons", "piston-stiffness", "barostat", "pressure", "tau-p", "compressibility", CLI_SAMPLE_VALUED, NULL};
     cli_args_init(&args, argc, argv, flags, valued);
     const char *name, *value;
     int got;
@@ -84,6 +86,9 @@ static int parse(int argc, char **argv, md_options *o)
         } else if (strcmp(name, "steps") == 0) {
             st = cli_long(name, value, 0, &o->steps);
             o->have_steps = 1;
+        } else if (strcmp(name, "run") == 0) {
+            st = cli_long(name, value, 0, &o->run);
+            o->have_run = 1;
         } else if (strcmp(name, "dt") == 0) {
             st = cli_quantity(name, value, TN_DIM_TIME, &o->md.dt);
             o->have_dt = 1;
@@ -176,7 +181,7 @@ static int parse(int argc, char **argv, md_options *o)
     if (got < 0) return cli_fail("md");
     if (o->piston_stiffness > 0) o->ff.walls.stiffness = o->piston_stiffness;
     if (!o->sample) return cli_usage_error("md", "missing SAMPLE");
-    if (!o->have_steps) return cli_usage_error("md", "missing --steps N");
+    if (o->have_steps == o->have_run) return cli_usage_error("md", "give one of --steps N (last step) or --run N");
     if (o->resume && !o->checkpoint) return cli_usage_error("md", "--resume needs --checkpoint FILE");
     return 0;
 }
@@ -205,6 +210,11 @@ int cmd_md(int argc, char **argv)
     tn_checkpoint_meta meta = {.seed = o.seed, .forces_valid = 0};
     struct stat st_buf;
     int resumed = o.resume && stat(o.checkpoint, &st_buf) == 0;
+    if (o.have_run) { /* the last step from the SAMPLE's own step (also when resuming from a checkpoint) */
+        if (cli_load_system(o.sample, &o.sample_opts, &sys) != TN_OK) return cli_fail("md");
+        o.steps = sys.step + o.run;
+        tn_system_destroy(&sys);
+    }
     if (resumed) {
         if (tn_checkpoint_read(o.checkpoint, &sys, &meta) != TN_OK) return cli_fail("md");
         if (meta.seed != o.seed && !o.quiet)

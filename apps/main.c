@@ -23,8 +23,16 @@ static const command commands[] = {
     {"build", cmd_build, "initial fiber or film of straight dispersed tubes (acceptance-rejection, Weibull lengths)"},
     {"analyze", cmd_analyze, "structure: bundle size, HOF, tilt, tortuosity, density, strain (Chapter 3)"},
     {"fit-cl", cmd_fit_cl, "fit CL parameters to atomistic pullout targets through the bundle model"},
+    {"run", cmd_run, "run a recipe file: a protocol of commands from one seed, resumable"},
     {"tpm-table", cmd_tpm_table, "tubular-potential tables of a chirality: depth, gap, stiffness"},
 };
+
+cli_command_fn cli_find_command(const char *name)
+{
+    for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
+        if (strcmp(commands[i].name, name) == 0) return commands[i].run;
+    return NULL;
+}
 
 static void usage(FILE *out)
 {

@@ -183,6 +183,59 @@ build)
     "$TN" build film --box 50nm,50nm,10nm --density 0.1g/cm3 --length 80nm --out "$W/x.sample" 2> "$W/err" && fail "long tubes"
     grep -q "periodic image" "$W/err" || fail "long tube message: $(cat "$W/err")"
     ;;
+recipe)
+    # A tiny film protocol from one seed: build -> hot md between pistons -> cross-links -> barostat -> analyze;
+    # reproducible, and --resume skips finished stages.
+    cat > "$W/tiny.ini" <<INI
+; tiny film protocol
+[recipe]
+seed = 5
+[build film]
+kind = film
+box = 100nm,100nm,6nm
+density = 0.05g/cm3
+length = 40nm
+out = $W/a.sample
+[md hot]
+sample = $W/a.sample
+init-temp = 10000K
+temp = 10000K
+run = 2000
+pistons = 0,6nm
+checkpoint = $W/hot.ckpt
+checkpoint-every = 500
+out = $W/b.sample
+quiet = true
+[crosslink]
+sample = $W/b.sample
+preset = SS_10_10
+density = 0.25/nm
+tolerance = 1A
+out = $W/c.sample
+[md free]
+sample = $W/c.sample
+temp = 300K
+barostat = xy
+run = 200
+out = $W/d.sample
+quiet = true
+[analyze]
+sample = $W/d.sample
+json = true
+INI
+    "$TN" run "$W/tiny.ini" > "$W/out1" 2> "$W/err1" || fail "recipe: $(tail -3 "$W/err1")"
+    grep -q '"mean_bundle_size"' "$W/out1" || fail "analyze output: $(cat "$W/out1")"
+    grep -q "^step 2200$" "$W/d.sample" || fail "md stages chained (--run): $(grep ^step "$W/d.sample")"
+    cp "$W/d.sample" "$W/d1.sample"
+    [ -f "$W/tiny.ini.stage5.done" ] || fail "stage markers"
+    rm "$W/tiny.ini.stage4.done" "$W/tiny.ini.stage5.done"
+    "$TN" run "$W/tiny.ini" --resume > "$W/out2" 2> "$W/err2" || fail "resume: $(tail -3 "$W/err2")"
+    [ "$(grep -c "skipped" "$W/err2")" -eq 3 ] || fail "three stages should be skipped: $(cat "$W/err2")"
+    cmp -s "$W/d.sample" "$W/d1.sample" || fail "the rerun stage must reproduce the same sample"
+    printf '[recipe]\nseed = 1\n[mdx]\nsteps = 1\n' > "$W/bad.ini"
+    "$TN" run "$W/bad.ini" 2> "$W/err" && fail "unknown command accepted"
+    grep -q "bad.ini.*mdx.*not a tubenet command" "$W/err" || fail "message: $(cat "$W/err")"
+    ;;
 *)
     fail "unknown case"
     ;;

@@ -595,7 +595,7 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
         thread_acc *acc = &d->acc[thread_id()];
         memset(acc->force, 0, (size_t)n * 3 * sizeof(double)); /* each thread clears its own buffer */
         if (acc->node_energy) memset(acc->node_energy, 0, (size_t)n * sizeof(double));
-#pragma omp for schedule(dynamic, 16)
+#pragma omp for schedule(static, 16) /* a fixed assignment: bitwise reproducible per thread count */
         for (int s = 0; s < ns; s++) d->segment_energy[s] = visit(&ctx, nl, mode, acc, s);
     }
     /* Reduce the thread buffers in thread order (bitwise reproducible for a given thread count). */

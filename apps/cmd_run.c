@@ -1,0 +1,173 @@
+/* tubenet run RECIPE.ini: a protocol as a sequence of commands (Sections 3.1-3.2, 4.6), one per INI
+ * section "[command label]", keys = the command's options. Reproducible from one seed, resumable. */
+#include "cli.h"
+#include "core/error.h"
+#include <ini.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+
+static const char *run_help =
+    "usage: tubenet run RECIPE.ini [--resume] [--dry-run]\n\n"
+    "Runs the sections of an INI recipe in order. A section [COMMAND LABEL] runs `tubenet COMMAND`\n"
+    "with one option per key (key = value gives --key value; key = true gives the flag --key; the\n"
+    "keys `sample` and `kind` give the positional argument). The optional first section [recipe] sets\n"
+    "  seed = S      passed as --seed to every stage that takes one and does not set its own\n"
+    "Each finished stage leaves RECIPE.stageN.done; with --resume finished stages are skipped and an md\n"
+    "stage with a checkpoint continues from it (--resume is passed on), so a killed protocol resumes\n"
+    "where it stopped. --dry-run prints the commands. Examples: examples/recipes/*.ini.\n";
+
+enum { MAX_STAGES = 64, MAX_ARGS = 96 };
+
+typedef struct {
+    char command[32], label[64];
+    int argc;
+    char *argv[MAX_ARGS];
+    int has_seed, has_checkpoint, has_resume;
+} stage;
+
+typedef struct {
+    stage stages[MAX_STAGES];
+    int n;
+    char current[128];
+    char seed[64];
+    int in_recipe;
+    char error[512];
+} recipe;
+
+static const char *const seeded[] = {"md", "build", "crosslink", "pullout", NULL};
+
+static int add_arg(stage *s, const char *text)
+{
+    if (s->argc >= MAX_ARGS - 1) return 0;
+    s->argv[s->argc++] = strdup(text);
+    return s->argv[s->argc - 1] != NULL;
+}
+
+static int handler(void *user, const char *section, const char *name, const char *value)
+{
+    recipe *r = user;
+    if (strcmp(section, r->current) != 0) { /* a new section */
+        snprintf(r->current, sizeof r->current, "%s", section);
+        r->in_recipe = strcmp(section, "recipe") == 0;
+        if (!r->in_recipe) {
+            if (r->n == MAX_STAGES) {
+                snprintf(r->error, sizeof r->error, "more than %d stages", MAX_STAGES);
+                return 0;
+            }
+            stage *s = &r->stages[r->n++];
+            memset(s, 0, sizeof *s);
+            if (sscanf(section, "%31s %63[^\n]", s->command, s->label) < 1 || !cli_find_command(s->command) ||
+                strcmp(s->command, "run") == 0) {
+                snprintf(r->error, sizeof r->error, "section [%s]: '%s' is not a tubenet command", section, s->command);
+                return 0;
+            }
+            add_arg(s, s->command);
+        }
+    }
+    if (r->in_recipe) {
+        if (strcmp(name, "seed") == 0) snprintf(r->seed, sizeof r->seed, "%s", value);
+        else {
+            snprintf(r->error, sizeof r->error, "section [recipe]: unknown key '%s' (known: seed)", name);
+            return 0;
+        }
+        return 1;
+    }
+    stage *s = &r->stages[r->n - 1];
+    char opt[96];
+    if (strcmp(name, "sample") == 0 || strcmp(name, "kind") == 0) {
+        if (!add_arg(s, value)) goto full;
+        return 1;
+    }
+    snprintf(opt, sizeof opt, "--%s", name);
+    if (strcmp(name, "seed") == 0) s->has_seed = 1;
+    if (strcmp(name, "checkpoint") == 0) s->has_checkpoint = 1;
+    if (strcmp(name, "resume") == 0) s->has_resume = 1;
+    if (strcmp(value, "true") == 0 || strcmp(value, "yes") == 0) {
+        if (!add_arg(s, opt)) goto full;
+        return 1;
+    }
+    if (strcmp(value, "false") == 0 || strcmp(value, "no") == 0) return 1;
+    if (!add_arg(s, opt) || !add_arg(s, value)) goto full;
+    return 1;
+full:
+    snprintf(r->error, sizeof r->error, "section [%s]: too many options or out of memory", section);
+    return 0;
+}
+
+static void free_recipe(recipe *r)
+{
+    for (int i = 0; i < r->n; i++)
+        for (int a = 0; a < r->stages[i].argc; a++) free(r->stages[i].argv[a]);
+}
+
+int cmd_run(int argc, char **argv)
+{
+    const char *path = NULL;
+    int resume = 0, dry = 0;
+    for (int i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "--help") == 0) {
+            printf("%s", run_help);
+            return 0;
+        } else if (strcmp(argv[i], "--resume") == 0) resume = 1;
+        else if (strcmp(argv[i], "--dry-run") == 0) dry = 1;
+        else if (argv[i][0] == '-') return cli_usage_error("run", "unknown option %s", argv[i]);
+        else if (path) return cli_usage_error("run", "more than one recipe given ('%s')", argv[i]);
+        else path = argv[i];
+    }
+    if (!path) return cli_usage_error("run", "missing RECIPE.ini");
+    recipe *r = calloc(1, sizeof *r);
+    if (!r) {
+        tn_error(TN_ERR_NOMEM, "recipe");
+        return cli_fail("run");
+    }
+    int line = ini_parse(path, handler, r);
+    if (line != 0 || r->error[0]) {
+        if (line < 0) tn_error(TN_ERR_IO, "%s: cannot read the recipe", path);
+        else if (r->error[0]) tn_error(TN_ERR_INPUT, "%s: %s", path, r->error);
+        else tn_error(TN_ERR_INPUT, "%s:%d: not INI syntax", path, line);
+        free_recipe(r);
+        free(r);
+        return cli_fail("run");
+    }
+    int rc = 0;
+    for (int i = 0; i < r->n && rc == 0; i++) {
+        stage *s = &r->stages[i];
+        int is_seeded = 0;
+        for (const char *const *c = seeded; *c; c++) is_seeded |= strcmp(*c, s->command) == 0;
+        if (is_seeded && r->seed[0] && !s->has_seed) add_arg(s, "--seed"), add_arg(s, r->seed);
+        char marker[1100];
+        snprintf(marker, sizeof marker, "%s.stage%d.done", path, i + 1);
+        struct stat sb;
+        if (resume && stat(marker, &sb) == 0) {
+            fprintf(stderr, "tubenet run: stage %d [%s%s%s] finished before, skipped\n", i + 1, s->command,
+                    s->label[0] ? " " : "", s->label);
+            continue;
+        }
+        if (resume && strcmp(s->command, "md") == 0 && s->has_checkpoint && !s->has_resume) add_arg(s, "--resume");
+        s->argv[s->argc] = NULL;
+        fprintf(stderr, "tubenet run: stage %d/%d [%s%s%s]: tubenet", i + 1, r->n, s->command, s->label[0] ? " " : "",
+                s->label);
+        for (int a = 0; a < s->argc; a++) fprintf(stderr, " %s", s->argv[a]);
+        fputc('\n', stderr);
+        if (dry) continue;
+        remove(marker);
+        fflush(stdout);
+        rc = cli_find_command(s->command)(s->argc, s->argv);
+        fflush(stdout);
+        if (rc != 0) {
+            fprintf(stderr, "tubenet run: %s: stage %d [%s%s%s] failed (exit %d); fix it and rerun with --resume\n", path,
+                    i + 1, s->command, s->label[0] ? " " : "", s->label, rc);
+            break;
+        }
+        FILE *f = fopen(marker, "w");
+        if (f) {
+            for (int a = 0; a < s->argc; a++) fprintf(f, "%s%s", a ? " " : "", s->argv[a]);
+            fputc('\n', f);
+            fclose(f);
+        }
+    }
+    free_recipe(r);
+    free(r);
+    return rc;
+}
