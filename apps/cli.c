@@ -268,3 +268,15 @@ tn_status cli_cl_params(const cli_cl_options *o, tn_cl_params *p, char *name, si
     snprintf(name, name_size, "%.20s%s", o->preset, custom ? "_custom" : "");
     return TN_OK;
 }
+
+void cli_png_path(const char *plot, const char *csv, char *out, size_t n)
+{
+    if (plot) {
+        snprintf(out, n, "%s", plot);
+        return;
+    }
+    snprintf(out, n, "%s", csv);
+    char *dot = strrchr(out, '.');
+    if (dot && !strchr(dot, '/')) *dot = 0;
+    strncat(out, ".png", n - strlen(out) - 1);
+}

@@ -58,6 +58,9 @@ typedef struct {
 tn_status cli_forcefield_setup(cli_forcefield *c, const tn_system *sys, tn_ff_options options, int no_vdw, int quiet);
 void cli_forcefield_destroy(cli_forcefield *c);
 
+/* The PNG path of a plot: `plot` if given, else `csv` with its extension replaced by .png. */
+void cli_png_path(const char *plot, const char *csv, char *out, size_t n);
+
 /* Minimal JSON object writer on stdout. */
 typedef struct { FILE *out; int n_fields; } cli_json;
 void cli_json_begin(cli_json *j);

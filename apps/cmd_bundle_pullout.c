@@ -119,13 +119,7 @@ int cmd_bundle_pullout(int argc, char **argv)
     }
     char png[1024] = "";
     if (st == TN_OK && !no_plot) {
-        if (plot) snprintf(png, sizeof png, "%s", plot);
-        else {
-            snprintf(png, sizeof png, "%s", csv);
-            char *dot = strrchr(png, '.');
-            if (dot && !strchr(dot, '/')) *dot = 0;
-            strncat(png, ".png", sizeof png - strlen(png) - 1);
-        }
+        cli_png_path(plot, csv, png, sizeof png);
         char title[256];
         snprintf(title, sizeof title, "Bundle model, (%d,%d), L_T = %.4g A, n0 = %.3g/A, n1 = %.3g/A, %s", n1, n2, length,
                  n0, n1d, cl_name);

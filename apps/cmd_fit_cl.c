@@ -189,13 +189,7 @@ int cmd_fit_cl(int argc, char **argv)
     }
     char png[1024] = "";
     if (!no_plot) {
-        if (plot) snprintf(png, sizeof png, "%s", plot);
-        else {
-            snprintf(png, sizeof png, "%s", csv);
-            char *dot = strrchr(png, '.');
-            if (dot && !strchr(dot, '/')) *dot = 0;
-            strncat(png, ".png", sizeof png - strlen(png) - 1);
-        }
+        cli_png_path(plot, csv, png, sizeof png);
         tn_plot_series s[3] = {{1, 3, "r0 (A)", 0}, {1, 4, "gamma", 0}, {1, 2, "eps0 (eV)", 1}};
         char title[200];
         snprintf(title, sizeof title, "Best-fit CL parameters vs a, %s GBM, n0 = %.3g/A, n1 = %.3g/A", gbm, n0, n1d);

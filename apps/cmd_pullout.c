@@ -218,13 +218,7 @@ int cmd_pullout(int argc, char **argv)
     if ((st = tn_pullout_analyze(&curve, gap0, fit_range, secant, &sum)) != TN_OK) goto done;
     char png[1024] = "";
     if (!no_plot) {
-        if (plot) snprintf(png, sizeof png, "%s", plot);
-        else {
-            snprintf(png, sizeof png, "%s", csv);
-            char *dot = strrchr(png, '.');
-            if (dot && !strchr(dot, '/')) *dot = 0;
-            strncat(png, ".png", sizeof png - strlen(png) - 1);
-        }
+        cli_png_path(plot, csv, png, sizeof png);
         char title[256];
         snprintf(title, sizeof title, "Pullout, (%d,%d) 7-tube bundle, L_T = %.4g nm, dl_S = %.3g nm, %s CLs, n0 = %.3g/A",
                  b.n1, b.n2, b.length / 10, rep.segment_length / 10,

@@ -122,6 +122,19 @@ static void rig_destroy(rig *r)
     tn_neigh_destroy(&r->nl);
 }
 
+/* Builds the bundle, pulls at temperature T and analyses the curve over [0, fit] (secant over half of
+ * it); sys stays for the caller's checks. */
+static void pull(const tn_bundle_options *b, double temperature, const tn_pullout_options *po, double fit,
+                 tn_system *sys, tn_bundle_report *rep, tn_pullout_curve *curve, tn_pullout_summary *s)
+{
+    build(sys, b, rep);
+    rig r;
+    rig_init(&r, sys, temperature);
+    REQUIRE_OK(tn_pullout_run(sys, &r.md, po, curve, NULL, NULL));
+    REQUIRE_OK(tn_pullout_analyze(curve, gap0, fit, 0.5 * fit, s));
+    rig_destroy(&r);
+}
+
 /* Axially rigid tubes at T = 0: dS_p/d(dz) at 0 is the CL layer's alone. For the S-S GBM and parallel
  * tubes r^2 = dh^2 + gamma dz^2 (Eqs. 2.38, 2.49), so each CL adds phi'(r) gamma / r to dF_p/d(dz),
  * exactly at dz = 0 (the radial relaxation is of second order). */
@@ -130,18 +143,14 @@ static void test_rigid_stiffness(void)
     tn_system sys;
     tn_bundle_report rep;
     tn_bundle_options b = bundle_options(120.0, 20.0, TN_CL_REGULAR);
-    build(&sys, &b, &rep);
-    rig r;
-    rig_init(&r, &sys, 0.0);
     tn_pullout_options po = tn_pullout_default_options();
     po.rigid = 1;
     po.distance = 0.25;
     po.relax_time = 30.0;
     tn_pullout_curve curve;
-    REQUIRE_OK(tn_pullout_run(&sys, &r.md, &po, &curve, NULL, NULL));
     tn_pullout_summary s;
     /* a quadratic fit over [0, L] misses the cubic term by ~0.6 c3 L^2: 0.1 A keeps it below 1e-3 */
-    REQUIRE_OK(tn_pullout_analyze(&curve, gap0, 0.1, 0.05, &s));
+    pull(&b, 0.0, &po, 0.1, &sys, &rep, &curve, &s);
     /* the relaxed CL length (all centre CLs alike by symmetry) */
     double rl = tn_crosslink_length(&sys, 0), dphi;
     const tn_cl_params *p = &sys.crosslinks.params[0];
@@ -156,7 +165,6 @@ static void test_rigid_stiffness(void)
     CHECK_CLOSE(s.stiffness_at_zero, expected, 1.5e-3, 0);
     CHECK(curve.relaxed_gap < gap0 - 0.2, "the CLs pull the tubes together: gap %g", curve.relaxed_gap);
     tn_pullout_curve_destroy(&curve);
-    rig_destroy(&r);
     tn_system_destroy(&sys);
 }
 
@@ -167,15 +175,11 @@ static void test_pull_to_break(void)
     tn_system sys;
     tn_bundle_report rep;
     tn_bundle_options b = bundle_options(120.0, 20.0, TN_CL_REGULAR);
-    build(&sys, &b, &rep);
-    rig r;
-    rig_init(&r, &sys, 1.0);
     tn_pullout_options po = tn_pullout_default_options();
     po.distance = 5.0;
     tn_pullout_curve curve;
-    REQUIRE_OK(tn_pullout_run(&sys, &r.md, &po, &curve, NULL, NULL));
     tn_pullout_summary s;
-    REQUIRE_OK(tn_pullout_analyze(&curve, gap0, 0.2, 0.1, &s));
+    pull(&b, 1.0, &po, 0.2, &sys, &rep, &curve, &s);
     printf("  flexible bundle, 12 nm, 2 nm segments: E_p = %.4f GPa (slope at 0: %.4f), S_p,max = %.4f GPa at %.3f A, "
            "broken %.2f\n",
            s.stiffness, s.stiffness_at_zero, s.max_stress, s.dz_at_max, s.final_broken_fraction);
@@ -206,7 +210,6 @@ static void test_pull_to_break(void)
     CHECK(fabs(p[0]) / m_total < 1e-6 && fabs(p[1]) / m_total < 1e-6, "no lateral drift: %g %g A/ps", p[0] / m_total,
           p[1] / m_total);
     tn_pullout_curve_destroy(&curve);
-    rig_destroy(&r);
     tn_system_destroy(&sys);
 }
 
@@ -217,15 +220,11 @@ static double meso_vs_bundle(void)
     tn_system sys;
     tn_bundle_report rep;
     tn_bundle_options b = bundle_options(120.0, 10.0, TN_CL_REGULAR);
-    build(&sys, &b, &rep);
-    rig r;
-    rig_init(&r, &sys, 1.0);
     tn_pullout_options po = tn_pullout_default_options();
     po.distance = 4.6;
     tn_pullout_curve meso, bm;
-    REQUIRE_OK(tn_pullout_run(&sys, &r.md, &po, &meso, NULL, NULL));
     tn_pullout_summary sm, sb;
-    REQUIRE_OK(tn_pullout_analyze(&meso, gap0, 0.2, 0.1, &sm));
+    pull(&b, 1.0, &po, 0.2, &sys, &rep, &meso, &sm);
     tn_bundle_model_params p;
     REQUIRE_OK(tn_bundle_model_default(26, 0, &p));
     p.length = 120.0, p.n0 = 0.3, p.n1 = 0.3;
@@ -241,23 +240,18 @@ static double meso_vs_bundle(void)
     CHECK_CLOSE(sm.dz_at_max, sb.dz_at_max, 0.05, 0);
     CHECK_CLOSE(meso.relaxed_gap, bm.relaxed_gap, 0.01, 0);
     tn_pullout_curve_destroy(&meso);
-    rig_destroy(&r);
     tn_system_destroy(&sys);
 
     /* random CLs (one z per CL, 2 nm segments): within +-10 % of the bundle model (Figure 2.12b) */
     b = bundle_options(120.0, 20.0, TN_CL_RANDOM);
     b.seed = 1;
-    build(&sys, &b, &rep);
-    rig_init(&r, &sys, 1.0);
-    REQUIRE_OK(tn_pullout_run(&sys, &r.md, &po, &meso, NULL, NULL));
-    REQUIRE_OK(tn_pullout_analyze(&meso, gap0, 0.2, 0.1, &sm));
+    pull(&b, 1.0, &po, 0.2, &sys, &rep, &meso, &sm);
     printf("  random CLs (seed 1), 2 nm segments: E_p %.4f GPa, S_p,max %.4f GPa at %.3f A\n", sm.stiffness, sm.max_stress,
            sm.dz_at_max);
     CHECK_CLOSE(sm.stiffness, sb.stiffness, 0.10, 0);
     CHECK_CLOSE(sm.max_stress, sb.max_stress, 0.10, 0);
     tn_pullout_curve_destroy(&meso);
     tn_pullout_curve_destroy(&bm);
-    rig_destroy(&r);
     tn_system_destroy(&sys);
     return sm.stiffness;
 }
