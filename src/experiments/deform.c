@@ -1,0 +1,304 @@
+#include "experiments/deform.h"
+#include "core/constants.h"
+#include "core/error.h"
+#include "core/util.h"
+#include <gsl/gsl_multifit.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+tn_deform_options tn_deform_default_options(void)
+{
+    return (tn_deform_options){.axis = 0, .compression = 0, .affine = 0, .strain_rate = 2.5e-5, .max_strain = 0.05,
+                               .clip = 500.0, .sample_strain = 1e-4};
+}
+
+void tn_deform_curve_destroy(tn_deform_curve *c)
+{
+    free(c->points);
+    memset(c, 0, sizeof *c);
+}
+
+/* 1 if the segment from node i to next[i] crosses a periodic boundary along axis (its minimum-image
+ * vector takes the wrapped start out of the box). */
+static int crosses(const tn_system *sys, int i, int axis)
+{
+    int j = sys->next[i];
+    double d[3];
+    for (int a = 0; a < 3; a++) d[a] = sys->pos[j][a] - sys->pos[i][a];
+    tn_box_min_image(&sys->box, d);
+    double x = sys->pos[i][axis] + d[axis];
+    return x < sys->box.lo[axis] || x >= sys->box.hi[axis];
+}
+
+tn_status tn_release_periodicity(const tn_system *in, int axis, tn_system *out, long *cut)
+{
+    if (axis < 0 || axis > 2) return tn_error(TN_ERR_INPUT, "release periodicity: axis %d", axis);
+    tn_box box = in->box;
+    int periodic[3] = {box.periodic[0], box.periodic[1], box.periodic[2]};
+    periodic[axis] = 0;
+    tn_box_set(&box, in->box.lo, in->box.hi, periodic);
+    tn_system_init(out, &box);
+    long n_cut = 0;
+    for (int t = 0; t < in->n_types; t++) {
+        int idx;
+        TN_TRY(tn_system_add_type(out, in->types[t].n1, in->types[t].n2, &idx));
+    }
+    long *new_gid = malloc((size_t)(in->n_nodes ? in->n_nodes : 1) * sizeof *new_gid); /* old local -> new gid */
+    double(*pos)[3] = malloc((size_t)(in->n_nodes + 1) * sizeof *pos);
+    double(*vel)[3] = malloc((size_t)(in->n_nodes + 1) * sizeof *vel);
+    int(*img)[3] = malloc((size_t)(in->n_nodes + 1) * sizeof *img);
+    double *l0 = malloc((size_t)(in->n_nodes + 1) * sizeof *l0);
+    int *order = malloc((size_t)(in->n_nodes + 1) * sizeof *order);
+    tn_status st = TN_OK;
+    if (!new_gid || !pos || !vel || !img || !l0 || !order) st = tn_error(TN_ERR_NOMEM, "release periodicity");
+    for (int i = 0; st == TN_OK && i < in->n_nodes; i++) new_gid[i] = -1;
+    for (int t = 0; st == TN_OK && t < in->n_tubes; t++) {
+        const tn_tube *tube = &in->tubes[t];
+        int n = tube->n_nodes, start = 0, closed = tube->closed;
+        if (closed) { /* open the ring after a crossing segment, if it has one */
+            for (int k = 0; k < n; k++)
+                if (crosses(in, tube->first_node + k, axis)) {
+                    start = (k + 1) % n;
+                    closed = 0;
+                    n_cut++; /* the closing crossing segment */
+                    break;
+                }
+        }
+        for (int k = 0; k < n; k++) order[k] = tube->first_node + (start + k) % n;
+        const int count = n; /* nodes in order; pieces split where a segment crosses the boundary */
+        int p0 = 0;
+        for (int k = 0; k <= count && st == TN_OK; k++) {
+            int end_piece = k == count;
+            if (!end_piece && k > p0) {
+                end_piece = crosses(in, order[k - 1], axis);
+                if (end_piece) n_cut++;
+            }
+            if (!end_piece) continue;
+            int m = k - p0;
+            if (m >= 2 || (closed && m >= 3)) {
+                /* along the axis: from the wrapped first node by minimum-image steps (no crossing inside) */
+                double x_axis = in->pos[order[p0]][axis];
+                for (int q = 0; q < m; q++) {
+                    int i = order[p0 + q];
+                    if (q > 0) {
+                        double d[3];
+                        for (int c = 0; c < 3; c++) d[c] = in->pos[i][c] - in->pos[order[p0 + q - 1]][c];
+                        tn_box_min_image(&in->box, d);
+                        x_axis += d[axis];
+                    }
+                    for (int c = 0; c < 3; c++) {
+                        pos[q][c] = c == axis ? x_axis : in->pos[i][c];
+                        img[q][c] = c == axis ? 0 : in->image[i][c];
+                        vel[q][c] = in->vel[i][c];
+                    }
+                    l0[q] = in->length0[i];
+                    new_gid[i] = (out->n_nodes ? out->gid[out->n_nodes - 1] + 1 : 0) + q;
+                }
+                if (!closed) l0[m - 1] = 0.0;
+                st = tn_system_add_tube_ex(out, in->type[order[p0]], m, (const double(*)[3])pos, (const int(*)[3])img,
+                                           (const double(*)[3])vel, l0, closed);
+            }
+            p0 = k;
+        }
+    }
+    /* cross-links: kept when both segments survive (the segment starting at the node continues to its next) */
+    const tn_crosslink_set *cs = &in->crosslinks;
+    for (int p = 0; st == TN_OK && p < cs->n_params; p++) {
+        int idx;
+        st = tn_crosslinks_add_params(&out->crosslinks, cs->names[p], &cs->params[p], &idx);
+    }
+    for (int m = 0; st == TN_OK && m < cs->n; m++) {
+        tn_crosslink cl = cs->items[m];
+        int a = tn_system_local_index(in, cl.seg1_gid), b = tn_system_local_index(in, cl.seg2_gid);
+        if (a < 0 || b < 0 || new_gid[a] < 0 || new_gid[b] < 0) continue;
+        int na = tn_system_local_index(out, new_gid[a]), nb = tn_system_local_index(out, new_gid[b]);
+        int an = in->next[a], bn = in->next[b];
+        if (na < 0 || nb < 0 || an < 0 || bn < 0 || out->next[na] < 0 || out->next[nb] < 0 ||
+            out->gid[out->next[na]] != new_gid[an] || out->gid[out->next[nb]] != new_gid[bn])
+            continue; /* a segment of the CL was cut */
+        cl.seg1_gid = new_gid[a], cl.seg2_gid = new_gid[b];
+        st = tn_crosslinks_add(&out->crosslinks, &cl);
+        if (cl.broken) out->crosslinks.n_broken++;
+    }
+    out->step = in->step, out->time = in->time;
+    free(new_gid), free(pos), free(vel), free(img), free(l0), free(order);
+    if (cut) *cut = n_cut;
+    if (st != TN_OK) tn_system_destroy(out);
+    return st;
+}
+
+static double clip_force(const tn_system *sys, const int *nodes, int n, int axis)
+{
+    double f = 0.0;
+    for (int k = 0; k < n; k++) f += sys->force[nodes[k]][axis];
+    return f;
+}
+
+static double broken_fraction(const tn_system *sys)
+{
+    return sys->crosslinks.n ? (double)sys->crosslinks.n_broken / sys->crosslinks.n : 0.0;
+}
+
+tn_status tn_deform_run(tn_system *sys, tn_md *md, const tn_deform_options *o, tn_deform_curve *curve,
+                        tn_deform_progress progress, void *ctx)
+{
+    memset(curve, 0, sizeof *curve);
+    const int ax = o->axis;
+    if (ax < 0 || ax > 2 || sys->box.periodic[ax])
+        return tn_error(TN_ERR_INPUT, "deform: the sample must be non-periodic along the loading axis (release it first)");
+    if (!(o->strain_rate > 0 && o->max_strain > 0 && o->clip > 0 && o->sample_strain > 0))
+        return tn_error(TN_ERR_INPUT, "deform: strain rate, maximum strain, clip width and sampling must be positive");
+    double lo = INFINITY, hi = -INFINITY, ext[3][2];
+    for (int a = 0; a < 3; a++) ext[a][0] = INFINITY, ext[a][1] = -INFINITY;
+    for (int i = 0; i < sys->n_nodes; i++)
+        for (int a = 0; a < 3; a++) ext[a][0] = fmin(ext[a][0], sys->pos[i][a]), ext[a][1] = fmax(ext[a][1], sys->pos[i][a]);
+    lo = ext[ax][0], hi = ext[ax][1];
+    const double L0 = (hi - o->clip) - (lo + o->clip);
+    if (!(L0 > 0))
+        return tn_error(TN_ERR_INPUT, "deform: the sample (%g A along the axis) is shorter than two clip layers of %g A",
+                        hi - lo, o->clip);
+    const double radius = sys->n_types ? sys->types[0].radius : 0.0;
+    curve->area = 1.0;
+    for (int a = 0; a < 3; a++)
+        if (a != ax) curve->area *= sys->box.periodic[a] ? sys->box.length[a] : ext[a][1] - ext[a][0] + 2 * radius;
+    curve->length0 = L0;
+    int *left = malloc((size_t)sys->n_nodes * sizeof(int) + 1), *right = malloc((size_t)sys->n_nodes * sizeof(int) + 1);
+    if (!left || !right) {
+        free(left), free(right);
+        return tn_error(TN_ERR_NOMEM, "deform: clip layers");
+    }
+    int nl = 0, nr = 0;
+    for (int i = 0; i < sys->n_nodes; i++) {
+        if (sys->pos[i][ax] < lo + o->clip) left[nl++] = i;
+        else if (sys->pos[i][ax] > hi - o->clip) right[nr++] = i;
+    }
+    curve->clip_nodes[0] = nl, curve->clip_nodes[1] = nr;
+    const double sign = o->compression ? -1.0 : 1.0, vd = sign * o->strain_rate * L0; /* V_D */
+    tn_md_drive drive;
+    tn_md_drive_init(&drive);
+    tn_status st = TN_OK;
+    for (int k = 0; k < nl && st == TN_OK; k++) {
+        double v[3] = {0, 0, 0};
+        v[ax] = o->affine ? 0.0 : -0.5 * vd; /* affine: the rescaling moves the clip layers */
+        st = tn_md_drive_add(&drive, left[k], 1u << ax, v);
+    }
+    for (int k = 0; k < nr && st == TN_OK; k++) {
+        double v[3] = {0, 0, 0};
+        v[ax] = o->affine ? 0.0 : 0.5 * vd;
+        st = tn_md_drive_add(&drive, right[k], 1u << ax, v);
+    }
+    md->drive = &drive;
+    const double dt = md->params.dt, to_gpa = TN_EVA3_GPA / curve->area;
+    const long per_point = (long)fmax(1.0, round(o->sample_strain / (o->strain_rate * dt)));
+    const long n_points = (long)ceil(o->max_strain / (o->strain_rate * dt * per_point));
+    if (st == TN_OK) {
+        tn_md_drive_apply(&drive, sys);
+        md->request = (tn_ff_request){.energy = 1, .virial = 0, .node_energy = 0};
+        st = tn_md_compute_forces(md, sys);
+    }
+    double ld = L0, xc = 0.5 * (lo + hi);
+    tn_deform_point pt = {0};
+    if (st == TN_OK) {
+        pt.stress = (clip_force(sys, left, nl, ax) - clip_force(sys, right, nr, ax)) / 2.0 * to_gpa;
+        for (int k = 0; k < TN_TERM_KIND_COUNT; k++) pt.energy[k] = md->ff->energy[k];
+        pt.broken_fraction = broken_fraction(sys), pt.time = sys->time, pt.temperature = tn_temperature(sys);
+        st = tn_reserve((void **)&curve->points, &curve->cap, 1, sizeof *curve->points, "deform curve");
+        if (st == TN_OK) curve->points[curve->n++] = pt;
+    }
+    for (long q = 1; q <= n_points && st == TN_OK; q++) {
+        double f_sum = 0;
+        for (long s = 0; s < per_point && st == TN_OK; s++) {
+            md->request.energy = s == per_point - 1;
+            st = tn_md_step(md, sys);
+            if (st != TN_OK) break;
+            if (o->affine) { /* modified approach: every position scaled with the deformable length */
+                double mu = (ld + vd * dt) / ld;
+                for (int i = 0; i < sys->n_nodes; i++) sys->pos[i][ax] = xc + mu * (sys->pos[i][ax] - xc);
+            }
+            ld += vd * dt;
+            f_sum += clip_force(sys, left, nl, ax) - clip_force(sys, right, nr, ax);
+        }
+        if (st != TN_OK) break;
+        pt.strain = (ld - L0) / L0;
+        pt.stress = f_sum / per_point / 2.0 * to_gpa;
+        for (int k = 0; k < TN_TERM_KIND_COUNT; k++) pt.energy[k] = md->ff->energy[k];
+        pt.broken_fraction = broken_fraction(sys), pt.time = sys->time, pt.temperature = tn_temperature(sys);
+        st = tn_reserve((void **)&curve->points, &curve->cap, (size_t)curve->n + 1, sizeof *curve->points, "deform curve");
+        if (st == TN_OK) curve->points[curve->n++] = pt;
+        if (st == TN_OK && progress) progress(ctx, sys, &pt, (double)q / n_points);
+    }
+    md->drive = NULL;
+    tn_md_drive_destroy(&drive);
+    free(left), free(right);
+    return st;
+}
+
+tn_status tn_deform_analyze(const tn_deform_curve *c, double fit_lo, double fit_hi, tn_deform_summary *s)
+{
+    memset(s, 0, sizeof *s);
+    if (c->n < 6) return tn_error(TN_ERR_INPUT, "deform analysis: %d curve points, need 6", c->n);
+    /* sign rule: tension positive; compression curves are analysed in |strain|, |stress| */
+    double sg = c->points[c->n - 1].strain < 0 ? -1.0 : 1.0;
+    /* modulus: least squares through the points with fit_lo <= |eps| <= fit_hi */
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    int m = 0;
+    for (int i = 0; i < c->n; i++) {
+        double e = sg * c->points[i].strain, y = sg * c->points[i].stress;
+        if (e < fit_lo || e > fit_hi) continue;
+        sx += e, sy += y, sxx += e * e, sxy += e * y, m++;
+    }
+    if (m < 3) return tn_error(TN_ERR_INPUT, "deform analysis: %d points in the modulus range %g..%g", m, fit_lo, fit_hi);
+    s->modulus = (m * sxy - sx * sy) / (m * sxx - sx * sx);
+    /* strength: quartic least squares over the points within 80 % of the discrete maximum around it */
+    int best = 0;
+    for (int i = 1; i < c->n; i++)
+        if (sg * c->points[i].stress > sg * c->points[best].stress) best = i;
+    double top = sg * c->points[best].stress;
+    int a = best, b = best;
+    while (a > 0 && sg * c->points[a - 1].stress > 0.8 * top) a--;
+    while (b + 1 < c->n && sg * c->points[b + 1].stress > 0.8 * top) b++;
+    s->strength = top, s->strain_at_strength = sg * c->points[best].strain;
+    if (b - a + 1 >= 7) {
+        int np = b - a + 1;
+        gsl_matrix *X = gsl_matrix_alloc((size_t)np, 5), *cov = gsl_matrix_alloc(5, 5);
+        gsl_vector *y = gsl_vector_alloc((size_t)np), *cf = gsl_vector_alloc(5);
+        gsl_multifit_linear_workspace *w = gsl_multifit_linear_alloc((size_t)np, 5);
+        if (X && cov && y && cf && w) {
+            double e0 = sg * c->points[best].strain;
+            for (int i = 0; i < np; i++) {
+                double e = sg * c->points[a + i].strain - e0, p = 1;
+                for (int k = 0; k < 5; k++, p *= e) gsl_matrix_set(X, (size_t)i, (size_t)k, p);
+                gsl_vector_set(y, (size_t)i, sg * c->points[a + i].stress);
+            }
+            double chisq;
+            if (gsl_multifit_linear(X, y, cf, cov, &chisq, w) == 0) {
+                double e_lo = sg * c->points[a].strain - e0, e_hi = sg * c->points[b].strain - e0, best_v = -INFINITY, best_e = 0;
+                for (int k = 0; k <= 2000; k++) {
+                    double e = e_lo + (e_hi - e_lo) * k / 2000.0, v = 0, p = 1;
+                    for (int j = 0; j < 5; j++, p *= e) v += gsl_vector_get(cf, (size_t)j) * p;
+                    if (v > best_v) best_v = v, best_e = e;
+                }
+                s->strength = best_v, s->strain_at_strength = e0 + best_e;
+            }
+        }
+        gsl_matrix_free(X), gsl_matrix_free(cov), gsl_vector_free(y), gsl_vector_free(cf);
+        gsl_multifit_linear_free(w);
+    }
+    s->strength *= sg, s->strain_at_strength *= sg;
+    s->elastic_limit = 0;
+    for (int i = 0; i < c->n && c->points[i].broken_fraction <= 1e-4; i++) s->elastic_limit = c->points[i].strain;
+    s->broken_fraction = c->points[c->n - 1].broken_fraction;
+    return TN_OK;
+}
+
+void tn_deform_csv(FILE *out, const tn_deform_curve *c)
+{
+    fprintf(out, "strain,stress_MPa,stretch_eV,bend_eV,vdw_eV,crosslink_eV,broken_fraction,time_ps,temperature_K\n");
+    for (int i = 0; i < c->n; i++) {
+        const tn_deform_point *p = &c->points[i];
+        fprintf(out, "%.7g,%.8g,%.10g,%.10g,%.10g,%.10g,%.7g,%.6f,%.6g\n", p->strain, p->stress * 1e3,
+                p->energy[TN_TERM_STRETCH], p->energy[TN_TERM_BEND], p->energy[TN_TERM_VDW], p->energy[TN_TERM_CROSSLINK],
+                p->broken_fraction, p->time, p->temperature);
+    }
+}

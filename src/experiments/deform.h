@@ -1,0 +1,63 @@
+/* Quasi-static tension and compression of films and fibres (Section 4.1): periodicity along the loading
+ * axis is released by cutting the tubes (and CLs) that cross the boundaries, clip layers of width w at
+ * both ends are driven apart (tension) or together (compression) at V_D/2 each, optionally with the
+ * affine rescaling of all positions by (L_D + V_D dt)/L_D every step (the modified approach), at a
+ * Berendsen temperature. Engineering strain eps = (L_D - L_D0)/L_D0 and stress
+ * S = (F_1 - F_2) / (2 A) from the axial forces the rest of the sample exerts on the left (1) and right (2)
+ * clip layers (tension positive). */
+#ifndef TN_EXPERIMENTS_DEFORM_H
+#define TN_EXPERIMENTS_DEFORM_H
+#include "md/md.h"
+#include <stdio.h>
+
+/* Copies `in` into `out` (uninitialised) with periodicity along `axis` released: every segment whose
+ * nodes lie in different periodic images along the axis is cut, each piece moved into the box; CLs on
+ * cut segments are dropped. *cut (may be NULL) gets the number of segments cut. */
+tn_status tn_release_periodicity(const tn_system *in, int axis, tn_system *out, long *cut);
+
+typedef struct {
+    int axis;               /* loading axis */
+    int compression;        /* 0: tension, 1: compression */
+    int affine;             /* 1: the modified approach (affine rescaling every step) */
+    double strain_rate;     /* [1/ps] (0.025 /ns = 2.5e-5 /ps) */
+    double max_strain;      /* stop at |eps| */
+    double clip;            /* clip-layer width [A] (50 nm) */
+    double sample_strain;   /* spacing of the curve points in strain; forces averaged in between */
+} tn_deform_options;
+
+tn_deform_options tn_deform_default_options(void);
+
+typedef struct {
+    double strain, stress;     /* [-], [GPa] */
+    double energy[TN_TERM_KIND_COUNT];
+    double broken_fraction, time, temperature;
+} tn_deform_point;
+
+typedef struct {
+    int n;
+    size_t cap;
+    tn_deform_point *points;
+    double area;               /* A normal to the axis [A^2] */
+    double length0;            /* L_D0 [A] */
+    int clip_nodes[2];
+} tn_deform_curve;
+
+void tn_deform_curve_destroy(tn_deform_curve *c);
+
+typedef void (*tn_deform_progress)(void *ctx, const tn_system *sys, const tn_deform_point *p, double fraction);
+
+/* sys must be non-periodic along o->axis (tn_release_periodicity); md initialised with its thermostat. */
+tn_status tn_deform_run(tn_system *sys, tn_md *md, const tn_deform_options *o, tn_deform_curve *curve,
+                        tn_deform_progress progress, void *ctx);
+
+typedef struct {
+    double modulus;            /* E: slope of a linear fit over [fit_lo, fit_hi] [GPa] */
+    double strength;           /* S_max: maximum of a quartic fit around the peak [GPa] */
+    double strain_at_strength; /* eps_max */
+    double elastic_limit;      /* largest strain with broken fraction <= 1e-4 (0.01 %) */
+    double broken_fraction;    /* at the end */
+} tn_deform_summary;
+
+tn_status tn_deform_analyze(const tn_deform_curve *c, double fit_lo, double fit_hi, tn_deform_summary *s);
+void tn_deform_csv(FILE *out, const tn_deform_curve *c);
+#endif

@@ -1,0 +1,130 @@
+/* Quasi-static tension (Section 4.1): releasing periodicity cuts exactly the crossing segments and
+ * keeps the CLs of intact segments; parallel straight tubes spanning the sample between the clip layers
+ * give E = N K_str / A (the tubes stretch in parallel), with both loading approaches; the analysis
+ * recovers modulus, strength (quartic fit) and the elastic limit of a synthetic curve. */
+#include "core/constants.h"
+#include "experiments/deform.h"
+#include "ff/standard.h"
+#include "tn_test.h"
+#include <string.h>
+
+/* N rings along x through a periodic box, far apart (no vdW), CL-free */
+static void rings(tn_system *sys, int nt)
+{
+    tn_box box;
+    tn_box_set(&box, (double[3]){0, 0, 0}, (double[3]){1000, 400, 400}, (int[3]){1, 1, 1});
+    tn_system_init(sys, &box);
+    int type;
+    REQUIRE_OK(tn_system_add_type(sys, 10, 10, &type));
+    double pos[50][3], l0[50];
+    for (int t = 0; t < nt; t++) {
+        for (int k = 0; k < 50; k++)
+            pos[k][0] = 20.0 * k + 7.0 + 3.0 * t, pos[k][1] = 100 + 100 * (t % 2), pos[k][2] = 100 + 100 * (t / 2), l0[k] = 20.0;
+        REQUIRE_OK(tn_system_add_tube_ex(sys, type, 50, (const double(*)[3])pos, NULL, NULL, l0, 1));
+    }
+}
+
+static void test_release(void)
+{
+    tn_system in, out;
+    rings(&in, 4);
+    long cut;
+    REQUIRE_OK(tn_release_periodicity(&in, 0, &out, &cut));
+    CHECK(cut == 4 && out.n_tubes == 4 && out.n_nodes == 200, "one cut per ring: %ld cuts, %d tubes, %d nodes", cut,
+          out.n_tubes, out.n_nodes);
+    int open = 1;
+    double xmin = 1e9, xmax = -1e9;
+    for (int t = 0; t < out.n_tubes; t++) open &= !out.tubes[t].closed;
+    for (int i = 0; i < out.n_nodes; i++) xmin = fmin(xmin, out.pos[i][0]), xmax = fmax(xmax, out.pos[i][0]);
+    CHECK(open && !out.box.periodic[0] && out.box.periodic[1], "opened tubes, x no longer periodic");
+    CHECK(xmin >= 0 && xmax < 1000 && xmax - xmin > 980, "pieces inside the box, spanning it: %g..%g", xmin, xmax);
+    tn_system_destroy(&out);
+    /* a CL on a surviving segment is kept, one on a cut segment dropped */
+    tn_cl_params p;
+    REQUIRE_OK(tn_cl_preset("SS_10_10", &p));
+    int idx;
+    REQUIRE_OK(tn_crosslinks_add_params(&in.crosslinks, "SS_10_10", &p, &idx));
+    tn_crosslink keep = {.seg1_gid = in.gid[10], .seg2_gid = in.gid[60], .t1 = 0.5, .t2 = 0.5, .param = idx, .break_step = -1};
+    tn_crosslink drop = {.seg1_gid = in.gid[49], .seg2_gid = in.gid[60], .t1 = 0.5, .t2 = 0.5, .param = idx, .break_step = -1};
+    REQUIRE_OK(tn_crosslinks_add(&in.crosslinks, &keep));
+    REQUIRE_OK(tn_crosslinks_add(&in.crosslinks, &drop));
+    REQUIRE_OK(tn_release_periodicity(&in, 0, &out, &cut));
+    CHECK(out.crosslinks.n == 1, "%d CLs kept (1 expected)", out.crosslinks.n);
+    if (out.crosslinks.n == 1) {
+        int a = tn_system_local_index(&out, out.crosslinks.items[0].seg1_gid);
+        double d = out.pos[a][0] - in.pos[10][0];
+        CHECK(fabs(d) < 1e-9 || fabs(fabs(d) - 1000) < 1e-9, "the kept CL sits on the same segment (dx %g)", d);
+    }
+    tn_system_destroy(&out);
+    tn_system_destroy(&in);
+}
+
+static void test_parallel_tubes(int affine)
+{
+    tn_system in, sys;
+    rings(&in, 4);
+    REQUIRE_OK(tn_release_periodicity(&in, 0, &sys, NULL));
+    tn_system_destroy(&in);
+    tn_ff_options fo = tn_ff_default_options();
+    tn_forcefield ff;
+    REQUIRE_OK(tn_forcefield_standard(&ff, &fo));
+    tn_md md;
+    tn_md_params mp = tn_md_default_params();
+    mp.thermostat = 1, mp.target_temperature = 0.0, mp.tau = 0.2;
+    REQUIRE_OK(tn_md_init(&md, &mp, &ff, NULL));
+    tn_deform_options o = tn_deform_default_options();
+    o.clip = 200.0;
+    o.max_strain = 0.005;
+    o.strain_rate = 2.5e-4; /* 0.25 /ns: 20 ps for 0.5 % */
+    o.sample_strain = 1e-4;
+    o.affine = affine;
+    tn_deform_curve c;
+    REQUIRE_OK(tn_deform_run(&sys, &md, &o, &c, NULL, NULL));
+    tn_deform_summary s;
+    REQUIRE_OK(tn_deform_analyze(&c, 0.001, 0.004, &s));
+    /* the tubes stretch between their last left-clip node and first right-clip node: with the clip layers
+     * driven (a) that length L_eff exceeds L_D0 (the clip boundaries fall between nodes); the affine
+     * rescaling (b) strains every segment by eps */
+    /* every tube: nodes at 7 + 3t + 20k, clips x < 207 and x > 796: nodes 9 and 40 bound the free part */
+    double l_eff = affine ? c.length0 : 31 * 20.0;
+    double expected = 4 * sys.types[0].k_str / c.area * TN_EVA3_GPA * c.length0 / l_eff;
+    printf("  4 parallel tubes, %s: E = %.5g GPa, N K_str / A = %.5g GPa (A = %g A^2, L_D0 = %g A, clip nodes %d + %d)\n",
+           affine ? "affine rescaling" : "clip layers", s.modulus, expected, c.area, c.length0, c.clip_nodes[0],
+           c.clip_nodes[1]);
+    CHECK_CLOSE(s.modulus, expected, 1e-3, 0);
+    CHECK(c.points[c.n - 1].strain > 0.0049 && c.points[c.n - 1].stress > 0, "tension positive");
+    tn_deform_curve_destroy(&c);
+    tn_forcefield_destroy(&ff);
+    tn_system_destroy(&sys);
+}
+
+static void test_analysis(void)
+{
+    /* S = E eps - B eps^2 with a peak at eps* = E / (2B); broken fraction from eps = 0.01 */
+    tn_deform_curve c = {0};
+    const double E = 2.0, B = 50.0;
+    c.n = 400;
+    c.points = calloc(400, sizeof *c.points);
+    for (int i = 0; i < 400; i++) {
+        double e = 1e-4 * i;
+        c.points[i].strain = e;
+        c.points[i].stress = E * e - B * e * e;
+        c.points[i].broken_fraction = e > 0.01 ? (e - 0.01) : 0.0;
+    }
+    tn_deform_summary s;
+    REQUIRE_OK(tn_deform_analyze(&c, 0.001, 0.004, &s));
+    CHECK_CLOSE(s.modulus, E - B * 0.005, 1e-9, 0); /* slope of the secant fit of a parabola over the range */
+    CHECK_CLOSE(s.strain_at_strength, E / (2 * B), 1e-4, 0);
+    CHECK_CLOSE(s.strength, E * E / (4 * B), 1e-6, 0);
+    CHECK_CLOSE(s.elastic_limit, 0.01, 1e-3, 0);
+    free(c.points);
+}
+
+int main(void)
+{
+    test_release();
+    test_parallel_tubes(0);
+    test_parallel_tubes(1);
+    test_analysis();
+    return tn_test_report("test_deform");
+}
