@@ -236,6 +236,25 @@ INI
     "$TN" run "$W/bad.ini" 2> "$W/err" && fail "unknown command accepted"
     grep -q "bad.ini.*mdx.*not a tubenet command" "$W/err" || fail "message: $(cat "$W/err")"
     ;;
+deform)
+    # The 7-tube bundle (rings along z) under tension along z: the rings are cut once each, the modulus is
+    # about that of 7 parallel tubes (7 K_str / A = 302 GPa; CLs and vdW shift it by ~10 %); compression
+    # gives negative stress.
+    "$TN" pullout --length 12nm --segment-length 1nm --distance 0.06A --relax 0.01ps --sample "$W/b.sample" \
+        --csv "$W/p.csv" --no-plot --quiet > /dev/null || fail "bundle sample"
+    out=$("$TN" deform "$W/b.sample" --tension --axis z --clip 3nm --strain-rate 10/ns --max-strain 0.005 \
+          --temperature 1K --affine --csv "$W/t.csv" --json --quiet) || fail "deform exit: $out"
+    echo "$out" | grep -q '"cut_segments": 7' || fail "one cut per ring: $out"
+    awk -v e="$(echo "$out" | json_get modulus_GPa)" 'BEGIN { exit !(e > 250 && e < 360) }' || fail "modulus: $out"
+    [ "$(head -1 "$W/t.csv")" = "strain,stress_MPa,stretch_eV,bend_eV,vdw_eV,crosslink_eV,broken_fraction,time_ps,temperature_K" ] \
+        || fail "csv header"
+    out=$("$TN" deform "$W/b.sample" --compression --axis z --clip 3nm --strain-rate 10/ns --max-strain 0.003 \
+          --temperature 1K --csv "$W/c.csv" --json --quiet) || fail "compression exit: $out"
+    awk -F, 'END { exit !($1 < 0 && $2 < 0) }' "$W/c.csv" || fail "compression: negative strain and stress: $(tail -1 "$W/c.csv")"
+    "$TN" deform "$W/b.sample" --axis z 2> "$W/err"; [ $? -eq 2 ] || fail "missing --tension/--compression must be a usage error"
+    "$TN" deform "$W/b.sample" --tension --axis z --clip 7nm 2> "$W/err" && fail "clip layers longer than the sample accepted"
+    grep -q "shorter than two clip layers" "$W/err" || fail "message: $(cat "$W/err")"
+    ;;
 *)
     fail "unknown case"
     ;;

@@ -119,7 +119,6 @@ tn_status tn_release_periodicity(const tn_system *in, int axis, tn_system *out, 
             continue; /* a segment of the CL was cut */
         cl.seg1_gid = new_gid[a], cl.seg2_gid = new_gid[b];
         st = tn_crosslinks_add(&out->crosslinks, &cl);
-        if (cl.broken) out->crosslinks.n_broken++;
     }
     out->step = in->step, out->time = in->time;
     free(new_gid), free(pos), free(vel), free(img), free(l0), free(order);
