@@ -25,12 +25,16 @@ static const char *deform_help =
     "  --affine              the modified approach (all positions rescaled)\n"
     "  --sample-strain E     spacing of the curve points (default 1e-4); forces averaged in between\n"
     "  --fit LO:HI           modulus from a linear fit over LO <= |eps| <= HI (default 0.001:0.004)\n"
+    "  --eps-threshold E     percolating load-transfer network: segments with |eps| > E (default 0.001),\n"
+    "                        connected along tubes or by intact CLs to both clip boundaries (Section 4.4)\n"
     "  --no-vdw --vdw-mode chain|segment --no-buckling   force-field choices (as md)\n"
     "  --csv FILE            the curve (default deform.csv): strain, stress_MPa, stretch_eV, bend_eV, vdw_eV,\n"
-    "                        crosslink_eV, broken_fraction, time_ps, temperature_K; PNG next to it\n"
+    "                        crosslink_eV, broken_fraction, time_ps, temperature_K, percolating_fraction;\n"
+    "                        PNG next to it\n"
     "  --out FILE            the final sample   --dump FILE --dump-every-strain E (default 0.005)\n"
     "  --quiet   --json      modulus_GPa, strength_MPa, strain_at_strength, elastic_limit_strain,\n"
-    "                        broken_fraction, cut_segments, area_nm2, length_nm, wall_s\n";
+    "                        broken_fraction, percolating_fraction (at S_max), cut_segments, area_nm2,\n"
+    "                        length_nm, wall_s\n";
 
 typedef struct {
     FILE *dump;
@@ -59,7 +63,7 @@ int cmd_deform(int argc, char **argv)
     static const char *const flags[] = {"json", "help", "quiet", "tension", "compression", "affine", "no-vdw",
                                         "no-buckling", "file-masses", NULL};
     static const char *const valued[] = {"axis", "strain-rate", "max-strain", "clip", "temperature", "tau", "dt",
-                                         "sample-strain", "fit", "vdw-mode", "csv", "out", "dump", "dump-every-strain",
+                                         "sample-strain", "fit", "eps-threshold", "vdw-mode", "csv", "out", "dump", "dump-every-strain",
                                          CLI_SAMPLE_VALUED, NULL};
     tn_deform_options o = tn_deform_default_options();
     tn_md_params mp = tn_md_default_params();
@@ -102,6 +106,7 @@ int cmd_deform(int argc, char **argv)
             st = cli_quantity(name, value, TN_DIM_TIME, &mp.dt);
             have_dt = 1;
         } else if (strcmp(name, "sample-strain") == 0) st = cli_quantity(name, value, TN_DIM_NONE, &o.sample_strain);
+        else if (strcmp(name, "eps-threshold") == 0) st = cli_quantity(name, value, TN_DIM_NONE, &o.eps_threshold);
         else if (strcmp(name, "fit") == 0) {
             char tail;
             if (sscanf(value, "%lf:%lf%c", &fit_lo, &fit_hi, &tail) != 2 || !(fit_hi > fit_lo && fit_lo >= 0))
@@ -179,6 +184,7 @@ int cmd_deform(int argc, char **argv)
             cli_json_number(&j, "strain_at_strength", s.strain_at_strength);
             cli_json_number(&j, "elastic_limit_strain", s.elastic_limit);
             cli_json_number(&j, "broken_fraction", s.broken_fraction);
+            cli_json_number(&j, "percolating_fraction", s.percolating_fraction);
             cli_json_integer(&j, "cut_segments", cut);
             cli_json_number(&j, "area_nm2", curve.area / 100);
             cli_json_number(&j, "length_nm", curve.length0 / 10);
@@ -187,9 +193,10 @@ int cmd_deform(int argc, char **argv)
             if (png[0]) cli_json_string(&j, "png", png);
             cli_json_end(&j);
         } else {
-            printf("E = %.4g GPa (fit %g..%g), S_max = %.4g MPa at strain %.4g, elastic limit %.4g, broken %.3f%%\n",
+            printf("E = %.4g GPa (fit %g..%g), S_max = %.4g MPa at strain %.4g, elastic limit %.4g, broken %.3f%%, "
+                   "percolating network %.3f%% of the mass at S_max\n",
                    s.modulus, fit_lo, fit_hi, s.strength * 1e3, s.strain_at_strength, s.elastic_limit,
-                   100 * s.broken_fraction);
+                   100 * s.broken_fraction, 100 * s.percolating_fraction);
             printf("%ld segments cut, A = %.4g nm^2, L_D0 = %.4g nm, %.1f s; wrote %s%s%s\n", cut, curve.area / 100,
                    curve.length0 / 10, wall, csv, png[0] ? " and " : "", png);
         }

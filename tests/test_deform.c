@@ -3,6 +3,7 @@
  * give E = N K_str / A (the tubes stretch in parallel), with both loading approaches; the analysis
  * recovers modulus, strength (quartic fit) and the elastic limit of a synthetic curve. */
 #include "core/constants.h"
+#include "analysis/percolation.h"
 #include "experiments/deform.h"
 #include "ff/standard.h"
 #include "tn_test.h"
@@ -93,8 +94,50 @@ static void test_parallel_tubes(int affine)
            c.clip_nodes[1]);
     CHECK_CLOSE(s.modulus, expected, 1e-3, 0);
     CHECK(c.points[c.n - 1].strain > 0.0049 && c.points[c.n - 1].stress > 0, "tension positive");
+    /* the load-transfer network: every tube percolates; with driven clip layers only the free 31 of 49
+     * segments per tube are strained, with the affine rescaling all of them */
+    CHECK(c.points[0].percolating_fraction == 0.0, "no network before loading: %g", c.points[0].percolating_fraction);
+    CHECK_CLOSE(c.points[c.n - 1].percolating_fraction, affine ? 1.0 : 31.0 / 49.0, 1e-9, 0);
     tn_deform_curve_destroy(&c);
     tn_forcefield_destroy(&ff);
+    tn_system_destroy(&sys);
+}
+
+/* Percolation through a CL: two overlapping collinear-parallel tubes, each crossing one clip boundary */
+static void test_percolation(void)
+{
+    tn_system sys;
+    tn_box box;
+    tn_box_set(&box, (double[3]){0, 0, 0}, (double[3]){1000, 200, 200}, (int[3]){0, 1, 1});
+    tn_system_init(&sys, &box);
+    int type;
+    REQUIRE_OK(tn_system_add_type(&sys, 10, 10, &type));
+    double pos[31][3], l0[31];
+    for (int t = 0; t < 2; t++) {
+        for (int k = 0; k < 31; k++) pos[k][0] = 10 + 400 * t + 20.0 * k, pos[k][1] = 100 + 16.7 * t, pos[k][2] = 100, l0[k] = 19.8;
+        REQUIRE_OK(tn_system_add_tube(&sys, type, 31, (const double(*)[3])pos, NULL, NULL, l0)); /* strained 1 % */
+    }
+    double fp;
+    REQUIRE_OK(tn_percolating_network(&sys, 0, 100, 900, 1e-3, &fp, NULL));
+    CHECK(fp == 0.0, "no CL: no path between the clip layers (f_p %g)", fp);
+    tn_cl_params p;
+    REQUIRE_OK(tn_cl_preset("SS_10_10", &p));
+    int idx;
+    REQUIRE_OK(tn_crosslinks_add_params(&sys.crosslinks, "SS_10_10", &p, &idx));
+    /* tube 0 segment 25 (x 510..530) with tube 1 segment 5 (x 510..530) */
+    tn_crosslink cl = {.seg1_gid = sys.gid[25], .seg2_gid = sys.gid[31 + 5], .t1 = 0.5, .t2 = 0.5, .param = idx, .break_step = -1};
+    REQUIRE_OK(tn_crosslinks_add(&sys.crosslinks, &cl));
+    unsigned char flag[62];
+    REQUIRE_OK(tn_percolating_network(&sys, 0, 100, 900, 1e-3, &fp, flag));
+    CHECK_CLOSE(fp, 1.0, 1e-12, 0);
+    CHECK(flag[0] && flag[31 + 29] && !flag[30], "flags on segments, none on last nodes");
+    sys.length0[12] = 20.0; /* an unstrained segment of tube 0 between the left boundary and the CL cuts the path */
+    REQUIRE_OK(tn_percolating_network(&sys, 0, 100, 900, 1e-3, &fp, NULL));
+    CHECK(fp == 0.0, "path broken by an unloaded segment: f_p %g", fp);
+    sys.length0[12] = 19.8;
+    sys.crosslinks.items[0].broken = 1;
+    REQUIRE_OK(tn_percolating_network(&sys, 0, 100, 900, 1e-3, &fp, NULL));
+    CHECK(fp == 0.0, "a broken CL carries no load: f_p %g", fp);
     tn_system_destroy(&sys);
 }
 
@@ -125,6 +168,7 @@ int main(void)
     test_release();
     test_parallel_tubes(0);
     test_parallel_tubes(1);
+    test_percolation();
     test_analysis();
     return tn_test_report("test_deform");
 }

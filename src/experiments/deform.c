@@ -1,4 +1,5 @@
 #include "experiments/deform.h"
+#include "analysis/percolation.h"
 #include "core/constants.h"
 #include "core/error.h"
 #include "core/util.h"
@@ -10,7 +11,7 @@
 tn_deform_options tn_deform_default_options(void)
 {
     return (tn_deform_options){.axis = 0, .compression = 0, .affine = 0, .strain_rate = 2.5e-5, .max_strain = 0.05,
-                               .clip = 500.0, .sample_strain = 1e-4};
+                               .clip = 500.0, .sample_strain = 1e-4, .eps_threshold = 1e-3};
 }
 
 void tn_deform_curve_destroy(tn_deform_curve *c)
@@ -202,7 +203,8 @@ tn_status tn_deform_run(tn_system *sys, tn_md *md, const tn_deform_options *o, t
         pt.stress = (clip_force(sys, left, nl, ax) - clip_force(sys, right, nr, ax)) / 2.0 * to_gpa;
         for (int k = 0; k < TN_TERM_KIND_COUNT; k++) pt.energy[k] = md->ff->energy[k];
         pt.broken_fraction = broken_fraction(sys), pt.time = sys->time, pt.temperature = tn_temperature(sys);
-        st = tn_reserve((void **)&curve->points, &curve->cap, 1, sizeof *curve->points, "deform curve");
+        st = tn_percolating_network(sys, ax, xc - 0.5 * ld, xc + 0.5 * ld, o->eps_threshold, &pt.percolating_fraction, NULL);
+        if (st == TN_OK) st = tn_reserve((void **)&curve->points, &curve->cap, 1, sizeof *curve->points, "deform curve");
         if (st == TN_OK) curve->points[curve->n++] = pt;
     }
     for (long q = 1; q <= n_points && st == TN_OK; q++) {
@@ -223,7 +225,9 @@ tn_status tn_deform_run(tn_system *sys, tn_md *md, const tn_deform_options *o, t
         pt.stress = f_sum / per_point / 2.0 * to_gpa;
         for (int k = 0; k < TN_TERM_KIND_COUNT; k++) pt.energy[k] = md->ff->energy[k];
         pt.broken_fraction = broken_fraction(sys), pt.time = sys->time, pt.temperature = tn_temperature(sys);
-        st = tn_reserve((void **)&curve->points, &curve->cap, (size_t)curve->n + 1, sizeof *curve->points, "deform curve");
+        st = tn_percolating_network(sys, ax, xc - 0.5 * ld, xc + 0.5 * ld, o->eps_threshold, &pt.percolating_fraction, NULL);
+        if (st == TN_OK)
+            st = tn_reserve((void **)&curve->points, &curve->cap, (size_t)curve->n + 1, sizeof *curve->points, "deform curve");
         if (st == TN_OK) curve->points[curve->n++] = pt;
         if (st == TN_OK && progress) progress(ctx, sys, &pt, (double)q / n_points);
     }
@@ -288,16 +292,21 @@ tn_status tn_deform_analyze(const tn_deform_curve *c, double fit_lo, double fit_
     s->elastic_limit = 0;
     for (int i = 0; i < c->n && c->points[i].broken_fraction <= 1e-4; i++) s->elastic_limit = c->points[i].strain;
     s->broken_fraction = c->points[c->n - 1].broken_fraction;
+    int near = 0;
+    for (int i = 1; i < c->n; i++)
+        if (fabs(c->points[i].strain - s->strain_at_strength) < fabs(c->points[near].strain - s->strain_at_strength)) near = i;
+    s->percolating_fraction = c->points[near].percolating_fraction;
     return TN_OK;
 }
 
 void tn_deform_csv(FILE *out, const tn_deform_curve *c)
 {
-    fprintf(out, "strain,stress_MPa,stretch_eV,bend_eV,vdw_eV,crosslink_eV,broken_fraction,time_ps,temperature_K\n");
+    fprintf(out, "strain,stress_MPa,stretch_eV,bend_eV,vdw_eV,crosslink_eV,broken_fraction,time_ps,temperature_K,"
+                 "percolating_fraction\n");
     for (int i = 0; i < c->n; i++) {
         const tn_deform_point *p = &c->points[i];
-        fprintf(out, "%.7g,%.8g,%.10g,%.10g,%.10g,%.10g,%.7g,%.6f,%.6g\n", p->strain, p->stress * 1e3,
+        fprintf(out, "%.7g,%.8g,%.10g,%.10g,%.10g,%.10g,%.7g,%.6f,%.6g,%.6g\n", p->strain, p->stress * 1e3,
                 p->energy[TN_TERM_STRETCH], p->energy[TN_TERM_BEND], p->energy[TN_TERM_VDW], p->energy[TN_TERM_CROSSLINK],
-                p->broken_fraction, p->time, p->temperature);
+                p->broken_fraction, p->time, p->temperature, p->percolating_fraction);
     }
 }

@@ -23,6 +23,7 @@ typedef struct {
     double max_strain;      /* stop at |eps| */
     double clip;            /* clip-layer width [A] (50 nm) */
     double sample_strain;   /* spacing of the curve points in strain; forces averaged in between */
+    double eps_threshold;   /* percolating network: segments with |eps| > this (0.001, Section 4.4) */
 } tn_deform_options;
 
 tn_deform_options tn_deform_default_options(void);
@@ -31,6 +32,7 @@ typedef struct {
     double strain, stress;     /* [-], [GPa] */
     double energy[TN_TERM_KIND_COUNT];
     double broken_fraction, time, temperature;
+    double percolating_fraction; /* f_p: mass fraction of the percolating load-transfer network */
 } tn_deform_point;
 
 typedef struct {
@@ -56,6 +58,7 @@ typedef struct {
     double strain_at_strength; /* eps_max */
     double elastic_limit;      /* largest strain with broken fraction <= 1e-4 (0.01 %) */
     double broken_fraction;    /* at the end */
+    double percolating_fraction; /* f_p at the curve point nearest the strength */
 } tn_deform_summary;
 
 tn_status tn_deform_analyze(const tn_deform_curve *c, double fit_lo, double fit_hi, tn_deform_summary *s);
