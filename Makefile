@@ -4,7 +4,7 @@ BUILD      ?= build
 ASAN_BUILD ?= build-asan
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 
-.PHONY: all deps build test test-release test-asan demo bench clean
+.PHONY: all deps build test test-release test-asan demo demo-tube bench clean
 
 all: build
 
@@ -28,6 +28,10 @@ test-asan: deps
 
 demo: build
 	@sh scripts/demo.sh $(BUILD)/tubenet results/demo
+
+# The earlier demo: a buckled (10,10) tube released in NVE (bending, buckling, energy conservation).
+demo-tube: build
+	@sh scripts/demo_tube.sh $(BUILD)/tubenet results/demo-tube
 
 bench: build
 	$(BUILD)/bench/bench_intra

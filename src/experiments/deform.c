@@ -202,7 +202,7 @@ tn_status tn_deform_run(tn_system *sys, tn_md *md, const tn_deform_options *o, t
     if (st == TN_OK) {
         pt.stress = (clip_force(sys, left, nl, ax) - clip_force(sys, right, nr, ax)) / 2.0 * to_gpa;
         for (int k = 0; k < TN_TERM_KIND_COUNT; k++) pt.energy[k] = md->ff->energy[k];
-        pt.broken_fraction = broken_fraction(sys), pt.time = sys->time, pt.temperature = tn_temperature(sys);
+        pt.broken_fraction = broken_fraction(sys), pt.time = sys->time, pt.temperature = tn_md_temperature(md, sys);
         st = tn_percolating_network(sys, ax, xc - 0.5 * ld, xc + 0.5 * ld, o->eps_threshold, &pt.percolating_fraction, NULL);
         if (st == TN_OK) st = tn_reserve((void **)&curve->points, &curve->cap, 1, sizeof *curve->points, "deform curve");
         if (st == TN_OK) curve->points[curve->n++] = pt;
@@ -224,7 +224,7 @@ tn_status tn_deform_run(tn_system *sys, tn_md *md, const tn_deform_options *o, t
         pt.strain = (ld - L0) / L0;
         pt.stress = f_sum / per_point / 2.0 * to_gpa;
         for (int k = 0; k < TN_TERM_KIND_COUNT; k++) pt.energy[k] = md->ff->energy[k];
-        pt.broken_fraction = broken_fraction(sys), pt.time = sys->time, pt.temperature = tn_temperature(sys);
+        pt.broken_fraction = broken_fraction(sys), pt.time = sys->time, pt.temperature = tn_md_temperature(md, sys);
         st = tn_percolating_network(sys, ax, xc - 0.5 * ld, xc + 0.5 * ld, o->eps_threshold, &pt.percolating_fraction, NULL);
         if (st == TN_OK)
             st = tn_reserve((void **)&curve->points, &curve->cap, (size_t)curve->n + 1, sizeof *curve->points, "deform curve");

@@ -139,7 +139,7 @@ tn_status tn_pullout_run(tn_system *sys, tn_md *md, const tn_pullout_options *o,
     if (st == TN_OK) {
         double f = tube_axial_force(sys, pulled);
         tn_pullout_point p0 = {0.0, -f * to_gpa, f, total ? (double)broken / total : 0.0, curve->relaxed_gap, sys->time,
-                               tn_temperature(sys), md->ff->potential_energy};
+                               tn_md_temperature(md, sys), md->ff->potential_energy};
         st = push_point(curve, &p0);
     }
 
@@ -161,7 +161,7 @@ tn_status tn_pullout_run(tn_system *sys, tn_md *md, const tn_pullout_options *o,
         /* the mean force belongs to the middle of the interval */
         double dz = o->velocity * (sys->time - t0 - 0.5 * (steps_per_point - 1) * dt);
         tn_pullout_point p = {dz, -f * to_gpa, f, total ? (double)broken / total : 0.0, mean_gap(sys, o->central_tube),
-                              sys->time, tn_temperature(sys), md->ff->potential_energy};
+                              sys->time, tn_md_temperature(md, sys), md->ff->potential_energy};
         st = push_point(curve, &p);
         if (st == TN_OK && progress) progress(ctx, sys, &p, (double)q / n_points);
     }

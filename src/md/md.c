@@ -112,7 +112,7 @@ tn_status tn_md_step(tn_md *md, tn_system *sys)
          * start or a hot spike cannot blow up the scaling. Only the velocities relative to the centre of
          * mass are scaled (the drift of the whole sample is not heat: scaling it would amplify round-off
          * momentum of a sample at rest exponentially). */
-        double t = tn_temperature(sys);
+        double t = tn_md_temperature(md, sys);
         if (t > 0.0) {
             double lambda2 = 1.0 + (dt / md->params.tau) * (md->params.target_temperature / t - 1.0);
             if (lambda2 < 0.25) lambda2 = 0.25;
@@ -142,6 +142,24 @@ tn_status tn_md_step(tn_md *md, tn_system *sys)
         tn_box_set(&sys->box, lo, hi, sys->box.periodic);
     }
     return TN_OK;
+}
+
+double tn_md_temperature(const tn_md *md, const tn_system *sys)
+{
+    if (!md->drive || md->drive->n == 0) return tn_temperature(sys);
+    /* prescribed components are not thermal: leave them out of the kinetic energy and the degrees of freedom */
+    double ke = tn_system_kinetic_energy(sys), driven = 0.0;
+    long n_driven = 0;
+    for (int m = 0; m < md->drive->n; m++) {
+        int i = md->drive->node[m];
+        for (int a = 0; a < 3; a++)
+            if (md->drive->axes[m] >> a & 1u) {
+                driven += 0.5 * sys->mass[i] * sys->vel[i][a] * sys->vel[i][a] * TN_MVV2E;
+                n_driven++;
+            }
+    }
+    double dof = 3.0 * sys->n_nodes - 3.0 - (double)n_driven;
+    return dof > 0 ? 2.0 * fmax(ke - driven, 0.0) / (dof * TN_BOLTZMANN) : 0.0;
 }
 
 void tn_pressure_diagonal(const tn_system *sys, const tn_forcefield *ff, double p[3])

@@ -69,6 +69,10 @@ double tn_temperature(const tn_system *sys);
  * (independent of thread count and node order); zero total momentum; rescaled to exactly T. */
 void tn_velocities_init(tn_system *sys, double temperature, uint64_t seed);
 
+/* The thermostat's temperature: with a drive, the prescribed velocity components are left out of the
+ * kinetic energy and the degrees of freedom (a moving clip layer is not heat). */
+double tn_md_temperature(const tn_md *md, const tn_system *sys);
+
 /* Diagonal of the pressure tensor P_aa = (sum m v_a^2 + W_aa) / V [eV/A^3], W from the last force call
  * (which must have computed the virial), V the box volume. */
 void tn_pressure_diagonal(const tn_system *sys, const tn_forcefield *ff, double p[3]);
