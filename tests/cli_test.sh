@@ -256,6 +256,26 @@ deform)
     "$TN" deform "$W/b.sample" --tension --axis z --clip 7nm 2> "$W/err" && fail "clip layers longer than the sample accepted"
     grep -q "shorter than two clip layers" "$W/err" || fail "message: $(cat "$W/err")"
     ;;
+assembly)
+    # Scaled-down Figure 3.5: fibres of 30 nm (10,10) tubes in a 40 nm box at 0.1 g/cm3, cones of 3 and 45
+    # deg, 40 ps at 10,000 K + 20 ps at 300 K: bundles form (<N_B> well above 1 at 3 deg), HOF(3) > HOF(45),
+    # <N_B>(3) > <N_B>(45), and the HOF of the aligned fibre drops on relaxation (10-17 % in Section 3.1.2).
+    for th in 3 45; do
+        "$TN" build fiber --box 40nm,40nm,40nm --density 0.1g/cm3 --length 30nm --theta-max ${th}deg \
+            --out "$W/f$th.sample" --seed 4 > /dev/null || fail "build $th"
+        "$TN" md "$W/f$th.sample" --init-temp 10000K --temp 10000K --run 8000 --out "$W/h$th.sample" --quiet \
+            > /dev/null || fail "anneal $th"
+        "$TN" md "$W/h$th.sample" --temp 300K --run 4000 --out "$W/r$th.sample" --quiet > /dev/null || fail "relax $th"
+        "$TN" analyze "$W/f$th.sample" --json > "$W/a0_$th.json" || fail "analyze"
+        "$TN" analyze "$W/r$th.sample" --json > "$W/a_$th.json" || fail "analyze"
+    done
+    nb3=$(json_get mean_bundle_size < "$W/a_3.json"); nb45=$(json_get mean_bundle_size < "$W/a_45.json")
+    h3=$(json_get hof < "$W/a_3.json"); h45=$(json_get hof < "$W/a_45.json"); h30=$(json_get hof < "$W/a0_3.json")
+    echo "fibre 3 deg: <N_B> $nb3, HOF $h30 -> $h3; 45 deg: <N_B> $nb45, HOF $h45"
+    awk -v a="$nb3" -v b="$nb45" 'BEGIN { exit !(a > 1.5 && a > b) }' || fail "bundles: <N_B> $nb3 (3 deg), $nb45 (45 deg)"
+    awk -v a="$h3" -v b="$h45" 'BEGIN { exit !(a > b) }' || fail "HOF(3 deg) $h3 should exceed HOF(45 deg) $h45"
+    awk -v a="$h30" -v b="$h3" 'BEGIN { d = 1 - b / a; exit !(d > 0.05 && d < 0.25) }' || fail "HOF drop $h30 -> $h3"
+    ;;
 *)
     fail "unknown case"
     ;;
