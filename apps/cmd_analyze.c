@@ -97,7 +97,7 @@ static tn_status render(const tn_system *sys, const tn_structure *s, const char 
     const char *views[2][4] = {{"_top.png", "1:2:4:5", "x (nm)", "y (nm)"}, {"_side.png", "1:3:4:6", "x (nm)", "z (nm)"}};
     for (int v = 0; v < 2; v++) {
         snprintf(png, sizeof png, "%s%s", prefix, views[v][0]);
-        FILE *gp = popen("gnuplot", "w");
+        FILE *gp = popen("gnuplot 1>&2", "w");
         if (!gp) return tn_error(TN_ERR_IO, "cannot start gnuplot");
         fprintf(gp, "set terminal pngcairo size 1000,1000 font \",11\"\nset output \"%s\"\nset size ratio -1\n", png);
         fprintf(gp, "set xlabel \"%s\"\nset ylabel \"%s\"\nset cblabel \"N_B\"\nset cbrange [1:%d]\n", views[v][2],

@@ -249,6 +249,7 @@ deform)
     [ "$(head -1 "$W/t.csv")" = "strain,stress_MPa,stretch_eV,bend_eV,vdw_eV,crosslink_eV,broken_fraction,time_ps,temperature_K,percolating_fraction" ] \
         || fail "csv header"
     close "$(echo "$out" | json_get percolating_fraction)" 1 1e-9 || fail "all seven stretched tubes percolate: $out"
+    [ "$(echo "$out" | wc -l)" -eq 1 ] && echo "$out" | grep -q '^{.*}$' || fail "--json must print exactly one JSON line: $out"
     out=$("$TN" deform "$W/b.sample" --compression --axis z --clip 3nm --strain-rate 10/ns --max-strain 0.003 \
           --temperature 1K --csv "$W/c.csv" --json --quiet) || fail "compression exit: $out"
     awk -F, 'END { exit !($1 < 0 && $2 < 0) }' "$W/c.csv" || fail "compression: negative strain and stress: $(tail -1 "$W/c.csv")"

@@ -21,7 +21,7 @@ tn_status tn_plot_csv_png(const char *png, const char *csv, const char *title, c
     if (!plain(png) || !plain(csv) || !plain(title) || !plain(xlabel) || !plain(ylabel) || (y2label && !plain(y2label)))
         return tn_error(TN_ERR_INPUT, "plot %s: names must not contain quotes or backslashes", png ? png : "(null)");
     if (!tn_plot_available()) return tn_error(TN_ERR_IO, "%s: gnuplot is not installed (apt-get install gnuplot-nox)", png);
-    FILE *gp = popen("gnuplot 2>&1", "w");
+    FILE *gp = popen("gnuplot 1>&2", "w"); /* its messages to stderr: stdout may carry --json */
     if (!gp) return tn_error(TN_ERR_IO, "%s: cannot start gnuplot", png);
     fprintf(gp, "set terminal pngcairo size 900,600 font \",11\"\nset output \"%s\"\nset datafile separator \",\"\n", png);
     fprintf(gp, "set title \"%s\"\nset xlabel \"%s\"\nset ylabel \"%s\"\nset grid\nset key top right\n", title, xlabel,
