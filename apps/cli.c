@@ -280,3 +280,27 @@ void cli_png_path(const char *plot, const char *csv, char *out, size_t n)
     if (dot && !strchr(dot, '/')) *dot = 0;
     strncat(out, ".png", n - strlen(out) - 1);
 }
+
+tn_status cli_equilibrium_gap(double radius, double *gap)
+{
+    tn_tpm_params tp = tn_tpm_default_params(radius);
+    tn_tpm_table table;
+    TN_TRY(tn_tpm_table_load_or_build(&tp, NULL, &table, NULL, NULL, 0));
+    *gap = table.h_eq - 2.0 * radius;
+    tn_tpm_table_free(&table);
+    return TN_OK;
+}
+
+void cli_json_pullout_summary(cli_json *j, const tn_pullout_summary *s)
+{
+    cli_json_number(j, "E_p_GPa", s->stiffness);
+    cli_json_number(j, "E_p_at_zero_GPa", s->stiffness_at_zero);
+    cli_json_number(j, "S_p_max_GPa", s->max_stress);
+    cli_json_number(j, "dz_max_A", s->dz_at_max);
+}
+
+void cli_print_pullout_stiffness(const tn_pullout_summary *s, double secant, double fit_range)
+{
+    printf("E_p = %.4g GPa (secant over the first %.3g A; slope at 0 from a quadratic fit over %.3g A: %.4g GPa)\n",
+           s->stiffness, secant, fit_range, s->stiffness_at_zero);
+}

@@ -58,6 +58,10 @@ typedef struct {
 tn_status cli_forcefield_setup(cli_forcefield *c, const tn_system *sys, tn_ff_options options, int no_vdw, int quiet);
 void cli_forcefield_destroy(cli_forcefield *c);
 
+/* delta_h0: the equilibrium surface gap of two parallel tubes of this radius (tubular potential tables,
+ * from the cache or computed). */
+tn_status cli_equilibrium_gap(double radius, double *gap);
+
 /* The PNG path of a plot: `plot` if given, else `csv` with its extension replaced by .png. */
 void cli_png_path(const char *plot, const char *csv, char *out, size_t n);
 
@@ -69,6 +73,12 @@ void cli_json_integer(cli_json *j, const char *key, long value);
 void cli_json_string(cli_json *j, const char *key, const char *value);
 void cli_json_raw(cli_json *j, const char *key, const char *raw_json);
 void cli_json_end(cli_json *j);
+
+/* The pullout summary shared by `pullout` and `bundle-pullout`: the JSON keys E_p_GPa, E_p_at_zero_GPa,
+ * S_p_max_GPa, dz_max_A, and the text line of E_p. */
+#include "experiments/pullout.h"
+void cli_json_pullout_summary(cli_json *j, const tn_pullout_summary *s);
+void cli_print_pullout_stiffness(const tn_pullout_summary *s, double secant, double fit_range);
 
 /* Subcommands. */
 int cmd_energy(int argc, char **argv);

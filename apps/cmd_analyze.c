@@ -3,7 +3,6 @@
 #include "analysis/structure.h"
 #include "cli.h"
 #include "core/error.h"
-#include "ff/tpm_table.h"
 #include "io/lammps.h"
 #include "io/plot.h"
 #include <math.h>
@@ -150,13 +149,7 @@ int cmd_analyze(int argc, char **argv)
     if (cli_load_system(sample, &so, &sys) != TN_OK) return cli_fail("analyze");
     tn_status st = TN_OK;
     if (gap <= 0 && sys.n_types > 0) {
-        tn_tpm_params tp = tn_tpm_default_params(sys.types[0].radius);
-        tn_tpm_table table;
-        st = tn_tpm_table_load_or_build(&tp, NULL, &table, NULL, NULL, 0);
-        if (st == TN_OK) {
-            gap = table.h_eq - 2 * tp.radius;
-            tn_tpm_table_free(&table);
-        }
+        st = cli_equilibrium_gap(sys.types[0].radius, &gap);
     }
     tn_structure_options o;
     tn_structure_default_options(&o, gap);

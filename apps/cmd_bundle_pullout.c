@@ -133,10 +133,7 @@ int cmd_bundle_pullout(int argc, char **argv)
     if (st == TN_OK && json) {
         cli_json j;
         cli_json_begin(&j);
-        cli_json_number(&j, "E_p_GPa", sum.stiffness);
-        cli_json_number(&j, "E_p_at_zero_GPa", sum.stiffness_at_zero);
-        cli_json_number(&j, "S_p_max_GPa", sum.max_stress);
-        cli_json_number(&j, "dz_max_A", sum.dz_at_max);
+        cli_json_pullout_summary(&j, &sum);
         cli_json_number(&j, "initial_gap_A", info.initial_gap);
         cli_json_number(&j, "vdw_m", p.vdw.m);
         cli_json_number(&j, "vdw_n", p.vdw.n);
@@ -148,8 +145,7 @@ int cmd_bundle_pullout(int argc, char **argv)
         if (png[0]) cli_json_string(&j, "png", png);
         cli_json_end(&j);
     } else if (st == TN_OK) {
-        printf("E_p = %.4g GPa (secant over the first %.3g A; slope at 0 from a quadratic fit over %.3g A: %.4g GPa)\n",
-               sum.stiffness, secant, fit_range, sum.stiffness_at_zero);
+        cli_print_pullout_stiffness(&sum, secant, fit_range);
         printf("S_p,max = %.4g GPa at dz_max = %.4f A\n", sum.max_stress, sum.dz_at_max);
         printf("gap at rest %.4f A (delta_h0 %.4f A); vdW m = %.4g, n = %.4g; %d nodes, dt %.3g fs, %ld steps, %.3f s; "
                "wrote %s%s%s\n",

@@ -2,7 +2,6 @@
 #include "build/crosslink_insert.h"
 #include "cli.h"
 #include "core/error.h"
-#include "ff/tpm_table.h"
 #include "io/sample.h"
 #include <math.h>
 #include <string.h>
@@ -66,13 +65,7 @@ int cmd_crosslink(int argc, char **argv)
     if (cli_load_system(sample, &sample_opts, &sys) != TN_OK) return cli_fail("crosslink");
     tn_status st = TN_OK;
     if (gap <= 0 && sys.n_types > 0) { /* the equilibrium gap of the tubular potential */
-        tn_tpm_params tp = tn_tpm_default_params(sys.types[0].radius);
-        tn_tpm_table table;
-        st = tn_tpm_table_load_or_build(&tp, NULL, &table, NULL, NULL, 0);
-        if (st == TN_OK) {
-            gap = table.h_eq - 2 * tp.radius;
-            tn_tpm_table_free(&table);
-        }
+        st = cli_equilibrium_gap(sys.types[0].radius, &gap);
     }
     int param = -1;
     if (st == TN_OK) st = tn_crosslinks_add_params(&sys.crosslinks, pname, &p, &param);

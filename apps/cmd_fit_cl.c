@@ -46,7 +46,7 @@ int cmd_fit_cl(int argc, char **argv)
     double a = -1, n0 = 0.49, n1d = 0.8, length = 59.6, r0 = -1, eps0 = -1, gamma = -1, tolerance = 1e-3;
     double velocity = 0.01, dZ = 1.0;
     long starts = 6;
-    int n1 = 26, n2 = 0, json = 0, no_plot = 0, have_n0 = 0;
+    int n1 = 26, n2 = 0, json = 0, no_plot = 0;
     const char *gbm = "ss", *sweep = NULL, *csv = "fit_cl_sweep.csv", *plot = NULL, *vdw_mode = NULL;
     cli_args args;
     cli_args_init(&args, argc, argv, flags, valued);
@@ -68,10 +68,8 @@ int cmd_fit_cl(int argc, char **argv)
                 return cli_usage_error("fit-cl", "--gbm '%s' must be cc or ss", value);
             gbm = value;
         } else if (strcmp(name, "a") == 0) st = cli_quantity(name, value, TN_DIM_INV_LENGTH, &a);
-        else if (strcmp(name, "n0") == 0) {
-            st = cli_quantity(name, value, TN_DIM_INV_LENGTH, &n0);
-            have_n0 = 1;
-        } else if (strcmp(name, "n1") == 0) st = cli_quantity(name, value, TN_DIM_INV_LENGTH, &n1d);
+        else if (strcmp(name, "n0") == 0) st = cli_quantity(name, value, TN_DIM_INV_LENGTH, &n0);
+        else if (strcmp(name, "n1") == 0) st = cli_quantity(name, value, TN_DIM_INV_LENGTH, &n1d);
         else if (strcmp(name, "length") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &length);
         else if (strcmp(name, "chirality") == 0) st = tn_parse_chirality(value, &n1, &n2);
         else if (strcmp(name, "r0") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &r0);
@@ -103,7 +101,6 @@ int cmd_fit_cl(int argc, char **argv)
         return cli_usage_error("fit-cl", "--sweep-a '%s' must be A1:A2:N with A1, A2 > 0 and N >= 2", sweep);
     if (!sweep && !(a > 0)) return cli_usage_error("fit-cl", "need --a (held fixed) or --sweep-a");
     if (!(tolerance > 0)) return cli_usage_error("fit-cl", "--tolerance must be positive");
-    (void)have_n0;
 
     tn_fit_options o;
     tn_fit_default_options(&o);

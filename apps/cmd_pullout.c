@@ -4,7 +4,6 @@
 #include "core/error.h"
 #include "core/util.h"
 #include "experiments/pullout.h"
-#include "ff/tpm_table.h"
 #include "io/lammps.h"
 #include "io/plot.h"
 #include "io/sample.h"
@@ -159,11 +158,8 @@ int cmd_pullout(int argc, char **argv)
     /* delta_h0: the equilibrium gap of two parallel tubes without CLs (tubular potential). */
     tn_tube_type type;
     if (tn_tube_type_init(&type, b.n1, b.n2) != TN_OK) return cli_fail("pullout");
-    tn_tpm_params tp = tn_tpm_default_params(type.radius);
-    tn_tpm_table table;
-    if (tn_tpm_table_load_or_build(&tp, NULL, &table, NULL, NULL, 0) != TN_OK) return cli_fail("pullout");
-    const double gap0 = table.h_eq - 2.0 * type.radius;
-    tn_tpm_table_free(&table);
+    double gap0;
+    if (cli_equilibrium_gap(type.radius, &gap0) != TN_OK) return cli_fail("pullout");
     b.gap = gap0;
 
     tn_system sys;
@@ -233,10 +229,7 @@ int cmd_pullout(int argc, char **argv)
     if (json) {
         cli_json j;
         cli_json_begin(&j);
-        cli_json_number(&j, "E_p_GPa", sum.stiffness);
-        cli_json_number(&j, "E_p_at_zero_GPa", sum.stiffness_at_zero);
-        cli_json_number(&j, "S_p_max_GPa", sum.max_stress);
-        cli_json_number(&j, "dz_max_A", sum.dz_at_max);
+        cli_json_pullout_summary(&j, &sum);
         cli_json_number(&j, "relaxed_gap_A", curve.relaxed_gap);
         cli_json_number(&j, "broken_fraction", sum.final_broken_fraction);
         cli_json_integer(&j, "crosslinks_centre", rep.crosslinks_centre);
@@ -250,8 +243,7 @@ int cmd_pullout(int argc, char **argv)
         if (png[0]) cli_json_string(&j, "png", png);
         cli_json_end(&j);
     } else {
-        printf("E_p = %.4g GPa (secant over the first %.3g A; slope at 0 from a quadratic fit over %.3g A: %.4g GPa)\n",
-               sum.stiffness, secant, fit_range, sum.stiffness_at_zero);
+        cli_print_pullout_stiffness(&sum, secant, fit_range);
         printf("S_p,max = %.4g GPa at dz_max = %.3f A; broken CLs of the central tube at dz = %.3g A: %.1f%%\n",
                sum.max_stress, sum.dz_at_max, po.distance, 100.0 * sum.final_broken_fraction);
         printf("relaxed gap %.4f A (delta_h0 = %.4f A without CLs); A_p = %.6g A^2; %.1f s; wrote %s%s%s\n",

@@ -155,7 +155,7 @@ tn_status tn_structure_analyze(tn_system *sys, const tn_structure_options *o, tn
         free(queue);
         free(point);
     }
-    double sum_nb = 0, sum_cos2 = 0, sum_len = 0, sum_tilt = 0, sum_d = 0;
+    double sum_nb = 0, sum_cos2 = 0, sum_len = 0, sum_tilt = 0;
     s->diameter_per_sqrt_nb = (2.0 * radius + o->gap) * sqrt(6.0 / (M_PI * sqrt(3.0)));
     for (int q = 0; q < ns; q++) {
         int i = nl.segment_node[q];
@@ -167,7 +167,6 @@ tn_status tn_structure_analyze(tn_system *sys, const tn_structure_options *o, tn
         s->strain[q] = sys->length0[i] > 0 ? len / sys->length0[i] - 1.0 : 0.0;
         s->tilt_deg[q] = acos(fmin(1.0, c)) * 180.0 / M_PI;
         sum_nb += s->bundle_size[q];
-        sum_d += tn_bundle_diameter(s, s->bundle_size[q]);
         sum_cos2 += len * c * c; /* HOF over segments, weighted by length */
         sum_len += len;
         sum_tilt += s->tilt_deg[q];
@@ -175,7 +174,6 @@ tn_status tn_structure_analyze(tn_system *sys, const tn_structure_options *o, tn
     s->mean_bundle_size = ns ? sum_nb / ns : 0;
     /* <D> = D(<N_B>): with it Table 3.2 is consistent (CN200: <N_B> 9.48 -> 7.6 nm for (26,0)) */
     s->mean_bundle_diameter = ns ? tn_bundle_diameter(s, s->mean_bundle_size) : 0;
-    (void)sum_d;
     s->mean_tilt_deg = ns ? sum_tilt / ns : 0;
     s->hof = sum_len > 0 ? 0.5 * (3.0 * sum_cos2 / sum_len - 1.0) : 0;
 

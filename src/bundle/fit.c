@@ -70,7 +70,8 @@ static void start_point(const tn_fit_options *o, const tn_pullout_targets *t, in
     static const double r0s[] = {1.0, 2.0, 2.8, 1.5, 2.5, 0.8, 2.2, 1.2};
     static const double gammas[] = {1.0, 4.0, 0.6, 15.0, 2.0, 8.0, 0.8, 3.0};
     int i = (k - 1) % 8;
-    double eps = 6.0 * t->S_max / fmax(o->model.n0, 1e-3) / fmax(cl->a, 0.1) * 0.49 * 1.3 / 6.4 * 2.0;
+    /* 12 eV at the high-density targets of Table 2.1 (S_p,max 6.4 GPa, n0 0.49 /A, a 1.3 /A) */
+    double eps = 12.0 * (t->S_max / 6.4) * (0.49 / fmax(o->model.n0, 1e-3)) * (1.3 / fmax(cl->a, 0.1));
     x[0] = log(fmin(fmax(eps, 0.5), 200.0)), x[1] = log(r0s[i]), x[2] = log(gammas[i]);
 }
 

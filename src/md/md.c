@@ -70,6 +70,33 @@ static tn_status check_forces(const tn_system *sys)
     return TN_OK;
 }
 
+/* Temperature and centre-of-mass velocity in one pass over the masses and momenta: without a drive
+ * (or md NULL) from the kinetic energy relative to the centre of mass over 3N - 3 degrees of freedom;
+ * with a drive the prescribed components are left out of the kinetic energy and the degrees of freedom
+ * (a moving clip layer is not heat). */
+static double temperature_and_drift(const tn_md *md, const tn_system *sys, double v_cm[3])
+{
+    double p[3], mass = tn_system_total_mass(sys), ke = tn_system_kinetic_energy(sys);
+    tn_system_momentum(sys, p);
+    for (int a = 0; a < 3; a++) v_cm[a] = mass > 0.0 ? p[a] / mass : 0.0;
+    if (!md || !md->drive || md->drive->n == 0) {
+        if (mass > 0.0) ke -= 0.5 * (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) / mass * TN_MVV2E;
+        return 2.0 * fmax(ke, 0.0) / (tn_degrees_of_freedom(sys) * TN_BOLTZMANN);
+    }
+    double driven = 0.0;
+    long n_driven = 0;
+    for (int m = 0; m < md->drive->n; m++) {
+        int i = md->drive->node[m];
+        for (int a = 0; a < 3; a++)
+            if (md->drive->axes[m] >> a & 1u) {
+                driven += 0.5 * sys->mass[i] * sys->vel[i][a] * sys->vel[i][a] * TN_MVV2E;
+                n_driven++;
+            }
+    }
+    double dof = 3.0 * sys->n_nodes - 3.0 - (double)n_driven;
+    return dof > 0 ? 2.0 * fmax(ke - driven, 0.0) / (dof * TN_BOLTZMANN) : 0.0;
+}
+
 tn_status tn_md_step(tn_md *md, tn_system *sys)
 {
     if (md->params.barostat_axes) md->request.virial = 1; /* the barostat reads the pressure every step */
@@ -112,14 +139,12 @@ tn_status tn_md_step(tn_md *md, tn_system *sys)
          * start or a hot spike cannot blow up the scaling. Only the velocities relative to the centre of
          * mass are scaled (the drift of the whole sample is not heat: scaling it would amplify round-off
          * momentum of a sample at rest exponentially). */
-        double t = tn_md_temperature(md, sys);
+        double v_cm[3], t = temperature_and_drift(md, sys, v_cm);
         if (t > 0.0) {
             double lambda2 = 1.0 + (dt / md->params.tau) * (md->params.target_temperature / t - 1.0);
             if (lambda2 < 0.25) lambda2 = 0.25;
             if (lambda2 > 4.0) lambda2 = 4.0;
-            double lambda = sqrt(lambda2), v_cm[3], mass = tn_system_total_mass(sys);
-            tn_system_momentum(sys, v_cm);
-            for (int a = 0; a < 3; a++) v_cm[a] = mass > 0.0 ? v_cm[a] / mass : 0.0;
+            double lambda = sqrt(lambda2);
 #pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_NODES)
             for (int i = 0; i < n; i++)
                 for (int a = 0; a < 3; a++) sys->vel[i][a] = v_cm[a] + lambda * (sys->vel[i][a] - v_cm[a]);
@@ -146,20 +171,8 @@ tn_status tn_md_step(tn_md *md, tn_system *sys)
 
 double tn_md_temperature(const tn_md *md, const tn_system *sys)
 {
-    if (!md->drive || md->drive->n == 0) return tn_temperature(sys);
-    /* prescribed components are not thermal: leave them out of the kinetic energy and the degrees of freedom */
-    double ke = tn_system_kinetic_energy(sys), driven = 0.0;
-    long n_driven = 0;
-    for (int m = 0; m < md->drive->n; m++) {
-        int i = md->drive->node[m];
-        for (int a = 0; a < 3; a++)
-            if (md->drive->axes[m] >> a & 1u) {
-                driven += 0.5 * sys->mass[i] * sys->vel[i][a] * sys->vel[i][a] * TN_MVV2E;
-                n_driven++;
-            }
-    }
-    double dof = 3.0 * sys->n_nodes - 3.0 - (double)n_driven;
-    return dof > 0 ? 2.0 * fmax(ke - driven, 0.0) / (dof * TN_BOLTZMANN) : 0.0;
+    double v_cm[3];
+    return temperature_and_drift(md, sys, v_cm);
 }
 
 void tn_pressure_diagonal(const tn_system *sys, const tn_forcefield *ff, double p[3])
@@ -217,11 +230,8 @@ double tn_degrees_of_freedom(const tn_system *sys)
 
 double tn_temperature(const tn_system *sys)
 {
-    /* kinetic energy relative to the centre of mass, over 3N - 3 degrees of freedom */
-    double p[3], mass = tn_system_total_mass(sys), ke = tn_system_kinetic_energy(sys);
-    tn_system_momentum(sys, p);
-    if (mass > 0.0) ke -= 0.5 * (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) / mass * TN_MVV2E;
-    return 2.0 * fmax(ke, 0.0) / (tn_degrees_of_freedom(sys) * TN_BOLTZMANN);
+    double v_cm[3];
+    return temperature_and_drift(NULL, sys, v_cm);
 }
 
 void tn_remove_momentum(tn_system *sys)
