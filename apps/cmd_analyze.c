@@ -72,42 +72,17 @@ static void plot_pdf(const char *csv, const char *png, const char *title, const 
         fprintf(stderr, "tubenet analyze: warning: no plot %s: %s\n", png, tn_last_error());
 }
 
-/* Top (x-y) and side (x-z) views: every segment a line coloured by N_B (gnuplot vectors). */
+/* Top (x-y) and side (x-z) views: every segment a line coloured by N_B. */
 static tn_status render(const tn_system *sys, const tn_structure *s, const char *prefix)
 {
-    char seg[1024], png[1024];
-    FILE *f = open_out(prefix, "_segments.dat", seg, sizeof seg);
-    if (!f) return TN_ERR_IO;
+    double *nb = malloc((size_t)(s->n_segments ? s->n_segments : 1) * sizeof *nb);
+    if (!nb) return tn_error(TN_ERR_NOMEM, "rendering");
     int max_nb = 1;
-    for (int q = 0; q < s->n_segments; q++) {
-        int i = s->segment_node[q];
-        double v[3];
-        for (int a = 0; a < 3; a++) v[a] = sys->pos[sys->next[i]][a] - sys->pos[i][a];
-        tn_box_min_image(&sys->box, v);
-        fprintf(f, "%.6g %.6g %.6g %.6g %.6g %.6g %d\n", sys->pos[i][0] / 10, sys->pos[i][1] / 10, sys->pos[i][2] / 10,
-                v[0] / 10, v[1] / 10, v[2] / 10, s->bundle_size[q]);
-        if (s->bundle_size[q] > max_nb) max_nb = s->bundle_size[q];
-    }
-    if (fclose(f) != 0) return tn_error(TN_ERR_IO, "%s: write failed", seg);
-    if (!tn_plot_available()) {
-        remove(seg);
-        return tn_error(TN_ERR_IO, "gnuplot is not installed: no rendering");
-    }
-    const char *views[2][4] = {{"_top.png", "1:2:4:5", "x (nm)", "y (nm)"}, {"_side.png", "1:3:4:6", "x (nm)", "z (nm)"}};
-    for (int v = 0; v < 2; v++) {
-        snprintf(png, sizeof png, "%s%s", prefix, views[v][0]);
-        FILE *gp = popen("gnuplot 1>&2", "w");
-        if (!gp) return tn_error(TN_ERR_IO, "cannot start gnuplot");
-        fprintf(gp, "set terminal pngcairo size 1000,1000 font \",11\"\nset output \"%s\"\nset size ratio -1\n", png);
-        fprintf(gp, "set xlabel \"%s\"\nset ylabel \"%s\"\nset cblabel \"N_B\"\nset cbrange [1:%d]\n", views[v][2],
-                views[v][3], max_nb);
-        fprintf(gp, "set palette defined (0 'blue', 1 'cyan', 2 'green', 3 'yellow', 4 'red')\nunset key\n");
-        fprintf(gp, "set title \"%s, segments coloured by local bundle size\"\n", v ? "side view" : "top view");
-        fprintf(gp, "plot \"%s\" using %s:7 with vectors nohead lw 1 lc palette\n", seg, views[v][1]);
-        if (pclose(gp) != 0) return tn_error(TN_ERR_IO, "%s: gnuplot failed", png);
-    }
-    remove(seg);
-    return TN_OK;
+    for (int q = 0; q < s->n_segments; q++) nb[q] = s->bundle_size[q], max_nb = s->bundle_size[q] > max_nb ? s->bundle_size[q] : max_nb;
+    tn_status st = tn_plot_segments(prefix, sys, s->n_segments, s->segment_node, nb, 1, max_nb > 1 ? max_nb : 2, "N_B",
+                                    "local bundle size");
+    free(nb);
+    return st;
 }
 
 int cmd_analyze(int argc, char **argv)

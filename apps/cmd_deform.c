@@ -3,11 +3,13 @@
 #include "core/constants.h"
 #include "core/error.h"
 #include "core/util.h"
+#include "analysis/percolation.h"
 #include "experiments/deform.h"
 #include "io/lammps.h"
 #include "io/plot.h"
 #include "io/sample.h"
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 static const char *deform_help =
@@ -28,19 +30,77 @@ static const char *deform_help =
     "  --eps-threshold E     percolating load-transfer network: segments with |eps| > E (default 0.001),\n"
     "                        connected along tubes or by intact CLs to both clip boundaries (Section 4.4)\n"
     "  --no-vdw --vdw-mode chain|segment --no-buckling   force-field choices (as md)\n"
+    "  --map-cell L          films: cell size of the film-plane maps (default 50nm; 0: no maps): local film\n"
+    "                        thickness h (highest z + R_T minus lowest z - R_T of the cell's nodes), local\n"
+    "                        Poisson coefficient nu = -(h - h0)/(h0 eps) with cells following the material,\n"
+    "                        and the top-surface relief (height, dominant wavelengths) of the deformable part\n"
+    "  --bundle-every-strain E  <N_B> recorded every E of strain (default 0.005)\n"
     "  --csv FILE            the curve (default deform.csv): strain, stress_MPa, stretch_eV, bend_eV, vdw_eV,\n"
-    "                        crosslink_eV, broken_fraction, time_ps, temperature_K, percolating_fraction;\n"
-    "                        PNG next to it\n"
-    "  --out FILE            the final sample   --dump FILE --dump-every-strain E (default 0.005)\n"
+    "                        crosslink_eV, broken_fraction, time_ps, temperature_K, percolating_fraction,\n"
+    "                        mean_bundle_size (nan between records), poisson, relief_height_nm; PNG plots\n"
+    "                        next to it: stress and f_b, energies, f_p and <N_B>\n"
+    "  --maps PREFIX         final maps and pictures (default: the CSV name without .csv): PREFIX_poisson.csv\n"
+    "                        and .png, PREFIX_height.csv and .png (top surface), renderings (top and side)\n"
+    "                        PREFIX_strain_*.png (by local strain), PREFIX_height_*.png (by height z),\n"
+    "                        PREFIX_network_*.png (only the percolating load-transfer network)\n"
+    "  --out FILE            the final sample   --dump FILE --dump-every-strain E (default 0.005); the dump\n"
+    "                        has the columns strain and network (1: segment in the load-transfer network)\n"
     "  --quiet   --json      modulus_GPa, strength_MPa, strain_at_strength, elastic_limit_strain,\n"
-    "                        broken_fraction, percolating_fraction (at S_max), cut_segments, area_nm2,\n"
-    "                        length_nm, wall_s\n";
+    "                        broken_fraction, percolating_fraction (at S_max), poisson_mean (at the end),\n"
+    "                        relief_height_nm, relief_wavelength_nm (along the axis), relief_wavelength_cross_nm,\n"
+    "                        relief_1d_fraction, mean_bundle_size_initial, mean_bundle_size_final,\n"
+    "                        cut_segments, area_nm2, length_nm, wall_s\n";
+
+/* Per segment (first node seg[q]) and per node (the segment starting there; the last node its previous):
+ * local strain L / L0 - 1 and the load-transfer network flag. */
+typedef struct {
+    int n;
+    int *seg;
+    double *seg_strain, *node_strain, *node_network;
+    unsigned char *network;
+} segment_fields;
+
+static void segment_fields_free(segment_fields *f)
+{
+    free(f->seg), free(f->seg_strain), free(f->node_strain), free(f->node_network), free(f->network);
+    memset(f, 0, sizeof *f);
+}
+
+static tn_status segment_fields_fill(segment_fields *f, const tn_system *sys, const tn_deform_curve *c, double eps_th)
+{
+    if (!f->seg) {
+        size_t n = (size_t)(sys->n_nodes ? sys->n_nodes : 1);
+        f->seg = malloc(n * sizeof *f->seg), f->seg_strain = malloc(n * sizeof *f->seg_strain);
+        f->node_strain = calloc(n, sizeof *f->node_strain), f->node_network = calloc(n, sizeof *f->node_network);
+        f->network = calloc(n, 1);
+        if (!f->seg || !f->seg_strain || !f->node_strain || !f->node_network || !f->network)
+            return tn_error(TN_ERR_NOMEM, "deform: segment fields");
+    }
+    double fp;
+    TN_TRY(tn_percolating_network(sys, c->loading_axis, c->center - 0.5 * c->length, c->center + 0.5 * c->length, eps_th, &fp,
+                                  f->network));
+    f->n = 0;
+    for (int i = 0; i < sys->n_nodes; i++) {
+        int j = sys->next[i];
+        if (j < 0) continue;
+        double d[3];
+        for (int a = 0; a < 3; a++) d[a] = sys->pos[j][a] - sys->pos[i][a];
+        tn_box_min_image(&sys->box, d);
+        double e = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) / sys->length0[i] - 1;
+        f->seg[f->n] = i, f->seg_strain[f->n++] = e;
+        f->node_strain[i] = e, f->node_network[i] = f->network[i];
+        if (sys->next[j] < 0) f->node_strain[j] = e, f->node_network[j] = f->network[i];
+    }
+    return TN_OK;
+}
 
 typedef struct {
     FILE *dump;
     long stride, count;
     int quiet;
-    double start, max_strain, last;
+    double start, max_strain, last, eps_th;
+    const tn_deform_curve *curve;
+    segment_fields fields;
     tn_status status;
 } deform_ctx;
 
@@ -48,7 +108,12 @@ static void on_point(void *v, const tn_system *sys, const tn_deform_point *p, do
 {
     deform_ctx *c = v;
     c->count++;
-    if (c->dump && c->count % c->stride == 0 && c->status == TN_OK) c->status = tn_lammps_dump_frame(c->dump, sys);
+    if (c->dump && c->count % c->stride == 0 && c->status == TN_OK) {
+        c->status = segment_fields_fill(&c->fields, sys, c->curve, c->eps_th);
+        const char *names[2] = {"strain", "network"};
+        const double *vals[2] = {c->fields.node_strain, c->fields.node_network};
+        if (c->status == TN_OK) c->status = tn_lammps_dump_frame_ex(c->dump, sys, 2, names, vals);
+    }
     if (c->quiet) return;
     double now = tn_wall_time();
     if (now - c->last < 2.0 && fraction < 1.0) return;
@@ -58,12 +123,103 @@ static void on_point(void *v, const tn_system *sys, const tn_deform_point *p, do
             fraction > 0 ? (now - c->start) * (1 - fraction) / fraction : 0.0);
 }
 
+typedef struct {
+    double poisson_mean;
+    int poisson_cells;
+    tn_relief relief;
+    int have_relief;
+} deform_maps;
+
+/* Final film-plane maps (CSV + PNG) and renderings by strain, height and network. */
+static tn_status write_maps(const char *prefix, const tn_system *sys, const tn_deform_curve *c, const tn_deform_options *o,
+                            segment_fields *fl, deform_maps *res)
+{
+    char path[1024], png[1024];
+    tn_status st = TN_OK;
+    res->poisson_mean = NAN, res->have_relief = 0;
+    if (c->have_map) {
+        const tn_surface_map *ref = &c->ref_map;
+        tn_surface_map cur = *ref, top;
+        const int cells = ref->n[0] * ref->n[1];
+        cur.top = malloc((size_t)cells * sizeof *cur.top), cur.bottom = malloc((size_t)cells * sizeof *cur.bottom);
+        cur.count = malloc((size_t)cells * sizeof *cur.count);
+        double *nu = malloc((size_t)cells * sizeof *nu);
+        const double strain = c->n ? c->points[c->n - 1].strain : 0;
+        if (!cur.top || !cur.bottom || !cur.count || !nu) st = tn_error(TN_ERR_NOMEM, "deform: maps");
+        if (st == TN_OK) st = tn_surface_map_fill(sys, &cur);
+        if (st == TN_OK) st = tn_poisson_map(ref, &cur, strain, o->map_min_nodes, nu, &res->poisson_mean, &res->poisson_cells);
+        FILE *f = NULL;
+        if (st == TN_OK) {
+            snprintf(path, sizeof path, "%s_poisson.csv", prefix);
+            if (!(f = fopen(path, "w"))) st = tn_error(TN_ERR_IO, "%s: cannot open for writing", path);
+        }
+        if (f) { /* cells at their undeformed centres (the material they hold) */
+            fprintf(f, "x0_nm,y0_nm,h0_nm,h_nm,poisson,nodes\n");
+            for (int iy = 0; iy < ref->n[1]; iy++)
+                for (int ix = 0; ix < ref->n[0]; ix++) {
+                    int k = ix + ref->n[0] * iy;
+                    fprintf(f, "%.6g,%.6g,%.6g,%.6g,%.6g,%d\n", (ref->lo[0] + (ix + 0.5) * ref->cell[0]) / 10,
+                            (ref->lo[1] + (iy + 0.5) * ref->cell[1]) / 10, tn_surface_thickness(ref, k, o->map_min_nodes) / 10,
+                            tn_surface_thickness(&cur, k, o->map_min_nodes) / 10, nu[k], cur.count[k]);
+                }
+            if (fclose(f) != 0) st = tn_error(TN_ERR_IO, "%s: write failed", path);
+            snprintf(png, sizeof png, "%s_poisson.png", prefix);
+            if (st == TN_OK && tn_plot_map_png(png, path, 1, 2, 5, "Local Poisson coefficient", "x0 (nm)", "y0 (nm)", "nu") != TN_OK)
+                fprintf(stderr, "tubenet deform: warning: no plot: %s\n", tn_last_error());
+        }
+        free(cur.top), free(cur.bottom), free(cur.count), free(nu);
+        if (st == TN_OK) st = tn_deform_surface_map(sys, c, o->map_cell, &top);
+        if (st == TN_OK) {
+            if (tn_surface_relief(&top, o->map_min_nodes, &res->relief) == TN_OK) res->have_relief = 1;
+            snprintf(path, sizeof path, "%s_height.csv", prefix);
+            if (!(f = fopen(path, "w"))) st = tn_error(TN_ERR_IO, "%s: cannot open for writing", path);
+            if (f) {
+                fprintf(f, "x_nm,y_nm,top_nm,bottom_nm,thickness_nm,nodes\n");
+                for (int iy = 0; iy < top.n[1]; iy++)
+                    for (int ix = 0; ix < top.n[0]; ix++) {
+                        int k = ix + top.n[0] * iy;
+                        int ok = top.count[k] >= o->map_min_nodes;
+                        fprintf(f, "%.6g,%.6g,%.6g,%.6g,%.6g,%d\n", (top.lo[0] + (ix + 0.5) * top.cell[0]) / 10,
+                                (top.lo[1] + (iy + 0.5) * top.cell[1]) / 10, ok ? top.top[k] / 10 : NAN,
+                                ok ? top.bottom[k] / 10 : NAN, tn_surface_thickness(&top, k, o->map_min_nodes) / 10, top.count[k]);
+                    }
+                if (fclose(f) != 0) st = tn_error(TN_ERR_IO, "%s: write failed", path);
+                snprintf(png, sizeof png, "%s_height.png", prefix);
+                if (st == TN_OK && tn_plot_map_png(png, path, 1, 2, 3, "Top surface height", "x (nm)", "y (nm)", "z (nm)") != TN_OK)
+                    fprintf(stderr, "tubenet deform: warning: no plot: %s\n", tn_last_error());
+            }
+            tn_surface_map_free(&top);
+        }
+    }
+    if (st == TN_OK) st = segment_fields_fill(fl, sys, c, o->eps_threshold);
+    if (st != TN_OK) return st;
+    /* renderings: by strain, by height, the network only (Figures 4.2, 4.6, 4.17, 4.32) */
+    double *v = malloc((size_t)(fl->n ? fl->n : 1) * sizeof *v);
+    if (!v) return tn_error(TN_ERR_NOMEM, "deform: renderings");
+    double emax = 0;
+    for (int q = 0; q < fl->n; q++) emax = fmax(emax, fabs(fl->seg_strain[q]));
+    emax = fmin(fmax(emax, 1e-4), 0.02);
+    snprintf(path, sizeof path, "%s_strain", prefix);
+    tn_status warn = tn_plot_segments(path, sys, fl->n, fl->seg, fl->seg_strain, -emax, emax, "strain", "local strain");
+    const int z = c->have_map ? c->ref_map.normal : 2;
+    for (int q = 0; q < fl->n && warn == TN_OK; q++) v[q] = sys->pos[fl->seg[q]][z] / 10;
+    snprintf(path, sizeof path, "%s_height", prefix);
+    if (warn == TN_OK) warn = tn_plot_segments(path, sys, fl->n, fl->seg, v, 0, 0, "height (nm)", "height");
+    for (int q = 0; q < fl->n && warn == TN_OK; q++) v[q] = fl->network[fl->seg[q]] ? fl->seg_strain[q] : NAN;
+    snprintf(path, sizeof path, "%s_network", prefix);
+    if (warn == TN_OK) warn = tn_plot_segments(path, sys, fl->n, fl->seg, v, -emax, emax, "strain", "strain, network only");
+    if (warn != TN_OK) fprintf(stderr, "tubenet deform: warning: no rendering: %s\n", tn_last_error());
+    free(v);
+    return TN_OK;
+}
+
 int cmd_deform(int argc, char **argv)
 {
     static const char *const flags[] = {"json", "help", "quiet", "tension", "compression", "affine", "no-vdw",
                                         "no-buckling", "file-masses", NULL};
     static const char *const valued[] = {"axis", "strain-rate", "max-strain", "clip", "temperature", "tau", "dt",
                                          "sample-strain", "fit", "eps-threshold", "vdw-mode", "csv", "out", "dump", "dump-every-strain",
+                                         "map-cell", "maps", "bundle-every-strain",
                                          CLI_SAMPLE_VALUED, NULL};
     tn_deform_options o = tn_deform_default_options();
     tn_md_params mp = tn_md_default_params();
@@ -71,7 +227,7 @@ int cmd_deform(int argc, char **argv)
     tn_ff_options ffo = tn_ff_default_options();
     cli_sample_options so;
     cli_sample_options_default(&so);
-    const char *sample = NULL, *csv = "deform.csv", *out = NULL, *dump_path = NULL;
+    const char *sample = NULL, *csv = "deform.csv", *out = NULL, *dump_path = NULL, *maps = NULL;
     double fit_lo = 0.001, fit_hi = 0.004, dump_every = 0.005;
     int json = 0, quiet = 0, tension = 0, compression = 0, have_dt = 0, no_vdw = 0;
     cli_args args;
@@ -119,6 +275,9 @@ int cmd_deform(int argc, char **argv)
         else if (strcmp(name, "out") == 0) out = value;
         else if (strcmp(name, "dump") == 0) dump_path = value;
         else if (strcmp(name, "dump-every-strain") == 0) st = cli_quantity(name, value, TN_DIM_NONE, &dump_every);
+        else if (strcmp(name, "map-cell") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &o.map_cell);
+        else if (strcmp(name, "bundle-every-strain") == 0) st = cli_quantity(name, value, TN_DIM_NONE, &o.structure_strain);
+        else if (strcmp(name, "maps") == 0) maps = value;
         else if (!cli_sample_option(&so, name, value, &st)) return cli_usage_error("deform", "unknown option --%s", name);
         if (st != TN_OK) return cli_fail("deform");
     }
@@ -138,6 +297,10 @@ int cmd_deform(int argc, char **argv)
         sys = loaded;
     }
     if (!have_dt) mp.dt = tn_md_recommended_dt(&sys);
+    if (sys.n_types > 0 && cli_equilibrium_gap(sys.types[0].radius, &o.structure_gap) != TN_OK) {
+        tn_system_destroy(&sys);
+        return cli_fail("deform");
+    }
     cli_forcefield cf;
     tn_md md;
     tn_deform_curve curve = {0};
@@ -147,7 +310,8 @@ int cmd_deform(int argc, char **argv)
     if (st == TN_OK && dump_path && !(dump = fopen(dump_path, "w")))
         st = tn_error(TN_ERR_IO, "%s: cannot open the dump for writing", dump_path);
     deform_ctx ctx = {.dump = dump, .stride = (long)fmax(1, round(dump_every / o.sample_strain)), .quiet = quiet,
-                      .start = tn_wall_time(), .max_strain = o.max_strain, .status = TN_OK};
+                      .start = tn_wall_time(), .max_strain = o.max_strain, .eps_th = o.eps_threshold, .curve = &curve,
+                      .status = TN_OK};
     if (st == TN_OK && !quiet)
         fprintf(stderr, "tubenet deform: %s along %c, %d nodes, %ld segments cut, strain rate %g /ns, T = %g K, dt = %g fs\n",
                 compression ? "compression" : "tension", 'x' + o.axis, sys.n_nodes, cut, o.strain_rate * 1e3,
@@ -164,7 +328,7 @@ int cmd_deform(int argc, char **argv)
         if (fclose(f) != 0) st = tn_error(TN_ERR_IO, "%s: write failed", csv);
     }
     if (st == TN_OK && out) st = tn_sample_write(out, &sys);
-    char png[1024] = "";
+    char png[1024] = "", prefix[1024];
     if (st == TN_OK) {
         cli_png_path(NULL, csv, png, sizeof png);
         tn_plot_series ser[2] = {{1, 2, "stress (MPa)", 0}, {1, 7, "broken CL fraction", 1}};
@@ -174,6 +338,21 @@ int cmd_deform(int argc, char **argv)
             png[0] = 0;
         }
     }
+    snprintf(prefix, sizeof prefix, "%s", maps ? maps : csv);
+    if (!maps && strlen(prefix) > 4 && strcmp(prefix + strlen(prefix) - 4, ".csv") == 0) prefix[strlen(prefix) - 4] = 0;
+    if (st == TN_OK && png[0]) { /* energies (Figures 4.5, 4.29); network and bundles (Figures 4.14, 4.23, 4.34) */
+        char p2[1100];
+        snprintf(p2, sizeof p2, "%s_energies.png", prefix);
+        tn_plot_series ser[4] = {{1, 3, "U_str", 0}, {1, 4, "U_bnd", 0}, {1, 5, "U_vdW", 0}, {1, 6, "U_CL", 0}};
+        if (tn_plot_csv_png(p2, csv, "Energies", "engineering strain", "energy (eV)", NULL, ser, 4) != TN_OK)
+            fprintf(stderr, "tubenet deform: warning: no plot: %s\n", tn_last_error());
+        snprintf(p2, sizeof p2, "%s_network.png", prefix);
+        tn_plot_series ser2[2] = {{1, 10, "percolating fraction f_p", 0}, {1, 11, "<N_B>", 1}};
+        if (tn_plot_csv_png(p2, csv, "Load-transfer network and bundles", "engineering strain", "f_p", "<N_B>", ser2, 2) != TN_OK)
+            fprintf(stderr, "tubenet deform: warning: no plot: %s\n", tn_last_error());
+    }
+    deform_maps dm = {.poisson_mean = NAN};
+    if (st == TN_OK) st = write_maps(prefix, &sys, &curve, &o, &ctx.fields, &dm);
     if (st == TN_OK) {
         double wall = tn_wall_time() - ctx.start;
         if (json) {
@@ -185,6 +364,15 @@ int cmd_deform(int argc, char **argv)
             cli_json_number(&j, "elastic_limit_strain", s.elastic_limit);
             cli_json_number(&j, "broken_fraction", s.broken_fraction);
             cli_json_number(&j, "percolating_fraction", s.percolating_fraction);
+            cli_json_number(&j, "poisson_mean", dm.poisson_mean);
+            if (dm.have_relief) {
+                cli_json_number(&j, "relief_height_nm", dm.relief.height / 10);
+                cli_json_number(&j, "relief_wavelength_nm", dm.relief.wavelength[curve.ref_map.axis[0] == o.axis ? 0 : 1] / 10);
+                cli_json_number(&j, "relief_wavelength_cross_nm", dm.relief.wavelength[curve.ref_map.axis[0] == o.axis ? 1 : 0] / 10);
+                cli_json_number(&j, "relief_1d_fraction", dm.relief.one_d_fraction);
+            }
+            cli_json_number(&j, "mean_bundle_size_initial", curve.n ? curve.points[0].mean_bundle_size : NAN);
+            cli_json_number(&j, "mean_bundle_size_final", curve.n ? curve.points[curve.n - 1].mean_bundle_size : NAN);
             cli_json_integer(&j, "cut_segments", cut);
             cli_json_number(&j, "area_nm2", curve.area / 100);
             cli_json_number(&j, "length_nm", curve.length0 / 10);
@@ -197,11 +385,19 @@ int cmd_deform(int argc, char **argv)
                    "percolating network %.3f%% of the mass at S_max\n",
                    s.modulus, fit_lo, fit_hi, s.strength * 1e3, s.strain_at_strength, s.elastic_limit,
                    100 * s.broken_fraction, 100 * s.percolating_fraction);
-            printf("%ld segments cut, A = %.4g nm^2, L_D0 = %.4g nm, %.1f s; wrote %s%s%s\n", cut, curve.area / 100,
-                   curve.length0 / 10, wall, csv, png[0] ? " and " : "", png);
+            if (curve.n)
+                printf("<N_B> %.3f -> %.3f", curve.points[0].mean_bundle_size, curve.points[curve.n - 1].mean_bundle_size);
+            if (isfinite(dm.poisson_mean)) printf(", mean Poisson coefficient %.3f (%d cells)", dm.poisson_mean, dm.poisson_cells);
+            if (dm.have_relief)
+                printf(", relief height %.4g nm, dominant wavelength %.4g nm along the axis, %.4g nm across (1-D part %.2f)",
+                       dm.relief.height / 10, dm.relief.wavelength[curve.ref_map.axis[0] == o.axis ? 0 : 1] / 10,
+                       dm.relief.wavelength[curve.ref_map.axis[0] == o.axis ? 1 : 0] / 10, dm.relief.one_d_fraction);
+            printf("\n%ld segments cut, A = %.4g nm^2, L_D0 = %.4g nm, %.1f s; wrote %s%s%s, maps and pictures %s_*\n", cut,
+                   curve.area / 100, curve.length0 / 10, wall, csv, png[0] ? " and " : "", png, prefix);
         }
     }
     if (dump) fclose(dump);
+    segment_fields_free(&ctx.fields);
     tn_deform_curve_destroy(&curve);
     cli_forcefield_destroy(&cf);
     tn_system_destroy(&sys);

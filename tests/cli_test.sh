@@ -246,7 +246,7 @@ deform)
           --temperature 1K --affine --csv "$W/t.csv" --json --quiet) || fail "deform exit: $out"
     echo "$out" | grep -q '"cut_segments": 7' || fail "one cut per ring: $out"
     awk -v e="$(echo "$out" | json_get modulus_GPa)" 'BEGIN { exit !(e > 250 && e < 360) }' || fail "modulus: $out"
-    [ "$(head -1 "$W/t.csv")" = "strain,stress_MPa,stretch_eV,bend_eV,vdw_eV,crosslink_eV,broken_fraction,time_ps,temperature_K,percolating_fraction" ] \
+    [ "$(head -1 "$W/t.csv")" = "strain,stress_MPa,stretch_eV,bend_eV,vdw_eV,crosslink_eV,broken_fraction,time_ps,temperature_K,percolating_fraction,mean_bundle_size,poisson,relief_height_nm" ] \
         || fail "csv header"
     close "$(echo "$out" | json_get percolating_fraction)" 1 1e-9 || fail "all seven stretched tubes percolate: $out"
     [ "$(echo "$out" | wc -l)" -eq 1 ] && echo "$out" | grep -q '^{.*}$' || fail "--json must print exactly one JSON line: $out"
@@ -256,6 +256,29 @@ deform)
     "$TN" deform "$W/b.sample" --axis z 2> "$W/err"; [ $? -eq 2 ] || fail "missing --tension/--compression must be a usage error"
     "$TN" deform "$W/b.sample" --tension --axis z --clip 7nm 2> "$W/err" && fail "clip layers longer than the sample accepted"
     grep -q "shorter than two clip layers" "$W/err" || fail "message: $(cat "$W/err")"
+    # the seven tubes are one bundle: <N_B> = 7 recorded at the start and the end (nan in between)
+    awk -F, 'NR == 2 { a = $11 } END { b = $11 } END { exit !(a == 7 && b == 7) }' "$W/t.csv" || fail "<N_B> column"
+    awk -F, 'NR == 3 { exit !($11 == "nan") }' "$W/t.csv" || fail "<N_B> between records must be nan"
+    # a small film (pistons as at assembly, then free): compression with film-plane maps and renderings
+    "$TN" build film --chirality 26,0 --box 80nm,60nm,12nm --density 0.1g/cm3 --length 40nm --seed 2 \
+        --out "$W/f0.sample" > /dev/null || fail "film build"
+    "$TN" crosslink "$W/f0.sample" --density 0.05/nm --tolerance 2A --out "$W/f1.sample" > /dev/null || fail "film CLs"
+    "$TN" md "$W/f1.sample" --temp 30K --init-temp 30K --run 400 --out "$W/f2.sample" --quiet > /dev/null || fail "film md"
+    out=$("$TN" deform "$W/f2.sample" --compression --affine --clip 10nm --strain-rate 10/ns --max-strain 0.01 \
+          --map-cell 10nm --csv "$W/fc.csv" --json --quiet) || fail "film compression: $out"
+    for k in poisson_mean relief_height_nm relief_wavelength_nm relief_1d_fraction mean_bundle_size_final; do
+        v=$(echo "$out" | json_get $k)
+        awk -v v="$v" 'BEGIN { exit !(v == v + 0 && v > -100 && v < 1000) }' || fail "$k = '$v': $out"
+    done
+    awk -v h="$(echo "$out" | json_get relief_height_nm)" 'BEGIN { exit !(h > 0 && h < 30) }' || fail "relief: $out"
+    for f in fc_poisson.csv fc_height.csv; do [ -s "$W/$f" ] || fail "missing $f"; done
+    # 6 x 6 cells of 10 nm over the 60 nm deformable part x 60 nm (header + 36 rows)
+    [ "$(wc -l < "$W/fc_height.csv")" -eq 37 ] || fail "height map rows: $(wc -l < "$W/fc_height.csv")"
+    if command -v gnuplot > /dev/null; then
+        for f in fc_poisson.png fc_height.png fc_strain_top.png fc_height_side.png fc_network_top.png fc_energies.png; do
+            [ -s "$W/$f" ] || fail "missing $f"
+        done
+    fi
     ;;
 assembly)
     # Scaled-down Figure 3.5: fibres of 30 nm (10,10) tubes in a 40 nm box at 0.1 g/cm3, cones of 3 and 45

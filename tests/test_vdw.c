@@ -474,12 +474,43 @@ static void test_continuity(void)
     CHECK(fdev < 1e-3, "spurious axial force ripple %.2e eV/A", fdev);
 }
 
+/* A tube end pressed against the side of another tube near that tube's end (found in a 10,000 K
+ * self-assembly: the chain form gave -1.6e5 eV, U_ST drops the overlap zone while the end deficit
+ * subtracted u_inf there). The geometry of the failing film pair, scaled to (10,10), with the end slid
+ * along its axis into the overlap: the chain form must equal the segment-segment form (the fallback)
+ * and stay repulsive. */
+static void test_end_against_side(void)
+{
+    const double R = table.params.radius, scale = 2 * R * 0.992 / 20.2;
+    const double s_nodes[2][3] = {{0, 0, 0}, {-0.2214, 20.1154, 0.2940}};
+    const double e_off[3] = {9.6907 * scale, 7.3299 * scale, -16.1367 * scale}, dir[3] = {-0.75834, 0.62972, -0.16844};
+    double worst = 0, lowest = INFINITY;
+    for (int k = 0; k <= 8; k++) {
+        double slide = -0.25 * k, b[2][3];
+        for (int a = 0; a < 3; a++) {
+            b[0][a] = s_nodes[1][a] + e_off[a] + slide * dir[a];
+            b[1][a] = b[0][a] + 20.0 * dir[a];
+        }
+        const double zero[3] = {0, 0, 0};
+        mode = TN_VDW_SEGMENT_CHAIN;
+        double uc = shifted_energy(s_nodes, 2, (const double(*)[3])b, 2, zero, NULL, zero);
+        mode = TN_VDW_SEGMENT_SEGMENT;
+        double us = shifted_energy(s_nodes, 2, (const double(*)[3])b, 2, zero, NULL, zero);
+        worst = fmax(worst, fabs(uc - us) / fmax(1.0, fabs(us)));
+        lowest = fmin(lowest, uc);
+    }
+    mode = TN_VDW_SEGMENT_CHAIN;
+    CHECK(worst < 1e-9, "end against a side: chain and segment forms differ by %g (relative)", worst);
+    CHECK(lowest > -0.5, "end against a side: chain energy down to %g eV (must stay repulsive or weak)", lowest);
+}
+
 int main(int argc, char **argv)
 {
     int full = argc > 1 && strcmp(argv[1], "full") == 0;
     load_table(!full);
     test_chain_forces();
     test_chain_invariants();
+    test_end_against_side();
     for (int m = 0; m < 2; m++) {
         mode = m ? TN_VDW_SEGMENT_SEGMENT : TN_VDW_SEGMENT_CHAIN;
         test_fd_and_balance();

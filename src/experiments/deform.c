@@ -1,5 +1,6 @@
 #include "experiments/deform.h"
 #include "analysis/percolation.h"
+#include "analysis/structure.h"
 #include "core/constants.h"
 #include "core/error.h"
 #include "core/util.h"
@@ -11,12 +12,14 @@
 tn_deform_options tn_deform_default_options(void)
 {
     return (tn_deform_options){.axis = 0, .compression = 0, .affine = 0, .strain_rate = 2.5e-5, .max_strain = 0.05,
-                               .clip = 500.0, .sample_strain = 1e-4, .eps_threshold = 1e-3};
+                               .clip = 500.0, .sample_strain = 1e-4, .eps_threshold = 1e-3,
+                               .map_cell = 500.0, .map_min_nodes = 3, .structure_gap = 0.0, .structure_strain = 0.005};
 }
 
 void tn_deform_curve_destroy(tn_deform_curve *c)
 {
     free(c->points);
+    if (c->have_map) tn_surface_map_free(&c->ref_map);
     memset(c, 0, sizeof *c);
 }
 
@@ -140,6 +143,71 @@ static double broken_fraction(const tn_system *sys)
     return sys->crosslinks.n ? (double)sys->crosslinks.n_broken / sys->crosslinks.n : 0.0;
 }
 
+/* The film normal: the non-periodic axis other than the loading axis (-1 for a fibre or a bulk sample). */
+static int film_normal(const tn_system *sys, int ax)
+{
+    int normal = -1;
+    for (int a = 2; a >= 0; a--)
+        if (a != ax && !sys->box.periodic[a]) normal = normal < 0 ? a : normal;
+    return normal;
+}
+
+/* In-plane region of the deformable part: the loading axis between the clip layers, the other in-plane
+ * axis over the box (periodic) or the node extent. */
+static void map_region(const tn_system *sys, const tn_deform_curve *c, int normal, double lo[2], double hi[2])
+{
+    int axes[2] = {normal == 0 ? 1 : 0, normal == 2 ? 1 : 2};
+    for (int d = 0; d < 2; d++) {
+        const int a = axes[d];
+        if (a == c->loading_axis) {
+            lo[d] = c->center - 0.5 * c->length, hi[d] = c->center + 0.5 * c->length;
+        } else if (sys->box.periodic[a]) {
+            lo[d] = sys->box.lo[a], hi[d] = sys->box.hi[a];
+        } else {
+            lo[d] = INFINITY, hi[d] = -INFINITY;
+            for (int i = 0; i < sys->n_nodes; i++) lo[d] = fmin(lo[d], sys->pos[i][a]), hi[d] = fmax(hi[d], sys->pos[i][a]);
+        }
+    }
+}
+
+tn_status tn_deform_surface_map(const tn_system *sys, const tn_deform_curve *c, double cell, tn_surface_map *m)
+{
+    if (!c->have_map) return tn_error(TN_ERR_INPUT, "deform: no film-plane map (the sample is not a film)");
+    double lo[2], hi[2];
+    map_region(sys, c, c->ref_map.normal, lo, hi);
+    return tn_surface_map_assign(sys, c->ref_map.normal, lo, hi, cell, m);
+}
+
+/* <N_B>, mean Poisson coefficient and relief height of the current state into p. */
+static tn_status record_structure(tn_system *sys, const tn_deform_options *o, tn_deform_curve *c, tn_surface_map *cur,
+                                  int with_bundles, tn_deform_point *p)
+{
+    p->mean_bundle_size = p->poisson = p->relief_height = NAN;
+    if (with_bundles && o->structure_gap > 0) {
+        tn_structure_options so;
+        tn_structure_default_options(&so, o->structure_gap);
+        tn_structure s;
+        memset(&s, 0, sizeof s);
+        TN_TRY(tn_structure_analyze(sys, &so, &s));
+        p->mean_bundle_size = s.mean_bundle_size;
+        tn_structure_free(&s);
+    }
+    if (!c->have_map) return TN_OK;
+    TN_TRY(tn_surface_map_fill(sys, cur));
+    double *nu = malloc((size_t)(cur->n[0] * cur->n[1]) * sizeof *nu);
+    if (!nu) return tn_error(TN_ERR_NOMEM, "deform: Poisson map");
+    tn_status st = p->strain != 0 ? tn_poisson_map(&c->ref_map, cur, p->strain, o->map_min_nodes, nu, &p->poisson, NULL) : TN_OK;
+    free(nu);
+    tn_surface_map euler;
+    if (st == TN_OK) st = tn_deform_surface_map(sys, c, o->map_cell, &euler);
+    if (st == TN_OK) {
+        tn_relief r;
+        if (tn_surface_relief(&euler, o->map_min_nodes, &r) == TN_OK) p->relief_height = r.height;
+        tn_surface_map_free(&euler);
+    }
+    return st;
+}
+
 tn_status tn_deform_run(tn_system *sys, tn_md *md, const tn_deform_options *o, tn_deform_curve *curve,
                         tn_deform_progress progress, void *ctx)
 {
@@ -162,10 +230,29 @@ tn_status tn_deform_run(tn_system *sys, tn_md *md, const tn_deform_options *o, t
     curve->area = 1.0;
     for (int a = 0; a < 3; a++)
         if (a != ax) curve->area *= sys->box.periodic[a] ? sys->box.length[a] : ext[a][1] - ext[a][0] + 2 * radius;
-    curve->length0 = L0;
+    curve->length0 = L0, curve->length = L0, curve->center = 0.5 * (lo + hi), curve->loading_axis = ax;
+    const int normal = o->map_cell > 0 ? film_normal(sys, ax) : -1;
+    tn_surface_map cur;
+    memset(&cur, 0, sizeof cur);
+    if (normal >= 0) {
+        double mlo[2], mhi[2];
+        map_region(sys, curve, normal, mlo, mhi);
+        TN_TRY(tn_surface_map_assign(sys, normal, mlo, mhi, o->map_cell, &curve->ref_map));
+        curve->have_map = 1;
+        cur = curve->ref_map; /* same cells, own surfaces */
+        const size_t cells = (size_t)cur.n[0] * cur.n[1];
+        cur.top = malloc(cells * sizeof *cur.top), cur.bottom = malloc(cells * sizeof *cur.bottom);
+        cur.count = malloc(cells * sizeof *cur.count);
+        if (!cur.top || !cur.bottom || !cur.count) {
+            free(cur.top), free(cur.bottom), free(cur.count);
+            return tn_error(TN_ERR_NOMEM, "deform: film-plane map");
+        }
+    }
+    const long structure_every = (long)fmax(1.0, round(o->structure_strain / o->sample_strain));
     int *left = malloc((size_t)sys->n_nodes * sizeof(int) + 1), *right = malloc((size_t)sys->n_nodes * sizeof(int) + 1);
     if (!left || !right) {
         free(left), free(right);
+        if (curve->have_map) free(cur.top), free(cur.bottom), free(cur.count);
         return tn_error(TN_ERR_NOMEM, "deform: clip layers");
     }
     int nl = 0, nr = 0;
@@ -204,6 +291,7 @@ tn_status tn_deform_run(tn_system *sys, tn_md *md, const tn_deform_options *o, t
         for (int k = 0; k < TN_TERM_KIND_COUNT; k++) pt.energy[k] = md->ff->energy[k];
         pt.broken_fraction = broken_fraction(sys), pt.time = sys->time, pt.temperature = tn_md_temperature(md, sys);
         st = tn_percolating_network(sys, ax, xc - 0.5 * ld, xc + 0.5 * ld, o->eps_threshold, &pt.percolating_fraction, NULL);
+        if (st == TN_OK) st = record_structure(sys, o, curve, &cur, 1, &pt);
         if (st == TN_OK) st = tn_reserve((void **)&curve->points, &curve->cap, 1, sizeof *curve->points, "deform curve");
         if (st == TN_OK) curve->points[curve->n++] = pt;
     }
@@ -226,6 +314,8 @@ tn_status tn_deform_run(tn_system *sys, tn_md *md, const tn_deform_options *o, t
         for (int k = 0; k < TN_TERM_KIND_COUNT; k++) pt.energy[k] = md->ff->energy[k];
         pt.broken_fraction = broken_fraction(sys), pt.time = sys->time, pt.temperature = tn_md_temperature(md, sys);
         st = tn_percolating_network(sys, ax, xc - 0.5 * ld, xc + 0.5 * ld, o->eps_threshold, &pt.percolating_fraction, NULL);
+        curve->length = ld;
+        if (st == TN_OK) st = record_structure(sys, o, curve, &cur, q % structure_every == 0 || q == n_points, &pt);
         if (st == TN_OK)
             st = tn_reserve((void **)&curve->points, &curve->cap, (size_t)curve->n + 1, sizeof *curve->points, "deform curve");
         if (st == TN_OK) curve->points[curve->n++] = pt;
@@ -234,6 +324,7 @@ tn_status tn_deform_run(tn_system *sys, tn_md *md, const tn_deform_options *o, t
     md->drive = NULL;
     tn_md_drive_destroy(&drive);
     free(left), free(right);
+    if (curve->have_map) free(cur.top), free(cur.bottom), free(cur.count);
     return st;
 }
 
@@ -302,11 +393,12 @@ tn_status tn_deform_analyze(const tn_deform_curve *c, double fit_lo, double fit_
 void tn_deform_csv(FILE *out, const tn_deform_curve *c)
 {
     fprintf(out, "strain,stress_MPa,stretch_eV,bend_eV,vdw_eV,crosslink_eV,broken_fraction,time_ps,temperature_K,"
-                 "percolating_fraction\n");
+                 "percolating_fraction,mean_bundle_size,poisson,relief_height_nm\n");
     for (int i = 0; i < c->n; i++) {
         const tn_deform_point *p = &c->points[i];
-        fprintf(out, "%.7g,%.8g,%.10g,%.10g,%.10g,%.10g,%.7g,%.6f,%.6g,%.6g\n", p->strain, p->stress * 1e3,
+        fprintf(out, "%.7g,%.8g,%.10g,%.10g,%.10g,%.10g,%.7g,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g\n", p->strain, p->stress * 1e3,
                 p->energy[TN_TERM_STRETCH], p->energy[TN_TERM_BEND], p->energy[TN_TERM_VDW], p->energy[TN_TERM_CROSSLINK],
-                p->broken_fraction, p->time, p->temperature, p->percolating_fraction);
+                p->broken_fraction, p->time, p->temperature, p->percolating_fraction, p->mean_bundle_size, p->poisson,
+                p->relief_height / 10);
     }
 }

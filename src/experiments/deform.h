@@ -7,6 +7,7 @@
  * clip layers (tension positive). */
 #ifndef TN_EXPERIMENTS_DEFORM_H
 #define TN_EXPERIMENTS_DEFORM_H
+#include "analysis/surface.h"
 #include "md/md.h"
 #include <stdio.h>
 
@@ -24,6 +25,10 @@ typedef struct {
     double clip;            /* clip-layer width [A] (50 nm) */
     double sample_strain;   /* spacing of the curve points in strain; forces averaged in between */
     double eps_threshold;   /* percolating network: segments with |eps| > this (0.001, Section 4.4) */
+    double map_cell;        /* film-plane maps (Poisson coefficient, relief): cell size [A] (50 nm); 0: none */
+    int map_min_nodes;      /* cells with fewer nodes are left out of the maps (3) */
+    double structure_gap;   /* > 0: <N_B> recorded with this equilibrium gap [A] (tn_structure) */
+    double structure_strain; /* spacing in strain of the <N_B> records (0.005) */
 } tn_deform_options;
 
 tn_deform_options tn_deform_default_options(void);
@@ -33,6 +38,9 @@ typedef struct {
     double energy[TN_TERM_KIND_COUNT];
     double broken_fraction, time, temperature;
     double percolating_fraction; /* f_p: mass fraction of the percolating load-transfer network */
+    double mean_bundle_size;     /* <N_B> (NAN between the structure records) */
+    double poisson;              /* mean local Poisson coefficient of the film-plane cells (NAN: no map) */
+    double relief_height;        /* maximum relief height of the top surface [A] (NAN: no map) */
 } tn_deform_point;
 
 typedef struct {
@@ -42,6 +50,11 @@ typedef struct {
     double area;               /* A normal to the axis [A^2] */
     double length0;            /* L_D0 [A] */
     int clip_nodes[2];
+    int loading_axis;
+    double center;             /* middle of the deformable part along the axis [A] */
+    double length;             /* L_D at the last point [A] */
+    int have_map;              /* film: ref_map holds the undeformed cells (normal = the film normal) */
+    tn_surface_map ref_map;    /* Lagrangian map of the undeformed deformable part */
 } tn_deform_curve;
 
 void tn_deform_curve_destroy(tn_deform_curve *c);
@@ -60,6 +73,9 @@ typedef struct {
     double broken_fraction;    /* at the end */
     double percolating_fraction; /* f_p at the curve point nearest the strength */
 } tn_deform_summary;
+
+/* Eulerian map of the top surface of the current deformable part (cells of o->map_cell). */
+tn_status tn_deform_surface_map(const tn_system *sys, const tn_deform_curve *c, double cell, tn_surface_map *m);
 
 tn_status tn_deform_analyze(const tn_deform_curve *c, double fit_lo, double fit_hi, tn_deform_summary *s);
 void tn_deform_csv(FILE *out, const tn_deform_curve *c);

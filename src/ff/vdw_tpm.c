@@ -154,6 +154,17 @@ static double line_segment_distance(const double p[3], const double m[3], const 
 }
 
 /* Segment-segment term of s against one member, halved for the two visits (spec 3.8). */
+/* Distance of point p to the segment (r1, r2). */
+static double point_segment_distance(const double p[3], const double r1[3], const double r2[3])
+{
+    double e[3], d[3];
+    for (int a = 0; a < 3; a++) e[a] = r2[a] - r1[a], d[a] = p[a] - r1[a];
+    double ee = dot3(e, e), t = ee > 0 ? dot3(d, e) / ee : 0.0;
+    t = t < 0 ? 0 : t > 1 ? 1 : t;
+    for (int a = 0; a < 3; a++) d[a] -= t * e[a];
+    return sqrt(dot3(d, d));
+}
+
 static double visit_segment_pair(const visit_ctx *c, thread_acc *acc, int i1, int i2, const double r1[3],
                                  const double r2[3], const double cs[3], const member *m)
 {
@@ -246,6 +257,12 @@ static double visit_chain(const visit_ctx *c, thread_acc *acc, int i1, int i2, c
             /* end a sits at Q_c - D_a M, end b at Q_c + D_b M (3.7.6) */
             double behind_a = -(along + sqrt(dot3(va, va))), behind_b = along - sqrt(dot3(vb, vb));
             if ((sys->prev[node[0]] < 0 && behind_a > 0.0) || (sys->next[node[nc]] < 0 && behind_b > 0.0)) buckled = 1;
+            /* Also when a tube end itself is that close to s: U_ST drops the overlap zone but the deficit
+             * of the end still subtracts u_inf there, so an end pressed against the side of s had an
+             * energy of -1.6e5 eV (a 10,000 K film blew up; tests/test_vdw.c). */
+            if ((sys->prev[node[0]] < 0 && point_segment_distance(q[0], r1, r2) < 2.0 * R + TPM_T_JUNCTION_GAP) ||
+                (sys->next[node[nc]] < 0 && point_segment_distance(q[nc], r1, r2) < 2.0 * R + TPM_T_JUNCTION_GAP))
+                buckled = 1;
         }
     }
     if (buckled) {

@@ -2,6 +2,7 @@
 #ifndef TN_IO_PLOT_H
 #define TN_IO_PLOT_H
 #include "tubenet/tubenet.h"
+struct tn_system;
 
 typedef struct {
     int xcol, ycol;      /* 1-based CSV columns */
@@ -16,4 +17,16 @@ int tn_plot_available(void);
  * missing or fails (the CSV is the result; the plot is a view of it). */
 tn_status tn_plot_csv_png(const char *png, const char *csv, const char *title, const char *xlabel, const char *ylabel,
                           const char *y2label, const tn_plot_series *series, int n_series);
+
+/* Top (x-y) and side (x-z) renderings PREFIX_top.png, PREFIX_side.png: the segment starting at node
+ * seg_node[q] drawn as a line coloured by value[q] on a blue-red palette over [lo, hi] (lo >= hi: the
+ * range of the values); segments with a NAN value are blanked (e.g. all but the load-transfer network).
+ * what: the caption ("local strain"), label: the colour-bar label. */
+tn_status tn_plot_segments(const char *prefix, const struct tn_system *sys, int n, const int *seg_node,
+                           const double *value, double lo, double hi, const char *label, const char *what);
+
+/* Heat map PNG of a CSV with the cell centres in columns xcol, ycol and the value in vcol (header row
+ * skipped; empty cells as nan are left white). */
+tn_status tn_plot_map_png(const char *png, const char *csv, int xcol, int ycol, int vcol, const char *title,
+                          const char *xlabel, const char *ylabel, const char *cblabel);
 #endif

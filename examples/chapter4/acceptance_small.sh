@@ -1,0 +1,85 @@
+#!/usr/bin/env bash
+# Scaled-down acceptance runs of Chapter 4 (issue 7): (26,0) films 200 nm x 200 nm x 40 nm at 0.1 g/cm3
+# (the dissertation's are 2.5 um wide), PL_2 cross-links, S-S bond model, tension at 30 K with the
+# modified (affine) approach, clip layers of 25 nm.
+#   1. strain-rate independence: one relaxed CN100 sample (0.5 /nm) stretched at 1 /ns and 0.5 /ns;
+#   2. pristine vs cross-linked (CN100 with no CLs, same relaxation);
+#   3. dispersed vs continuous network at equal L_T = 100 nm and n_CL = 0.2 /nm;
+#   4. length effect at n_CL = 0.5 /nm: L_T = 60, 100, 150 nm.
+# Writes OUT/results.csv (label, L_T_nm, n_CL_per_nm, N_B, E_GPa, S_max_MPa, eps_max, f_b, f_p) and
+# OUT/scaling.csv for `tubenet fit-scaling`. About 40-60 minutes on one core of a 2-core laptop.
+# Usage: examples/chapter4/acceptance_small.sh [OUT (default results/chapter4_small)] [threads (default 1)]
+set -euo pipefail
+here=$(cd "$(dirname "$0")/../.." && pwd)
+tn=${TUBENET:-$here/build/tubenet}
+out=${1:-results/chapter4_small}
+export OMP_NUM_THREADS=${2:-1}
+mkdir -p "$out"
+cd "$out"
+box=200nm,200nm,40nm
+H=40nm
+log() { printf '[%s] %s\n' "$(date +%H:%M:%S)" "$*" >&2; }
+json_field() { sed -n "s/.*\"$2\": *\([^,}]*\).*/\1/p" "$1" | tr -d '"'; }
+
+# assemble NAME L_T: build, 100 ps at 10,000 K between pistons, 50 ps at 300 K (Section 3.2, Figure 3.6)
+assemble() {
+    local name=$1 len=$2
+    [ -f "$name.assembled.sample" ] && return 0
+    log "$name: build ($len tubes) and self-assembly"
+    "$tn" build film --chirality 26,0 --box $box --density 0.1g/cm3 --length "$len" --seed 5 --out "$name.initial.sample" --json > "$name.build.json"
+    "$tn" md "$name.initial.sample" --init-temp 10000K --temp 10000K --run 20000 --pistons 0,$H --seed 5 \
+        --checkpoint "$name.anneal.ckpt" --resume --out "$name.annealed.sample" --quiet --json > "$name.anneal.json"
+    "$tn" md "$name.annealed.sample" --temp 300K --run 10000 --pistons 0,$H --out "$name.assembled.sample" --quiet --json > "$name.relax.json"
+}
+
+# prepare NAME SAMPLE DENSITY: CLs (or none), 100 ps at 300 K and zero in-plane pressure, 50 ps at 30 K
+prepare() {
+    local name=$1 in=$2 dens=$3
+    [ -f "$name.ready.sample" ] && return 0
+    log "$name: cross-links ($dens) and relaxation"
+    if [ "$dens" = none ]; then cp "$in" "$name.cl.sample"
+    else "$tn" crosslink "$in" --preset PL_2 --density "$dens" --tolerance 1A --seed 3 --out "$name.cl.sample" --json > "$name.cl.json"; fi
+    "$tn" md "$name.cl.sample" --temp 300K --barostat xy --run 20000 --out "$name.relaxed.sample" --quiet --json > "$name.relaxcl.json"
+    "$tn" md "$name.relaxed.sample" --temp 30K --barostat xy --run 10000 --out "$name.ready.sample" --quiet --json > "$name.cool.json"
+}
+
+# stretch NAME RATE TAG L_T n_CL: tension to 5 %, row in results.csv
+stretch() {
+    local name=$1 rate=$2 tag=$3 len=$4 ncl=$5
+    log "$tag: tension at $rate"
+    "$tn" deform "$name.ready.sample" --tension --affine --clip 25nm --strain-rate "$rate" --max-strain 0.05 \
+        --temperature 30K --csv "$tag.csv" --out "$tag.stretched.sample" --quiet --json > "$tag.json"
+    "$tn" analyze "$name.ready.sample" --axis x --out "$tag.structure" --json > "$tag.structure.json"
+    printf '%s,%s,%s,%s,%s,%s,%s,%s,%s\n' "$tag" "$len" "$ncl" "$(json_field "$tag.structure.json" mean_bundle_size)" \
+        "$(json_field "$tag.json" modulus_GPa)" "$(json_field "$tag.json" strength_MPa)" \
+        "$(json_field "$tag.json" strain_at_strength)" "$(json_field "$tag.json" broken_fraction)" \
+        "$(json_field "$tag.json" percolating_fraction)" >> results.csv
+}
+
+echo "label,L_T_nm,n_CL_per_nm,N_B,E_GPa,S_max_MPa,eps_max,broken_fraction,percolating_fraction" > results.csv
+assemble cn100 100nm
+prepare cn100_cl05 cn100.assembled.sample 0.5/nm
+stretch cn100_cl05 1/ns cn100_cl05_rate1 100 0.5
+stretch cn100_cl05 0.5/ns cn100_cl05_rate05 100 0.5
+prepare cn100_pristine cn100.assembled.sample none
+stretch cn100_pristine 1/ns cn100_pristine 100 0
+prepare cn100_cl02 cn100.assembled.sample 0.2/nm
+stretch cn100_cl02 1/ns cn100_cl02 100 0.2
+# DN (Section 4.6): CLs into the initial dispersed sample, 200 ps with pistons... scaled: 100 ps, then 20 ps free
+if [ ! -f dn100_cl02.ready.sample ]; then
+    log "dn100: dispersed network"
+    "$tn" build film --chirality 26,0 --box $box --density 0.1g/cm3 --length 100nm --seed 5 --out dn100.initial.sample --json > dn100.build.json
+    "$tn" crosslink dn100.initial.sample --preset PL_2 --density 0.2/nm --tolerance 1A --seed 3 --out dn100.cl.sample --json > dn100.cl.json
+    "$tn" md dn100.cl.sample --init-temp 300K --temp 300K --run 20000 --pistons 0,$H --seed 5 --out dn100.pistons.sample --quiet --json > dn100.pistons.json
+    "$tn" md dn100.pistons.sample --temp 300K --barostat xy --run 4000 --out dn100.free.sample --quiet --json > dn100.free.json
+    "$tn" md dn100.free.sample --temp 30K --barostat xy --run 10000 --out dn100_cl02.ready.sample --quiet --json > dn100.cool.json
+fi
+stretch dn100_cl02 1/ns dn100_cl02 100 0.2
+assemble cn60 60nm
+prepare cn60_cl05 cn60.assembled.sample 0.5/nm
+stretch cn60_cl05 1/ns cn60_cl05 60 0.5
+assemble cn150 150nm
+prepare cn150_cl05 cn150.assembled.sample 0.5/nm
+stretch cn150_cl05 1/ns cn150_cl05 150 0.5
+log "done: $out/results.csv"
+cat results.csv
