@@ -94,6 +94,7 @@ int cmd_analyze(int argc, char **argv);
 int cmd_build(int argc, char **argv);
 int cmd_run(int argc, char **argv);
 int cmd_deform(int argc, char **argv);
+int cmd_fit_scaling(int argc, char **argv);
 typedef int (*cli_command_fn)(int argc, char **argv);
 /* The subcommand called name, NULL if none. */
 cli_command_fn cli_find_command(const char *name);

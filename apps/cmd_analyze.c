@@ -67,7 +67,7 @@ static tn_status write_pdf(const char *path, const char *xname, const double *v,
 
 static void plot_pdf(const char *csv, const char *png, const char *title, const char *xlabel)
 {
-    tn_plot_series s = {1, 2, "PDF", 0};
+    tn_plot_series s = {1, 2, "PDF", 0, 0, NULL};
     if (tn_plot_csv_png(png, csv, title, xlabel, "probability density", NULL, &s, 1) != TN_OK)
         fprintf(stderr, "tubenet analyze: warning: no plot %s: %s\n", png, tn_last_error());
 }

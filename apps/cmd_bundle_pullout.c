@@ -123,7 +123,7 @@ int cmd_bundle_pullout(int argc, char **argv)
         char title[256];
         snprintf(title, sizeof title, "Bundle model, (%d,%d), L_T = %.4g A, n0 = %.3g/A, n1 = %.3g/A, %s", n1, n2, length,
                  n0, n1d, cl_name);
-        tn_plot_series s[2] = {{1, 2, "S_p (GPa)", 0}, {1, 5, "gap (A)", 1}};
+        tn_plot_series s[2] = {{1, 2, "S_p (GPa)", 0, 0, NULL}, {1, 5, "gap (A)", 1, 0, NULL}};
         if (tn_plot_csv_png(png, csv, title, "pullout displacement dz (A)", "pullout stress S_p (GPa)",
                             "mean gap delta_h (A)", s, 2) != TN_OK) {
             fprintf(stderr, "tubenet bundle-pullout: warning: no plot: %s\n", tn_last_error());

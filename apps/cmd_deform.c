@@ -331,7 +331,7 @@ int cmd_deform(int argc, char **argv)
     char png[1024] = "", prefix[1024];
     if (st == TN_OK) {
         cli_png_path(NULL, csv, png, sizeof png);
-        tn_plot_series ser[2] = {{1, 2, "stress (MPa)", 0}, {1, 7, "broken CL fraction", 1}};
+        tn_plot_series ser[2] = {{1, 2, "stress (MPa)", 0, 0, NULL}, {1, 7, "broken CL fraction", 1, 0, NULL}};
         if (tn_plot_csv_png(png, csv, compression ? "Compression" : "Tension", "engineering strain", "stress (MPa)",
                             "broken fraction", ser, 2) != TN_OK) {
             fprintf(stderr, "tubenet deform: warning: no plot: %s\n", tn_last_error());
@@ -343,11 +343,11 @@ int cmd_deform(int argc, char **argv)
     if (st == TN_OK && png[0]) { /* energies (Figures 4.5, 4.29); network and bundles (Figures 4.14, 4.23, 4.34) */
         char p2[1100];
         snprintf(p2, sizeof p2, "%s_energies.png", prefix);
-        tn_plot_series ser[4] = {{1, 3, "U_str", 0}, {1, 4, "U_bnd", 0}, {1, 5, "U_vdW", 0}, {1, 6, "U_CL", 0}};
+        tn_plot_series ser[4] = {{1, 3, "U_str", 0, 0, NULL}, {1, 4, "U_bnd", 0, 0, NULL}, {1, 5, "U_vdW", 0, 0, NULL}, {1, 6, "U_CL", 0, 0, NULL}};
         if (tn_plot_csv_png(p2, csv, "Energies", "engineering strain", "energy (eV)", NULL, ser, 4) != TN_OK)
             fprintf(stderr, "tubenet deform: warning: no plot: %s\n", tn_last_error());
         snprintf(p2, sizeof p2, "%s_network.png", prefix);
-        tn_plot_series ser2[2] = {{1, 10, "percolating fraction f_p", 0}, {1, 11, "<N_B>", 1}};
+        tn_plot_series ser2[2] = {{1, 10, "percolating fraction f_p", 0, 0, NULL}, {1, 11, "<N_B>", 1, 1, NULL}};
         if (tn_plot_csv_png(p2, csv, "Load-transfer network and bundles", "engineering strain", "f_p", "<N_B>", ser2, 2) != TN_OK)
             fprintf(stderr, "tubenet deform: warning: no plot: %s\n", tn_last_error());
     }

@@ -187,7 +187,7 @@ int cmd_fit_cl(int argc, char **argv)
     char png[1024] = "";
     if (!no_plot) {
         cli_png_path(plot, csv, png, sizeof png);
-        tn_plot_series s[3] = {{1, 3, "r0 (A)", 0}, {1, 4, "gamma", 0}, {1, 2, "eps0 (eV)", 1}};
+        tn_plot_series s[3] = {{1, 3, "r0 (A)", 0, 0, NULL}, {1, 4, "gamma", 0, 0, NULL}, {1, 2, "eps0 (eV)", 1, 0, NULL}};
         char title[200];
         snprintf(title, sizeof title, "Best-fit CL parameters vs a, %s GBM, n0 = %.3g/A, n1 = %.3g/A", gbm, n0, n1d);
         if (tn_plot_csv_png(png, csv, title, "a (1/A)", "r0 (A), gamma", "eps0 (eV)", s, 3) != TN_OK) {

@@ -219,7 +219,7 @@ int cmd_pullout(int argc, char **argv)
         snprintf(title, sizeof title, "Pullout, (%d,%d) 7-tube bundle, L_T = %.4g nm, dl_S = %.3g nm, %s CLs, n0 = %.3g/A",
                  b.n1, b.n2, b.length / 10, rep.segment_length / 10,
                  b.distribution == TN_CL_REGULAR ? "regular" : "random", b.n0);
-        tn_plot_series s[2] = {{1, 2, "S_p (GPa)", 0}, {1, 4, "broken CL fraction", 1}};
+        tn_plot_series s[2] = {{1, 2, "S_p (GPa)", 0, 0, NULL}, {1, 4, "broken CL fraction", 1, 0, NULL}};
         if (tn_plot_csv_png(png, csv, title, "pullout displacement dz (A)", "pullout stress S_p (GPa)",
                             "broken fraction of central-tube CLs", s, 2) != TN_OK) {
             fprintf(stderr, "tubenet pullout: warning: no plot: %s\n", tn_last_error());

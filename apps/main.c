@@ -24,6 +24,7 @@ static const command commands[] = {
     {"analyze", cmd_analyze, "structure: bundle size, HOF, tilt, tortuosity, density, strain (Chapter 3)"},
     {"fit-cl", cmd_fit_cl, "fit CL parameters to atomistic pullout targets through the bundle model"},
     {"deform", cmd_deform, "quasi-static tension or compression with clip layers (Section 4.1)"},
+    {"fit-scaling", cmd_fit_scaling, "scaling laws of modulus and strength vs CLs per tube (Eqs. 4.1-4.4)"},
     {"run", cmd_run, "run a recipe file: a protocol of commands from one seed, resumable"},
     {"tpm-table", cmd_tpm_table, "tubular-potential tables of a chirality: depth, gap, stiffness"},
 };

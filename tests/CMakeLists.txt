@@ -39,6 +39,7 @@ tubenet_test(test_build)
 tubenet_test(test_walls)
 tubenet_test(test_deform)
 tubenet_test(test_surface)
+tubenet_test(test_scaling)
 tubenet_physics_test(test_tpm_table_full test_tpm_table full)
 tubenet_physics_test(test_tpm_segment_full test_tpm_segment full)
 tubenet_physics_test(test_vdw_full test_vdw full)
@@ -49,7 +50,7 @@ tubenet_physics_test(test_bundle_model test_bundle_model)
 
 # Command-line tests (release build only); tables cached once per build tree.
 if(NOT TUBENET_SANITIZE)
-  foreach(case energy errors resume lammps tpm pullout bundle analyze build recipe deform assembly)
+  foreach(case energy errors resume lammps tpm pullout bundle analyze build recipe deform scaling assembly)
     add_test(NAME cli_${case} COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:tubenet> ${case})
     set_tests_properties(cli_${case} PROPERTIES LABELS "cli" TIMEOUT 300 SKIP_RETURN_CODE 77
                          ENVIRONMENT "TUBENET_CACHE_DIR=${CMAKE_BINARY_DIR}/tpm-cache;OMP_WAIT_POLICY=passive")

@@ -280,6 +280,26 @@ deform)
         done
     fi
     ;;
+scaling)
+    # fit-scaling on data made from Eqs. 4.3/4.4 with the dissertation's parameters and 3 % scatter:
+    # the n_CL-resolved laws fit better than Eqs. 4.1/4.2, gamma comes back near 0.25, pristine rows skipped
+    awk 'BEGIN { print "label,L_T_nm,n_CL_per_nm,E_GPa,S_max_MPa"; split("200 400 1000", L, " "); split("0.05 0.2 0.5 2.5", n, " ");
+         k = 0; for (i = 1; i <= 3; i++) for (j = 1; j <= 4; j++) { N = L[i] * n[j]; f = 1 + 0.03 * ((k++ * 7) % 3 - 1);
+         printf "cn,%s,%s,%.6g,%.6g\n", L[i], n[j], (-2.26 + 0.6 * (N / n[j] ^ 0.25) ^ 0.4) * f, (3.17 + 0.2 * (N / n[j] ^ 0.07) ^ 0.94) * f }
+         print "pristine,200,0,0.01,0.2" }' > "$W/res.csv"
+    out=$("$TN" fit-scaling "$W/res.csv" --out "$W/sc" --json) || fail "fit-scaling: $out"
+    echo "$out" | grep -q '"skipped": 1' && echo "$out" | grep -q '"points": 12' || fail "points/skipped: $out"
+    awk -v a="$(echo "$out" | json_get eq43_rms_GPa)" -v b="$(echo "$out" | json_get eq41_rms_GPa)" \
+        -v c="$(echo "$out" | json_get eq44_rms_MPa)" -v d="$(echo "$out" | json_get eq42_rms_MPa)" \
+        -v g="$(echo "$out" | json_get eq43_gamma)" 'BEGIN { exit !(a < b && c < d && g > 0.1 && g < 0.4) }' || fail "fits: $out"
+    [ -s "$W/sc_points.csv" ] && [ -s "$W/sc_curves.csv" ] || fail "fit-scaling CSV outputs"
+    printf 'L_T_nm,n_CL_per_nm,E_GPa\n200,0.5,1\n' > "$W/bad.csv"
+    "$TN" fit-scaling "$W/bad.csv" 2> "$W/err" && fail "a file without S_max_MPa accepted"
+    grep -q "bad.csv:1:.*S_max_MPa" "$W/err" || fail "message: $(cat "$W/err")"
+    printf 'L_T_nm,n_CL_per_nm,E_GPa,S_max_MPa\n200,0.5,1,x2\n' > "$W/bad.csv"
+    "$TN" fit-scaling "$W/bad.csv" 2> "$W/err" && fail "a non-number accepted"
+    grep -q "bad.csv:2:.*'x2'" "$W/err" || fail "message: $(cat "$W/err")"
+    ;;
 assembly)
     # Scaled-down Figure 3.5: fibres of 30 nm (10,10) tubes in a 40 nm box at 0.1 g/cm3, cones of 3 and 45
     # deg, 40 ps at 10,000 K + 20 ps at 300 K: bundles form (<N_B> well above 1 at 3 deg), HOF(3) > HOF(45),

@@ -25,14 +25,16 @@ tn_status tn_plot_csv_png(const char *png, const char *csv, const char *title, c
     if (!tn_plot_available()) return tn_error(TN_ERR_IO, "%s: gnuplot is not installed (apt-get install gnuplot-nox)", png);
     FILE *gp = popen("gnuplot 1>&2", "w"); /* its messages to stderr: stdout may carry --json */
     if (!gp) return tn_error(TN_ERR_IO, "%s: cannot start gnuplot", png);
-    fprintf(gp, "set terminal pngcairo size 900,600 font \",11\"\nset output \"%s\"\nset datafile separator \",\"\n", png);
+    fprintf(gp, "set terminal pngcairo noenhanced size 900,600 font \",11\"\nset output \"%s\"\nset datafile separator \",\"\n", png);
     fprintf(gp, "set title \"%s\"\nset xlabel \"%s\"\nset ylabel \"%s\"\nset grid\nset key top right\n", title, xlabel,
             ylabel);
     if (y2label) fprintf(gp, "set y2label \"%s\"\nset y2tics\nset ytics nomirror\n", y2label);
     fprintf(gp, "plot ");
     for (int i = 0; i < n_series; i++)
-        fprintf(gp, "%s\"%s\" using %d:%d every ::1 with lines lw 2 axes x1y%d title \"%s\"", i ? ", " : "", csv,
-                series[i].xcol, series[i].ycol, series[i].right_axis ? 2 : 1, plain(series[i].title) ? series[i].title : "");
+        fprintf(gp, "%s\"%s\" using %d:%d every ::1 with %s axes x1y%d title \"%s\"", i ? ", " : "",
+                series[i].csv && plain(series[i].csv) ? series[i].csv : csv, series[i].xcol, series[i].ycol,
+                series[i].points ? "points pt 7 ps 1.5" : "lines lw 2", series[i].right_axis ? 2 : 1,
+                plain(series[i].title) ? series[i].title : "");
     fprintf(gp, "\n");
     int rc = pclose(gp);
     if (rc != 0) return tn_error(TN_ERR_IO, "%s: gnuplot failed (status %d)", png, rc);
@@ -78,7 +80,7 @@ tn_status tn_plot_segments(const char *prefix, const tn_system *sys, int n, cons
             st = tn_error(TN_ERR_IO, "cannot start gnuplot");
             break;
         }
-        fprintf(gp, "set terminal pngcairo size 1000,1000 font \",11\"\nset output \"%s\"\nset size ratio -1\n", png);
+        fprintf(gp, "set terminal pngcairo noenhanced size 1000,1000 font \",11\"\nset output \"%s\"\nset size ratio -1\n", png);
         fprintf(gp, "set xlabel \"%s\"\nset ylabel \"%s\"\nset cblabel \"%s\"\nset cbrange [%.6g:%.6g]\n", views[v][2],
                 views[v][3], label, lo, hi);
         fprintf(gp, "set palette defined (0 'blue', 1 'cyan', 2 'green', 3 'yellow', 4 'red')\nunset key\n");
@@ -98,7 +100,7 @@ tn_status tn_plot_map_png(const char *png, const char *csv, int xcol, int ycol, 
     if (!tn_plot_available()) return tn_error(TN_ERR_IO, "%s: gnuplot is not installed (apt-get install gnuplot-nox)", png);
     FILE *gp = popen("gnuplot 1>&2", "w");
     if (!gp) return tn_error(TN_ERR_IO, "%s: cannot start gnuplot", png);
-    fprintf(gp, "set terminal pngcairo size 1000,800 font \",11\"\nset output \"%s\"\nset datafile separator \",\"\n", png);
+    fprintf(gp, "set terminal pngcairo noenhanced size 1000,800 font \",11\"\nset output \"%s\"\nset datafile separator \",\"\n", png);
     fprintf(gp, "set size ratio -1\nset title \"%s\"\nset xlabel \"%s\"\n", title, xlabel);
     fprintf(gp, "set ylabel \"%s\"\nset cblabel \"%s\"\nunset key\n", ylabel, cblabel);
     fprintf(gp, "set palette defined (0 'blue', 1 'cyan', 2 'green', 3 'yellow', 4 'red')\n");

@@ -8,6 +8,8 @@ typedef struct {
     int xcol, ycol;      /* 1-based CSV columns */
     const char *title;
     int right_axis;      /* 1: plot against the y2 axis */
+    int points;          /* 1: points (data), 0: lines */
+    const char *csv;     /* another CSV file for this series (NULL: the plot's) */
 } tn_plot_series;
 
 /* 1 if gnuplot can be run. */
