@@ -1,6 +1,7 @@
 /* tubenet analyze SAMPLE: structural characterization (Chapter 3): bundle size, HOF, tilt, tortuosity,
  * density, strain; PDFs as CSV and PNG, a dump with N_B and strain per node, top and side views. */
 #include "analysis/structure.h"
+#include "analysis/surface.h"
 #include "cli.h"
 #include "core/error.h"
 #include "io/lammps.h"
@@ -20,17 +21,79 @@ static const char *analyze_help =
     "  HOF   (3 <cos^2 theta> - 1) / 2 about --axis over segments (length-weighted), tilt PDF\n"
     "  tau   tortuosity C / L_T (end-to-end distance over contour length, unwrapped) per tube\n"
     "  rho   material density (box along periodic axes, tube extent + 2 R_T along the others)\n"
-    "  strain PDF of the segment strain L / L0 - 1\n\n"
+    "  strain PDF of the segment strain L / L0 - 1\n"
+    "  h     films (z not periodic): thickness map on cells of --map-cell in x-y, h = highest z + R_T minus\n"
+    "        lowest z - R_T of the cell's nodes (cells with fewer than 3 nodes left out); mean and spread\n\n"
     "  --axis x|y|z          orientation axis (default z)\n"
     "  --gap L               equilibrium gap dh0 (default: the tubular potential's)\n"
     "  --gap-threshold L     bundle neighbours (default dh0 + 1A)\n"
     "  --parallel-angle A    bundle neighbours (default 20deg)\n"
+    "  --map-cell L          films: cell size of the thickness map (default 50nm)\n"
     "  --out PREFIX          write PREFIX_bundle_pdf.csv, PREFIX_tilt_pdf.csv, PREFIX_strain_pdf.csv,\n"
     "                        PREFIX_tortuosity.csv, PNG plots of them, PREFIX_top.png and PREFIX_side.png\n"
-    "                        (segments coloured by N_B) and PREFIX.dump (columns N_B, strain, for OVITO)\n"
+    "                        (segments coloured by N_B), PREFIX.dump (columns N_B, strain, for OVITO) and,\n"
+    "                        for films, PREFIX_thickness.csv and .png (the thickness map)\n"
     "  --json                mean_bundle_size, mean_bundle_diameter_nm, most_probable_bundle_diameter_nm,\n"
     "                        max_bundle_diameter_nm, hof, mean_tilt_deg, mean_tortuosity, std_tortuosity,\n"
-    "                        density_g_cm3, segments, tubes\n";
+    "                        density_g_cm3, segments, tubes; films: mean_thickness_nm, std_thickness_nm,\n"
+    "                        thickness_cells\n";
+
+typedef struct {
+    int have;
+    double mean, std;
+    int cells;
+} thickness_stats;
+
+/* Film thickness map (z not periodic): over the box along periodic axes, the node extent otherwise. */
+static tn_status thickness_map(const tn_system *sys, double cell, const char *prefix, thickness_stats *t)
+{
+    memset(t, 0, sizeof *t);
+    if (sys->box.periodic[2] || sys->n_nodes == 0 || !(cell > 0)) return TN_OK;
+    double lo[2], hi[2];
+    for (int a = 0; a < 2; a++) {
+        if (sys->box.periodic[a]) {
+            lo[a] = sys->box.lo[a], hi[a] = sys->box.hi[a];
+            continue;
+        }
+        lo[a] = INFINITY, hi[a] = -INFINITY;
+        for (int i = 0; i < sys->n_nodes; i++) lo[a] = fmin(lo[a], sys->pos[i][a]), hi[a] = fmax(hi[a], sys->pos[i][a] + 1e-9);
+    }
+    tn_surface_map m;
+    TN_TRY(tn_surface_map_assign(sys, 2, lo, hi, cell, &m));
+    const int cells = m.n[0] * m.n[1];
+    double s = 0, s2 = 0;
+    for (int c = 0; c < cells; c++) {
+        double h = tn_surface_thickness(&m, c, 3);
+        if (!isfinite(h)) continue;
+        s += h, s2 += h * h, t->cells++;
+    }
+    t->have = t->cells > 0;
+    if (t->have) t->mean = s / t->cells, t->std = sqrt(fmax(0.0, s2 / t->cells - t->mean * t->mean));
+    tn_status st = TN_OK;
+    if (prefix) {
+        char path[1024], png[1024];
+        snprintf(path, sizeof path, "%s_thickness.csv", prefix);
+        FILE *f = fopen(path, "w");
+        if (!f) st = tn_error(TN_ERR_IO, "%s: cannot open for writing", path);
+        if (f) {
+            fprintf(f, "x_nm,y_nm,thickness_nm,top_nm,bottom_nm,nodes\n");
+            for (int iy = 0; iy < m.n[1]; iy++)
+                for (int ix = 0; ix < m.n[0]; ix++) {
+                    int c = ix + m.n[0] * iy;
+                    double h = tn_surface_thickness(&m, c, 3);
+                    fprintf(f, "%.6g,%.6g,%.6g,%.6g,%.6g,%d\n", (m.lo[0] + (ix + 0.5) * m.cell[0]) / 10,
+                            (m.lo[1] + (iy + 0.5) * m.cell[1]) / 10, h / 10, isfinite(h) ? m.top[c] / 10 : NAN,
+                            isfinite(h) ? m.bottom[c] / 10 : NAN, m.count[c]);
+                }
+            if (fclose(f) != 0) st = tn_error(TN_ERR_IO, "%s: write failed", path);
+            snprintf(png, sizeof png, "%s_thickness.png", prefix);
+            if (st == TN_OK && tn_plot_map_png(png, path, 1, 2, 3, "Film thickness", "x (nm)", "y (nm)", "h (nm)") != TN_OK)
+                fprintf(stderr, "tubenet analyze: warning: no plot: %s\n", tn_last_error());
+        }
+    }
+    tn_surface_map_free(&m);
+    return st;
+}
 
 static FILE *open_out(const char *prefix, const char *suffix, char *path, size_t n)
 {
@@ -88,11 +151,11 @@ static tn_status render(const tn_system *sys, const tn_structure *s, const char 
 int cmd_analyze(int argc, char **argv)
 {
     static const char *const flags[] = {"json", "help", "file-masses", NULL};
-    static const char *const valued[] = {"axis", "gap", "gap-threshold", "parallel-angle", "out", CLI_SAMPLE_VALUED, NULL};
+    static const char *const valued[] = {"axis", "gap", "gap-threshold", "parallel-angle", "out", "map-cell", CLI_SAMPLE_VALUED, NULL};
     cli_sample_options so;
     cli_sample_options_default(&so);
     const char *sample = NULL, *prefix = NULL;
-    double gap = -1, gap_threshold = -1, parallel = 20.0 * M_PI / 180.0;
+    double gap = -1, gap_threshold = -1, parallel = 20.0 * M_PI / 180.0, map_cell = 500.0;
     int axis = 2, json = 0;
     cli_args args;
     cli_args_init(&args, argc, argv, flags, valued);
@@ -115,6 +178,7 @@ int cmd_analyze(int argc, char **argv)
         else if (strcmp(name, "gap-threshold") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &gap_threshold);
         else if (strcmp(name, "parallel-angle") == 0) st = cli_quantity(name, value, TN_DIM_ANGLE, &parallel);
         else if (strcmp(name, "out") == 0) prefix = value;
+        else if (strcmp(name, "map-cell") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &map_cell);
         else if (!cli_sample_option(&so, name, value, &st)) return cli_usage_error("analyze", "unknown option --%s", name);
         if (st != TN_OK) return cli_fail("analyze");
     }
@@ -209,6 +273,8 @@ int cmd_analyze(int argc, char **argv)
         if (st == TN_OK && render(&sys, &s, prefix) != TN_OK)
             fprintf(stderr, "tubenet analyze: warning: no rendering: %s\n", tn_last_error());
     }
+    thickness_stats th = {0};
+    if (st == TN_OK) st = thickness_map(&sys, map_cell, prefix, &th);
     if (st == TN_OK) {
         if (json) {
             cli_json j;
@@ -225,6 +291,11 @@ int cmd_analyze(int argc, char **argv)
             cli_json_number(&j, "density_g_cm3", s.density_g_cm3);
             cli_json_integer(&j, "segments", s.n_segments);
             cli_json_integer(&j, "tubes", s.n_tubes);
+            if (th.have) {
+                cli_json_number(&j, "mean_thickness_nm", th.mean / 10);
+                cli_json_number(&j, "std_thickness_nm", th.std / 10);
+                cli_json_integer(&j, "thickness_cells", th.cells);
+            }
             cli_json_end(&j);
         } else {
             printf("segments %d, tubes %d, material density %.4g g/cm^3\n", s.n_segments, s.n_tubes, s.density_g_cm3);
@@ -232,6 +303,8 @@ int cmd_analyze(int argc, char **argv)
                    s.mean_bundle_diameter / 10, d0 / 10, dmax / 10);
             printf("HOF about %c %.4f, mean tilt %.2f deg; tortuosity %.4f +- %.4f\n", 'x' + axis, s.hof, s.mean_tilt_deg,
                    s.mean_tortuosity, s.std_tortuosity);
+            if (th.have)
+                printf("film thickness %.4g +- %.3g nm over %d cells of %.3g nm\n", th.mean / 10, th.std / 10, th.cells, map_cell / 10);
         }
     }
     free(count);

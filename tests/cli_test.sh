@@ -175,6 +175,12 @@ build)
     out=$("$TN" build film --box 100nm,100nm,10nm --tubes 30 --weibull --length-min 20nm --length-max 90nm \
           --weibull-scale 50nm --out "$W/film.sample" --json) || fail "build film: $out"
     echo "$out" | grep -q '"tubes": 30' || fail "film tube count: $out"
+    # thickness map of the film: straight in-plane tubes with centres in [0, 10 nm]: 0 < h <= 10 nm + 2 R_T
+    an=$("$TN" analyze "$W/film.sample" --map-cell 20nm --out "$W/fm" --json) || fail "analyze film: $an"
+    awk -v h="$(echo "$an" | json_get mean_thickness_nm)" 'BEGIN { exit !(h > 1.4 && h <= 10 + 1.357) }' || fail "thickness: $an"
+    awk -F, 'NR > 1 && $3 != "nan" && ($3 > 10 + 1.357 + 1e-6 || $3 < 1.356) { bad = 1 } END { exit bad }' "$W/fm_thickness.csv" \
+        || fail "thickness map cells out of range"
+    [ "$(wc -l < "$W/fm_thickness.csv")" -eq 26 ] || fail "5 x 5 cells of 20 nm expected"
     "$TN" build film --box 50nm,50nm,4nm --density 2g/cm3 --length 40nm --max-attempts 200 --out "$W/x.sample" 2> "$W/err"
     [ $? -eq 3 ] || fail "unreachable density must exit 3"
     grep -q "excluded-volume" "$W/err" || fail "message: $(cat "$W/err")"
