@@ -5,12 +5,15 @@
 #include "core/util.h"
 #include "analysis/percolation.h"
 #include "experiments/deform.h"
+#include "io/checkpoint.h"
 #include "io/lammps.h"
+#include "io/resume.h"
 #include "io/plot.h"
 #include "io/sample.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 static const char *deform_help =
     "usage: tubenet deform SAMPLE --tension|--compression [options]\n\n"
@@ -43,6 +46,10 @@ static const char *deform_help =
     "                        and .png, PREFIX_height.csv and .png (top surface), renderings (top and side)\n"
     "                        PREFIX_strain_*.png (by local strain), PREFIX_height_*.png (by height z),\n"
     "                        PREFIX_network_*.png (only the percolating load-transfer network)\n"
+    "  --checkpoint FILE     binary checkpoint (system + curve so far), written atomically every\n"
+    "                        --checkpoint-every-strain E (default 0.005) and at the end\n"
+    "  --resume              continue from --checkpoint FILE if it exists (same SAMPLE and options): the\n"
+    "                        setup is redone from SAMPLE, the dump is cut back to the checkpoint and appended\n"
     "  --out FILE            the final sample   --dump FILE --dump-every-strain E (default 0.005); the dump\n"
     "                        has the columns strain and network (1: segment in the load-transfer network)\n"
     "  --quiet   --json      modulus_GPa, strength_MPa, strain_at_strength, elastic_limit_strain,\n"
@@ -121,6 +128,23 @@ static void on_point(void *v, const tn_system *sys, const tn_deform_point *p, do
     fprintf(stderr, "\rstep %ld  strain %.5f/%.4g  S = %.5g MPa  broken %.3f%%  T = %.3g K  ETA %.0f s   ", sys->step,
             p->strain, c->max_strain, p->stress * 1e3, 100 * p->broken_fraction, p->temperature,
             fraction > 0 ? (now - c->start) * (1 - fraction) / fraction : 0.0);
+}
+
+typedef struct {
+    const char *path;
+    uint64_t seed;
+} deform_checkpoint_ctx;
+
+static tn_status write_checkpoint(void *v, const tn_system *sys, const tn_deform_state *state)
+{
+    deform_checkpoint_ctx *c = v;
+    void *buf;
+    size_t size;
+    TN_TRY(tn_deform_state_pack(state, &buf, &size));
+    tn_checkpoint_meta meta = {.seed = c->seed, .forces_valid = 0, .extra = buf, .extra_size = size};
+    tn_status st = tn_checkpoint_write(c->path, sys, &meta);
+    free(buf);
+    return st;
 }
 
 typedef struct {
@@ -216,10 +240,10 @@ static tn_status write_maps(const char *prefix, const tn_system *sys, const tn_d
 int cmd_deform(int argc, char **argv)
 {
     static const char *const flags[] = {"json", "help", "quiet", "tension", "compression", "affine", "no-vdw",
-                                        "no-buckling", "file-masses", NULL};
+                                        "no-buckling", "file-masses", "resume", NULL};
     static const char *const valued[] = {"axis", "strain-rate", "max-strain", "clip", "temperature", "tau", "dt",
                                          "sample-strain", "fit", "eps-threshold", "vdw-mode", "csv", "out", "dump", "dump-every-strain",
-                                         "map-cell", "maps", "bundle-every-strain",
+                                         "map-cell", "maps", "bundle-every-strain", "checkpoint", "checkpoint-every-strain",
                                          CLI_SAMPLE_VALUED, NULL};
     tn_deform_options o = tn_deform_default_options();
     tn_md_params mp = tn_md_default_params();
@@ -227,7 +251,9 @@ int cmd_deform(int argc, char **argv)
     tn_ff_options ffo = tn_ff_default_options();
     cli_sample_options so;
     cli_sample_options_default(&so);
-    const char *sample = NULL, *csv = "deform.csv", *out = NULL, *dump_path = NULL, *maps = NULL;
+    const char *sample = NULL, *csv = "deform.csv", *out = NULL, *dump_path = NULL, *maps = NULL, *checkpoint = NULL;
+    double checkpoint_every = 0.005;
+    int resume = 0;
     double fit_lo = 0.001, fit_hi = 0.004, dump_every = 0.005;
     int json = 0, quiet = 0, tension = 0, compression = 0, have_dt = 0, no_vdw = 0;
     cli_args args;
@@ -278,12 +304,16 @@ int cmd_deform(int argc, char **argv)
         else if (strcmp(name, "map-cell") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &o.map_cell);
         else if (strcmp(name, "bundle-every-strain") == 0) st = cli_quantity(name, value, TN_DIM_NONE, &o.structure_strain);
         else if (strcmp(name, "maps") == 0) maps = value;
+        else if (strcmp(name, "checkpoint") == 0) checkpoint = value;
+        else if (strcmp(name, "checkpoint-every-strain") == 0) st = cli_quantity(name, value, TN_DIM_NONE, &checkpoint_every);
+        else if (strcmp(name, "resume") == 0) resume = 1;
         else if (!cli_sample_option(&so, name, value, &st)) return cli_usage_error("deform", "unknown option --%s", name);
         if (st != TN_OK) return cli_fail("deform");
     }
     if (got < 0) return cli_fail("deform");
     if (!sample) return cli_usage_error("deform", "missing SAMPLE");
     if (tension == compression) return cli_usage_error("deform", "give one of --tension or --compression");
+    if (resume && !checkpoint) return cli_usage_error("deform", "--resume needs --checkpoint FILE");
     o.compression = compression;
     tn_system loaded, sys;
     if (cli_load_system(sample, &so, &loaded) != TN_OK) return cli_fail("deform");
@@ -302,12 +332,35 @@ int cmd_deform(int argc, char **argv)
         return cli_fail("deform");
     }
     cli_forcefield cf;
+    memset(&cf, 0, sizeof cf);
     tn_md md;
     tn_deform_curve curve = {0};
     FILE *dump = NULL;
-    st = cli_forcefield_setup(&cf, &sys, ffo, no_vdw, quiet);
+    /* resume: the stored system and loop state (the setup is redone from SAMPLE) */
+    struct stat st_buf;
+    int resumed = resume && stat(checkpoint, &st_buf) == 0;
+    tn_system ck_sys;
+    tn_checkpoint_meta ck_meta = {0};
+    tn_deform_state ck_state;
+    int have_ck = 0;
+    if (resumed) {
+        st = tn_checkpoint_read(checkpoint, &ck_sys, &ck_meta);
+        have_ck = st == TN_OK;
+        if (st == TN_OK) st = tn_deform_state_unpack(ck_meta.extra_out, ck_meta.extra_size, &ck_state);
+        if (st == TN_OK) {
+            ck_state.state = &ck_sys;
+            if (!quiet) fprintf(stderr, "tubenet deform: resuming from %s at step %ld, strain %.5g\n", checkpoint, ck_sys.step,
+                                ck_state.points[ck_state.n_points - 1].strain);
+        } else if (st == TN_ERR_CORRUPT && have_ck) { /* the state is bad, not the file: name the file */
+            char msg[512];
+            snprintf(msg, sizeof msg, "%s", tn_last_error());
+            tn_error(TN_ERR_CORRUPT, "%s: %s", checkpoint, msg);
+        }
+    }
+    if (st == TN_OK) st = cli_forcefield_setup(&cf, &sys, ffo, no_vdw, quiet);
     if (st == TN_OK) st = tn_md_init(&md, &mp, &cf.ff, cf.have_neigh ? &cf.neigh : NULL);
-    if (st == TN_OK && dump_path && !(dump = fopen(dump_path, "w")))
+    if (st == TN_OK && dump_path && resumed) st = tn_log_truncate_after(dump_path, TN_LOG_LAMMPS_DUMP, ck_sys.step);
+    if (st == TN_OK && dump_path && !(dump = fopen(dump_path, resumed ? "a" : "w")))
         st = tn_error(TN_ERR_IO, "%s: cannot open the dump for writing", dump_path);
     deform_ctx ctx = {.dump = dump, .stride = (long)fmax(1, round(dump_every / o.sample_strain)), .quiet = quiet,
                       .start = tn_wall_time(), .max_strain = o.max_strain, .eps_th = o.eps_threshold, .curve = &curve,
@@ -316,7 +369,15 @@ int cmd_deform(int argc, char **argv)
         fprintf(stderr, "tubenet deform: %s along %c, %d nodes, %ld segments cut, strain rate %g /ns, T = %g K, dt = %g fs\n",
                 compression ? "compression" : "tension", 'x' + o.axis, sys.n_nodes, cut, o.strain_rate * 1e3,
                 mp.target_temperature, mp.dt * 1e3);
-    if (st == TN_OK) st = tn_deform_run(&sys, &md, &o, &curve, on_point, &ctx);
+    deform_checkpoint_ctx cctx = {.path = checkpoint, .seed = 0};
+    tn_deform_hooks hooks = {.progress = on_point, .progress_ctx = &ctx, .checkpoint = checkpoint ? write_checkpoint : NULL,
+                             .checkpoint_ctx = &cctx,
+                             .checkpoint_every = (long)fmax(1, round(checkpoint_every / o.sample_strain)),
+                             .resume = resumed && st == TN_OK ? &ck_state : NULL};
+    if (hooks.resume) ctx.count = ck_state.point;
+    if (st == TN_OK) st = tn_deform_run_ex(&sys, &md, &o, &curve, &hooks);
+    if (have_ck) tn_system_destroy(&ck_sys);
+    free(ck_meta.extra_out);
     if (!quiet) fputc('\n', stderr);
     if (st == TN_OK) st = ctx.status;
     tn_deform_summary s;

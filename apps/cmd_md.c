@@ -217,6 +217,7 @@ int cmd_md(int argc, char **argv)
     }
     if (resumed) {
         if (tn_checkpoint_read(o.checkpoint, &sys, &meta) != TN_OK) return cli_fail("md");
+        free(meta.extra_out), meta.extra_out = NULL; /* md keeps no state of its own */
         if (meta.seed != o.seed && !o.quiet)
             fprintf(stderr, "tubenet md: note: checkpoint seed %lu differs from --seed %lu; using the checkpoint's\n",
                     (unsigned long)meta.seed, o.seed);

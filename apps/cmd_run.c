@@ -13,8 +13,8 @@ static const char *run_help =
     "with one option per key (key = value gives --key value; key = true gives the flag --key; the\n"
     "keys `sample` and `kind` give the positional argument). The optional first section [recipe] sets\n"
     "  seed = S      passed as --seed to every stage that takes one and does not set its own\n"
-    "Each finished stage leaves RECIPE.stageN.done; with --resume finished stages are skipped and an md\n"
-    "stage with a checkpoint continues from it (--resume is passed on), so a killed protocol resumes\n"
+    "Each finished stage leaves RECIPE.stageN.done; with --resume finished stages are skipped and an md or\n"
+    "deform stage with a checkpoint continues from it (--resume is passed on), so a killed protocol resumes\n"
     "where it stopped. --dry-run prints the commands. Examples: examples/recipes/*.ini.\n";
 
 enum { MAX_STAGES = 64, MAX_ARGS = 96 };
@@ -144,7 +144,7 @@ int cmd_run(int argc, char **argv)
                     s->label[0] ? " " : "", s->label);
             continue;
         }
-        if (resume && strcmp(s->command, "md") == 0 && s->has_checkpoint && !s->has_resume) add_arg(s, "--resume");
+        if (resume && (strcmp(s->command, "md") == 0 || strcmp(s->command, "deform") == 0) && s->has_checkpoint && !s->has_resume) add_arg(s, "--resume");
         s->argv[s->argc] = NULL;
         fprintf(stderr, "tubenet run: stage %d/%d [%s%s%s]: tubenet", i + 1, r->n, s->command, s->label[0] ? " " : "",
                 s->label);

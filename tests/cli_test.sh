@@ -278,6 +278,18 @@ deform)
     done
     awk -v h="$(echo "$out" | json_get relief_height_nm)" 'BEGIN { exit !(h > 0 && h < 30) }' || fail "relief: $out"
     for f in fc_poisson.csv fc_height.csv; do [ -s "$W/$f" ] || fail "missing $f"; done
+    # checkpoint and resume: a finished run resumed from its last checkpoint reproduces its curve
+    "$TN" deform "$W/f2.sample" --compression --affine --clip 10nm --strain-rate 10/ns --max-strain 0.004 \
+        --map-cell 10nm --csv "$W/k1.csv" --checkpoint "$W/k.ckpt" --checkpoint-every-strain 0.001 --quiet > /dev/null \
+        || fail "deform with checkpoints"
+    "$TN" deform "$W/f2.sample" --compression --affine --clip 10nm --strain-rate 10/ns --max-strain 0.004 \
+        --map-cell 10nm --csv "$W/k2.csv" --checkpoint "$W/k.ckpt" --resume > /dev/null 2> "$W/err" || fail "resume: $(cat "$W/err")"
+    grep -q "resuming from" "$W/err" || fail "no resume message: $(cat "$W/err")"
+    cmp -s "$W/k1.csv" "$W/k2.csv" || fail "resumed curve differs"
+    "$TN" md "$W/f2.sample" --run 10 --checkpoint "$W/m.ckpt" --quiet > /dev/null || fail "md checkpoint"
+    "$TN" deform "$W/f2.sample" --compression --affine --clip 10nm --max-strain 0.004 --checkpoint "$W/m.ckpt" --resume \
+        --csv "$W/k3.csv" 2> "$W/err" && fail "an md checkpoint accepted by deform"
+    grep -q "no deformation state" "$W/err" || fail "message: $(cat "$W/err")"
     # 6 x 6 cells of 10 nm over the 60 nm deformable part x 60 nm (header + 36 rows)
     [ "$(wc -l < "$W/fc_height.csv")" -eq 37 ] || fail "height map rows: $(wc -l < "$W/fc_height.csv")"
     if command -v gnuplot > /dev/null; then

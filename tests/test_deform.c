@@ -3,11 +3,14 @@
  * give E = N K_str / A (the tubes stretch in parallel), with both loading approaches; the analysis
  * recovers modulus, strength (quartic fit) and the elastic limit of a synthetic curve. */
 #include "core/constants.h"
+#include "core/error.h"
 #include "analysis/percolation.h"
 #include "experiments/deform.h"
 #include "ff/standard.h"
+#include "io/checkpoint.h"
 #include "tn_test.h"
 #include <string.h>
+#include <unistd.h>
 
 /* N rings along x through a periodic box, far apart (no vdW), CL-free */
 static void rings(tn_system *sys, int nt)
@@ -163,6 +166,101 @@ static void test_analysis(void)
     free(c.points);
 }
 
+/* A run interrupted after a checkpoint and resumed from it gives the uninterrupted curve. */
+typedef struct {
+    const char *path;
+    long stop_at;
+} stop_ctx;
+
+static tn_status save_and_maybe_stop(void *v, const tn_system *sys, const tn_deform_state *state)
+{
+    stop_ctx *c = v;
+    void *buf;
+    size_t size;
+    TN_TRY(tn_deform_state_pack(state, &buf, &size));
+    tn_checkpoint_meta meta = {.extra = buf, .extra_size = size};
+    tn_status st = tn_checkpoint_write(c->path, sys, &meta);
+    free(buf);
+    if (st == TN_OK && state->point >= c->stop_at) return tn_error(TN_ERR_INPUT, "stopped for the test");
+    return st;
+}
+
+static void deform_setup(tn_system *sys, tn_forcefield *ff, tn_md *md, tn_deform_options *o)
+{
+    tn_system in;
+    rings(&in, 4);
+    REQUIRE_OK(tn_release_periodicity(&in, 0, sys, NULL));
+    tn_system_destroy(&in);
+    tn_ff_options fo = tn_ff_default_options();
+    REQUIRE_OK(tn_forcefield_standard(ff, &fo));
+    tn_md_params mp = tn_md_default_params();
+    mp.thermostat = 1, mp.target_temperature = 0.0, mp.tau = 0.2;
+    REQUIRE_OK(tn_md_init(md, &mp, ff, NULL));
+    *o = tn_deform_default_options();
+    o->clip = 200.0, o->max_strain = 0.004, o->strain_rate = 2.5e-4, o->sample_strain = 1e-4;
+}
+
+static void test_resume(void)
+{
+    tn_system sys;
+    tn_forcefield ff;
+    tn_md md;
+    tn_deform_options o;
+    tn_deform_curve full, part, resumed;
+    deform_setup(&sys, &ff, &md, &o);
+    REQUIRE_OK(tn_deform_run(&sys, &md, &o, &full, NULL, NULL));
+    tn_forcefield_destroy(&ff);
+    tn_system_destroy(&sys);
+    /* interrupted after the checkpoint at point 20 (checkpoints every 10 points) */
+    char path[] = "/tmp/tn_deform_ckpt_XXXXXX";
+    int fd = mkstemp(path);
+    close(fd);
+    stop_ctx sc = {path, 20};
+    tn_deform_hooks h = {.checkpoint = save_and_maybe_stop, .checkpoint_ctx = &sc, .checkpoint_every = 10};
+    deform_setup(&sys, &ff, &md, &o);
+    CHECK(tn_deform_run_ex(&sys, &md, &o, &part, &h) == TN_ERR_INPUT && part.n == 21, "stopped at point 20 (%d points)", part.n);
+    tn_deform_curve_destroy(&part);
+    tn_forcefield_destroy(&ff);
+    tn_system_destroy(&sys);
+    /* resumed from the file on a freshly released sample */
+    tn_system ck;
+    tn_checkpoint_meta meta;
+    REQUIRE_OK(tn_checkpoint_read(path, &ck, &meta));
+    tn_deform_state ds;
+    REQUIRE_OK(tn_deform_state_unpack(meta.extra_out, meta.extra_size, &ds));
+    ds.state = &ck;
+    CHECK(ds.point == 20 && ds.n_points == 21, "state: point %ld, %d points", ds.point, ds.n_points);
+    deform_setup(&sys, &ff, &md, &o);
+    tn_deform_hooks hr = {.resume = &ds};
+    REQUIRE_OK(tn_deform_run_ex(&sys, &md, &o, &resumed, &hr));
+    CHECK(resumed.n == full.n, "%d points resumed, %d uninterrupted", resumed.n, full.n);
+    double worst = 0;
+    for (int i = 0; i < full.n && i < resumed.n; i++)
+        worst = fmax(worst, fabs(resumed.points[i].stress - full.points[i].stress) + fabs(resumed.points[i].strain - full.points[i].strain));
+    CHECK(worst == 0.0, "resumed curve differs from the uninterrupted one by %g", worst);
+    /* a checkpoint of another sample is refused */
+    ck.n_nodes -= 1;
+    tn_deform_curve bad;
+    tn_system sys2;
+    tn_forcefield ff2;
+    tn_md md2;
+    deform_setup(&sys2, &ff2, &md2, &o);
+    CHECK(tn_deform_run_ex(&sys2, &md2, &o, &bad, &hr) == TN_ERR_INPUT && strstr(tn_last_error(), "does not belong"),
+          "foreign checkpoint refused: %s", tn_last_error());
+    ck.n_nodes += 1;
+    tn_deform_curve_destroy(&bad);
+    tn_forcefield_destroy(&ff2);
+    tn_system_destroy(&sys2);
+    CHECK(tn_deform_state_unpack(meta.extra_out, meta.extra_size - 1, &ds) == TN_ERR_CORRUPT, "short state refused");
+    free(meta.extra_out);
+    tn_system_destroy(&ck);
+    remove(path);
+    tn_deform_curve_destroy(&full);
+    tn_deform_curve_destroy(&resumed);
+    tn_forcefield_destroy(&ff);
+    tn_system_destroy(&sys);
+}
+
 int main(void)
 {
     test_release();
@@ -170,5 +268,6 @@ int main(void)
     test_parallel_tubes(1);
     test_percolation();
     test_analysis();
+    test_resume();
     return tn_test_report("test_deform");
 }

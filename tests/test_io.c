@@ -97,6 +97,28 @@ static void test_checkpoint(void)
     CHECK(tn_checkpoint_read(path, &b, &read_meta) == TN_ERR_CORRUPT, "truncated checkpoint accepted");
     REQUIRE_OK(tn_sample_write(path_in_dir("not_a.ckpt"), &a));
     CHECK(tn_checkpoint_read(path_in_dir("not_a.ckpt"), &b, &read_meta) == TN_ERR_CORRUPT, "text file accepted");
+    /* an experiment's extra state travels with the system, under the checksum */
+    const double extra[3] = {1.5, -2.25, 1e300};
+    tn_checkpoint_meta with = {.seed = 5, .extra = extra, .extra_size = sizeof extra};
+    REQUIRE_OK(tn_checkpoint_write(path, &a, &with));
+    REQUIRE_OK(tn_checkpoint_read(path, &b, &read_meta));
+    CHECK(read_meta.extra_out && read_meta.extra_size == sizeof extra && memcmp(read_meta.extra_out, extra, sizeof extra) == 0,
+          "extra state restored (%zu bytes)", read_meta.extra_size);
+    CHECK(same_state(&a, &b), "system with extra state");
+    free(read_meta.extra_out);
+    tn_system_destroy(&b);
+    f = fopen(path, "r+b");
+    fseek(f, -12, SEEK_END); /* inside the extra state, before the checksum */
+    c = fgetc(f);
+    fseek(f, -12, SEEK_END);
+    fputc(c ^ 0x01, f);
+    fclose(f);
+    CHECK(tn_checkpoint_read(path, &b, &read_meta) == TN_ERR_CORRUPT && strstr(tn_last_error(), "checksum"),
+          "corrupt extra state accepted: %s", tn_last_error());
+    REQUIRE_OK(tn_checkpoint_write(path, &a, &meta));
+    REQUIRE_OK(tn_checkpoint_read(path, &b, &read_meta));
+    CHECK(read_meta.extra_out == NULL && read_meta.extra_size == 0, "no extra state");
+    tn_system_destroy(&b);
     tn_system_destroy(&a);
 }
 

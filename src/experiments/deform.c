@@ -6,6 +6,7 @@
 #include "core/util.h"
 #include <gsl/gsl_multifit.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -208,9 +209,76 @@ static tn_status record_structure(tn_system *sys, const tn_deform_options *o, tn
     return st;
 }
 
+enum { DEFORM_STATE_MAGIC = 0x54444631 }; /* "TDF1" */
+
+tn_status tn_deform_state_pack(const tn_deform_state *s, void **buf, size_t *size)
+{
+    const size_t head = sizeof(uint32_t) + sizeof(int32_t) + sizeof(int64_t) + sizeof(double);
+    *size = head + (size_t)s->n_points * sizeof *s->points;
+    unsigned char *b = malloc(*size);
+    if (!b) return tn_error(TN_ERR_NOMEM, "deform checkpoint state");
+    uint32_t magic = DEFORM_STATE_MAGIC;
+    int32_t n = s->n_points;
+    int64_t point = s->point;
+    memcpy(b, &magic, sizeof magic);
+    memcpy(b + 4, &n, sizeof n);
+    memcpy(b + 8, &point, sizeof point);
+    memcpy(b + 16, &s->length, sizeof s->length);
+    memcpy(b + head, s->points, (size_t)s->n_points * sizeof *s->points);
+    *buf = b;
+    return TN_OK;
+}
+
+tn_status tn_deform_state_unpack(const void *buf, size_t size, tn_deform_state *s)
+{
+    const unsigned char *b = buf;
+    const size_t head = 24;
+    uint32_t magic;
+    int32_t n;
+    int64_t point;
+    if (!b || size < head) return tn_error(TN_ERR_CORRUPT, "the checkpoint holds no deformation state (an md checkpoint?)");
+    memcpy(&magic, b, 4), memcpy(&n, b + 4, 4), memcpy(&point, b + 8, 8);
+    if (magic != DEFORM_STATE_MAGIC || n < 1 || size != head + (size_t)n * sizeof *s->points || point != n - 1)
+        return tn_error(TN_ERR_CORRUPT, "the checkpoint's deformation state is not valid (%zu bytes)", size);
+    memset(s, 0, sizeof *s);
+    s->n_points = n, s->point = point;
+    memcpy(&s->length, b + 16, sizeof s->length);
+    s->points = (const tn_deform_point *)(b + head);
+    return TN_OK;
+}
+
 tn_status tn_deform_run(tn_system *sys, tn_md *md, const tn_deform_options *o, tn_deform_curve *curve,
                         tn_deform_progress progress, void *ctx)
 {
+    tn_deform_hooks h = {.progress = progress, .progress_ctx = ctx};
+    return tn_deform_run_ex(sys, md, o, curve, &h);
+}
+
+/* The dynamic state of a checkpoint into the released input (same nodes and CLs). */
+static tn_status restore_state(tn_system *sys, const tn_system *st)
+{
+    if (st->n_nodes != sys->n_nodes || st->crosslinks.n != sys->crosslinks.n || st->n_tubes != sys->n_tubes)
+        return tn_error(TN_ERR_INPUT, "deform resume: the checkpoint (%d nodes, %d CLs) does not belong to this sample "
+                        "(%d nodes, %d CLs after the release)", st->n_nodes, st->crosslinks.n, sys->n_nodes, sys->crosslinks.n);
+    for (int i = 0; i < sys->n_nodes; i++)
+        if (st->gid[i] != sys->gid[i]) return tn_error(TN_ERR_INPUT, "deform resume: node %d differs from the sample", i);
+    const size_t n = (size_t)sys->n_nodes;
+    memcpy(sys->pos, st->pos, n * sizeof *sys->pos);
+    memcpy(sys->vel, st->vel, n * sizeof *sys->vel);
+    memcpy(sys->image, st->image, n * sizeof *sys->image);
+    memcpy(sys->buckled, st->buckled, n * sizeof *sys->buckled);
+    memcpy(sys->crosslinks.items, st->crosslinks.items, (size_t)st->crosslinks.n * sizeof *sys->crosslinks.items);
+    sys->crosslinks.n_broken = st->crosslinks.n_broken;
+    sys->step = st->step, sys->time = st->time;
+    return TN_OK;
+}
+
+tn_status tn_deform_run_ex(tn_system *sys, tn_md *md, const tn_deform_options *o, tn_deform_curve *curve,
+                           const tn_deform_hooks *hooks)
+{
+    tn_deform_progress progress = hooks ? hooks->progress : NULL;
+    void *ctx = hooks ? hooks->progress_ctx : NULL;
+    const tn_deform_state *resume = hooks ? hooks->resume : NULL;
     memset(curve, 0, sizeof *curve);
     const int ax = o->axis;
     if (ax < 0 || ax > 2 || sys->box.periodic[ax])
@@ -279,14 +347,24 @@ tn_status tn_deform_run(tn_system *sys, tn_md *md, const tn_deform_options *o, t
     const double dt = md->params.dt, to_gpa = TN_EVA3_GPA / curve->area;
     const long per_point = (long)fmax(1.0, round(o->sample_strain / (o->strain_rate * dt)));
     const long n_points = (long)ceil(o->max_strain / (o->strain_rate * dt * per_point));
+    double ld = L0, xc = 0.5 * (lo + hi);
+    long q_first = 1;
+    if (st == TN_OK && resume) { /* continue: the loop state and the stored dynamic state */
+        st = restore_state(sys, resume->state);
+        if (st == TN_OK) st = tn_reserve((void **)&curve->points, &curve->cap, (size_t)resume->n_points, sizeof *curve->points, "deform curve");
+        if (st == TN_OK) {
+            memcpy(curve->points, resume->points, (size_t)resume->n_points * sizeof *curve->points);
+            curve->n = resume->n_points;
+            ld = resume->length, curve->length = ld, q_first = resume->point + 1;
+        }
+    }
     if (st == TN_OK) {
         tn_md_drive_apply(&drive, sys);
         md->request = (tn_ff_request){.energy = 1, .virial = 0, .node_energy = 0};
         st = tn_md_compute_forces(md, sys);
     }
-    double ld = L0, xc = 0.5 * (lo + hi);
     tn_deform_point pt = {0};
-    if (st == TN_OK) {
+    if (st == TN_OK && !resume) {
         pt.stress = (clip_force(sys, left, nl, ax) - clip_force(sys, right, nr, ax)) / 2.0 * to_gpa;
         for (int k = 0; k < TN_TERM_KIND_COUNT; k++) pt.energy[k] = md->ff->energy[k];
         pt.broken_fraction = broken_fraction(sys), pt.time = sys->time, pt.temperature = tn_md_temperature(md, sys);
@@ -295,7 +373,7 @@ tn_status tn_deform_run(tn_system *sys, tn_md *md, const tn_deform_options *o, t
         if (st == TN_OK) st = tn_reserve((void **)&curve->points, &curve->cap, 1, sizeof *curve->points, "deform curve");
         if (st == TN_OK) curve->points[curve->n++] = pt;
     }
-    for (long q = 1; q <= n_points && st == TN_OK; q++) {
+    for (long q = q_first; q <= n_points && st == TN_OK; q++) {
         double f_sum = 0;
         for (long s = 0; s < per_point && st == TN_OK; s++) {
             md->request.energy = s == per_point - 1;
@@ -320,6 +398,11 @@ tn_status tn_deform_run(tn_system *sys, tn_md *md, const tn_deform_options *o, t
             st = tn_reserve((void **)&curve->points, &curve->cap, (size_t)curve->n + 1, sizeof *curve->points, "deform curve");
         if (st == TN_OK) curve->points[curve->n++] = pt;
         if (st == TN_OK && progress) progress(ctx, sys, &pt, (double)q / n_points);
+        if (st == TN_OK && hooks && hooks->checkpoint && hooks->checkpoint_every > 0 &&
+            (q % hooks->checkpoint_every == 0 || q == n_points)) {
+            tn_deform_state ds = {.point = q, .length = ld, .points = curve->points, .n_points = curve->n};
+            st = hooks->checkpoint(hooks->checkpoint_ctx, sys, &ds);
+        }
     }
     md->drive = NULL;
     tn_md_drive_destroy(&drive);

@@ -65,6 +65,36 @@ typedef void (*tn_deform_progress)(void *ctx, const tn_system *sys, const tn_def
 tn_status tn_deform_run(tn_system *sys, tn_md *md, const tn_deform_options *o, tn_deform_curve *curve,
                         tn_deform_progress progress, void *ctx);
 
+/* The loop state of a run: the curve so far, the last point done and the deformable length (exact). */
+typedef struct {
+    long point;                /* curve points done after the undeformed one */
+    double length;             /* L_D [A] */
+    const tn_deform_point *points;
+    int n_points;
+    const tn_system *state;    /* resume: the dynamic state (positions, velocities, CLs, step) at `point` */
+} tn_deform_state;
+
+/* Called every checkpoint_every points with the state to store (tn_deform_state_pack). */
+typedef tn_status (*tn_deform_checkpoint)(void *ctx, const tn_system *sys, const tn_deform_state *state);
+
+typedef struct {
+    tn_deform_progress progress;
+    void *progress_ctx;
+    tn_deform_checkpoint checkpoint;
+    void *checkpoint_ctx;
+    long checkpoint_every;     /* curve points between checkpoints (and at the end) */
+    const tn_deform_state *resume; /* NULL: a new run; else continue from it (sys: the released input) */
+} tn_deform_hooks;
+
+/* tn_deform_run with checkpoints and resume: the setup (clip layers, L_D0, the reference map) always
+ * comes from sys, the released undeformed sample, so a resumed run needs only the loop state. */
+tn_status tn_deform_run_ex(tn_system *sys, tn_md *md, const tn_deform_options *o, tn_deform_curve *curve,
+                           const tn_deform_hooks *hooks);
+
+/* The loop state as bytes for tn_checkpoint_meta.extra (malloc'ed), and back (points point into buf). */
+tn_status tn_deform_state_pack(const tn_deform_state *s, void **buf, size_t *size);
+tn_status tn_deform_state_unpack(const void *buf, size_t size, tn_deform_state *s);
+
 typedef struct {
     double modulus;            /* E: slope of a linear fit over [fit_lo, fit_hi] [GPa] */
     double strength;           /* S_max: maximum of a quartic fit around the peak [GPa] */

@@ -7,7 +7,7 @@
 #include <string.h>
 
 static const char CHECKPOINT_MAGIC[8] = {'T', 'N', 'C', 'K', 'P', 'T', '\n', '\0'};
-enum { CHECKPOINT_VERSION = 3 }; /* 2: cross-links, 3: closed tubes */
+enum { CHECKPOINT_VERSION = 4 }; /* 2: cross-links, 3: closed tubes, 4: extra state */
 
 typedef struct {
     FILE *file;
@@ -76,6 +76,9 @@ tn_status tn_checkpoint_write(const char *path, const tn_system *sys, const tn_c
     put(&s, cls->params, (size_t)cls->n_params * sizeof *cls->params);
     put(&s, cls->names, (size_t)cls->n_params * sizeof cls->names[0]);
     put(&s, cls->items, (size_t)cls->n * sizeof *cls->items);
+    uint64_t extra_size = meta->extra ? meta->extra_size : 0;
+    put(&s, &extra_size, sizeof extra_size);
+    if (extra_size) put(&s, meta->extra, (size_t)extra_size);
     uint64_t checksum = s.hash;
     put(&s, &checksum, sizeof checksum);
     if (s.failed) {
@@ -98,8 +101,8 @@ static tn_status read_body(binary_stream *s, const char *path, tn_system *sys, t
         return corrupt(path, "bad magic");
     if (!get(s, &version, sizeof version) || !get(s, &endian, sizeof endian)) return corrupt(path, "truncated header");
     if (endian != 0x01020304u) return corrupt(path, "written on a machine of other byte order");
-    if (version != CHECKPOINT_VERSION)
-        return tn_error(TN_ERR_CORRUPT, "%s: checkpoint version %u is not supported (expected %d)", path, version,
+    if (version != CHECKPOINT_VERSION && version != 3)
+        return tn_error(TN_ERR_CORRUPT, "%s: checkpoint version %u is not supported (expected 3 or %d)", path, version,
                         CHECKPOINT_VERSION);
     int64_t step, n_types, n_tubes, n_nodes;
     int32_t forces_valid;
@@ -175,11 +178,26 @@ static tn_status read_body(binary_stream *s, const char *path, tn_system *sys, t
         if (!get(s, &cl, sizeof cl)) return corrupt(path, "truncated cross-links");
         if (tn_crosslinks_add(cls, &cl) != TN_OK) return corrupt(path, "invalid cross-link");
     }
-    uint64_t expected = s->hash, stored;
-    if (!get(s, &stored, sizeof stored)) return corrupt(path, "missing checksum");
-    if (stored != expected) return corrupt(path, "checksum mismatch");
-    char extra;
-    if (fread(&extra, 1, 1, s->file) == 1) return corrupt(path, "trailing data");
+    meta->extra_out = NULL, meta->extra_size = 0;
+    if (version >= 4) {
+        uint64_t extra_size;
+        if (!get(s, &extra_size, sizeof extra_size) || extra_size > ((uint64_t)1 << 40)) return corrupt(path, "bad extra state");
+        if (extra_size) {
+            if (!(meta->extra_out = malloc((size_t)extra_size))) return tn_error(TN_ERR_NOMEM, "checkpoint extra state");
+            meta->extra_size = (size_t)extra_size;
+            if (!get(s, meta->extra_out, (size_t)extra_size)) {
+                free(meta->extra_out), meta->extra_out = NULL;
+                return corrupt(path, "truncated extra state");
+            }
+        }
+    }
+    uint64_t expected = s->hash, stored = 0;
+    int have = get(s, &stored, sizeof stored);
+    char trailing;
+    if (!have || stored != expected || fread(&trailing, 1, 1, s->file) == 1) {
+        free(meta->extra_out), meta->extra_out = NULL, meta->extra_size = 0;
+        return corrupt(path, !have ? "missing checksum" : stored != expected ? "checksum mismatch" : "trailing data");
+    }
     sys->step = step;
     meta->forces_valid = forces_valid;
     return TN_OK;

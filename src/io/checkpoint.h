@@ -9,6 +9,9 @@
 typedef struct {
     uint64_t seed;          /* RNG seed of the run (counter-based streams: the seed and the step are the state) */
     int forces_valid;       /* 1: the stored forces belong to the stored positions */
+    const void *extra;      /* write: an experiment's own state stored with the system (checksummed), or NULL */
+    size_t extra_size;      /* its size in bytes (read: the size of extra_out) */
+    void *extra_out;        /* read: malloc'ed copy of the stored extra state (NULL when none); caller frees */
 } tn_checkpoint_meta;
 
 tn_status tn_checkpoint_write(const char *path, const tn_system *sys, const tn_checkpoint_meta *meta);
