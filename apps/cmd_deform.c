@@ -33,7 +33,8 @@ static const char *deform_help =
     "  --eps-threshold E     percolating load-transfer network: segments with |eps| > E (default 0.001),\n"
     "                        connected along tubes or by intact CLs to both clip boundaries (Section 4.4)\n"
     "  --no-vdw --vdw-mode chain|segment --no-buckling   force-field choices (as md)\n"
-    "  --map-cell L          films: cell size of the film-plane maps (default 50nm; 0: no maps): local film\n"
+    "  --map-cell L          films: cell size of the film-plane maps (default 50nm, at most a quarter of the\n"
+    "                        smaller in-plane span; 0: no maps): local film\n"
     "                        thickness h (highest z + R_T minus lowest z - R_T of the cell's nodes), local\n"
     "                        Poisson coefficient nu = -(h - h0)/(h0 eps) with cells following the material,\n"
     "                        and the top-surface relief (height, dominant wavelengths) of the deformable part\n"
@@ -192,7 +193,7 @@ static tn_status write_maps(const char *prefix, const tn_system *sys, const tn_d
                 fprintf(stderr, "tubenet deform: warning: no plot: %s\n", tn_last_error());
         }
         free(cur.top), free(cur.bottom), free(cur.count), free(nu);
-        if (st == TN_OK) st = tn_deform_surface_map(sys, c, o->map_cell, &top);
+        if (st == TN_OK) st = tn_deform_surface_map(sys, c, &top);
         if (st == TN_OK) {
             if (tn_surface_relief(&top, o->map_min_nodes, &res->relief) == TN_OK) res->have_relief = 1;
             snprintf(path, sizeof path, "%s_height.csv", prefix);

@@ -171,12 +171,12 @@ static void map_region(const tn_system *sys, const tn_deform_curve *c, int norma
     }
 }
 
-tn_status tn_deform_surface_map(const tn_system *sys, const tn_deform_curve *c, double cell, tn_surface_map *m)
+tn_status tn_deform_surface_map(const tn_system *sys, const tn_deform_curve *c, tn_surface_map *m)
 {
     if (!c->have_map) return tn_error(TN_ERR_INPUT, "deform: no film-plane map (the sample is not a film)");
     double lo[2], hi[2];
     map_region(sys, c, c->ref_map.normal, lo, hi);
-    return tn_surface_map_assign(sys, c->ref_map.normal, lo, hi, cell, m);
+    return tn_surface_map_assign(sys, c->ref_map.normal, lo, hi, c->map_cell, m);
 }
 
 /* <N_B>, mean Poisson coefficient and relief height of the current state into p. */
@@ -200,7 +200,7 @@ static tn_status record_structure(tn_system *sys, const tn_deform_options *o, tn
     tn_status st = p->strain != 0 ? tn_poisson_map(&c->ref_map, cur, p->strain, o->map_min_nodes, nu, &p->poisson, NULL) : TN_OK;
     free(nu);
     tn_surface_map euler;
-    if (st == TN_OK) st = tn_deform_surface_map(sys, c, o->map_cell, &euler);
+    if (st == TN_OK) st = tn_deform_surface_map(sys, c, &euler);
     if (st == TN_OK) {
         tn_relief r;
         if (tn_surface_relief(&euler, o->map_min_nodes, &r) == TN_OK) p->relief_height = r.height;
@@ -305,7 +305,8 @@ tn_status tn_deform_run_ex(tn_system *sys, tn_md *md, const tn_deform_options *o
     if (normal >= 0) {
         double mlo[2], mhi[2];
         map_region(sys, curve, normal, mlo, mhi);
-        TN_TRY(tn_surface_map_assign(sys, normal, mlo, mhi, o->map_cell, &curve->ref_map));
+        curve->map_cell = fmin(o->map_cell, 0.25 * fmin(mhi[0] - mlo[0], mhi[1] - mlo[1]));
+        TN_TRY(tn_surface_map_assign(sys, normal, mlo, mhi, curve->map_cell, &curve->ref_map));
         curve->have_map = 1;
         cur = curve->ref_map; /* same cells, own surfaces */
         const size_t cells = (size_t)cur.n[0] * cur.n[1];

@@ -25,7 +25,8 @@ typedef struct {
     double clip;            /* clip-layer width [A] (50 nm) */
     double sample_strain;   /* spacing of the curve points in strain; forces averaged in between */
     double eps_threshold;   /* percolating network: segments with |eps| > this (0.001, Section 4.4) */
-    double map_cell;        /* film-plane maps (Poisson coefficient, relief): cell size [A] (50 nm); 0: none */
+    double map_cell;        /* film-plane maps (Poisson coefficient, relief): cell size [A] (50 nm; at most a
+                             * quarter of the smaller in-plane span, so small films get 4 x 4 cells); 0: none */
     int map_min_nodes;      /* cells with fewer nodes are left out of the maps (3) */
     double structure_gap;   /* > 0: <N_B> recorded with this equilibrium gap [A] (tn_structure) */
     double structure_strain; /* spacing in strain of the <N_B> records (0.005) */
@@ -55,6 +56,7 @@ typedef struct {
     double length;             /* L_D at the last point [A] */
     int have_map;              /* film: ref_map holds the undeformed cells (normal = the film normal) */
     tn_surface_map ref_map;    /* Lagrangian map of the undeformed deformable part */
+    double map_cell;           /* the cell size used: map_cell, or a quarter of the smaller in-plane span */
 } tn_deform_curve;
 
 void tn_deform_curve_destroy(tn_deform_curve *c);
@@ -104,8 +106,8 @@ typedef struct {
     double percolating_fraction; /* f_p at the curve point nearest the strength */
 } tn_deform_summary;
 
-/* Eulerian map of the top surface of the current deformable part (cells of o->map_cell). */
-tn_status tn_deform_surface_map(const tn_system *sys, const tn_deform_curve *c, double cell, tn_surface_map *m);
+/* Eulerian map of the top surface of the current deformable part (cells of c->map_cell). */
+tn_status tn_deform_surface_map(const tn_system *sys, const tn_deform_curve *c, tn_surface_map *m);
 
 tn_status tn_deform_analyze(const tn_deform_curve *c, double fit_lo, double fit_hi, tn_deform_summary *s);
 void tn_deform_csv(FILE *out, const tn_deform_curve *c);
