@@ -267,7 +267,8 @@ static tn_status restore_state(tn_system *sys, const tn_system *st)
     memcpy(sys->vel, st->vel, n * sizeof *sys->vel);
     memcpy(sys->image, st->image, n * sizeof *sys->image);
     memcpy(sys->buckled, st->buckled, n * sizeof *sys->buckled);
-    memcpy(sys->crosslinks.items, st->crosslinks.items, (size_t)st->crosslinks.n * sizeof *sys->crosslinks.items);
+    if (st->crosslinks.n)
+        memcpy(sys->crosslinks.items, st->crosslinks.items, (size_t)st->crosslinks.n * sizeof *sys->crosslinks.items);
     sys->crosslinks.n_broken = st->crosslinks.n_broken;
     sys->step = st->step, sys->time = st->time;
     return TN_OK;
