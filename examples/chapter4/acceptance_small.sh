@@ -7,8 +7,9 @@
 #   3. dispersed vs continuous network at equal L_T = 100 nm and n_CL = 0.2 /nm;
 #   4. length effect at n_CL = 0.5 /nm: L_T = 60, 100, 150 nm.
 # Writes OUT/results.csv (label, L_T_nm, n_CL_per_nm, N_B, E_GPa, S_max_MPa, eps_max, f_b, f_p) and
-# OUT/scaling.csv for `tubenet fit-scaling`. About 40-60 minutes on one core of a 2-core laptop.
+# OUT/scaling.csv for `tubenet fit-scaling`. About 2.5 hours on one core of this 2-core machine ((26,0) bundles run at ~7e5 node-steps/s).
 # Usage: examples/chapter4/acceptance_small.sh [OUT (default results/chapter4_small)] [threads (default 1)]
+# PARTS="rate pristine dn length" (default: all) selects the parts, e.g. to run two parts side by side.
 set -euo pipefail
 here=$(cd "$(dirname "$0")/../.." && pwd)
 tn=${TUBENET:-$here/build/tubenet}
@@ -56,17 +57,27 @@ stretch() {
         "$(json_field "$tag.json" percolating_fraction)" >> results.csv
 }
 
-echo "label,L_T_nm,n_CL_per_nm,N_B,E_GPa,S_max_MPa,eps_max,broken_fraction,percolating_fraction" > results.csv
-assemble cn100 100nm
-prepare cn100_cl05 cn100.assembled.sample 0.5/nm
-stretch cn100_cl05 1/ns cn100_cl05_rate1 100 0.5
-stretch cn100_cl05 0.5/ns cn100_cl05_rate05 100 0.5
-prepare cn100_pristine cn100.assembled.sample none
-stretch cn100_pristine 1/ns cn100_pristine 100 0
-prepare cn100_cl02 cn100.assembled.sample 0.2/nm
-stretch cn100_cl02 1/ns cn100_cl02 100 0.2
+parts=${PARTS:-rate pristine dn length}
+has() { case " $parts " in *" $1 "*) return 0 ;; *) return 1 ;; esac; }
+[ -f results.csv ] || echo "label,L_T_nm,n_CL_per_nm,N_B,E_GPa,S_max_MPa,eps_max,broken_fraction,percolating_fraction" > results.csv
+if has rate || has pristine || has dn; then
+    assemble cn100 100nm
+fi
+if has rate; then
+    prepare cn100_cl05 cn100.assembled.sample 0.5/nm
+    stretch cn100_cl05 1/ns cn100_cl05_rate1 100 0.5
+    stretch cn100_cl05 0.5/ns cn100_cl05_rate05 100 0.5
+fi
+if has pristine; then
+    prepare cn100_pristine cn100.assembled.sample none
+    stretch cn100_pristine 1/ns cn100_pristine 100 0
+fi
+if has dn; then
+    prepare cn100_cl02 cn100.assembled.sample 0.2/nm
+    stretch cn100_cl02 1/ns cn100_cl02 100 0.2
+fi
 # DN (Section 4.6): CLs into the initial dispersed sample, 200 ps with pistons... scaled: 100 ps, then 20 ps free
-if [ ! -f dn100_cl02.ready.sample ]; then
+if has dn && [ ! -f dn100_cl02.ready.sample ]; then
     log "dn100: dispersed network"
     "$tn" build film --chirality 26,0 --box $box --density 0.1g/cm3 --length 100nm --seed 5 --out dn100.initial.sample --json > dn100.build.json
     "$tn" crosslink dn100.initial.sample --preset PL_2 --density 0.2/nm --tolerance 1A --seed 3 --out dn100.cl.sample --json > dn100.cl.json
@@ -74,12 +85,14 @@ if [ ! -f dn100_cl02.ready.sample ]; then
     "$tn" md dn100.pistons.sample --temp 300K --barostat xy --run 4000 --out dn100.free.sample --quiet --json > dn100.free.json
     "$tn" md dn100.free.sample --temp 30K --barostat xy --run 10000 --out dn100_cl02.ready.sample --quiet --json > dn100.cool.json
 fi
-stretch dn100_cl02 1/ns dn100_cl02 100 0.2
-assemble cn60 60nm
-prepare cn60_cl05 cn60.assembled.sample 0.5/nm
-stretch cn60_cl05 1/ns cn60_cl05 60 0.5
-assemble cn150 150nm
-prepare cn150_cl05 cn150.assembled.sample 0.5/nm
-stretch cn150_cl05 1/ns cn150_cl05 150 0.5
+has dn && stretch dn100_cl02 1/ns dn100_cl02 100 0.2
+if has length; then
+    assemble cn60 60nm
+    prepare cn60_cl05 cn60.assembled.sample 0.5/nm
+    stretch cn60_cl05 1/ns cn60_cl05 60 0.5
+    assemble cn150 150nm
+    prepare cn150_cl05 cn150.assembled.sample 0.5/nm
+    stretch cn150_cl05 1/ns cn150_cl05 150 0.5
+fi
 log "done: $out/results.csv"
 cat results.csv
