@@ -42,7 +42,7 @@ static const char *deform_help =
     "  --csv FILE            the curve (default deform.csv): strain, stress_MPa, stretch_eV, bend_eV, vdw_eV,\n"
     "                        crosslink_eV, broken_fraction, time_ps, temperature_K, percolating_fraction,\n"
     "                        mean_bundle_size (nan between records), poisson, relief_height_nm; PNG plots\n"
-    "                        next to it: stress and f_b, energies, f_p and <N_B>\n"
+    "                        next to it: stress and f_b, PREFIX_energies.png, PREFIX_percolation.png (f_p, <N_B>)\n"
     "  --maps PREFIX         final maps and pictures (default: the CSV name without .csv): PREFIX_poisson.csv\n"
     "                        and .png, PREFIX_height.csv and .png (top surface), renderings (top and side)\n"
     "                        PREFIX_strain_*.png (by local strain), PREFIX_height_*.png (by height z),\n"
@@ -408,7 +408,7 @@ int cmd_deform(int argc, char **argv)
         tn_plot_series ser[4] = {{1, 3, "U_str", 0, 0, NULL}, {1, 4, "U_bnd", 0, 0, NULL}, {1, 5, "U_vdW", 0, 0, NULL}, {1, 6, "U_CL", 0, 0, NULL}};
         if (tn_plot_csv_png(p2, csv, "Energies", "engineering strain", "energy (eV)", NULL, ser, 4) != TN_OK)
             fprintf(stderr, "tubenet deform: warning: no plot: %s\n", tn_last_error());
-        snprintf(p2, sizeof p2, "%s_network.png", prefix);
+        snprintf(p2, sizeof p2, "%s_percolation.png", prefix);
         tn_plot_series ser2[2] = {{1, 10, "percolating fraction f_p", 0, 0, NULL}, {1, 11, "<N_B>", 1, 1, NULL}};
         if (tn_plot_csv_png(p2, csv, "Load-transfer network and bundles", "engineering strain", "f_p", "<N_B>", ser2, 2) != TN_OK)
             fprintf(stderr, "tubenet deform: warning: no plot: %s\n", tn_last_error());

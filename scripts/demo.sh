@@ -24,7 +24,7 @@ printf "  percolating network f_p    %s of the mass at S_max\n" "$(get "$deform"
 printf "  bundle size <N_B>          %s, HOF about x %s\n" "$(get "$structure" mean_bundle_size)" "$(get "$structure" hof)"
 printf "  mean Poisson coefficient   %s (local, film-plane cells), relief height %s nm\n" "$(get "$deform" poisson_mean)" \
     "$(get "$deform" relief_height_nm)"
-echo "outputs in $OUT/: summary.json, stress_strain.csv + .png (and _energies, _network), renderings"
+echo "outputs in $OUT/: summary.json, stress_strain.csv + .png (and _energies, _percolation), renderings"
 echo "  stress_strain_strain_top.png / _side.png (segments coloured by local strain), stress_strain_network_top.png"
 echo "  (the load-transfer network), stress_strain_height_*.png, stress_strain_poisson.png (Poisson map),"
 echo "  film_stretched_top.png / _side.png (coloured by bundle size), film_stretched.dump (OVITO: colour by N_B or"
