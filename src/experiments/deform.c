@@ -139,9 +139,12 @@ static double clip_force(const tn_system *sys, const int *nodes, int n, int axis
     return f;
 }
 
-static double broken_fraction(const tn_system *sys)
+/* f_b: the fraction of the CLs intact at the onset of loading that have broken since (CLs broken in
+ * the preparation do not count: a relaxed sample starts at f_b = 0). */
+static double broken_fraction(const tn_system *sys, int broken0)
 {
-    return sys->crosslinks.n ? (double)sys->crosslinks.n_broken / sys->crosslinks.n : 0.0;
+    int intact0 = sys->crosslinks.n - broken0;
+    return intact0 > 0 ? (double)(sys->crosslinks.n_broken - broken0) / intact0 : 0.0;
 }
 
 /* The film normal: the non-periodic axis other than the loading axis (-1 for a fibre or a bulk sample). */
@@ -350,6 +353,7 @@ tn_status tn_deform_run_ex(tn_system *sys, tn_md *md, const tn_deform_options *o
     const long per_point = (long)fmax(1.0, round(o->sample_strain / (o->strain_rate * dt)));
     const long n_points = (long)ceil(o->max_strain / (o->strain_rate * dt * per_point));
     double ld = L0, xc = 0.5 * (lo + hi);
+    const int broken0 = sys->crosslinks.n_broken; /* of the undeformed input (also when resuming) */
     long q_first = 1;
     if (st == TN_OK && resume) { /* continue: the loop state and the stored dynamic state */
         st = restore_state(sys, resume->state);
@@ -369,7 +373,7 @@ tn_status tn_deform_run_ex(tn_system *sys, tn_md *md, const tn_deform_options *o
     if (st == TN_OK && !resume) {
         pt.stress = (clip_force(sys, left, nl, ax) - clip_force(sys, right, nr, ax)) / 2.0 * to_gpa;
         for (int k = 0; k < TN_TERM_KIND_COUNT; k++) pt.energy[k] = md->ff->energy[k];
-        pt.broken_fraction = broken_fraction(sys), pt.time = sys->time, pt.temperature = tn_md_temperature(md, sys);
+        pt.broken_fraction = broken_fraction(sys, broken0), pt.time = sys->time, pt.temperature = tn_md_temperature(md, sys);
         st = tn_percolating_network(sys, ax, xc - 0.5 * ld, xc + 0.5 * ld, o->eps_threshold, &pt.percolating_fraction, NULL);
         if (st == TN_OK) st = record_structure(sys, o, curve, &cur, 1, &pt);
         if (st == TN_OK) st = tn_reserve((void **)&curve->points, &curve->cap, 1, sizeof *curve->points, "deform curve");
@@ -392,7 +396,7 @@ tn_status tn_deform_run_ex(tn_system *sys, tn_md *md, const tn_deform_options *o
         pt.strain = (ld - L0) / L0;
         pt.stress = f_sum / per_point / 2.0 * to_gpa;
         for (int k = 0; k < TN_TERM_KIND_COUNT; k++) pt.energy[k] = md->ff->energy[k];
-        pt.broken_fraction = broken_fraction(sys), pt.time = sys->time, pt.temperature = tn_md_temperature(md, sys);
+        pt.broken_fraction = broken_fraction(sys, broken0), pt.time = sys->time, pt.temperature = tn_md_temperature(md, sys);
         st = tn_percolating_network(sys, ax, xc - 0.5 * ld, xc + 0.5 * ld, o->eps_threshold, &pt.percolating_fraction, NULL);
         curve->length = ld;
         if (st == TN_OK) st = record_structure(sys, o, curve, &cur, q % structure_every == 0 || q == n_points, &pt);

@@ -37,7 +37,8 @@ tn_deform_options tn_deform_default_options(void);
 typedef struct {
     double strain, stress;     /* [-], [GPa] */
     double energy[TN_TERM_KIND_COUNT];
-    double broken_fraction, time, temperature;
+    double broken_fraction;    /* f_b: of the CLs intact at the onset of loading, the fraction broken since */
+    double time, temperature;
     double percolating_fraction; /* f_p: mass fraction of the percolating load-transfer network */
     double mean_bundle_size;     /* <N_B> (NAN between the structure records) */
     double poisson;              /* mean local Poisson coefficient of the film-plane cells (NAN: no map) */
