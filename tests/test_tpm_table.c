@@ -98,6 +98,12 @@ static void test_coarse_tables_and_cache(void)
     CHECK(memcmp(built.u_semi.fxy, cached.u_semi.fxy, (size_t)built.u_semi.nx * built.u_semi.ny * sizeof(double)) == 0,
           "cached table derivatives differ");
     CHECK(built.stiffness == cached.stiffness && built.h_eq == cached.h_eq, "cached characteristic numbers differ");
+    CHECK(built.n_a_knots == cached.n_a_knots &&
+              memcmp(built.a_knot_value, cached.a_knot_value, (size_t)built.n_a_knots * sizeof(double)) == 0 &&
+              memcmp(built.a_knot_slope, cached.a_knot_slope, (size_t)built.n_a_knots * sizeof(double)) == 0,
+          "cached correction A(h) knots differ");
+    CHECK(memcmp(built.g_table.f, cached.g_table.f, (size_t)built.g_table.nx * built.g_table.ny * sizeof(double)) == 0,
+          "cached G table differs");
     tn_tpm_table_free(&cached);
     /* Corrupt the file: detected and rebuilt, never trusted. */
     FILE *f = fopen(path, "r+b");

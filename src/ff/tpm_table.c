@@ -215,7 +215,7 @@ static tn_status characteristic_numbers(tn_tpm_table *t)
     return TN_OK;
 }
 
-static tn_status build_derived(tn_tpm_table *t);
+static tn_status build_derived(tn_tpm_table *t, const double *a_values, int n_a_values);
 
 /* ---- tables ---- */
 
@@ -324,7 +324,7 @@ tn_status tn_tpm_table_build(const tn_tpm_params *p, tn_tpm_table *t)
     free(u_inf);
     free(u_semi);
     if (st == TN_OK) st = characteristic_numbers(t);
-    if (st == TN_OK) st = build_derived(t);
+    if (st == TN_OK) st = build_derived(t, NULL, 0);
     if (st != TN_OK) tn_tpm_table_free(t);
     return st;
 }
@@ -384,12 +384,19 @@ double tn_tpm_direct_u_cross90(const tn_tpm_table *t, double h, double xi)
     const double R = p->radius, dphi = 2.0 * TN_PI / na, rc2 = p->r_cut * p->r_cut;
     /* Section of tube 1 at z = xi: (R cos f1, R sin f1, xi); tube 2 along y through x = h:
      * (h + R cos f2, eta, R sin f2). The eta integral is the full line integral at distance d. */
+    double stack[2 * 512], *rc = na <= 512 ? stack : malloc(2 * (size_t)na * sizeof *rc), *rs = rc + na;
+    if (!rc) return NAN;
+    for (int i = 0; i < na; i++) { /* the circle once, not na^2 sincos calls */
+        rc[i] = R * cos(i * dphi);
+        rs[i] = R * sin(i * dphi);
+    }
     double sum = 0.0;
     for (int i = 0; i < na; i++)
         for (int j = 0; j < na; j++) {
-            double a = R * cos(i * dphi) - h - R * cos(j * dphi), b = xi - R * sin(j * dphi), d2 = a * a + b * b;
+            double a = rc[i] - h - rc[j], b = xi - rs[j], d2 = a * a + b * b;
             if (d2 < rc2) sum += tn_cubic1d_eval(&t->line_integral, sqrt(d2), NULL);
         }
+    if (rc != stack) free(rc);
     return p->n_sigma * p->n_sigma * R * R * dphi * dphi * sum;
 }
 
@@ -461,7 +468,8 @@ static void pchip_slopes(int n, const double *x, const double *y, double *d)
     }
 }
 
-static tn_status build_correction_a(tn_tpm_table *t)
+/* The knots of A(h); their values by direct quadrature unless cached (known != NULL, n_known values). */
+static tn_status build_correction_a(tn_tpm_table *t, const double *known, int n_known)
 {
     const tn_tpm_params *p = &t->params;
     double h_a0 = 2 * p->radius + 1.0, h_a1 = 2 * p->radius + 0.95 * p->r_cut;
@@ -473,6 +481,11 @@ static tn_status build_correction_a(tn_tpm_table *t)
     }
     t->n_a_knots = n;
     tn_status st = TN_OK;
+    if (known && n_known == n) {
+        memcpy(t->a_knot_value, known, (size_t)n * sizeof *known);
+        pchip_slopes(n, t->a_knot_h, t->a_knot_value, t->a_knot_slope);
+        return TN_OK;
+    }
 #pragma omp parallel for schedule(dynamic, 1)
     for (int k = 0; k < n; k++) {
         double h = t->a_knot_h[k];
@@ -576,17 +589,19 @@ double tn_tpm_g(const tn_tpm_table *t, double h, double x, double *dg_dh, double
     return sign * f;
 }
 
-/* Tables derived from u_inf: built after the densities, whether computed or read from the cache. */
-static tn_status build_derived(tn_tpm_table *t)
+/* Tables derived from u_inf: built after the densities, whether computed or read from the cache
+ * (which also holds the A(h) knot values: their 90-degree surface quadratures cost seconds). */
+static tn_status build_derived(tn_tpm_table *t, const double *a_values, int n_a_values)
 {
     TN_TRY(build_line_integral(t));
     TN_TRY(build_g_table(t));
-    return build_correction_a(t);
+    return build_correction_a(t, a_values, n_a_values);
 }
 
 /* ---- disk cache ---- */
 
-static const char TPM_MAGIC[8] = {'T', 'N', 'T', 'P', 'M', '\n', '\0', '1'};
+/* Version 2 adds the A(h) knot values after u_s; a version-1 file is rebuilt. */
+static const char TPM_MAGIC[8] = {'T', 'N', 'T', 'P', 'M', '\n', '\0', '2'};
 
 /* Parameters as a padding-free record: what the cache key and the file header hold. */
 typedef struct {
@@ -611,7 +626,7 @@ static uint64_t params_hash(const tn_tpm_params *p)
 
 static void cache_file_name(const tn_tpm_params *p, const char *dir, char *out, size_t n)
 {
-    snprintf(out, n, "%s/tpm_R%.5f_%016llx.table", dir, p->radius, (unsigned long long)params_hash(p));
+    snprintf(out, n, "%s/tpm_R%.5f_%016llx_v%c.table", dir, p->radius, (unsigned long long)params_hash(p), TPM_MAGIC[7]);
 }
 
 static const char *default_cache_dir(char *buffer, size_t n)
@@ -644,7 +659,8 @@ static tn_status cache_read(const char *path, const tn_tpm_params *p, tn_tpm_tab
     if (!f) return TN_ERR_IO;
     char magic[8];
     packed_params stored, wanted = pack_params(p);
-    double numbers[4];
+    double numbers[4], a_values[21];
+    int32_t n_a = 0;
     uint64_t hash = TN_FNV1A_INIT, checksum;
     size_t n_inf = (size_t)p->n_h + 1, n_semi = n_inf * ((size_t)p->n_x + 1);
     double *u_inf = malloc(n_inf * sizeof *u_inf), *u_semi = malloc(n_semi * sizeof *u_semi);
@@ -652,12 +668,16 @@ static tn_status cache_read(const char *path, const tn_tpm_params *p, tn_tpm_tab
     if (u_inf && u_semi && fread(magic, 1, 8, f) == 8 && memcmp(magic, TPM_MAGIC, 8) == 0 &&
         fread(&stored, sizeof stored, 1, f) == 1 && memcmp(&stored, &wanted, sizeof stored) == 0 &&
         fread(numbers, sizeof numbers, 1, f) == 1 && fread(u_inf, sizeof *u_inf, n_inf, f) == n_inf &&
-        fread(u_semi, sizeof *u_semi, n_semi, f) == n_semi && fread(&checksum, sizeof checksum, 1, f) == 1) {
+        fread(u_semi, sizeof *u_semi, n_semi, f) == n_semi && fread(&n_a, sizeof n_a, 1, f) == 1 && n_a > 0 &&
+        n_a <= 21 && fread(a_values, sizeof *a_values, (size_t)n_a, f) == (size_t)n_a &&
+        fread(&checksum, sizeof checksum, 1, f) == 1) {
         tn_fnv1a(&hash, magic, 8);
         tn_fnv1a(&hash, &stored, sizeof stored);
         tn_fnv1a(&hash, numbers, sizeof numbers);
         tn_fnv1a(&hash, u_inf, n_inf * sizeof *u_inf);
         tn_fnv1a(&hash, u_semi, n_semi * sizeof *u_semi);
+        tn_fnv1a(&hash, &n_a, sizeof n_a);
+        tn_fnv1a(&hash, a_values, (size_t)n_a * sizeof *a_values);
         char extra;
         if (hash == checksum && fread(&extra, 1, 1, f) == 0) st = TN_OK;
     }
@@ -670,7 +690,7 @@ static tn_status cache_read(const char *path, const tn_tpm_params *p, tn_tpm_tab
         t->well_depth = numbers[1];
         t->zero_gap = numbers[2];
         t->stiffness = numbers[3];
-        if (st == TN_OK) st = build_derived(t);
+        if (st == TN_OK) st = build_derived(t, a_values, n_a);
         if (st != TN_OK) tn_tpm_table_free(t);
     }
     free(u_inf);
@@ -691,11 +711,16 @@ static tn_status cache_write(const char *path, const tn_tpm_table *t)
     tn_fnv1a(&hash, numbers, sizeof numbers);
     tn_fnv1a(&hash, t->u_inf.f, (size_t)t->u_inf.n * sizeof(double));
     tn_fnv1a(&hash, t->u_semi.f, n_semi * sizeof(double));
+    int32_t n_a = t->n_a_knots;
+    tn_fnv1a(&hash, &n_a, sizeof n_a);
+    tn_fnv1a(&hash, t->a_knot_value, (size_t)n_a * sizeof(double));
     fwrite(TPM_MAGIC, 1, 8, f.file);
     fwrite(&key, sizeof key, 1, f.file);
     fwrite(numbers, sizeof numbers, 1, f.file);
     fwrite(t->u_inf.f, sizeof(double), (size_t)t->u_inf.n, f.file);
     fwrite(t->u_semi.f, sizeof(double), n_semi, f.file);
+    fwrite(&n_a, sizeof n_a, 1, f.file);
+    fwrite(t->a_knot_value, sizeof(double), (size_t)n_a, f.file);
     fwrite(&hash, sizeof hash, 1, f.file);
     return tn_atomic_commit(&f);
 }

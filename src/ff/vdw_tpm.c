@@ -127,6 +127,7 @@ static inline void add_virial(thread_acc *acc, const double x[3], const double c
 }
 
 #define TPM_T_JUNCTION_GAP 2.5 /* [A], see visit_chain */
+#define TPM_REACH_MARGIN 1.0   /* [A], see visit_chain */
 
 /* Shortest distance between the line (p, unit m) and the segment (r1, r2); *along gets the position
  * of the closest line point along m from p. */
@@ -239,6 +240,16 @@ static double visit_chain(const visit_ctx *c, thread_acc *acc, int i1, int i2, c
         if (lambda < 0.5 * Lbar) buckled = 1; /* folded chain guard (3.7.4 c) */
         else
             for (int a = 0; a < 3; a++) M[a] /= lambda;
+    }
+    /* Out of reach: every surface point of the equivalent tube is farther than r_cut from every surface
+     * point of s when the axis line is farther than h_max = 2R + r_cut from the segment s; then U_ST, both
+     * end deficits and all their derivatives vanish (u_inf = u_semi = 0 beyond h_max). In a bundle the
+     * second and third shells of neighbours are members (their weights are not yet zero) but out of
+     * reach: skipping them here saves two thirds of the chain evaluations of a (26,0) film. The 1 A
+     * margin keeps the skip away from where the tabulated G could still be non-zero. */
+    if (!buckled) {
+        double along;
+        if (line_segment_distance(Qc, M, r1, r2, &along) > c->table->h_max + TPM_REACH_MARGIN) return 0.0;
     }
     /* Decided (not in the spec): when the equivalent line passes within 2R + 2.5 A of the axis of s
      * *behind* a tube end of the chain (the end of a tube pointing at the side of s: a T-junction),
