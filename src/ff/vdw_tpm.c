@@ -27,6 +27,7 @@ typedef struct {
     double *force;        /* (n * 3) */
     double *node_energy;  /* (n) or NULL */
     double virial[9];
+    int want_virial;      /* the request asks for the virial (deformation runs do not) */
     member *members;
     size_t cap_members;
     double (*chain_pos)[3];
@@ -122,6 +123,7 @@ static inline void add_force(thread_acc *acc, int node, const double f[3], doubl
 
 static inline void add_virial(thread_acc *acc, const double x[3], const double cs[3], const double f[3], double scale)
 {
+    if (!acc->want_virial) return;
     for (int a = 0; a < 3; a++)
         for (int b = 0; b < 3; b++) acc->virial[3 * a + b] += (x[a] - cs[a]) * scale * f[b];
 }
@@ -595,6 +597,7 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
         acc->force = d->thread_forces + (size_t)t * n * 3;
         acc->node_energy = request->node_energy ? d->thread_node_energy + (size_t)t * n : NULL;
         memset(acc->virial, 0, sizeof acc->virial);
+        acc->want_virial = request->virial;
     }
     TN_TRY(tn_reserve((void **)&d->seg_center, &d->cap_seg_center, (size_t)ns, sizeof *d->seg_center, "vdw segments"));
     TN_TRY(tn_reserve((void **)&d->seg_vec, &d->cap_seg_vec, (size_t)ns, sizeof *d->seg_vec, "vdw segments"));
