@@ -57,7 +57,7 @@ static const char *deform_help =
     "                        broken_fraction, percolating_fraction (at S_max), poisson_mean (at the end),\n"
     "                        relief_height_nm, relief_wavelength_nm (along the axis), relief_wavelength_cross_nm,\n"
     "                        relief_1d_fraction, mean_bundle_size_initial, mean_bundle_size_final,\n"
-    "                        cut_segments, area_nm2, length_nm, wall_s\n";
+    "                        cut_segments, cut_crosslinks, area_nm2, length_nm, wall_s\n";
 
 /* Per segment (first node seg[q]) and per node (the segment starting there; the last node its previous):
  * local strain L / L0 - 1 and the load-transfer network flag. */
@@ -318,10 +318,11 @@ int cmd_deform(int argc, char **argv)
     o.compression = compression;
     tn_system loaded, sys;
     if (cli_load_system(sample, &so, &loaded) != TN_OK) return cli_fail("deform");
-    long cut = 0;
+    long cut = 0, cut_cl = 0;
     tn_status st = TN_OK;
     if (loaded.box.periodic[o.axis]) {
         st = tn_release_periodicity(&loaded, o.axis, &sys, &cut);
+        if (st == TN_OK) cut_cl = loaded.crosslinks.n - sys.crosslinks.n;
         tn_system_destroy(&loaded);
         if (st != TN_OK) return cli_fail("deform");
     } else {
@@ -383,6 +384,9 @@ int cmd_deform(int argc, char **argv)
     if (st == TN_OK) st = ctx.status;
     tn_deform_summary s;
     if (st == TN_OK) st = tn_deform_analyze(&curve, fit_lo, fit_hi, &s);
+    if (st == TN_OK && s.modulus_points < 3)
+        fprintf(stderr, "tubenet deform: warning: no modulus: %d curve points with %g <= |strain| <= %g (raise "
+                        "--max-strain above %g or change --fit)\n", s.modulus_points, fit_lo, fit_hi, fit_hi);
     FILE *f = st == TN_OK ? fopen(csv, "w") : NULL;
     if (st == TN_OK && !f) st = tn_error(TN_ERR_IO, "%s: cannot open for writing", csv);
     if (f) {
@@ -436,6 +440,7 @@ int cmd_deform(int argc, char **argv)
             cli_json_number(&j, "mean_bundle_size_initial", curve.n ? curve.points[0].mean_bundle_size : NAN);
             cli_json_number(&j, "mean_bundle_size_final", curve.n ? curve.points[curve.n - 1].mean_bundle_size : NAN);
             cli_json_integer(&j, "cut_segments", cut);
+            cli_json_integer(&j, "cut_crosslinks", cut_cl);
             cli_json_number(&j, "area_nm2", curve.area / 100);
             cli_json_number(&j, "length_nm", curve.length0 / 10);
             cli_json_number(&j, "wall_s", wall);

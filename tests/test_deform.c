@@ -50,10 +50,14 @@ static void test_release(void)
     REQUIRE_OK(tn_crosslinks_add_params(&in.crosslinks, "SS_10_10", &p, &idx));
     tn_crosslink keep = {.seg1_gid = in.gid[10], .seg2_gid = in.gid[60], .t1 = 0.5, .t2 = 0.5, .param = idx, .break_step = -1};
     tn_crosslink drop = {.seg1_gid = in.gid[49], .seg2_gid = in.gid[60], .t1 = 0.5, .t2 = 0.5, .param = idx, .break_step = -1};
+    /* ring 0 segment 0 (x 7..27) with ring 1 segment 48 (x 970..990): 34 A apart through the boundary,
+     * 966 A apart once released: the CL crosses the boundary and is cut with it */
+    tn_crosslink across = {.seg1_gid = in.gid[0], .seg2_gid = in.gid[50 + 48], .t1 = 0.5, .t2 = 0.5, .param = idx, .break_step = -1};
     REQUIRE_OK(tn_crosslinks_add(&in.crosslinks, &keep));
     REQUIRE_OK(tn_crosslinks_add(&in.crosslinks, &drop));
+    REQUIRE_OK(tn_crosslinks_add(&in.crosslinks, &across));
     REQUIRE_OK(tn_release_periodicity(&in, 0, &out, &cut));
-    CHECK(out.crosslinks.n == 1, "%d CLs kept (1 expected)", out.crosslinks.n);
+    CHECK(out.crosslinks.n == 1, "%d CLs kept (1 expected: one on a cut segment, one across the boundary)", out.crosslinks.n);
     if (out.crosslinks.n == 1) {
         int a = tn_system_local_index(&out, out.crosslinks.items[0].seg1_gid);
         double d = out.pos[a][0] - in.pos[10][0];

@@ -109,6 +109,7 @@ tn_status tn_release_periodicity(const tn_system *in, int axis, tn_system *out, 
     }
     /* cross-links: kept when both segments survive (the segment starting at the node continues to its next) */
     const tn_crosslink_set *cs = &in->crosslinks;
+    long n_cut_cl = 0;
     for (int p = 0; st == TN_OK && p < cs->n_params; p++) {
         int idx;
         st = tn_crosslinks_add_params(&out->crosslinks, cs->names[p], &cs->params[p], &idx);
@@ -122,6 +123,17 @@ tn_status tn_release_periodicity(const tn_system *in, int axis, tn_system *out, 
         if (na < 0 || nb < 0 || an < 0 || bn < 0 || out->next[na] < 0 || out->next[nb] < 0 ||
             out->gid[out->next[na]] != new_gid[an] || out->gid[out->next[nb]] != new_gid[bn])
             continue; /* a segment of the CL was cut */
+        /* A CL that itself crosses the boundary (its two segments in the pieces at opposite ends of the
+         * released axis, joined through the minimum image) is cut too: kept, it would be as long as the
+         * box and break at the first force evaluation, counted in f_b as if loading had broken it. */
+        double d_in[3], d_out = 0.5 * (out->pos[na][axis] + out->pos[out->next[na]][axis]) -
+                                0.5 * (out->pos[nb][axis] + out->pos[out->next[nb]][axis]);
+        for (int c = 0; c < 3; c++) d_in[c] = 0.5 * (in->pos[a][c] + in->pos[an][c]) - 0.5 * (in->pos[b][c] + in->pos[bn][c]);
+        tn_box_min_image(&in->box, d_in);
+        if (fabs(d_out - d_in[axis]) > 0.5 * (in->box.hi[axis] - in->box.lo[axis])) {
+            n_cut_cl++;
+            continue;
+        }
         cl.seg1_gid = new_gid[a], cl.seg2_gid = new_gid[b];
         st = tn_crosslinks_add(&out->crosslinks, &cl);
     }
@@ -420,7 +432,7 @@ tn_status tn_deform_run_ex(tn_system *sys, tn_md *md, const tn_deform_options *o
 tn_status tn_deform_analyze(const tn_deform_curve *c, double fit_lo, double fit_hi, tn_deform_summary *s)
 {
     memset(s, 0, sizeof *s);
-    if (c->n < 6) return tn_error(TN_ERR_INPUT, "deform analysis: %d curve points, need 6", c->n);
+    if (c->n < 2) return tn_error(TN_ERR_INPUT, "deform analysis: %d curve points, need 2", c->n);
     /* sign rule: tension positive; compression curves are analysed in |strain|, |stress| */
     double sg = c->points[c->n - 1].strain < 0 ? -1.0 : 1.0;
     /* modulus: least squares through the points with fit_lo <= |eps| <= fit_hi */
@@ -431,8 +443,8 @@ tn_status tn_deform_analyze(const tn_deform_curve *c, double fit_lo, double fit_
         if (e < fit_lo || e > fit_hi) continue;
         sx += e, sy += y, sxx += e * e, sxy += e * y, m++;
     }
-    if (m < 3) return tn_error(TN_ERR_INPUT, "deform analysis: %d points in the modulus range %g..%g", m, fit_lo, fit_hi);
-    s->modulus = (m * sxy - sx * sy) / (m * sxx - sx * sx);
+    s->modulus_points = m; /* fewer than 3 (a curve that ends below the fit range): no modulus */
+    s->modulus = m >= 3 ? (m * sxy - sx * sy) / (m * sxx - sx * sx) : NAN;
     /* strength: quartic least squares over the points within 80 % of the discrete maximum around it */
     int best = 0;
     for (int i = 1; i < c->n; i++)

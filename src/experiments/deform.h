@@ -13,7 +13,8 @@
 
 /* Copies `in` into `out` (uninitialised) with periodicity along `axis` released: every segment whose
  * nodes lie in different periodic images along the axis is cut, each piece moved into the box; CLs on
- * cut segments are dropped. *cut (may be NULL) gets the number of segments cut. */
+ * cut segments and CLs that themselves cross the boundary (joining pieces at opposite ends through the
+ * minimum image) are dropped. *cut (may be NULL) gets the number of segments cut. */
 tn_status tn_release_periodicity(const tn_system *in, int axis, tn_system *out, long *cut);
 
 typedef struct {
@@ -99,7 +100,8 @@ tn_status tn_deform_state_pack(const tn_deform_state *s, void **buf, size_t *siz
 tn_status tn_deform_state_unpack(const void *buf, size_t size, tn_deform_state *s);
 
 typedef struct {
-    double modulus;            /* E: slope of a linear fit over [fit_lo, fit_hi] [GPa] */
+    double modulus;            /* E: slope of a linear fit over [fit_lo, fit_hi] [GPa]; NaN below 3 points */
+    int modulus_points;        /* curve points in [fit_lo, fit_hi] */
     double strength;           /* S_max: maximum of a quartic fit around the peak [GPa] */
     double strain_at_strength; /* eps_max */
     double elastic_limit;      /* largest strain with broken fraction <= 1e-4 (0.01 %) */
