@@ -167,6 +167,13 @@ static void test_analysis(void)
     CHECK_CLOSE(s.strain_at_strength, E / (2 * B), 1e-4, 0);
     CHECK_CLOSE(s.strength, E * E / (4 * B), 1e-6, 0);
     CHECK_CLOSE(s.elastic_limit, 0.01, 1e-3, 0);
+    CHECK(s.modulus_points == 31, "%d points in 0.001..0.004 (31 expected)", s.modulus_points);
+    /* a curve that ends below the fit range: no modulus (NaN), the rest still analysed */
+    c.n = 8; /* strains 0 .. 0.0007 */
+    REQUIRE_OK(tn_deform_analyze(&c, 0.001, 0.004, &s));
+    CHECK(isnan(s.modulus) && s.modulus_points == 0, "short curve: E %g from %d points (NaN, 0 expected)", s.modulus,
+          s.modulus_points);
+    CHECK_CLOSE(s.strength, E * 7e-4 - B * 49e-8, 1e-9, 0); /* rising curve: its last point */
     free(c.points);
 }
 
