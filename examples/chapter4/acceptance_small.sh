@@ -2,12 +2,16 @@
 # Scaled-down acceptance runs of Chapter 4 (issue 7): (26,0) films 200 nm x 200 nm x 40 nm at 0.1 g/cm3
 # (the dissertation's are 2.5 um wide), PL_2 cross-links, S-S bond model, tension at 30 K with the
 # modified (affine) approach, clip layers of 25 nm.
-#   1. strain-rate independence: one relaxed CN100 sample (0.5 /nm) stretched at 1 /ns and 0.5 /ns;
+#   1. strain rate: one relaxed CN100 sample (0.5 /nm) stretched to 5 % at 1 /ns and 0.5 /ns (40-20x the
+#      quasi-static limit of Section 4.1: E differs by 5x), and to 0.5 % at 0.1, 0.05 and 0.025 /ns (the
+#      dissertation's rate) for the modulus: the quasi-static check is E at 0.05 vs 0.025 /ns;
 #   2. pristine vs cross-linked (CN100 with no CLs, same relaxation);
 #   3. dispersed vs continuous network at equal L_T = 100 nm and n_CL = 0.2 /nm;
 #   4. length effect at n_CL = 0.5 /nm: L_T = 60, 100, 150 nm.
-# Writes OUT/results.csv (label, L_T_nm, n_CL_per_nm, N_B, E_GPa, S_max_MPa, eps_max, f_b, f_p) and
-# OUT/scaling.csv for `tubenet fit-scaling`. About 2.5 hours on one core of this 2-core machine ((26,0) bundles run at ~7e5 node-steps/s).
+# Writes OUT/results.csv (label, L_T_nm, n_CL_per_nm, N_B, E_GPa, S_max_MPa, eps_max, f_b, f_p),
+# OUT/scaling.csv (its cross-linked continuous networks at 1 /ns) with `tubenet fit-scaling` of it in
+# OUT/scaling.txt, and OUT/rate_check.txt. About
+# 3.5 hours on one core of this 2-core machine ((26,0) bundles run at ~7e5 node-steps/s).
 # Usage: examples/chapter4/acceptance_small.sh [OUT (default results/chapter4_small)] [threads (default 1)]
 # PARTS="rate pristine dn length" (default: all) selects the parts, e.g. to run two parts side by side.
 set -euo pipefail
@@ -67,6 +71,14 @@ if has rate; then
     prepare cn100_cl05 cn100.assembled.sample 0.5/nm
     stretch cn100_cl05 1/ns cn100_cl05_rate1 100 0.5
     stretch cn100_cl05 0.5/ns cn100_cl05_rate05 100 0.5
+    for r in 0.1 0.05 0.025; do
+        [ -f "cn100_cl05_slow$r.json" ] && continue
+        log "cn100_cl05_slow$r: tension at $r/ns to 0.5 %"
+        "$tn" deform cn100_cl05.ready.sample --tension --affine --clip 25nm --strain-rate $r/ns --max-strain 0.005 \
+            --temperature 30K --csv "cn100_cl05_slow$r.csv" --checkpoint "cn100_cl05_slow$r.ckpt" --checkpoint-every-strain 0.001 \
+            --resume --quiet --json > "cn100_cl05_slow$r.json"
+    done
+    for r in 0.1 0.05 0.025; do printf '%s /ns: E = %s GPa\n' $r "$(json_field "cn100_cl05_slow$r.json" modulus_GPa)"; done > rate_check.txt
 fi
 if has pristine; then
     prepare cn100_pristine cn100.assembled.sample none
@@ -94,5 +106,9 @@ if has length; then
     prepare cn150_cl05 cn150.assembled.sample 0.5/nm
     stretch cn150_cl05 1/ns cn150_cl05 150 0.5
 fi
-log "done: $out/results.csv"
+# the continuous networks at 1 /ns with CLs: the input of the scaling laws (Eqs. 4.1-4.4; with these few
+# rows the four-parameter fits are nearly determined: a check of the pipeline, not of the exponents)
+awk -F, 'NR == 1 || ($1 ~ /^cn/ && $3 > 0 && $1 !~ /rate05/)' results.csv > scaling.csv
+"$tn" fit-scaling scaling.csv --out scaling > scaling.txt 2>&1 || true
+log "done: $out/results.csv, $out/scaling.csv ($out/scaling.txt), $out/rate_check.txt"
 cat results.csv
