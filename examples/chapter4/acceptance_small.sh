@@ -93,7 +93,11 @@ if has dn && [ ! -f dn100_cl02.ready.sample ]; then
     log "dn100: dispersed network"
     "$tn" build film --chirality 26,0 --box $box --density 0.1g/cm3 --length 100nm --seed 5 --out dn100.initial.sample --json > dn100.build.json
     "$tn" crosslink dn100.initial.sample --preset PL_2 --density 0.2/nm --tolerance 1A --seed 3 --out dn100.cl.sample --json > dn100.cl.json
-    "$tn" md dn100.cl.sample --init-temp 300K --temp 300K --run 20000 --pistons 0,$H --seed 5 --out dn100.pistons.sample --quiet --json > dn100.pistons.json
+    # the CLs between crossing straight tubes release ~5 eV each at first: 3 ps at 2 fs with tau 0.01 ps
+    # (without: 1,900 K and 25 % of the CLs broken, or a blow-up at 5 fs)
+    "$tn" md dn100.cl.sample --init-temp 300K --temp 300K --tau 0.01ps --dt 2fs --run 1500 --pistons 0,$H --seed 5 \
+        --out dn100.bonded.sample --quiet --json > dn100.bonded.json
+    "$tn" md dn100.bonded.sample --temp 300K --run 20000 --pistons 0,$H --out dn100.pistons.sample --quiet --json > dn100.pistons.json
     "$tn" md dn100.pistons.sample --temp 300K --barostat xy --run 4000 --out dn100.free.sample --quiet --json > dn100.free.json
     "$tn" md dn100.free.sample --temp 30K --barostat xy --run 10000 --out dn100_cl02.ready.sample --quiet --json > dn100.cool.json
 fi
