@@ -109,7 +109,6 @@ tn_status tn_release_periodicity(const tn_system *in, int axis, tn_system *out, 
     }
     /* cross-links: kept when both segments survive (the segment starting at the node continues to its next) */
     const tn_crosslink_set *cs = &in->crosslinks;
-    long n_cut_cl = 0;
     for (int p = 0; st == TN_OK && p < cs->n_params; p++) {
         int idx;
         st = tn_crosslinks_add_params(&out->crosslinks, cs->names[p], &cs->params[p], &idx);
@@ -130,10 +129,7 @@ tn_status tn_release_periodicity(const tn_system *in, int axis, tn_system *out, 
                                 0.5 * (out->pos[nb][axis] + out->pos[out->next[nb]][axis]);
         for (int c = 0; c < 3; c++) d_in[c] = 0.5 * (in->pos[a][c] + in->pos[an][c]) - 0.5 * (in->pos[b][c] + in->pos[bn][c]);
         tn_box_min_image(&in->box, d_in);
-        if (fabs(d_out - d_in[axis]) > 0.5 * (in->box.hi[axis] - in->box.lo[axis])) {
-            n_cut_cl++;
-            continue;
-        }
+        if (fabs(d_out - d_in[axis]) > 0.5 * (in->box.hi[axis] - in->box.lo[axis])) continue;
         cl.seg1_gid = new_gid[a], cl.seg2_gid = new_gid[b];
         st = tn_crosslinks_add(&out->crosslinks, &cl);
     }

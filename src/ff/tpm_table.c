@@ -659,7 +659,8 @@ static tn_status cache_read(const char *path, const tn_tpm_params *p, tn_tpm_tab
     if (!f) return TN_ERR_IO;
     char magic[8];
     packed_params stored, wanted = pack_params(p);
-    double numbers[4], a_values[21];
+    enum { MAX_A_KNOTS = sizeof t->a_knot_value / sizeof t->a_knot_value[0] };
+    double numbers[4], a_values[MAX_A_KNOTS];
     int32_t n_a = 0;
     uint64_t hash = TN_FNV1A_INIT, checksum;
     size_t n_inf = (size_t)p->n_h + 1, n_semi = n_inf * ((size_t)p->n_x + 1);
@@ -669,7 +670,7 @@ static tn_status cache_read(const char *path, const tn_tpm_params *p, tn_tpm_tab
         fread(&stored, sizeof stored, 1, f) == 1 && memcmp(&stored, &wanted, sizeof stored) == 0 &&
         fread(numbers, sizeof numbers, 1, f) == 1 && fread(u_inf, sizeof *u_inf, n_inf, f) == n_inf &&
         fread(u_semi, sizeof *u_semi, n_semi, f) == n_semi && fread(&n_a, sizeof n_a, 1, f) == 1 && n_a > 0 &&
-        n_a <= 21 && fread(a_values, sizeof *a_values, (size_t)n_a, f) == (size_t)n_a &&
+        n_a <= MAX_A_KNOTS && fread(a_values, sizeof *a_values, (size_t)n_a, f) == (size_t)n_a &&
         fread(&checksum, sizeof checksum, 1, f) == 1) {
         tn_fnv1a(&hash, magic, 8);
         tn_fnv1a(&hash, &stored, sizeof stored);

@@ -247,7 +247,7 @@ static double visit_chain(const visit_ctx *c, thread_acc *acc, int i1, int i2, c
      * point of s when the axis line is farther than h_max = 2R + r_cut from the segment s; then U_ST, both
      * end deficits and all their derivatives vanish (u_inf = u_semi = 0 beyond h_max). In a bundle the
      * second and third shells of neighbours are members (their weights are not yet zero) but out of
-     * reach: skipping them here saves two thirds of the chain evaluations of a (26,0) film. The 1 A
+     * reach (in the thin bundles of an annealed (26,0) film this skips ~14 % of the visits). The 1 A
      * margin keeps the skip away from where the tabulated G could still be non-zero. */
     if (!buckled) {
         double along;
