@@ -304,3 +304,45 @@ void cli_print_pullout_stiffness(const tn_pullout_summary *s, double secant, dou
     printf("E_p = %.4g GPa (secant over the first %.3g A; slope at 0 from a quadratic fit over %.3g A: %.4g GPa)\n",
            s->stiffness, secant, fit_range, s->stiffness_at_zero);
 }
+
+tn_status cli_report_cl_network(const tn_system *sys, cli_json *j, const char *command)
+{
+    if (sys->crosslinks.n == 0) return TN_OK;
+    tn_cl_network net;
+    tn_status st = tn_cl_network_analyze(sys, &net);
+    if (st != TN_OK) return st;
+    char missing[16] = ""; /* periodic axes no cluster spans, e.g. "x and y" */
+    for (int a = 0; a < 3; a++)
+        if (sys->box.periodic[a] && !(net.spanning_fraction[a] > 0)) {
+            size_t l = strlen(missing);
+            snprintf(missing + l, sizeof missing - l, "%s%c", l ? " and " : "", 'x' + a);
+        }
+    if (j) {
+        cli_json_integer(j, "cl_tube_pairs", net.tube_pairs);
+        cli_json_number(j, "cl_partners_per_tube", net.partners_per_tube);
+        cli_json_integer(j, "cl_max_per_pair", net.max_per_pair);
+        cli_json_number(j, "cl_linked_fraction", net.linked_fraction);
+        cli_json_number(j, "cl_largest_cluster_fraction", net.largest_cluster_fraction);
+        cli_json_number(j, "cl_spanning_fraction_x", net.spanning_fraction[0]);
+        cli_json_number(j, "cl_spanning_fraction_y", net.spanning_fraction[1]);
+        cli_json_number(j, "cl_spanning_fraction_z", net.spanning_fraction[2]);
+    } else {
+        printf("CL network: %ld intact CLs join %ld tube pairs (%.3g partners per tube, at most %ld CLs on one pair), "
+               "%.1f %% of the tubes linked; largest cluster %ld tubes (%.1f %% of the mass); mass in clusters spanning "
+               "the box along x %.1f %%, y %.1f %%, z %.1f %%\n",
+               net.crosslinks, net.tube_pairs, net.partners_per_tube, net.max_per_pair, 100 * net.linked_fraction,
+               net.largest_cluster_tubes, 100 * net.largest_cluster_fraction, 100 * net.spanning_fraction[0],
+               100 * net.spanning_fraction[1], 100 * net.spanning_fraction[2]);
+    }
+    if (net.crosslinks > 0 && missing[0])
+        fprintf(stderr,
+                "tubenet %s: warning: no CL-joined cluster of tubes spans the periodic box along %s (largest cluster "
+                "%.1f %% of the tube mass, %.3g CL partners per tube, %ld tube pairs for %ld CLs, up to %ld on one pair): "
+                "loaded along %s, the CLs cannot carry load through the sample. More CL contacts come with a higher CL "
+                "density or longer tubes; straight dispersed tubes touch within the CL range (gap < r_c) at few places, "
+                "a short relaxation before the insertion brings more crossings into contact (docs/recipes.md, "
+                "dispersed networks)\n",
+                command, missing, 100 * net.largest_cluster_fraction, net.partners_per_tube, net.tube_pairs,
+                net.crosslinks, net.max_per_pair, strchr(missing, ' ') ? "these axes" : "it");
+    return TN_OK;
+}

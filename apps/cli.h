@@ -80,6 +80,13 @@ void cli_json_end(cli_json *j);
 void cli_json_pullout_summary(cli_json *j, const tn_pullout_summary *s);
 void cli_print_pullout_stiffness(const tn_pullout_summary *s, double secant, double fit_range);
 
+/* The CL network of the tubes (analysis/cl_network.h): JSON keys cl_tube_pairs, cl_partners_per_tube,
+ * cl_max_per_pair, cl_linked_fraction, cl_largest_cluster_fraction (j may be NULL: a text line
+ * instead), and a warning on stderr from `command` when the largest CL-joined cluster holds less than
+ * half of the tube mass (the CLs cannot carry load through the sample). Nothing when there are no CLs. */
+#include "analysis/cl_network.h"
+tn_status cli_report_cl_network(const tn_system *sys, cli_json *j, const char *command);
+
 /* Subcommands. */
 int cmd_energy(int argc, char **argv);
 int cmd_md(int argc, char **argv);

@@ -36,7 +36,8 @@ static const char *analyze_help =
     "  --json                mean_bundle_size, mean_bundle_diameter_nm, most_probable_bundle_diameter_nm,\n"
     "                        max_bundle_diameter_nm, hof, mean_tilt_deg, mean_tortuosity, std_tortuosity,\n"
     "                        density_g_cm3, segments, tubes; films: mean_thickness_nm, std_thickness_nm,\n"
-    "                        thickness_cells\n";
+    "                        thickness_cells; cross-linked samples: cl_tube_pairs, cl_partners_per_tube,\n"
+    "                        cl_max_per_pair, cl_linked_fraction, cl_largest_cluster_fraction (see crosslink)\n";
 
 typedef struct {
     int have;
@@ -296,6 +297,7 @@ int cmd_analyze(int argc, char **argv)
                 cli_json_number(&j, "std_thickness_nm", th.std / 10);
                 cli_json_integer(&j, "thickness_cells", th.cells);
             }
+            st = cli_report_cl_network(&sys, &j, "analyze");
             cli_json_end(&j);
         } else {
             printf("segments %d, tubes %d, material density %.4g g/cm^3\n", s.n_segments, s.n_tubes, s.density_g_cm3);
@@ -305,6 +307,7 @@ int cmd_analyze(int argc, char **argv)
                    s.mean_tortuosity, s.std_tortuosity);
             if (th.have)
                 printf("film thickness %.4g +- %.3g nm over %d cells of %.3g nm\n", th.mean / 10, th.std / 10, th.cells, map_cell / 10);
+            st = cli_report_cl_network(&sys, NULL, "analyze");
         }
     }
     free(count);

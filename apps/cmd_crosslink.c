@@ -17,7 +17,10 @@ static const char *crosslink_help =
     "  --tolerance L      accepted |r - gap| (default 0.5 A)\n"
     "  --seed S           (default 1)\n"
     "  --out FILE         the cross-linked sample\n"
-    "  --json             target, inserted, attempts, reached, n_CL_per_nm, n_V_per_nm3, f_CL\n";
+    "  --json             target, inserted, attempts, reached, n_CL_per_nm, n_V_per_nm3, f_CL, gap_A, and the\n"
+    "                     network the CLs make of the tubes: cl_tube_pairs, cl_partners_per_tube, cl_max_per_pair,\n"
+    "                     cl_linked_fraction, cl_largest_cluster_fraction (a warning when the largest CL-joined\n"
+    "                     cluster holds less than half of the tube mass)\n";
 
 int cmd_crosslink(int argc, char **argv)
 {
@@ -95,12 +98,14 @@ int cmd_crosslink(int argc, char **argv)
             cli_json_number(&j, "n_V_per_nm3", rep.volume_density * 1000.0);
             cli_json_number(&j, "f_CL", rep.degree);
             cli_json_number(&j, "gap_A", gap);
+            st = cli_report_cl_network(&sys, &j, "crosslink");
             cli_json_end(&j);
         } else {
             printf("%s %ld of %ld cross-links (%s, gap %.3f +- %.2f A) in %ld attempts\n", rep.reached ? "inserted" : "only",
                    rep.inserted, rep.target, pname, gap, tolerance, rep.attempts);
             printf("n_CL = %.4g /nm, n_V = %.4g /nm^3, f_CL = %.4g; wrote %s\n", rep.linear_density * 10,
                    rep.volume_density * 1000, rep.degree, out);
+            st = cli_report_cl_network(&sys, NULL, "crosslink");
         }
     }
     if (have_nl) tn_neigh_destroy(&nl);

@@ -1,23 +1,9 @@
 #include "analysis/percolation.h"
 #include "core/error.h"
+#include "core/union_find.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-
-static int find(int *parent, int i)
-{
-    while (parent[i] != i) {
-        parent[i] = parent[parent[i]]; /* path halving */
-        i = parent[i];
-    }
-    return i;
-}
-
-static void unite(int *parent, int a, int b)
-{
-    a = find(parent, a), b = find(parent, b);
-    if (a != b) parent[a < b ? b : a] = a < b ? a : b;
-}
 
 tn_status tn_percolating_network(const tn_system *sys, int axis, double x_left, double x_right, double eps_th,
                                  double *mass_fraction, unsigned char *in_network)
@@ -42,13 +28,13 @@ tn_status tn_percolating_network(const tn_system *sys, int axis, double x_left, 
     /* neighbouring loaded segments of one tube, and loaded segments joined by intact CLs */
     for (int i = 0; i < n; i++) {
         int j = sys->next[i];
-        if (loaded[i] && j >= 0 && sys->next[j] >= 0 && loaded[j]) unite(parent, i, j);
+        if (loaded[i] && j >= 0 && sys->next[j] >= 0 && loaded[j]) tn_uf_unite(parent, i, j);
     }
     const tn_crosslink_set *cs = &sys->crosslinks;
     for (int m = 0; m < cs->n; m++) {
         if (cs->items[m].broken) continue;
         int a = tn_system_local_index(sys, cs->items[m].seg1_gid), b = tn_system_local_index(sys, cs->items[m].seg2_gid);
-        if (a >= 0 && b >= 0 && loaded[a] && loaded[b]) unite(parent, a, b);
+        if (a >= 0 && b >= 0 && loaded[a] && loaded[b]) tn_uf_unite(parent, a, b);
     }
     /* components that reach a clip-layer boundary: bit 1 left, bit 2 right */
     for (int i = 0; i < n; i++) {
@@ -56,7 +42,7 @@ tn_status tn_percolating_network(const tn_system *sys, int axis, double x_left, 
         if (!loaded[i] || j < 0) continue;
         double d = sys->pos[j][axis] - sys->pos[i][axis], x0 = sys->pos[i][axis], x1 = x0 + d;
         double lo = fmin(x0, x1), hi = fmax(x0, x1);
-        int r = find(parent, i);
+        int r = tn_uf_find(parent, i);
         if (lo <= x_left && hi >= x_left) touch[r] |= 1;
         if (lo <= x_right && hi >= x_right) touch[r] |= 2;
     }
@@ -64,7 +50,7 @@ tn_status tn_percolating_network(const tn_system *sys, int axis, double x_left, 
     for (int i = 0; i < n; i++) {
         if (sys->next[i] < 0) continue;
         double m = sys->types[sys->type[i]].linear_density * sys->length0[i];
-        int in = loaded[i] && touch[find(parent, i)] == 3;
+        int in = loaded[i] && touch[tn_uf_find(parent, i)] == 3;
         total += m;
         if (in) net += m;
         if (in_network) in_network[i] = (unsigned char)in;
