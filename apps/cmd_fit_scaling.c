@@ -24,7 +24,9 @@ static const char *fit_scaling_help =
     "                (Figure 4.13)\n"
     "  --json        eq41_A_GPa, eq41_N_star, eq41_alpha, eq41_rms_GPa, eq42_B_MPa, eq42_beta, eq42_rms_MPa,\n"
     "                eq43_C_GPa, eq43_A, eq43_gamma, eq43_alpha, eq43_rms_GPa, eq44_D_MPa, eq44_B, eq44_delta,\n"
-    "                eq44_beta, eq44_rms_MPa, points, skipped\n";
+    "                eq44_beta, eq44_rms_MPa, eqNN_determined (0 when a fit has no more results than\n"
+    "                parameters or leaves the law's domain: power outside (0, 5), N* < 0, prefactor <= 0,\n"
+    "                gamma/delta at the scan bound; the text output and a warning say why), points, skipped\n";
 
 static const char *law_names[TN_LAW_COUNT] = {"4.1", "4.2", "4.3", "4.4"};
 
@@ -122,6 +124,9 @@ int cmd_fit_scaling(int argc, char **argv)
             for (int k = 0; k < 4; k++)
                 if (keys[l][k]) cli_json_number(&j, keys[l][k], r[l].p[k]);
             cli_json_number(&j, keys[l][4], r[l].rms);
+            char key[32];
+            snprintf(key, sizeof key, "%.4s_determined", keys[l][0]);
+            cli_json_integer(&j, key, r[l].determined);
         }
         cli_json_integer(&j, "points", n);
         cli_json_integer(&j, "skipped", skipped);
@@ -140,12 +145,17 @@ int cmd_fit_scaling(int argc, char **argv)
             }
             printf(forms[l], r[l].p[0], r[l].p[1], r[l].p[2], r[l].p[3]);
             printf("   RMS %.4g %s\n", r[l].rms, l == 0 || l == 2 ? "GPa" : "MPa");
+            if (!r[l].determined) printf("         NOT DETERMINED by these results: %s\n", r[l].why);
         }
         printf("RMS deviations (Table 4.1: 0.46, 0.2 GPa; 5.2, 3.2 MPa): E %.4g (4.1) %.4g (4.3) GPa, S_max %.4g (4.2) %.4g (4.4) MPa\n",
                r[0].fitted ? r[0].rms : NAN, r[2].fitted ? r[2].rms : NAN, r[1].fitted ? r[1].rms : NAN,
                r[3].fitted ? r[3].rms : NAN);
         if (prefix) printf("wrote %s_points.csv, %s_curves.csv and PNG plots\n", prefix, prefix);
     }
+    for (int l = 0; st == TN_OK && l < TN_LAW_COUNT; l++)
+        if (r[l].fitted && !r[l].determined)
+            fprintf(stderr, "tubenet fit-scaling: warning: Eq. %s is not determined by these results (%s): more results "
+                    "over a wider range of N are needed\n", law_names[l], r[l].why);
     free(p);
     return st == TN_OK ? 0 : cli_fail("fit-scaling");
 }

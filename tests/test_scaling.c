@@ -37,6 +37,8 @@ static void test_recovery(void)
     }
     CHECK(r[TN_LAW_43].rms < 1e-6 && r[TN_LAW_44].rms < 1e-5, "exact data: RMS %g GPa, %g MPa", r[TN_LAW_43].rms,
           r[TN_LAW_44].rms);
+    CHECK(r[TN_LAW_43].determined && r[TN_LAW_44].determined, "the dissertation's laws are determined ('%s', '%s')",
+          r[TN_LAW_43].why, r[TN_LAW_44].why);
     /* the n_CL-resolved laws fit such data better than the N-only ones (Table 4.1: 0.2 vs 0.46, 3.2 vs 5.2) */
     CHECK(r[TN_LAW_43].rms < r[TN_LAW_41].rms && r[TN_LAW_44].rms < r[TN_LAW_42].rms, "4.3 %g < 4.1 %g, 4.4 %g < 4.2 %g",
           r[TN_LAW_43].rms, r[TN_LAW_41].rms, r[TN_LAW_44].rms, r[TN_LAW_42].rms);
@@ -47,6 +49,8 @@ static void test_recovery(void)
     for (int k = 0; k < 3; k++) CHECK_CLOSE(r[TN_LAW_41].p[k], e41[k], 1e-3, 1e-4);
     for (int k = 0; k < 2; k++) CHECK_CLOSE(r[TN_LAW_42].p[k], s42[k], 1e-4, 1e-6);
     CHECK(r[TN_LAW_41].rms < 1e-6 && r[TN_LAW_42].rms < 1e-6, "exact: RMS %g, %g", r[TN_LAW_41].rms, r[TN_LAW_42].rms);
+    CHECK(r[TN_LAW_41].determined && r[TN_LAW_42].determined, "Eqs. 4.1/4.2 determined ('%s', '%s')", r[TN_LAW_41].why,
+          r[TN_LAW_42].why);
     /* 4.3 contains 4.1-like data poorly but never worse than a constant: with 3 % noise the RMS is
      * at the noise level for the true law */
     grid(p, TN_LAW_41, e41, TN_LAW_42, s42, 0.03);
@@ -65,6 +69,23 @@ static void test_recovery(void)
     for (int k = 0; k < 12; k++) p[k].density = 0.5;
     REQUIRE_OK(tn_scaling_fit(p, 12, r));
     CHECK(!r[TN_LAW_43].fitted && !r[TN_LAW_44].fitted && r[TN_LAW_41].fitted, "one n_CL: only Eqs. 4.1/4.2");
+}
+
+/* Four rate-dominated results (this project's 200 nm films at 1 /ns: E barely grows with N) drive Eq.
+ * 4.1 out of its domain (alpha ~ 73, N* ~ -9000, A ~ 1e-287): flagged as not determined, with the
+ * reasons; Eq. 4.2 on the same rows is an ordinary fit. */
+static void test_degenerate(void)
+{
+    tn_scaling_point p[4] = {{60, 0.5, 3.29, 38.0}, {100, 0.5, 5.28, 73.3}, {150, 0.5, 6.48, 119}, {100, 0.2, 5.06, 44.6}};
+    tn_scaling_result r[TN_LAW_COUNT];
+    REQUIRE_OK(tn_scaling_fit(p, 4, r));
+    printf("  degenerate: Eq. 4.1 A %g, N* %g, alpha %g: %s\n", r[TN_LAW_41].p[0], r[TN_LAW_41].p[1], r[TN_LAW_41].p[2],
+           r[TN_LAW_41].why);
+    CHECK(r[TN_LAW_41].fitted && !r[TN_LAW_41].determined, "Eq. 4.1 on these rows is not determined");
+    CHECK(strstr(r[TN_LAW_41].why, "alpha") && strstr(r[TN_LAW_41].why, "N*"), "the reasons name alpha and N* ('%s')",
+          r[TN_LAW_41].why);
+    CHECK(r[TN_LAW_42].fitted && r[TN_LAW_42].determined, "Eq. 4.2 determined ('%s')", r[TN_LAW_42].why);
+    CHECK_CLOSE(r[TN_LAW_42].p[1], 0.979, 0.01, 0);
 }
 
 static void test_csv(void)
@@ -101,6 +122,7 @@ static void test_csv(void)
 int main(void)
 {
     test_recovery();
+    test_degenerate();
     test_csv();
     return tn_test_report("test_scaling");
 }

@@ -127,6 +127,44 @@ static void loglog(const double *xv, const double *yv, int n, double *a, double 
     *a = exp((sy - *b * sx) / m);
 }
 
+static void why_append(tn_scaling_result *r, const char *fmt, double v)
+{
+    size_t l = strlen(r->why);
+    snprintf(r->why + l, sizeof r->why - l, fmt, l ? "; " : "", v);
+    r->determined = 0;
+}
+
+/* The fit inside the law's domain? (see the header) */
+static void assess(tn_scaling_law law, tn_scaling_result *r, int n, double n_max)
+{
+    r->determined = 1;
+    r->why[0] = 0;
+    if (!r->fitted) return;
+    for (int k = 0; k < r->n_params; k++)
+        if (!isfinite(r->p[k])) why_append(r, "%sparameter %g not finite", k + 1);
+    if (!isfinite(r->rms)) why_append(r, "%sRMS %g", r->rms);
+    if (n <= r->n_params) why_append(r, "%s%g points for as many parameters: an exact fit", n);
+    const int power = law == TN_LAW_41 ? 2 : law == TN_LAW_42 ? 1 : 3, prefactor = law <= TN_LAW_42 ? 0 : 1;
+    const char *power_name = law == TN_LAW_41 || law == TN_LAW_43 ? "alpha" : "beta";
+    char fmt[64];
+    if (!(r->p[prefactor] > 0)) {
+        snprintf(fmt, sizeof fmt, "%%s%s %%g not positive", law == TN_LAW_41 || law == TN_LAW_43 ? "A" : "B");
+        why_append(r, fmt, r->p[prefactor]);
+    }
+    if (!(r->p[power] > 0 && r->p[power] < 5)) {
+        snprintf(fmt, sizeof fmt, "%%s%s %%g outside (0, 5)", power_name);
+        why_append(r, fmt, r->p[power]);
+    }
+    if (law == TN_LAW_41) {
+        if (r->p[1] < 0) why_append(r, "%sN* %g < 0", r->p[1]);
+        if (r->p[1] >= n_max) why_append(r, "%sN* %g above every N", r->p[1]);
+    }
+    if (law >= TN_LAW_43 && (r->p[2] <= -0.995 || r->p[2] >= 1.495)) {
+        snprintf(fmt, sizeof fmt, "%%s%s %%g at the scan bound (-1, 1.5)", law == TN_LAW_43 ? "gamma" : "delta");
+        why_append(r, fmt, r->p[2]);
+    }
+}
+
 tn_status tn_scaling_fit(const tn_scaling_point *pts, int n, tn_scaling_result out[TN_LAW_COUNT])
 {
     memset(out, 0, TN_LAW_COUNT * sizeof *out);
@@ -195,6 +233,9 @@ tn_status tn_scaling_fit(const tn_scaling_point *pts, int n, tn_scaling_result o
         out[law].rms = best;
         memcpy(out[law].p, p, sizeof p);
     }
+    double n_max = 0;
+    for (int i = 0; i < n; i++) n_max = fmax(n_max, N[i]);
+    for (int law = 0; law < TN_LAW_COUNT; law++) assess((tn_scaling_law)law, &out[law], n, n_max);
     free(N), free(E), free(S), free(xi);
     return TN_OK;
 }

@@ -24,13 +24,18 @@ typedef struct {
     double p[4];        /* 4.1: A, N*, alpha; 4.2: B, beta; 4.3: C, A, gamma, alpha; 4.4: D, B, delta, beta */
     double rms;         /* RMS deviation of the data from the law (GPa or MPa) */
     int n_params;
+    int determined;     /* 1: a fit inside the law's domain; 0: fitted but not determined by the data (why) */
+    char why[160];      /* e.g. "alpha 72.8 outside (0, 5); N* -8979 < 0" */
 } tn_scaling_result;
 
 /* Value of law at (L_T, n_CL) with parameters p. */
 double tn_scaling_eval(tn_scaling_law law, const double *p, double length, double density);
 
 /* Fits all four laws (each from several starts; Eqs. 4.3/4.4: a scan over gamma/delta with the other
- * parameters fitted at each value, then all refined together). Points need N > 0. */
+ * parameters fitted at each value, then all refined together). Points need N > 0. Each fit is then
+ * checked against the law's domain and marked not determined (with the reason) when it has no more
+ * points than parameters, a parameter is not finite, a prefactor is not positive, a power lies outside
+ * (0, 5), N* < 0 or N* at or above every N (Eq. 4.1), or gamma/delta ends at the scan bound. */
 tn_status tn_scaling_fit(const tn_scaling_point *pts, int n, tn_scaling_result out[TN_LAW_COUNT]);
 
 /* Reads a CSV with a header naming the columns L_T_nm, n_CL_per_nm, E_GPa, S_max_MPa (any order, other
