@@ -81,6 +81,17 @@ lammps)
     "$TN" crosslink "$W/film.data" --chirality 10,10 --periodic xy --preset SS_10_10 --density 0.5/nm --seed 4 \
         --out "$W/cl2.sample" > /dev/null || fail "crosslink (again)"
     cmp -s "$W/cl1.sample" "$W/cl2.sample" || fail "crosslink insertion is not deterministic for a seed"
+    # the CL network of the tubes: fractions in [0, 1], a warning exactly when no cluster spans x or y
+    out=$("$TN" crosslink "$W/film.data" --chirality 10,10 --periodic xy --preset SS_10_10 --density 0.5/nm --seed 4 \
+          --out "$W/cl3.sample" --json 2> "$W/err") || fail "crosslink --json: $out"
+    for k in cl_partners_per_tube cl_linked_fraction cl_largest_cluster_fraction cl_spanning_fraction_x cl_spanning_fraction_y; do
+        v=$(echo "$out" | json_get $k)
+        awk -v v="$v" -v k=$k 'BEGIN { exit !(v == v + 0 && v >= 0 && (k == "cl_partners_per_tube" || v <= 1)) }' || fail "$k = '$v': $out"
+    done
+    awk -v p="$(echo "$out" | json_get cl_tube_pairs)" 'BEGIN { exit !(p >= 1) }' || fail "tube pairs: $out"
+    awk -v x="$(echo "$out" | json_get cl_spanning_fraction_x)" -v y="$(echo "$out" | json_get cl_spanning_fraction_y)" \
+        -v w="$(grep -c 'no CL-joined cluster' "$W/err")" 'BEGIN { exit !((x > 0 && y > 0) == (w == 0)) }' \
+        || fail "warning iff a periodic axis is not spanned: $out / $(cat "$W/err")"
     out=$("$TN" energy "$W/cl1.sample" --json) || fail "energy of the cross-linked sample"
     echo "$out" | grep -q '"crosslinks": 500' || fail "N_CL = 40 tubes x 500 A x 0.05 /A / 2 = 500: $out"
     awk -v e="$(echo "$out" | json_get crosslink_eV)" 'BEGIN { exit !(e < -100) }' || fail "CLs must bind: $out"
@@ -307,6 +318,7 @@ scaling)
          print "pristine,200,0,0.01,0.2" }' > "$W/res.csv"
     out=$("$TN" fit-scaling "$W/res.csv" --out "$W/sc" --json) || fail "fit-scaling: $out"
     echo "$out" | grep -q '"skipped": 1' && echo "$out" | grep -q '"points": 12' || fail "points/skipped: $out"
+    echo "$out" | grep -q '"eq43_determined": 1' && echo "$out" | grep -q '"eq44_determined": 1' || fail "determined: $out"
     awk -v a="$(echo "$out" | json_get eq43_rms_GPa)" -v b="$(echo "$out" | json_get eq41_rms_GPa)" \
         -v c="$(echo "$out" | json_get eq44_rms_MPa)" -v d="$(echo "$out" | json_get eq42_rms_MPa)" \
         -v g="$(echo "$out" | json_get eq43_gamma)" 'BEGIN { exit !(a < b && c < d && g > 0.1 && g < 0.4) }' || fail "fits: $out"
