@@ -6,12 +6,14 @@
 #      quasi-static limit of Section 4.1: E differs by 5x), and to 0.5 % at 0.1, 0.05 and 0.025 /ns (the
 #      dissertation's rate) for the modulus: the quasi-static check is E at 0.05 vs 0.025 /ns;
 #   2. pristine vs cross-linked (CN100 with no CLs, same relaxation);
-#   3. dispersed vs continuous network at equal L_T = 100 nm and n_CL = 0.2 /nm;
+#   3. dispersed vs continuous network at equal L_T = 150 nm and n_CL = 0.2 /nm, at 1 /ns and 0.1 /ns
+#      (to 3 %), with the CL network of each sample (DN: a 30 ps contact stage before the insertion);
 #   4. length effect at n_CL = 0.5 /nm: L_T = 60, 100, 150 nm.
 # Writes OUT/results.csv (label, L_T_nm, n_CL_per_nm, N_B, E_GPa, S_max_MPa, eps_max, f_b, f_p),
 # OUT/scaling.csv (its cross-linked continuous networks at 1 /ns) with `tubenet fit-scaling` of it in
-# OUT/scaling.txt, and OUT/rate_check.txt. About
-# 3.5 hours on one core of this 2-core machine ((26,0) bundles run at ~7e5 node-steps/s).
+# OUT/scaling.txt, OUT/rate_check.txt and OUT/dn_check.txt. About 4.5 hours on one core of this 2-core
+# machine ((26,0) bundles run at ~7e5 node-steps/s); PARTS="rate pristine" and PARTS="dn length" side by
+# side take ~2.5 h.
 # Usage: examples/chapter4/acceptance_small.sh [OUT (default results/chapter4_small)] [threads (default 1)]
 # PARTS="rate pristine dn length" (default: all) selects the parts, e.g. to run two parts side by side.
 set -euo pipefail
@@ -61,47 +63,69 @@ stretch() {
         "$(json_field "$tag.json" percolating_fraction)" >> results.csv
 }
 
+# slow NAME RATE MAX TAG: a slow tension (checkpointed, resumable) for the quasi-static modulus
+slow() {
+    local name=$1 rate=$2 max=$3 tag=$4
+    [ -f "$tag.json" ] && [ -s "$tag.json" ] && return 0
+    log "$tag: tension at $rate to $max"
+    "$tn" deform "$name.ready.sample" --tension --affine --clip 25nm --strain-rate "$rate" --max-strain "$max" \
+        --temperature 30K --csv "$tag.csv" --checkpoint "$tag.ckpt" --checkpoint-every-strain 0.001 --resume \
+        --quiet --json > "$tag.json"
+}
+
 parts=${PARTS:-rate pristine dn length}
 has() { case " $parts " in *" $1 "*) return 0 ;; *) return 1 ;; esac; }
 [ -f results.csv ] || echo "label,L_T_nm,n_CL_per_nm,N_B,E_GPa,S_max_MPa,eps_max,broken_fraction,percolating_fraction" > results.csv
-if has rate || has pristine || has dn; then
+if has rate || has pristine; then
     assemble cn100 100nm
 fi
 if has rate; then
     prepare cn100_cl05 cn100.assembled.sample 0.5/nm
     stretch cn100_cl05 1/ns cn100_cl05_rate1 100 0.5
     stretch cn100_cl05 0.5/ns cn100_cl05_rate05 100 0.5
-    for r in 0.1 0.05 0.025; do
-        [ -f "cn100_cl05_slow$r.json" ] && continue
-        log "cn100_cl05_slow$r: tension at $r/ns to 0.5 %"
-        "$tn" deform cn100_cl05.ready.sample --tension --affine --clip 25nm --strain-rate $r/ns --max-strain 0.005 \
-            --temperature 30K --csv "cn100_cl05_slow$r.csv" --checkpoint "cn100_cl05_slow$r.ckpt" --checkpoint-every-strain 0.001 \
-            --resume --quiet --json > "cn100_cl05_slow$r.json"
-    done
+    for r in 0.1 0.05 0.025; do slow cn100_cl05 $r/ns 0.005 cn100_cl05_slow$r; done
     for r in 0.1 0.05 0.025; do printf '%s /ns: E = %s GPa\n' $r "$(json_field "cn100_cl05_slow$r.json" modulus_GPa)"; done > rate_check.txt
 fi
 if has pristine; then
     prepare cn100_pristine cn100.assembled.sample none
     stretch cn100_pristine 1/ns cn100_pristine 100 0
 fi
+# 3. DN vs CN (Section 4.6) at L_T = 150 nm, n_CL = 0.2 /nm, both from the same initial sample (cn150,
+#    seed 5). 100 nm tubes in this 200 nm film cannot make a spanning CL network when dispersed (0.3 contacts
+#    within the CL range per tube as built, 1.2 CL partners per tube after the contact stage, no cluster
+#    spanning the box); 150 nm tubes after the contact stage: 1.8 partners, 36 % of the mass in clusters
+#    spanning x. `tubenet crosslink` / `analyze` print the CL network of each sample (partners per tube,
+#    spanning fractions): the numbers that explain the DN-CN difference at this size.
 if has dn; then
-    prepare cn100_cl02 cn100.assembled.sample 0.2/nm
-    stretch cn100_cl02 1/ns cn100_cl02 100 0.2
+    assemble cn150 150nm
+    prepare cn150_cl02 cn150.assembled.sample 0.2/nm
+    stretch cn150_cl02 1/ns cn150_cl02 150 0.2
+    slow cn150_cl02 0.1/ns 0.03 cn150_cl02_slow
 fi
-# DN (Section 4.6): CLs into the initial dispersed sample, 200 ps with pistons... scaled: 100 ps, then 20 ps free
-if has dn && [ ! -f dn100_cl02.ready.sample ]; then
-    log "dn100: dispersed network"
-    "$tn" build film --chirality 26,0 --box $box --density 0.1g/cm3 --length 100nm --seed 5 --out dn100.initial.sample --json > dn100.build.json
-    "$tn" crosslink dn100.initial.sample --preset PL_2 --density 0.2/nm --tolerance 1A --seed 3 --out dn100.cl.sample --json > dn100.cl.json
+# DN: CLs into the dispersed sample after a 30 ps contact stage (300 K, pistons: crossing tubes pulled into
+# contact, still straight and dispersed), 3 ps bonding stage, 100 ps with pistons, 20 ps free, 50 ps at 30 K
+if has dn && [ ! -f dn150_cl02.ready.sample ]; then
+    log "dn150: dispersed network"
+    "$tn" md cn150.initial.sample --init-temp 300K --temp 300K --run 6000 --pistons 0,$H --seed 5 \
+        --out dn150.contact.sample --quiet --json > dn150.contact.json
+    "$tn" crosslink dn150.contact.sample --preset PL_2 --density 0.2/nm --tolerance 1A --seed 3 --out dn150.cl.sample --json > dn150.cl.json
     # the CLs between crossing straight tubes release ~5 eV each at first: 3 ps at 2 fs with tau 0.01 ps
     # (without: 1,900 K and 25 % of the CLs broken, or a blow-up at 5 fs)
-    "$tn" md dn100.cl.sample --init-temp 300K --temp 300K --tau 0.01ps --dt 2fs --run 1500 --pistons 0,$H --seed 5 \
-        --out dn100.bonded.sample --quiet --json > dn100.bonded.json
-    "$tn" md dn100.bonded.sample --temp 300K --run 20000 --pistons 0,$H --out dn100.pistons.sample --quiet --json > dn100.pistons.json
-    "$tn" md dn100.pistons.sample --temp 300K --barostat xy --run 4000 --out dn100.free.sample --quiet --json > dn100.free.json
-    "$tn" md dn100.free.sample --temp 30K --barostat xy --run 10000 --out dn100_cl02.ready.sample --quiet --json > dn100.cool.json
+    "$tn" md dn150.cl.sample --init-temp 300K --temp 300K --tau 0.01ps --dt 2fs --run 1500 --pistons 0,$H --seed 5 \
+        --out dn150.bonded.sample --quiet --json > dn150.bonded.json
+    "$tn" md dn150.bonded.sample --temp 300K --run 20000 --pistons 0,$H --out dn150.pistons.sample --quiet --json > dn150.pistons.json
+    "$tn" md dn150.pistons.sample --temp 300K --barostat xy --run 4000 --out dn150.free.sample --quiet --json > dn150.free.json
+    "$tn" md dn150.free.sample --temp 30K --barostat xy --run 10000 --out dn150_cl02.ready.sample --quiet --json > dn150.cool.json
 fi
-has dn && stretch dn100_cl02 1/ns dn100_cl02 100 0.2
+if has dn; then
+    stretch dn150_cl02 1/ns dn150_cl02 150 0.2
+    slow dn150_cl02 0.1/ns 0.03 dn150_cl02_slow
+    for n in cn150_cl02 dn150_cl02; do
+        printf '%s at 0.1 /ns: E = %s GPa, S_max = %s MPa at %s\n' $n "$(json_field ${n}_slow.json modulus_GPa)" \
+            "$(json_field ${n}_slow.json strength_MPa)" "$(json_field ${n}_slow.json strain_at_strength)"
+        "$tn" analyze $n.ready.sample --axis x 2> /dev/null | grep "CL network"
+    done > dn_check.txt
+fi
 if has length; then
     assemble cn60 60nm
     prepare cn60_cl05 cn60.assembled.sample 0.5/nm
