@@ -40,9 +40,12 @@ static const char *deform_help =
     "                        and the top-surface relief (height, dominant wavelengths) of the deformable part\n"
     "  --bundle-every-strain E  <N_B> recorded every E of strain (default 0.005)\n"
     "  --csv FILE            the curve (default deform.csv): strain, stress_MPa, stretch_eV, bend_eV, vdw_eV,\n"
-    "                        crosslink_eV, broken_fraction, time_ps, temperature_K, percolating_fraction,\n"
-    "                        mean_bundle_size (nan between records), poisson, relief_height_nm; PNG plots\n"
-    "                        next to it: stress and f_b, PREFIX_energies.png, PREFIX_percolation.png (f_p, <N_B>)\n"
+    "                        crosslink_eV (whole sample), broken_fraction, time_ps, temperature_K,\n"
+    "                        percolating_fraction, mean_bundle_size (nan between records), poisson,\n"
+    "                        relief_height_nm, stretch/bend/vdw/crosslink_deformable_eV (the nodes outside the clip\n"
+    "                        layers: with --affine the clip layers are stretched but held, their U_str grows as\n"
+    "                        eps^2 without load); PNG plots next to it: stress and f_b, PREFIX_energies.png (the\n"
+    "                        deformable part), PREFIX_percolation.png (f_p, <N_B>)\n"
     "  --maps PREFIX         final maps and pictures (default: the CSV name without .csv): PREFIX_poisson.csv\n"
     "                        and .png, PREFIX_height.csv and .png (top surface), renderings (top and side)\n"
     "                        PREFIX_strain_*.png (by local strain), PREFIX_height_*.png (by height z),\n"
@@ -409,8 +412,10 @@ int cmd_deform(int argc, char **argv)
     if (st == TN_OK && png[0]) { /* energies (Figures 4.5, 4.29); network and bundles (Figures 4.14, 4.23, 4.34) */
         char p2[1100];
         snprintf(p2, sizeof p2, "%s_energies.png", prefix);
-        tn_plot_series ser[4] = {{1, 3, "U_str", 0, 0, NULL}, {1, 4, "U_bnd", 0, 0, NULL}, {1, 5, "U_vdW", 0, 0, NULL}, {1, 6, "U_CL", 0, 0, NULL}};
-        if (tn_plot_csv_png(p2, csv, "Energies", "engineering strain", "energy (eV)", NULL, ser, 4) != TN_OK)
+        /* the deformable part: the clip layers' stretching under the affine approach carries no load */
+        tn_plot_series ser[4] = {{1, 14, "U_str", 0, 0, NULL}, {1, 15, "U_bnd", 0, 0, NULL}, {1, 16, "U_vdW", 0, 0, NULL},
+                                 {1, 17, "U_CL", 0, 0, NULL}};
+        if (tn_plot_csv_png(p2, csv, "Energies of the deformable part", "engineering strain", "energy (eV)", NULL, ser, 4) != TN_OK)
             fprintf(stderr, "tubenet deform: warning: no plot: %s\n", tn_last_error());
         snprintf(p2, sizeof p2, "%s_percolation.png", prefix);
         tn_plot_series ser2[2] = {{1, 10, "percolating fraction f_p", 0, 0, NULL}, {1, 11, "<N_B>", 1, 1, NULL}};

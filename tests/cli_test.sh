@@ -263,7 +263,7 @@ deform)
           --temperature 1K --affine --csv "$W/t.csv" --json --quiet) || fail "deform exit: $out"
     echo "$out" | grep -q '"cut_segments": 7' || fail "one cut per ring: $out"
     awk -v e="$(echo "$out" | json_get modulus_GPa)" 'BEGIN { exit !(e > 250 && e < 360) }' || fail "modulus: $out"
-    [ "$(head -1 "$W/t.csv")" = "strain,stress_MPa,stretch_eV,bend_eV,vdw_eV,crosslink_eV,broken_fraction,time_ps,temperature_K,percolating_fraction,mean_bundle_size,poisson,relief_height_nm" ] \
+    [ "$(head -1 "$W/t.csv")" = "strain,stress_MPa,stretch_eV,bend_eV,vdw_eV,crosslink_eV,broken_fraction,time_ps,temperature_K,percolating_fraction,mean_bundle_size,poisson,relief_height_nm,stretch_deformable_eV,bend_deformable_eV,vdw_deformable_eV,crosslink_deformable_eV" ] \
         || fail "csv header"
     close "$(echo "$out" | json_get percolating_fraction)" 1 1e-9 || fail "all seven stretched tubes percolate: $out"
     [ "$(echo "$out" | wc -l)" -eq 1 ] && echo "$out" | grep -q '^{.*}$' || fail "--json must print exactly one JSON line: $out"

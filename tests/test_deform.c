@@ -105,6 +105,14 @@ static void test_parallel_tubes(int affine)
      * segments per tube are strained, with the affine rescaling all of them */
     CHECK(c.points[0].percolating_fraction == 0.0, "no network before loading: %g", c.points[0].percolating_fraction);
     CHECK_CLOSE(c.points[c.n - 1].percolating_fraction, affine ? 1.0 : 31.0 / 49.0, 1e-9, 0);
+    /* the deformable part's stretching energy (nodes 10-39, half of each adjacent segment: 30 segments'
+     * worth): of all 49 equally strained segments with the affine rescaling (the clip layers are stretched
+     * too), of the 31 strained ones with driven clip layers (1 %: the strain near the driven ends lags) */
+    const tn_deform_point *last = &c.points[c.n - 1];
+    double share = last->energy_deformable[TN_TERM_STRETCH] / last->energy[TN_TERM_STRETCH];
+    printf("  deformable part: U_str %.6g of %.6g eV (share %.5f, expected %.5f)\n", last->energy_deformable[TN_TERM_STRETCH],
+           last->energy[TN_TERM_STRETCH], share, affine ? 30.0 / 49.0 : 30.0 / 31.0);
+    CHECK_CLOSE(share, affine ? 30.0 / 49.0 : 30.0 / 31.0, affine ? 2e-3 : 1e-2, 0);
     tn_deform_curve_destroy(&c);
     tn_forcefield_destroy(&ff);
     tn_system_destroy(&sys);

@@ -220,7 +220,7 @@ static tn_status record_structure(tn_system *sys, const tn_deform_options *o, tn
     return st;
 }
 
-enum { DEFORM_STATE_MAGIC = 0x54444631 }; /* "TDF1" */
+enum { DEFORM_STATE_MAGIC = 0x54444632 }; /* "TDF2": points with the deformable-part energies */
 
 tn_status tn_deform_state_pack(const tn_deform_state *s, void **buf, size_t *size)
 {
@@ -342,6 +342,15 @@ tn_status tn_deform_run_ex(tn_system *sys, tn_md *md, const tn_deform_options *o
         else if (sys->pos[i][ax] > hi - o->clip) right[nr++] = i;
     }
     curve->clip_nodes[0] = nl, curve->clip_nodes[1] = nr;
+    unsigned char *deformable = malloc((size_t)sys->n_nodes + 1); /* energy mask: outside the clip layers */
+    if (!deformable) {
+        free(left), free(right);
+        if (curve->have_map) free(cur.top), free(cur.bottom), free(cur.count);
+        return tn_error(TN_ERR_NOMEM, "deform: energy mask");
+    }
+    for (int i = 0; i < sys->n_nodes; i++) deformable[i] = 1;
+    for (int k = 0; k < nl; k++) deformable[left[k]] = 0;
+    for (int k = 0; k < nr; k++) deformable[right[k]] = 0;
     const double sign = o->compression ? -1.0 : 1.0, vd = sign * o->strain_rate * L0; /* V_D */
     tn_md_drive drive;
     tn_md_drive_init(&drive);
@@ -374,13 +383,13 @@ tn_status tn_deform_run_ex(tn_system *sys, tn_md *md, const tn_deform_options *o
     }
     if (st == TN_OK) {
         tn_md_drive_apply(&drive, sys);
-        md->request = (tn_ff_request){.energy = 1, .virial = 0, .node_energy = 0};
+        md->request = (tn_ff_request){.energy = 1, .virial = 0, .node_energy = 0, .energy_mask = deformable};
         st = tn_md_compute_forces(md, sys);
     }
     tn_deform_point pt = {0};
     if (st == TN_OK && !resume) {
         pt.stress = (clip_force(sys, left, nl, ax) - clip_force(sys, right, nr, ax)) / 2.0 * to_gpa;
-        for (int k = 0; k < TN_TERM_KIND_COUNT; k++) pt.energy[k] = md->ff->energy[k];
+        for (int k = 0; k < TN_TERM_KIND_COUNT; k++) pt.energy[k] = md->ff->energy[k], pt.energy_deformable[k] = md->ff->masked_energy[k];
         pt.broken_fraction = broken_fraction(sys, broken0), pt.time = sys->time, pt.temperature = tn_md_temperature(md, sys);
         st = tn_percolating_network(sys, ax, xc - 0.5 * ld, xc + 0.5 * ld, o->eps_threshold, &pt.percolating_fraction, NULL);
         if (st == TN_OK) st = record_structure(sys, o, curve, &cur, 1, &pt);
@@ -403,7 +412,7 @@ tn_status tn_deform_run_ex(tn_system *sys, tn_md *md, const tn_deform_options *o
         if (st != TN_OK) break;
         pt.strain = (ld - L0) / L0;
         pt.stress = f_sum / per_point / 2.0 * to_gpa;
-        for (int k = 0; k < TN_TERM_KIND_COUNT; k++) pt.energy[k] = md->ff->energy[k];
+        for (int k = 0; k < TN_TERM_KIND_COUNT; k++) pt.energy[k] = md->ff->energy[k], pt.energy_deformable[k] = md->ff->masked_energy[k];
         pt.broken_fraction = broken_fraction(sys, broken0), pt.time = sys->time, pt.temperature = tn_md_temperature(md, sys);
         st = tn_percolating_network(sys, ax, xc - 0.5 * ld, xc + 0.5 * ld, o->eps_threshold, &pt.percolating_fraction, NULL);
         curve->length = ld;
@@ -419,8 +428,9 @@ tn_status tn_deform_run_ex(tn_system *sys, tn_md *md, const tn_deform_options *o
         }
     }
     md->drive = NULL;
+    md->request.energy_mask = NULL;
     tn_md_drive_destroy(&drive);
-    free(left), free(right);
+    free(left), free(right), free(deformable);
     if (curve->have_map) free(cur.top), free(cur.bottom), free(cur.count);
     return st;
 }
@@ -490,12 +500,15 @@ tn_status tn_deform_analyze(const tn_deform_curve *c, double fit_lo, double fit_
 void tn_deform_csv(FILE *out, const tn_deform_curve *c)
 {
     fprintf(out, "strain,stress_MPa,stretch_eV,bend_eV,vdw_eV,crosslink_eV,broken_fraction,time_ps,temperature_K,"
-                 "percolating_fraction,mean_bundle_size,poisson,relief_height_nm\n");
+                 "percolating_fraction,mean_bundle_size,poisson,relief_height_nm,stretch_deformable_eV,bend_deformable_eV,"
+                 "vdw_deformable_eV,crosslink_deformable_eV\n");
     for (int i = 0; i < c->n; i++) {
         const tn_deform_point *p = &c->points[i];
-        fprintf(out, "%.7g,%.8g,%.10g,%.10g,%.10g,%.10g,%.7g,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g\n", p->strain, p->stress * 1e3,
-                p->energy[TN_TERM_STRETCH], p->energy[TN_TERM_BEND], p->energy[TN_TERM_VDW], p->energy[TN_TERM_CROSSLINK],
-                p->broken_fraction, p->time, p->temperature, p->percolating_fraction, p->mean_bundle_size, p->poisson,
-                p->relief_height / 10);
+        fprintf(out, "%.7g,%.8g,%.10g,%.10g,%.10g,%.10g,%.7g,%.6f,%.6g,%.6g,%.6g,%.6g,%.6g,%.10g,%.10g,%.10g,%.10g\n",
+                p->strain, p->stress * 1e3, p->energy[TN_TERM_STRETCH], p->energy[TN_TERM_BEND], p->energy[TN_TERM_VDW],
+                p->energy[TN_TERM_CROSSLINK], p->broken_fraction, p->time, p->temperature, p->percolating_fraction,
+                p->mean_bundle_size, p->poisson, p->relief_height / 10, p->energy_deformable[TN_TERM_STRETCH],
+                p->energy_deformable[TN_TERM_BEND], p->energy_deformable[TN_TERM_VDW],
+                p->energy_deformable[TN_TERM_CROSSLINK]);
     }
 }

@@ -38,6 +38,9 @@ tn_deform_options tn_deform_default_options(void);
 typedef struct {
     double strain, stress;     /* [-], [GPa] */
     double energy[TN_TERM_KIND_COUNT];
+    double energy_deformable[TN_TERM_KIND_COUNT]; /* of the nodes outside the clip layers: with the affine
+                                 * approach the clip layers are stretched with the sample but held, so their
+                                 * stretching energy grows as eps^2 without carrying load */
     double broken_fraction;    /* f_b: of the CLs intact at the onset of loading, the fraction broken since */
     double time, temperature;
     double percolating_fraction; /* f_p: mass fraction of the percolating load-transfer network */

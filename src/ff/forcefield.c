@@ -44,15 +44,27 @@ tn_status tn_forcefield_compute(tn_forcefield *ff, tn_system *sys, const struct 
                                 const tn_ff_request *request)
 {
     int n = sys->n_nodes + sys->n_ghost;
+    const unsigned char *mask = request->energy ? request->energy_mask : NULL;
+    tn_ff_request req = *request;
+    if (mask) req.node_energy = 1; /* the masked sums come from the per-node split */
     memset(sys->force, 0, (size_t)n * sizeof *sys->force);
-    if (request->node_energy) memset(sys->node_energy, 0, (size_t)n * sizeof *sys->node_energy);
+    if (req.node_energy) memset(sys->node_energy, 0, (size_t)n * sizeof *sys->node_energy);
     memset(ff->energy, 0, sizeof ff->energy);
+    memset(ff->masked_energy, 0, sizeof ff->masked_energy);
     memset(ff->virial, 0, sizeof ff->virial);
     ff->potential_energy = 0.0;
+    double masked_so_far = 0.0; /* node energies accumulate over the terms */
     for (int t = 0; t < ff->n_terms; t++) {
         tn_term_result *r = &ff->results[t];
         memset(r, 0, sizeof *r);
-        TN_TRY(ff->terms[t]->compute(ff->terms[t], sys, neigh, request, r));
+        TN_TRY(ff->terms[t]->compute(ff->terms[t], sys, neigh, &req, r));
+        if (mask) {
+            double sum = 0.0;
+            for (int i = 0; i < sys->n_nodes; i++)
+                if (mask[i]) sum += sys->node_energy[i];
+            ff->masked_energy[ff->terms[t]->kind] += sum - masked_so_far;
+            masked_so_far = sum;
+        }
         ff->energy[ff->terms[t]->kind] += r->energy;
         ff->potential_energy += r->energy;
         for (int a = 0; a < 3; a++)

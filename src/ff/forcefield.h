@@ -26,6 +26,8 @@ typedef struct {
     int energy;       /* compute the term's total energy */
     int virial;       /* compute the virial tensor */
     int node_energy;  /* add per-node energies to sys->node_energy */
+    const unsigned char *energy_mask; /* (n) or NULL: with energy, also the energy by kind of the nodes with
+                                       * mask 1 (ff->masked_energy), from each term's per-node split */
 } tn_ff_request;
 
 typedef struct {
@@ -51,6 +53,7 @@ typedef struct {
     tn_term *terms[TN_FF_MAX_TERMS];
     tn_term_result results[TN_FF_MAX_TERMS];  /* of the last compute */
     double energy[TN_TERM_KIND_COUNT];        /* by kind [eV], of the last compute */
+    double masked_energy[TN_TERM_KIND_COUNT]; /* by kind, of the masked nodes (request.energy_mask) [eV] */
     double potential_energy;                  /* sum [eV] */
     double virial[3][3];                      /* sum [eV] */
 } tn_forcefield;
