@@ -1,5 +1,6 @@
 /* tubenet crosslink SAMPLE: insert cross-links by acceptance-rejection (Section 3.2.1). */
 #include "build/crosslink_insert.h"
+#include "ff/crosslink.h"
 #include "cli.h"
 #include "core/error.h"
 #include "io/sample.h"
@@ -19,8 +20,9 @@ static const char *crosslink_help =
     "  --out FILE         the cross-linked sample\n"
     "  --json             target, inserted, attempts, reached, n_CL_per_nm, n_V_per_nm3, f_CL, gap_A, and the\n"
     "                     network the CLs make of the tubes: cl_tube_pairs, cl_partners_per_tube, cl_max_per_pair,\n"
-    "                     cl_linked_fraction, cl_largest_cluster_fraction (a warning when the largest CL-joined\n"
-    "                     cluster holds less than half of the tube mass)\n";
+    "                     cl_linked_fraction, cl_largest_cluster_fraction, cl_spanning_fraction_x/y/z (a warning\n"
+    "                     when no CL-joined cluster spans a periodic axis); cl_excess_energy_eV: the mean CL\n"
+    "                     energy above the bonded state -eps0 (inserted at the vdW gap, not at r0)\n";
 
 int cmd_crosslink(int argc, char **argv)
 {
@@ -86,6 +88,18 @@ int cmd_crosslink(int argc, char **argv)
                               .seed = (uint64_t)seed};
     if (st == TN_OK) st = tn_crosslinks_insert(&sys, &nl, &o, &rep);
     if (st == TN_OK) st = tn_sample_write(out, &sys);
+    /* the inserted CLs sit at the vdW gap, above their bonded state phi(r0) = -eps0: the energy a first
+     * relaxation releases (a bonding stage with a short time step and strong coupling takes it) */
+    double excess = 0.0;
+    long n_new = 0;
+    for (int m = 0; st == TN_OK && m < sys.crosslinks.n; m++) {
+        const tn_crosslink *cl = &sys.crosslinks.items[m];
+        double r = cl->param == param && !cl->broken ? tn_crosslink_length(&sys, m) : -1.0;
+        if (r < 0) continue;
+        excess += tn_cl_potential(&p, r, NULL) + p.eps0;
+        n_new++;
+    }
+    if (n_new) excess /= n_new;
     if (st == TN_OK) {
         if (json) {
             cli_json j;
@@ -98,6 +112,7 @@ int cmd_crosslink(int argc, char **argv)
             cli_json_number(&j, "n_V_per_nm3", rep.volume_density * 1000.0);
             cli_json_number(&j, "f_CL", rep.degree);
             cli_json_number(&j, "gap_A", gap);
+            cli_json_number(&j, "cl_excess_energy_eV", excess);
             st = cli_report_cl_network(&sys, &j, "crosslink");
             cli_json_end(&j);
         } else {
@@ -105,6 +120,8 @@ int cmd_crosslink(int argc, char **argv)
                    rep.inserted, rep.target, pname, gap, tolerance, rep.attempts);
             printf("n_CL = %.4g /nm, n_V = %.4g /nm^3, f_CL = %.4g; wrote %s\n", rep.linear_density * 10,
                    rep.volume_density * 1000, rep.degree, out);
+            printf("CL energy above the bonded state phi(r0): %.3g eV per CL on average (up to this is released in the "
+                   "first relaxation: give it a short time step and a strong thermostat)\n", excess);
             st = cli_report_cl_network(&sys, NULL, "crosslink");
         }
     }

@@ -89,6 +89,8 @@ lammps)
         awk -v v="$v" -v k=$k 'BEGIN { exit !(v == v + 0 && v >= 0 && (k == "cl_partners_per_tube" || v <= 1)) }' || fail "$k = '$v': $out"
     done
     awk -v p="$(echo "$out" | json_get cl_tube_pairs)" 'BEGIN { exit !(p >= 1) }' || fail "tube pairs: $out"
+    # inserted at the vdW gap (3.4 A for (10,10)) above the S-S r0 = 2.904 A: between 0 and eps0 above -eps0
+    awk -v x="$(echo "$out" | json_get cl_excess_energy_eV)" 'BEGIN { exit !(x > 0.1 && x < 10) }' || fail "excess: $out"
     awk -v x="$(echo "$out" | json_get cl_spanning_fraction_x)" -v y="$(echo "$out" | json_get cl_spanning_fraction_y)" \
         -v w="$(grep -c 'no CL-joined cluster' "$W/err")" 'BEGIN { exit !((x > 0 && y > 0) == (w == 0)) }' \
         || fail "warning iff a periodic axis is not spanned: $out / $(cat "$W/err")"
