@@ -63,14 +63,14 @@ stretch() {
         "$(json_field "$tag.json" percolating_fraction)" >> results.csv
 }
 
-# slow NAME RATE MAX TAG: a slow tension (checkpointed, resumable) for the quasi-static modulus
+# slow NAME RATE MAX TAG [SAMPLE_STRAIN]: a slow tension (checkpointed, resumable) for the quasi-static modulus
 slow() {
-    local name=$1 rate=$2 max=$3 tag=$4
+    local name=$1 rate=$2 max=$3 tag=$4 every=${5:-1e-4}
     [ -f "$tag.json" ] && [ -s "$tag.json" ] && return 0
     log "$tag: tension at $rate to $max"
     "$tn" deform "$name.ready.sample" --tension --affine --clip 25nm --strain-rate "$rate" --max-strain "$max" \
-        --temperature 30K --csv "$tag.csv" --checkpoint "$tag.ckpt" --checkpoint-every-strain 0.001 --resume \
-        --quiet --json > "$tag.json"
+        --sample-strain "$every" --temperature 30K --csv "$tag.csv" --checkpoint "$tag.ckpt" \
+        --checkpoint-every-strain "$(awk -v m="$max" 'BEGIN { print m / 5 }')" --resume --quiet --json > "$tag.json"
 }
 
 parts=${PARTS:-rate pristine dn length}
@@ -84,7 +84,11 @@ if has rate; then
     stretch cn100_cl05 1/ns cn100_cl05_rate1 100 0.5
     stretch cn100_cl05 0.5/ns cn100_cl05_rate05 100 0.5
     for r in 0.1 0.05 0.025; do slow cn100_cl05 $r/ns 0.005 cn100_cl05_slow$r; done
-    for r in 0.1 0.05 0.025; do printf '%s /ns: E = %s GPa\n' $r "$(json_field "cn100_cl05_slow$r.json" modulus_GPa)"; done > rate_check.txt
+    # the control: the same sample held at strain < 0.0002 for 400 ps (its unloaded stress drift)
+    slow cn100_cl05 0.0005/ns 0.0002 cn100_cl05_control 1e-5
+    { for r in 0.1 0.05 0.025; do printf '%s /ns: E = %s GPa\n' $r "$(json_field "cn100_cl05_slow$r.json" modulus_GPa)"; done
+      awk -F, 'NR > 1 { n++; s += $2; q += $2 * $2 } END { printf "control (400 ps at strain < 0.0002): stress %.3f +- %.3f MPa\n", s / n, sqrt(q / n - (s / n)^2) }' \
+          cn100_cl05_control.csv; } > rate_check.txt
 fi
 if has pristine; then
     prepare cn100_pristine cn100.assembled.sample none
