@@ -336,13 +336,14 @@ tn_status cli_report_cl_network(const tn_system *sys, cli_json *j, const char *c
     }
     if (net.crosslinks > 0 && missing[0])
         fprintf(stderr,
-                "tubenet %s: warning: no CL-joined cluster of tubes spans the periodic box along %s (largest cluster "
-                "%.1f %% of the tube mass, %.3g CL partners per tube, %ld tube pairs for %ld CLs, up to %ld on one pair): "
-                "loaded along %s, the CLs cannot carry load through the sample. More CL contacts come with a higher CL "
-                "density or longer tubes; straight dispersed tubes touch within the CL range (gap < r_c) at few places, "
-                "a short relaxation before the insertion brings more crossings into contact (docs/recipes.md, "
-                "dispersed networks)\n",
+                "tubenet %s: warning: no CL-joined cluster of tubes wraps around the periodic box along %s (largest "
+                "cluster %.1f %% of the tube mass, %.3g CL partners per tube, %ld tube pairs for %ld CLs, up to %ld on "
+                "one pair): the CL network does not percolate there (a deformable part shorter than the box may still "
+                "be bridged: `deform` reports clip_connected_fraction). More CL contacts come with a higher CL density "
+                "or longer tubes; straight dispersed tubes touch within the CL range (gap < r_c) at few places, a short "
+                "relaxation before the insertion brings more crossings into contact (docs/recipes.md, dispersed "
+                "networks)\n",
                 command, missing, 100 * net.largest_cluster_fraction, net.partners_per_tube, net.tube_pairs,
-                net.crosslinks, net.max_per_pair, strchr(missing, ' ') ? "these axes" : "it");
+                net.crosslinks, net.max_per_pair);
     return TN_OK;
 }

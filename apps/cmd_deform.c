@@ -60,8 +60,8 @@ static const char *deform_help =
     "                        broken_fraction, percolating_fraction (at S_max), poisson_mean (at the end),\n"
     "                        relief_height_nm, relief_wavelength_nm (along the axis), relief_wavelength_cross_nm,\n"
     "                        relief_1d_fraction, mean_bundle_size_initial, mean_bundle_size_final,\n"
-    "                        cut_segments, cut_crosslinks, cl_spanning_fraction (mass in CL-joined clusters\n"
-    "                        wrapping the periodic box along the axis before the release; a warning when 0),\n"
+    "                        cut_segments, cut_crosslinks, clip_connected_fraction (before loading, the mass\n"
+    "                        joined to both clip layers through tubes and intact CLs; a warning when 0),\n"
     "                        area_nm2, length_nm, wall_s\n";
 
 /* Per segment (first node seg[q]) and per node (the segment starting there; the last node its previous):
@@ -325,18 +325,6 @@ int cmd_deform(int argc, char **argv)
     if (cli_load_system(sample, &so, &loaded) != TN_OK) return cli_fail("deform");
     long cut = 0, cut_cl = 0;
     tn_status st = TN_OK;
-    /* the CL network before the release: a cluster wrapping the box along the axis joins the clip layers */
-    double cl_spanning = NAN;
-    if (loaded.crosslinks.n > 0 && loaded.box.periodic[o.axis]) {
-        tn_cl_network net;
-        if (tn_cl_network_analyze(&loaded, &net) != TN_OK) return cli_fail("deform");
-        cl_spanning = net.spanning_fraction[o.axis];
-        if (!(cl_spanning > 0))
-            fprintf(stderr, "tubenet deform: warning: no CL-joined cluster of tubes spans the sample along %c (largest "
-                    "cluster %.1f %% of the mass, %.3g CL partners per tube): only vdW friction and the tubes themselves "
-                    "can carry the load (see `tubenet analyze`)\n", 'x' + o.axis, 100 * net.largest_cluster_fraction,
-                    net.partners_per_tube);
-    }
     if (loaded.box.periodic[o.axis]) {
         st = tn_release_periodicity(&loaded, o.axis, &sys, &cut);
         if (st == TN_OK) cut_cl = loaded.crosslinks.n - sys.crosslinks.n;
@@ -394,6 +382,10 @@ int cmd_deform(int argc, char **argv)
                              .checkpoint_every = (long)fmax(1, round(checkpoint_every / o.sample_strain)),
                              .resume = resumed && st == TN_OK ? &ck_state : NULL};
     if (hooks.resume) ctx.count = ck_state.point;
+    double connected = NAN;
+    if (st == TN_OK && sys.crosslinks.n > 0 && tn_deform_clip_connected(&sys, &o, &connected) == TN_OK && !(connected > 0))
+        fprintf(stderr, "tubenet deform: warning: no path of tubes and intact CLs joins the two clip layers: only vdW "
+                        "friction can carry the load (`tubenet analyze` shows the CL network)\n");
     if (st == TN_OK) st = tn_deform_run_ex(&sys, &md, &o, &curve, &hooks);
     if (have_ck) tn_system_destroy(&ck_sys);
     free(ck_meta.extra_out);
@@ -460,7 +452,7 @@ int cmd_deform(int argc, char **argv)
             cli_json_number(&j, "mean_bundle_size_final", curve.n ? curve.points[curve.n - 1].mean_bundle_size : NAN);
             cli_json_integer(&j, "cut_segments", cut);
             cli_json_integer(&j, "cut_crosslinks", cut_cl);
-            cli_json_number(&j, "cl_spanning_fraction", cl_spanning);
+            cli_json_number(&j, "clip_connected_fraction", curve.clip_connected_fraction);
             cli_json_number(&j, "area_nm2", curve.area / 100);
             cli_json_number(&j, "length_nm", curve.length0 / 10);
             cli_json_number(&j, "wall_s", wall);

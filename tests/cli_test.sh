@@ -290,8 +290,8 @@ deform)
         awk -v v="$v" 'BEGIN { exit !(v == v + 0 && v > -100 && v < 1000) }' || fail "$k = '$v': $out"
     done
     awk -v h="$(echo "$out" | json_get relief_height_nm)" 'BEGIN { exit !(h > 0 && h < 30) }' || fail "relief: $out"
-    awk -v f="$(echo "$out" | json_get cl_spanning_fraction)" 'BEGIN { exit !(f == f + 0 && f >= 0 && f <= 1) }' \
-        || fail "cl_spanning_fraction: $out"
+    awk -v f="$(echo "$out" | json_get clip_connected_fraction)" 'BEGIN { exit !(f == f + 0 && f >= 0 && f <= 1) }' \
+        || fail "clip_connected_fraction: $out"
     for f in fc_poisson.csv fc_height.csv; do [ -s "$W/$f" ] || fail "missing $f"; done
     # checkpoint and resume: a finished run resumed from its last checkpoint reproduces its curve
     "$TN" deform "$W/f2.sample" --compression --affine --clip 10nm --strain-rate 10/ns --max-strain 0.004 \

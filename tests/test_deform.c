@@ -135,6 +135,11 @@ static void test_percolation(void)
     double fp;
     REQUIRE_OK(tn_percolating_network(&sys, 0, 100, 900, 1e-3, &fp, NULL));
     CHECK(fp == 0.0, "no CL: no path between the clip layers (f_p %g)", fp);
+    tn_deform_options dopt = tn_deform_default_options();
+    dopt.axis = 0, dopt.clip = 90.0; /* node extent 10 .. 1010: inner clip boundaries at 100 and 920 */
+    double joined;
+    REQUIRE_OK(tn_deform_clip_connected(&sys, &dopt, &joined));
+    CHECK(joined == 0.0, "no CL: nothing joins the clip layers (%g)", joined);
     tn_cl_params p;
     REQUIRE_OK(tn_cl_preset("SS_10_10", &p));
     int idx;
@@ -149,6 +154,8 @@ static void test_percolation(void)
     sys.length0[12] = 20.0; /* an unstrained segment of tube 0 between the left boundary and the CL cuts the path */
     REQUIRE_OK(tn_percolating_network(&sys, 0, 100, 900, 1e-3, &fp, NULL));
     CHECK(fp == 0.0, "path broken by an unloaded segment: f_p %g", fp);
+    REQUIRE_OK(tn_deform_clip_connected(&sys, &dopt, &joined)); /* no strain threshold: the CL path counts */
+    CHECK_CLOSE(joined, 1.0, 1e-12, 0);
     sys.length0[12] = 19.8;
     sys.crosslinks.items[0].broken = 1;
     REQUIRE_OK(tn_percolating_network(&sys, 0, 100, 900, 1e-3, &fp, NULL));

@@ -258,6 +258,14 @@ tn_status tn_deform_state_unpack(const void *buf, size_t size, tn_deform_state *
     return TN_OK;
 }
 
+tn_status tn_deform_clip_connected(const tn_system *sys, const tn_deform_options *o, double *fraction)
+{
+    double lo = INFINITY, hi = -INFINITY;
+    for (int i = 0; i < sys->n_nodes; i++) lo = fmin(lo, sys->pos[i][o->axis]), hi = fmax(hi, sys->pos[i][o->axis]);
+    /* every segment counts as loaded (threshold < 0): the paths that could carry load */
+    return tn_percolating_network(sys, o->axis, lo + o->clip, hi - o->clip, -1.0, fraction, NULL);
+}
+
 tn_status tn_deform_run(tn_system *sys, tn_md *md, const tn_deform_options *o, tn_deform_curve *curve,
                         tn_deform_progress progress, void *ctx)
 {
@@ -351,6 +359,14 @@ tn_status tn_deform_run_ex(tn_system *sys, tn_md *md, const tn_deform_options *o
     for (int i = 0; i < sys->n_nodes; i++) deformable[i] = 1;
     for (int k = 0; k < nl; k++) deformable[left[k]] = 0;
     for (int k = 0; k < nr; k++) deformable[right[k]] = 0;
+    {
+        tn_status cs = tn_deform_clip_connected(sys, o, &curve->clip_connected_fraction);
+        if (cs != TN_OK) {
+            free(left), free(right), free(deformable);
+            if (curve->have_map) free(cur.top), free(cur.bottom), free(cur.count);
+            return cs;
+        }
+    }
     const double sign = o->compression ? -1.0 : 1.0, vd = sign * o->strain_rate * L0; /* V_D */
     tn_md_drive drive;
     tn_md_drive_init(&drive);

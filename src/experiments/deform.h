@@ -35,6 +35,10 @@ typedef struct {
 
 tn_deform_options tn_deform_default_options(void);
 
+/* Before loading: the mass fraction of the segments joined to both clip layers (inner boundaries at the
+ * node extent along o->axis +- o->clip) through their tubes and intact CLs (sys released along the axis). */
+tn_status tn_deform_clip_connected(const tn_system *sys, const tn_deform_options *o, double *fraction);
+
 typedef struct {
     double strain, stress;     /* [-], [GPa] */
     double energy[TN_TERM_KIND_COUNT];
@@ -56,6 +60,9 @@ typedef struct {
     double area;               /* A normal to the axis [A^2] */
     double length0;            /* L_D0 [A] */
     int clip_nodes[2];
+    double clip_connected_fraction; /* before loading: mass fraction of the segments joined to both clip
+                                     * layers through their tubes and intact CLs (the percolating network
+                                     * with no strain threshold); 0: no path can carry load */
     int loading_axis;
     double center;             /* middle of the deformable part along the axis [A] */
     double length;             /* L_D at the last point [A] */
