@@ -81,9 +81,9 @@ void cli_json_pullout_summary(cli_json *j, const tn_pullout_summary *s);
 void cli_print_pullout_stiffness(const tn_pullout_summary *s, double secant, double fit_range);
 
 /* The CL network of the tubes (analysis/cl_network.h): JSON keys cl_tube_pairs, cl_partners_per_tube,
- * cl_max_per_pair, cl_linked_fraction, cl_largest_cluster_fraction (j may be NULL: a text line
- * instead), and a warning on stderr from `command` when the largest CL-joined cluster holds less than
- * half of the tube mass (the CLs cannot carry load through the sample). Nothing when there are no CLs. */
+ * cl_max_per_pair, cl_linked_fraction, cl_largest_cluster_fraction, cl_spanning_fraction_x/y/z (j may
+ * be NULL: a text line instead), and a warning on stderr from `command` when no CL-joined cluster wraps
+ * around the box along a periodic axis. Nothing when there are no CLs. */
 #include "analysis/cl_network.h"
 tn_status cli_report_cl_network(const tn_system *sys, cli_json *j, const char *command);
 

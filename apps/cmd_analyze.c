@@ -37,7 +37,8 @@ static const char *analyze_help =
     "                        max_bundle_diameter_nm, hof, mean_tilt_deg, mean_tortuosity, std_tortuosity,\n"
     "                        density_g_cm3, segments, tubes; films: mean_thickness_nm, std_thickness_nm,\n"
     "                        thickness_cells; cross-linked samples: cl_tube_pairs, cl_partners_per_tube,\n"
-    "                        cl_max_per_pair, cl_linked_fraction, cl_largest_cluster_fraction (see crosslink)\n";
+    "                        cl_max_per_pair, cl_linked_fraction, cl_largest_cluster_fraction,\n"
+    "                        cl_spanning_fraction_x/y/z (see crosslink)\n";
 
 typedef struct {
     int have;

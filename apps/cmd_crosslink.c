@@ -86,15 +86,15 @@ int cmd_crosslink(int argc, char **argv)
     tn_cl_insert_report rep;
     tn_cl_insert_options o = {.param = param, .linear_density = density, .gap = gap, .tolerance = tolerance,
                               .seed = (uint64_t)seed};
+    const int n_before = sys.crosslinks.n;
     if (st == TN_OK) st = tn_crosslinks_insert(&sys, &nl, &o, &rep);
     if (st == TN_OK) st = tn_sample_write(out, &sys);
     /* the inserted CLs sit at the vdW gap, above their bonded state phi(r0) = -eps0: the energy a first
      * relaxation releases (a bonding stage with a short time step and strong coupling takes it) */
     double excess = 0.0;
     long n_new = 0;
-    for (int m = 0; st == TN_OK && m < sys.crosslinks.n; m++) {
-        const tn_crosslink *cl = &sys.crosslinks.items[m];
-        double r = cl->param == param && !cl->broken ? tn_crosslink_length(&sys, m) : -1.0;
+    for (int m = n_before; st == TN_OK && m < sys.crosslinks.n; m++) {
+        double r = tn_crosslink_length(&sys, m);
         if (r < 0) continue;
         excess += tn_cl_potential(&p, r, NULL) + p.eps0;
         n_new++;

@@ -383,7 +383,8 @@ int cmd_deform(int argc, char **argv)
                              .resume = resumed && st == TN_OK ? &ck_state : NULL};
     if (hooks.resume) ctx.count = ck_state.point;
     double connected = NAN;
-    if (st == TN_OK && sys.crosslinks.n > 0 && tn_deform_clip_connected(&sys, &o, &connected) == TN_OK && !(connected > 0))
+    if (st == TN_OK) st = tn_deform_clip_connected(&sys, &o, &connected);
+    if (st == TN_OK && sys.crosslinks.n > 0 && !(connected > 0))
         fprintf(stderr, "tubenet deform: warning: no path of tubes and intact CLs joins the two clip layers: only vdW "
                         "friction can carry the load (`tubenet analyze` shows the CL network)\n");
     if (st == TN_OK) st = tn_deform_run_ex(&sys, &md, &o, &curve, &hooks);
@@ -452,7 +453,7 @@ int cmd_deform(int argc, char **argv)
             cli_json_number(&j, "mean_bundle_size_final", curve.n ? curve.points[curve.n - 1].mean_bundle_size : NAN);
             cli_json_integer(&j, "cut_segments", cut);
             cli_json_integer(&j, "cut_crosslinks", cut_cl);
-            cli_json_number(&j, "clip_connected_fraction", curve.clip_connected_fraction);
+            cli_json_number(&j, "clip_connected_fraction", connected);
             cli_json_number(&j, "area_nm2", curve.area / 100);
             cli_json_number(&j, "length_nm", curve.length0 / 10);
             cli_json_number(&j, "wall_s", wall);

@@ -359,14 +359,6 @@ tn_status tn_deform_run_ex(tn_system *sys, tn_md *md, const tn_deform_options *o
     for (int i = 0; i < sys->n_nodes; i++) deformable[i] = 1;
     for (int k = 0; k < nl; k++) deformable[left[k]] = 0;
     for (int k = 0; k < nr; k++) deformable[right[k]] = 0;
-    {
-        tn_status cs = tn_deform_clip_connected(sys, o, &curve->clip_connected_fraction);
-        if (cs != TN_OK) {
-            free(left), free(right), free(deformable);
-            if (curve->have_map) free(cur.top), free(cur.bottom), free(cur.count);
-            return cs;
-        }
-    }
     const double sign = o->compression ? -1.0 : 1.0, vd = sign * o->strain_rate * L0; /* V_D */
     tn_md_drive drive;
     tn_md_drive_init(&drive);

@@ -60,9 +60,6 @@ typedef struct {
     double area;               /* A normal to the axis [A^2] */
     double length0;            /* L_D0 [A] */
     int clip_nodes[2];
-    double clip_connected_fraction; /* before loading: mass fraction of the segments joined to both clip
-                                     * layers through their tubes and intact CLs (the percolating network
-                                     * with no strain threshold); 0: no path can carry load */
     int loading_axis;
     double center;             /* middle of the deformable part along the axis [A] */
     double length;             /* L_D at the last point [A] */
