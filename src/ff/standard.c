@@ -26,9 +26,10 @@ tn_status tn_forcefield_standard(tn_forcefield *ff, const tn_ff_options *options
         TN_TRY(tn_crosslink_term_create(&term));
         TN_TRY(tn_forcefield_add(ff, term));
     }
-    if (options->tpm_table) { /* after bending: the tubular potential reads buckling flags */
+    if (options->tpm_table) {
         TN_TRY(tn_vdw_tpm_create(options->tpm_table,
                                  options->vdw_segment_segment ? TN_VDW_SEGMENT_SEGMENT : TN_VDW_SEGMENT_CHAIN, &term));
+        tn_vdw_tpm_set_kink_radius(term, options->bend_params.critical_radius);
         TN_TRY(tn_forcefield_add(ff, term));
     }
     if (options->pistons) {

@@ -33,12 +33,17 @@ typedef struct {
     double (*chain_pos)[3];
     int *chain_node;
     size_t cap_chain;
+    tn_vdw_chain_stats stats;
 } thread_acc;
 
 typedef struct {
     const tn_tpm_table *table;
     tn_vdw_mode mode;
     double r_skin;
+    double kink_radius;          /* R_cr of the kink blend [A] */
+    tn_vdw_chain_stats stats;    /* of the last force call */
+    double *node_kink;           /* (n): kink measure K of each node, see node_kink() */
+    size_t cap_node_kink;
     tn_tpm_constants constants;
     double *thread_forces;
     size_t cap_thread_forces;
@@ -62,6 +67,8 @@ typedef struct {
     const double (*seg_center)[3];  /* first node + half the minimum-image segment vector [A] */
     const double (*seg_vec)[3];     /* minimum-image segment vector [A] */
     const double *seg_ell;          /* half-diagonal sqrt((L/2)^2 + R^2) [A] */
+    const double *node_kink;        /* per node: kink measure K (node_kink()) */
+    double kink_radius;             /* R_cr [A] */
 } visit_ctx;
 
 static double half_diagonal(double length, double radius) { return sqrt(0.25 * length * length + radius * radius); }
@@ -128,8 +135,11 @@ static inline void add_virial(thread_acc *acc, const double x[3], const double c
         for (int b = 0; b < 3; b++) acc->virial[3 * a + b] += (x[a] - cs[a]) * scale * f[b];
 }
 
-#define TPM_T_JUNCTION_GAP 2.5 /* [A], see visit_chain */
-#define TPM_REACH_MARGIN 1.0   /* [A], see visit_chain */
+#define TPM_REACH_MARGIN 1.0   /* [A], see chain_form */
+/* The kink blend of a chain (see visit_chain) runs from the buckling curvature 1/R_cr of a node
+ * (where the bending term switches to its buckled branch, spec 1.4) to TPM_KINK_WINDOW / R_cr. */
+#define TPM_KINK_WINDOW 2.0
+#define TPM_KINK_RADIUS 275.0  /* R_cr [A] default (spec 1.4); the force field passes the bending term's */
 
 /* Shortest distance between the line (p, unit m) and the segment (r1, r2); *along gets the position
  * of the closest line point along m from p. */
@@ -156,20 +166,11 @@ static double line_segment_distance(const double p[3], const double m[3], const 
     return sqrt(dot3(d, d));
 }
 
-/* Segment-segment term of s against one member, halved for the two visits (spec 3.8). */
-/* Distance of point p to the segment (r1, r2). */
-static double point_segment_distance(const double p[3], const double r1[3], const double r2[3])
-{
-    double e[3], d[3];
-    for (int a = 0; a < 3; a++) e[a] = r2[a] - r1[a], d[a] = p[a] - r1[a];
-    double ee = dot3(e, e), t = ee > 0 ? dot3(d, e) / ee : 0.0;
-    t = t < 0 ? 0 : t > 1 ? 1 : t;
-    for (int a = 0; a < 3; a++) d[a] -= t * e[a];
-    return sqrt(dot3(d, d));
-}
-
+/* Segment-segment term of s against one member, halved for the two visits (spec 3.8); forces and node
+ * energies are added with the factor `scale` (the weight of the segment-segment form in a blended chain
+ * visit). Returns the halved energy, unscaled. */
 static double visit_segment_pair(const visit_ctx *c, thread_acc *acc, int i1, int i2, const double r1[3],
-                                 const double r2[3], const double cs[3], const member *m)
+                                 const double r2[3], const double cs[3], const member *m, double scale)
 {
     /* Out of reach: every surface point of s projects onto its axis within [0, L_s]; those of the member
      * within the member's projection widened by R sin(angle). A gap beyond r_cut between the two
@@ -195,147 +196,137 @@ static double visit_segment_pair(const visit_ctx *c, thread_acc *acc, int i1, in
     const int nodes[4] = {i1, i2, m->node_a, m->node_b};
     const double *pos[4] = {r1, r2, m->qa, m->qb};
     for (int k = 0; k < 4; k++) {
-        add_force(acc, nodes[k], f[k], 0.5);
-        add_virial(acc, pos[k], cs, f[k], 0.5);
-        if (acc->node_energy) acc->node_energy[nodes[k]] += 0.125 * u; /* spec 3.7.8: 1/4 each, x 1/2 */
+        add_force(acc, nodes[k], f[k], 0.5 * scale);
+        add_virial(acc, pos[k], cs, f[k], 0.5 * scale);
+        if (acc->node_energy) acc->node_energy[nodes[k]] += 0.125 * scale * u; /* spec 3.7.8: 1/4 each, x 1/2 */
     }
     return 0.5 * u;
 }
 
-/* Equivalent-tube interaction of s with one chain (spec 3.7.5-3.7.8); returns the visit energy
- * (halved). q: chain nodes 0..nc (unwrapped), node: their system indices, mem: the nc segments. */
-static double visit_chain(const visit_ctx *c, thread_acc *acc, int i1, int i2, const double r1[3], const double r2[3],
-                          const double cs[3], double ell_s, int nc, const double (*q)[3], const int *node,
-                          const member *mem)
+/* Weights of the chain segments (spec 3.7.2) and their membership weights m_i = S((D_i - D_hi,i)/C3)
+ * (1 while a segment carries weight, 0 where it leaves the member set). */
+typedef struct {
+    double w[256], dw[256], tau[256]; /* w_i, dw_i/dD_i [1/A], tau_i */
+    double m[256], dm[256];           /* m_i, dm_i/dD_i [1/A] */
+    double W, Lbar;                   /* sum of w_i, weighted mean segment length [A] */
+} chain_weights;
+
+/* Adds -g grad(D_i - D_hi,i) to r1, r2 and the two nodes of chain segment i: the force of an energy
+ * term g (D_i - D_hi,i) (used for the weight, end-blend and membership gradients, spec 3.7.7); tau_scale
+ * is tau_i for the weights w_i (their D_lo does not move with the segment lengths), 1 otherwise. */
+static void add_distance_gradient(double g, double tau_scale, const member *e, const double cs[3], const double ns_vec[3],
+                                  double ell_s, double Fr1[3], double Fr2[3], double Fqa[3], double Fqb[3])
+{
+    double ne[3], dq[3];
+    for (int a = 0; a < 3; a++) {
+        ne[a] = (0.5 * (e->qa[a] + e->qb[a]) - cs[a]) / e->dist;
+        dq[a] = e->qb[a] - e->qa[a];
+    }
+    for (int a = 0; a < 3; a++) {
+        Fr1[a] -= g * (-0.5 * ne[a] + tau_scale * ns_vec[a] / (4 * ell_s));
+        Fr2[a] -= g * (-0.5 * ne[a] - tau_scale * ns_vec[a] / (4 * ell_s));
+        Fqa[a] -= g * (0.5 * ne[a] + tau_scale * dq[a] / (4 * e->ell));
+        Fqb[a] -= g * (0.5 * ne[a] - tau_scale * dq[a] / (4 * e->ell));
+    }
+}
+
+/* Equivalent-tube energy U(s, c) of one chain (spec 3.7.5-3.7.7) for the full visit (the caller halves
+ * it), with the forces -grad U added to Fr1, Fr2 and Fq (chain nodes 0..nc). *folded is set when the
+ * folded-chain guard (3.7.4 c) applies; nothing is computed then.
+ *
+ * Tube ends (decided; replaces U_ST + sum W_k delta_k of spec 3.7.6): with the raw semi-infinite sums
+ * Q_a = SST(E_a, +M), Q_b = SST(E_b, -M) and Q'_b = SST(E_b, +M) (spec 3.4 before the deficit form),
+ *   U = (1 - W_a)(1 - W_b) U_ST + W_a Q_a + (1 - W_a) W_b Q_b - W_a W_b Q'_b,
+ * which is U_ST without ends, Q_a or Q_b with one fully weighted end, Q_a - Q'_b (the finite equivalent
+ * tube of spec 3.6) with two, and a C1 blend in the end weights W_k in between. By u_s(x) + u_s(-x) =
+ * u_inf this equals the spec's form plus f (Q_inf - U_ST), f = 1 - (1 - W_a)(1 - W_b), Q_inf the
+ * 20-point quadrature of the ST integrand: where an end is in reach, the whole chain energy is one
+ * quadrature, so the part of the equivalent line behind a tube end is never first counted by the
+ * G integral and then cancelled by a quadrature of u_inf. That cancellation failed where the line
+ * behind an end passes through s (a tube pointing at the side of s, an end pressed against it: eV
+ * to 1e12 eV of error) and needed the hard T-junction and end-against-side switches; both are gone.
+ * Where an end is in reach but far from the crossing, Q_inf differs from U_ST by the quadrature error
+ * (~1e-5 eV at contact), blended away smoothly over the end segment's C3 zone. */
+static double chain_form(const visit_ctx *c, const double r1[3], const double r2[3], const double cs[3], double ell_s,
+                         int nc, const double (*q)[3], const int *node, const member *mem, const chain_weights *cw,
+                         double Fr1[3], double Fr2[3], double (*Fq)[3], int *folded)
 {
     tn_system *sys = c->sys;
-    const double R = c->radius, d_lo = 2.0 * R + c->r_cut + c->r_skin;
-    /* Mode a: a buckled node anywhere in the chain -> segment-segment fallback, unweighted. */
-    int buckled = 0;
-    for (int i = 0; i <= nc; i++) buckled |= sys->buckled[node[i]];
-    /* weights (3.7.2) */
-    double w[256], dw[256], tau[256], W = 0.0, Lbar = 0.0;
-    if (nc > 256) buckled = 1; /* an absurdly long weighted run: use the pairwise form */
-    if (!buckled)
-        for (int i = 0; i < nc; i++) {
-            double span = mem[i].d_hi - d_lo;
-            tau[i] = (mem[i].dist - d_lo) / span;
-            w[i] = smooth_step(tau[i], &dw[i]);
-            dw[i] /= span;
-            W += w[i];
-            Lbar += w[i] * mem[i].length;
-        }
-    double Q1[3] = {0, 0, 0}, Q2[3] = {0, 0, 0}, Qc[3], M[3], lambda = 0.0;
-    if (!buckled) {
-        if (W <= 1e-6) return 0.0;
-        for (int i = 0; i < nc; i++)
-            for (int a = 0; a < 3; a++) {
-                Q1[a] += w[i] * q[i][a] / W;
-                Q2[a] += w[i] * q[i + 1][a] / W;
-            }
+    const double *w = cw->w, *dw = cw->dw, *tau = cw->tau, W = cw->W;
+    double Q1[3] = {0, 0, 0}, Q2[3] = {0, 0, 0}, Qc[3], M[3], minus_M[3];
+    for (int i = 0; i < nc; i++)
         for (int a = 0; a < 3; a++) {
-            Qc[a] = 0.5 * (Q1[a] + Q2[a]);
-            M[a] = Q2[a] - Q1[a];
+            Q1[a] += w[i] * q[i][a] / W;
+            Q2[a] += w[i] * q[i + 1][a] / W;
         }
-        lambda = sqrt(dot3(M, M));
-        Lbar /= W;
-        if (lambda < 0.5 * Lbar) buckled = 1; /* folded chain guard (3.7.4 c) */
-        else
-            for (int a = 0; a < 3; a++) M[a] /= lambda;
+    for (int a = 0; a < 3; a++) {
+        Qc[a] = 0.5 * (Q1[a] + Q2[a]);
+        M[a] = Q2[a] - Q1[a];
+    }
+    const double lambda = sqrt(dot3(M, M));
+    *folded = lambda < 0.5 * cw->Lbar;
+    if (*folded) return 0.0;
+    for (int a = 0; a < 3; a++) {
+        M[a] /= lambda;
+        minus_M[a] = -M[a];
     }
     /* Out of reach: every surface point of the equivalent tube is farther than r_cut from every surface
-     * point of s when the axis line is farther than h_max = 2R + r_cut from the segment s; then U_ST, both
-     * end deficits and all their derivatives vanish (u_inf = u_semi = 0 beyond h_max). In a bundle the
+     * point of s when the axis line is farther than h_max = 2R + r_cut from the segment s; then U_ST, the
+     * raw end sums and all their derivatives vanish (u_inf = u_semi = 0 beyond h_max). In a bundle the
      * second and third shells of neighbours are members (their weights are not yet zero) but out of
-     * reach (in the thin bundles of an annealed (26,0) film this skips ~14 % of the visits). The 1 A
-     * margin keeps the skip away from where the tabulated G could still be non-zero. */
-    if (!buckled) {
-        double along;
-        if (line_segment_distance(Qc, M, r1, r2, &along) > c->table->h_max + TPM_REACH_MARGIN) return 0.0;
-    }
-    /* Decided (not in the spec): when the equivalent line passes within 2R + 2.5 A of the axis of s
-     * *behind* a tube end of the chain (the end of a tube pointing at the side of s: a T-junction),
-     * the chain uses the segment-segment form. There the end deficit must cancel U_ST over the part
-     * of the line outside the tube, but U_ST's G integral excludes the overlap zone (spec 3.3) and
-     * the deficit's 20-point quadrature of the steep u_inf does not match it: U_ST + delta lost all
-     * meaning (1e12 eV in the reference film) or jumped by eV at close approach. */
-    if (!buckled && (sys->prev[node[0]] < 0 || sys->next[node[nc]] < 0)) {
-        double along, dist = line_segment_distance(Qc, M, r1, r2, &along);
-        if (dist < 2.0 * R + TPM_T_JUNCTION_GAP) {
-            double va[3], vb[3];
-            for (int a = 0; a < 3; a++) {
-                va[a] = q[0][a] - Qc[a];
-                vb[a] = q[nc][a] - Qc[a];
-            }
-            /* end a sits at Q_c - D_a M, end b at Q_c + D_b M (3.7.6) */
-            double behind_a = -(along + sqrt(dot3(va, va))), behind_b = along - sqrt(dot3(vb, vb));
-            if ((sys->prev[node[0]] < 0 && behind_a > 0.0) || (sys->next[node[nc]] < 0 && behind_b > 0.0)) buckled = 1;
-            /* Also when a tube end itself is that close to s: U_ST drops the overlap zone but the deficit
-             * of the end still subtracts u_inf there, so an end pressed against the side of s had an
-             * energy of -1.6e5 eV (a 10,000 K film blew up; tests/test_vdw.c). */
-            if ((sys->prev[node[0]] < 0 && point_segment_distance(q[0], r1, r2) < 2.0 * R + TPM_T_JUNCTION_GAP) ||
-                (sys->next[node[nc]] < 0 && point_segment_distance(q[nc], r1, r2) < 2.0 * R + TPM_T_JUNCTION_GAP))
-                buckled = 1;
-        }
-    }
-    if (buckled) {
-        double u = 0.0;
-        for (int i = 0; i < nc; i++) u += visit_segment_pair(c, acc, i1, i2, r1, r2, cs, &mem[i]);
-        return u;
-    }
+     * reach. The 1 A margin keeps the skip away from where the tabulated G could still be non-zero. */
+    double along;
+    if (line_segment_distance(Qc, M, r1, r2, &along) > c->table->h_max + TPM_REACH_MARGIN) return 0.0;
 
-    /* Line-fixed evaluations: ST and the end deficits (3.7.6). */
-    tn_tpm_result st;
-    tn_tpm_segment_infinite(c->table, c->k, r1, r2, Qc, M, &st);
-    double energy = st.energy, F1[3], F2[3];
-    for (int a = 0; a < 3; a++) {
-        F1[a] = st.f1[a];
-        F2[a] = st.f2[a];
-    }
+    /* Tube ends (3.7.6): placement E_k at the distance D_k of the end node from Q_c, end weights W_k. */
     struct {
-        int active, end_node, seg;
-        double W, dW_tau, delta, u_e, n[3];
+        int seg, end_node;
+        double W, dW, D, n[3], E[3];
     } ends[2];
-    int has_end[2] = {sys->prev[node[0]] < 0, sys->next[node[nc]] < 0};
+    const int is_end[2] = {sys->prev[node[0]] < 0, sys->next[node[nc]] < 0};
     for (int side = 0; side < 2; side++) {
-        ends[side].active = 0;
-        if (!has_end[side]) continue;
-        int seg = side == 0 ? 0 : nc - 1;
+        ends[side].W = ends[side].dW = 0.0;
+        if (!is_end[side]) continue;
+        const int seg = side == 0 ? 0 : nc - 1;
         const double *qe = side == 0 ? q[0] : q[nc];
-        double nvec[3], D = 0.0;
+        double dS, We = smooth_step((mem[seg].dist - mem[seg].d_hi) / TPM_MEMBER_MARGIN, &dS);
+        if (We <= 0.0) continue;
+        double nvec[3], D;
         for (int a = 0; a < 3; a++) nvec[a] = qe[a] - Qc[a];
         D = sqrt(dot3(nvec, nvec));
         if (D < 1e-6)
             for (int a = 0; a < 3; a++) nvec[a] = side == 0 ? -M[a] : M[a];
         else
             for (int a = 0; a < 3; a++) nvec[a] /= D;
-        double dS, We = smooth_step((mem[seg].dist - mem[seg].d_hi) / TPM_MEMBER_MARGIN, &dS);
-        if (We <= 0.0) continue;
-        double E[3], t[3];
-        for (int a = 0; a < 3; a++) {
-            t[a] = side == 0 ? M[a] : -M[a];
-            E[a] = side == 0 ? Qc[a] - D * M[a] : Qc[a] + D * M[a];
-        }
-        tn_tpm_result def;
-        tn_tpm_segment_semi_deficit(c->table, c->k, r1, r2, E, t, &def);
-        ends[side].active = 1;
-        ends[side].end_node = side == 0 ? 0 : nc;
         ends[side].seg = seg;
+        ends[side].end_node = side == 0 ? 0 : nc;
         ends[side].W = We;
-        ends[side].dW_tau = dS / TPM_MEMBER_MARGIN;
-        ends[side].delta = def.energy;
-        ends[side].u_e = def.u_e;
-        memcpy(ends[side].n, nvec, sizeof nvec);
-        energy += We * def.energy;
+        ends[side].dW = dS / TPM_MEMBER_MARGIN;
+        ends[side].D = D;
         for (int a = 0; a < 3; a++) {
-            F1[a] += We * def.f1[a];
-            F2[a] += We * def.f2[a];
+            ends[side].n[a] = nvec[a];
+            ends[side].E[a] = side == 0 ? Qc[a] - D * M[a] : Qc[a] + D * M[a];
         }
     }
-    if (energy == 0.0 && !ends[0].active && !ends[1].active) return 0.0; /* out of reach: all forces vanish */
+    const double Wa = ends[0].W, Wb = ends[1].W;
+    /* Line-fixed evaluations (3.7.7 step 1) with their coefficients in U; one with a zero coefficient
+     * is not needed for U nor for dU/dW_k where dW_k != 0. */
+    const double c_st = (1.0 - Wa) * (1.0 - Wb), c_a = Wa, c_b = (1.0 - Wa) * Wb, c_bp = -Wa * Wb;
+    tn_tpm_result st = {0}, qa = {0}, qb = {0}, qbp = {0};
+    if (c_st != 0.0) tn_tpm_segment_infinite(c->table, c->k, r1, r2, Qc, M, &st);
+    if (c_a != 0.0) tn_tpm_segment_semi_raw(c->table, c->k, r1, r2, ends[0].E, M, &qa);
+    if (c_b != 0.0) tn_tpm_segment_semi_raw(c->table, c->k, r1, r2, ends[1].E, minus_M, &qb);
+    if (c_bp != 0.0) tn_tpm_segment_semi_raw(c->table, c->k, r1, r2, ends[1].E, M, &qbp);
+    const double energy = c_st * st.energy + c_a * qa.energy + c_b * qb.energy + c_bp * qbp.energy;
+    if (energy == 0.0 && Wa == 0.0 && Wb == 0.0) return 0.0; /* out of reach: all forces vanish */
+    double F1[3], F2[3];
+    for (int a = 0; a < 3; a++) {
+        F1[a] = c_st * st.f1[a] + c_a * qa.f1[a] + c_b * qb.f1[a] + c_bp * qbp.f1[a];
+        F2[a] = c_st * st.f2[a] + c_a * qa.f2[a] + c_b * qb.f2[a] + c_bp * qbp.f2[a];
+    }
 
     /* Reaction on the reference pair (Q1, Q2), 3.7.7 step 1 (linear in the line-fixed forces). */
-    double FT[3], MT[3] = {0, 0, 0}, a1[3], a2[3], c1[3], c2[3], P1[3], P2[3], MxM[3];
+    double FT[3], MT[3], a1[3], a2[3], c1[3], c2[3], P1[3], P2[3], MxM[3];
     for (int a = 0; a < 3; a++) {
         FT[a] = -(F1[a] + F2[a]);
         a1[a] = r1[a] - Qc[a];
@@ -349,42 +340,29 @@ static double visit_chain(const visit_ctx *c, thread_acc *acc, int i1, int i2, c
         P1[a] = 0.5 * FT[a] - MxM[a] / lambda;
         P2[a] = 0.5 * FT[a] + MxM[a] / lambda;
     }
-    /* Forces on r1, r2 (x 1/2 for the two visits). */
-    double Fr1[3], Fr2[3];
-    memcpy(Fr1, F1, sizeof Fr1);
-    memcpy(Fr2, F2, sizeof Fr2);
-    /* Chain-node forces gathered here, then written once. */
-    double (*Fq)[3] = acc->chain_pos + (nc + 1); /* scratch after the positions */
-    for (int i = 0; i <= nc; i++) Fq[i][0] = Fq[i][1] = Fq[i][2] = 0.0;
+    for (int a = 0; a < 3; a++) {
+        Fr1[a] += F1[a];
+        Fr2[a] += F2[a];
+    }
     double ns_vec[3];
     for (int a = 0; a < 3; a++) ns_vec[a] = r2[a] - r1[a];
+    /* End position (step 2): d(eta_e)/dD_k = -1 for Q_a and Q_b (their t points into the tube), +1 for
+     * Q'_b; g_k = -dU/dD_k. End blend: -(dU/dW_k) grad W_k. */
+    const double g_end[2] = {c_a * qa.u_e, c_b * qb.u_e - c_bp * qbp.u_e};
+    const double dU_dW[2] = {-(1.0 - Wb) * st.energy + qa.energy - Wb * qb.energy - Wb * qbp.energy,
+                             -(1.0 - Wa) * st.energy + (1.0 - Wa) * qb.energy - Wa * qbp.energy};
     for (int side = 0; side < 2; side++) {
-        if (!ends[side].active) continue;
-        /* End position (step 2). */
-        double g = ends[side].W * ends[side].u_e;
+        if (ends[side].W == 0.0) continue;
+        const double g = g_end[side];
         for (int a = 0; a < 3; a++) {
             Fq[ends[side].end_node][a] += g * ends[side].n[a];
             P1[a] -= 0.5 * g * ends[side].n[a];
             P2[a] -= 0.5 * g * ends[side].n[a];
         }
-        /* End blend: -dU_k grad W_k (zero while W_k = 1). */
-        double wp = ends[side].dW_tau;
-        if (wp != 0.0) {
-            const member *e = &mem[ends[side].seg];
-            double ne[3], mid[3], dq[3];
-            for (int a = 0; a < 3; a++) {
-                mid[a] = 0.5 * (e->qa[a] + e->qb[a]);
-                ne[a] = (mid[a] - cs[a]) / e->dist;
-                dq[a] = e->qb[a] - e->qa[a];
-            }
-            double du = ends[side].delta;
-            int ia = ends[side].seg, ib = ends[side].seg + 1;
-            for (int a = 0; a < 3; a++) {
-                Fr1[a] -= du * wp * (-0.5 * ne[a] + ns_vec[a] / (4 * ell_s));
-                Fr2[a] -= du * wp * (-0.5 * ne[a] - ns_vec[a] / (4 * ell_s));
-                Fq[ia][a] -= du * wp * (0.5 * ne[a] + dq[a] / (4 * e->ell));
-                Fq[ib][a] -= du * wp * (0.5 * ne[a] - dq[a] / (4 * e->ell));
-            }
+        if (ends[side].dW != 0.0) {
+            const int seg = ends[side].seg;
+            add_distance_gradient(dU_dW[side] * ends[side].dW, 1.0, &mem[seg], cs, ns_vec, ell_s, Fr1, Fr2, Fq[seg],
+                                  Fq[seg + 1]);
         }
     }
     /* Step 3: P1, P2 to the chain nodes through Q1, Q2 and the weights. */
@@ -394,20 +372,190 @@ static double visit_chain(const visit_ctx *c, thread_acc *acc, int i1, int i2, c
             Fq[i + 1][a] += w[i] / W * P2[a];
         }
         if (dw[i] == 0.0) continue;
-        double Ci = 0.0, ni[3], dq[3];
-        for (int a = 0; a < 3; a++) {
-            Ci += P1[a] * (q[i][a] - Q1[a]) + P2[a] * (q[i + 1][a] - Q2[a]);
-            ni[a] = (0.5 * (mem[i].qa[a] + mem[i].qb[a]) - cs[a]) / mem[i].dist;
-            dq[a] = q[i + 1][a] - q[i][a];
+        double Ci = 0.0;
+        for (int a = 0; a < 3; a++) Ci += P1[a] * (q[i][a] - Q1[a]) + P2[a] * (q[i + 1][a] - Q2[a]);
+        /* the energy depends on w_i through Q1, Q2: dU/dw_i = -C_i / W */
+        add_distance_gradient(-Ci / W * dw[i], tau[i], &mem[i], cs, ns_vec, ell_s, Fr1, Fr2, Fq[i], Fq[i + 1]);
+    }
+    return energy;
+}
+
+/* Kink measure of node i for the chain blend: with t = tan(psi/2) (psi the bending angle, c the cosine
+ * of spec 1.4) and x = 2 R_cr t / L0 (the node curvature times R_cr; x = 1 where the bending term
+ * buckles), K = 1 - S((x - 1)/(TPM_KINK_WINDOW - 1)): 0 below the buckling curvature, 1 beyond
+ * TPM_KINK_WINDOW times it. *dK_dc gets dK/dc. Returns 0 at tube ends. */
+static double node_kink(double c, double l0, double kink_radius, double *dK_dc)
+{
+    *dK_dc = 0.0;
+    const double x0 = l0 / (2.0 * kink_radius); /* t at the buckling threshold */
+    if (1.0 + c <= x0 * x0 * (1.0 - c)) return 0.0;
+    const double x1 = TPM_KINK_WINDOW * x0;
+    if (1.0 + c >= x1 * x1 * (1.0 - c)) return 1.0;
+    const double t = sqrt((1.0 + c) / (1.0 - c)), span = x1 - x0, tau = (t - x0) / span;
+    *dK_dc = 6.0 * tau * (1.0 - tau) / span / ((1.0 - c) * (1.0 - c) * t); /* dt/dc = 1 / ((1 - c)^2 t) */
+    return tau * tau * (3.0 - 2.0 * tau);
+}
+
+/* Cosine of the bending angle at node i of its tube and its gradient with respect to the previous node,
+ * the node and the next node (positions unwrapped around x_i). */
+static double bend_cosine(const double xp[3], const double xi[3], const double xn[3], double gp[3], double gi[3],
+                          double gn[3])
+{
+    double u[3], v[3];
+    for (int a = 0; a < 3; a++) {
+        u[a] = xp[a] - xi[a];
+        v[a] = xn[a] - xi[a];
+    }
+    double lu = sqrt(dot3(u, u)), lv = sqrt(dot3(v, v));
+    for (int a = 0; a < 3; a++) {
+        u[a] /= lu;
+        v[a] /= lv;
+    }
+    double cs = dot3(u, v);
+    for (int a = 0; a < 3; a++) {
+        gp[a] = (v[a] - cs * u[a]) / lu;
+        gn[a] = (u[a] - cs * v[a]) / lv;
+        gi[a] = -(gp[a] + gn[a]);
+    }
+    return cs;
+}
+
+/* Interaction of s with one chain (spec 3.7.4-3.7.8) for one visit; returns the halved visit energy.
+ * q: chain nodes 0..nc (unwrapped), node: their system indices, mem: the nc segments.
+ *
+ * Kinked chains (decided; replaces the hard switch of spec 3.7.4 a on the buckling flags): the visit is
+ *   U = B U_chain + (1 - B) U_SS,  B = prod_i (1 - rho_i K_i)  over the chain nodes,
+ * with U_SS the unweighted segment-segment sum over the chain (the fallback of 3.7.4), K_i the kink
+ * measure of node_kink and rho_i = 1 - (1 - m_{i-1})(1 - m_i) the relevance of node i through the
+ * membership weights of its two chain segments (0 for a node whose segments are leaving the member
+ * set, so segments entering or leaving never switch the form). The force carries -(U_chain - U_SS)
+ * grad B. Unkinked chains (every node below the buckling curvature) use the chain form alone, as
+ * before; a chain with a node beyond twice that curvature on a weighted segment uses U_SS alone. */
+static double visit_chain(const visit_ctx *c, thread_acc *acc, int i1, int i2, const double r1[3], const double r2[3],
+                          const double cs[3], double ell_s, int nc, const double (*q)[3], const int *node,
+                          const member *mem)
+{
+    tn_system *sys = c->sys;
+    const double d_lo = 2.0 * c->radius + c->r_cut + c->r_skin;
+    acc->stats.chain_visits++;
+    if (nc > 256) { /* an absurdly long weighted run: the pairwise form */
+        acc->stats.chain_fallback++;
+        double u = 0.0;
+        for (int i = 0; i < nc; i++) u += visit_segment_pair(c, acc, i1, i2, r1, r2, cs, &mem[i], 1.0);
+        return u;
+    }
+    chain_weights cw;
+    cw.W = cw.Lbar = 0.0;
+    for (int i = 0; i < nc; i++) {
+        double span = mem[i].d_hi - d_lo, dS;
+        cw.tau[i] = (mem[i].dist - d_lo) / span;
+        cw.w[i] = smooth_step(cw.tau[i], &cw.dw[i]);
+        cw.dw[i] /= span;
+        cw.W += cw.w[i];
+        cw.Lbar += cw.w[i] * mem[i].length;
+        cw.m[i] = smooth_step((mem[i].dist - mem[i].d_hi) / TPM_MEMBER_MARGIN, &dS);
+        cw.dm[i] = dS / TPM_MEMBER_MARGIN;
+    }
+    if (cw.W <= 1e-6) return 0.0; /* 3.7.4 b: the chain does not interact (its segments are beyond reach) */
+    cw.Lbar /= cw.W;
+
+    /* Kink factor B (node kinks precomputed per force call; most chains have none). */
+    double B = 1.0;
+    int n_kinked = 0;
+    for (int i = 0; i <= nc; i++)
+        if (c->node_kink[node[i]] > 0.0) {
+            double rho = 1.0 - (1.0 - (i > 0 ? cw.m[i - 1] : 0.0)) * (1.0 - (i < nc ? cw.m[i] : 0.0));
+            B *= 1.0 - rho * c->node_kink[node[i]];
+            n_kinked++;
         }
-        double s = Ci / W * dw[i];
-        for (int a = 0; a < 3; a++) {
-            Fr1[a] += s * (-0.5 * ni[a] + tau[i] * ns_vec[a] / (4 * ell_s));
-            Fr2[a] += s * (-0.5 * ni[a] - tau[i] * ns_vec[a] / (4 * ell_s));
-            Fq[i][a] += s * (0.5 * ni[a] + tau[i] * dq[a] / (4 * mem[i].ell));
-            Fq[i + 1][a] += s * (0.5 * ni[a] - tau[i] * dq[a] / (4 * mem[i].ell));
+
+    double (*Fq)[3] = acc->chain_pos + (nc + 1); /* scratch after the positions */
+    for (int i = 0; i <= nc; i++) Fq[i][0] = Fq[i][1] = Fq[i][2] = 0.0;
+    double Fr1[3] = {0, 0, 0}, Fr2[3] = {0, 0, 0};
+    double u_chain = 0.0;
+    if (B > 0.0) {
+        int folded;
+        u_chain = chain_form(c, r1, r2, cs, ell_s, nc, q, node, mem, &cw, Fr1, Fr2, Fq, &folded);
+        if (folded) { /* unreachable while B > 0 with the default kink window (docs/model.md) */
+            acc->stats.chain_folded++;
+            B = 0.0;
         }
     }
+    double u_pairs = 0.0; /* halved */
+    if (B < 1.0)
+        for (int i = 0; i < nc; i++) u_pairs += visit_segment_pair(c, acc, i1, i2, r1, r2, cs, &mem[i], 1.0 - B);
+    if (B == 0.0) {
+        acc->stats.chain_fallback++;
+        return u_pairs;
+    }
+    if (B < 1.0) acc->stats.chain_blended++;
+    for (int a = 0; a < 3; a++) {
+        Fr1[a] *= B;
+        Fr2[a] *= B;
+    }
+    for (int i = 0; i <= nc; i++)
+        for (int a = 0; a < 3; a++) Fq[i][a] *= B;
+    /* Blend force -(U_chain - U_SS) grad B (zero where B = 1). */
+    double F_out[2][3] = {{0, 0, 0}, {0, 0, 0}}, x_out[2][3];
+    int out_node[2] = {-1, -1};
+    if (B < 1.0) {
+        const double du = u_chain - 2.0 * u_pairs;
+        double ns_vec[3];
+        for (int a = 0; a < 3; a++) ns_vec[a] = r2[a] - r1[a];
+        double beta[256]; /* dB/dm_i */
+        for (int i = 0; i < nc; i++) beta[i] = 0.0;
+        for (int i = 0; i <= nc; i++) {
+            const double K = c->node_kink[node[i]];
+            if (K <= 0.0) continue;
+            const double m_lo = i > 0 ? cw.m[i - 1] : 0.0, m_hi = i < nc ? cw.m[i] : 0.0;
+            const double rho = 1.0 - (1.0 - m_lo) * (1.0 - m_hi);
+            /* B without this node's factor (a product over the other kinked nodes) */
+            double others = 1.0;
+            for (int j = 0; j <= nc; j++)
+                if (j != i && c->node_kink[node[j]] > 0.0) {
+                    double rj = 1.0 - (1.0 - (j > 0 ? cw.m[j - 1] : 0.0)) * (1.0 - (j < nc ? cw.m[j] : 0.0));
+                    others *= 1.0 - rj * c->node_kink[node[j]];
+                }
+            if (others == 0.0) continue;
+            if (i > 0) beta[i - 1] -= others * K * (1.0 - m_hi);
+            if (i < nc) beta[i] -= others * K * (1.0 - m_lo);
+            /* the kink of node i: its bending cosine through its tube neighbours */
+            const int ip = sys->prev[node[i]], in = sys->next[node[i]];
+            double xp[3], xn[3], gp[3], gi[3], gn[3];
+            for (int a = 0; a < 3; a++) {
+                xp[a] = sys->pos[ip][a] - sys->pos[node[i]][a];
+                xn[a] = sys->pos[in][a] - sys->pos[node[i]][a];
+            }
+            tn_box_min_image(&sys->box, xp);
+            tn_box_min_image(&sys->box, xn);
+            for (int a = 0; a < 3; a++) {
+                xp[a] += q[i][a];
+                xn[a] += q[i][a];
+            }
+            const double l0 = 0.5 * (sys->length0[ip] + sys->length0[node[i]]);
+            double dK_dc;
+            node_kink(bend_cosine(xp, q[i], xn, gp, gi, gn), l0, c->kink_radius, &dK_dc);
+            const double g = du * others * rho * dK_dc; /* force = -du dB/dc grad c, dB/dc = -others rho dK/dc */
+            for (int a = 0; a < 3; a++) Fq[i][a] += g * gi[a];
+            double *fp = i > 0 ? Fq[i - 1] : F_out[0], *fn = i < nc ? Fq[i + 1] : F_out[1];
+            for (int a = 0; a < 3; a++) {
+                fp[a] += g * gp[a];
+                fn[a] += g * gn[a];
+            }
+            if (i == 0) {
+                out_node[0] = ip;
+                memcpy(x_out[0], xp, sizeof xp);
+            }
+            if (i == nc) {
+                out_node[1] = in;
+                memcpy(x_out[1], xn, sizeof xn);
+            }
+        }
+        for (int i = 0; i < nc; i++)
+            if (beta[i] != 0.0 && cw.dm[i] != 0.0)
+                add_distance_gradient(du * beta[i] * cw.dm[i], 1.0, &mem[i], cs, ns_vec, ell_s, Fr1, Fr2, Fq[i], Fq[i + 1]);
+    }
+    (void)n_kinked;
     add_force(acc, i1, Fr1, 0.5);
     add_force(acc, i2, Fr2, 0.5);
     add_virial(acc, r1, cs, Fr1, 0.5);
@@ -416,15 +564,21 @@ static double visit_chain(const visit_ctx *c, thread_acc *acc, int i1, int i2, c
         add_force(acc, node[i], Fq[i], 0.5);
         add_virial(acc, q[i], cs, Fq[i], 0.5);
     }
+    for (int k = 0; k < 2; k++)
+        if (out_node[k] >= 0) {
+            add_force(acc, out_node[k], F_out[k], 0.5);
+            add_virial(acc, x_out[k], cs, F_out[k], 0.5);
+        }
+    const double energy = B * u_chain;
     if (acc->node_energy) { /* spec 3.7.8 (x 1/2): 1/4 to each node of s, 1/4 w_i / W to q_i and q_i+1 */
         acc->node_energy[i1] += 0.125 * energy;
         acc->node_energy[i2] += 0.125 * energy;
         for (int i = 0; i < nc; i++) {
-            acc->node_energy[node[i]] += 0.125 * w[i] / W * energy;
-            acc->node_energy[node[i + 1]] += 0.125 * w[i] / W * energy;
+            acc->node_energy[node[i]] += 0.125 * cw.w[i] / cw.W * energy;
+            acc->node_energy[node[i + 1]] += 0.125 * cw.w[i] / cw.W * energy;
         }
     }
-    return 0.5 * energy;
+    return 0.5 * energy + (1.0 - B) * u_pairs;
 }
 
 static void reverse_members(member *m, int n)
@@ -507,7 +661,7 @@ static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, th
         const member *m0 = &acc->members[first];
         if (mode == TN_VDW_SEGMENT_SEGMENT || m0->tube == sys->tube[i1]) {
             /* own tube (beyond N_ex) and the segment-segment mode: pairwise, unweighted */
-            energy += visit_segment_pair(c, acc, i1, i2, r1, r2, cs, m0);
+            energy += visit_segment_pair(c, acc, i1, i2, r1, r2, cs, m0, 1.0);
             first++;
             continue;
         }
@@ -597,6 +751,7 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
         acc->force = d->thread_forces + (size_t)t * n * 3;
         acc->node_energy = request->node_energy ? d->thread_node_energy + (size_t)t * n : NULL;
         memset(acc->virial, 0, sizeof acc->virial);
+        memset(&acc->stats, 0, sizeof acc->stats);
         acc->want_virial = request->virial;
     }
     TN_TRY(tn_reserve((void **)&d->seg_center, &d->cap_seg_center, (size_t)ns, sizeof *d->seg_center, "vdw segments"));
@@ -613,8 +768,26 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
         }
         d->seg_ell[s] = half_diagonal(sqrt(dot3(v, v)), radius);
     }
+    /* Kink measure of every node (the chain blend of visit_chain; the cosine is that of the bending term). */
+    TN_TRY(tn_reserve((void **)&d->node_kink, &d->cap_node_kink, (size_t)n, sizeof *d->node_kink, "vdw kinks"));
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (int i = 0; i < n; i++) {
+        const int ip = sys->prev[i], in = sys->next[i];
+        d->node_kink[i] = 0.0;
+        if (d->mode != TN_VDW_SEGMENT_CHAIN || ip < 0 || in < 0) continue;
+        double u[3], v[3];
+        for (int a = 0; a < 3; a++) {
+            u[a] = sys->pos[ip][a] - sys->pos[i][a];
+            v[a] = sys->pos[in][a] - sys->pos[i][a];
+        }
+        tn_box_min_image(&sys->box, u);
+        tn_box_min_image(&sys->box, v);
+        double cosine = dot3(u, v) / sqrt(dot3(u, u) * dot3(v, v)), dK_dc;
+        d->node_kink[i] = node_kink(cosine, 0.5 * (sys->length0[ip] + sys->length0[i]), d->kink_radius, &dK_dc);
+    }
     visit_ctx ctx = {table, &d->constants, sys, radius, table->params.r_cut, d->r_skin,
-                     (const double(*)[3])d->seg_center, (const double(*)[3])d->seg_vec, d->seg_ell};
+                     (const double(*)[3])d->seg_center, (const double(*)[3])d->seg_vec, d->seg_ell,
+                     d->node_kink, d->kink_radius};
     const tn_vdw_mode mode = d->mode;
     int team = 1; /* the threads that really ran (fewer than asked when OMP_DYNAMIC is on) */
 #pragma omp parallel num_threads(threads)
@@ -636,6 +809,13 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
             for (int a = 0; a < 3; a++) sys->force[i][a] += d->acc[t].force[3 * i + a];
             if (request->node_energy) sys->node_energy[i] += d->acc[t].node_energy[i];
         }
+    memset(&d->stats, 0, sizeof d->stats);
+    for (int t = 0; t < team; t++) {
+        d->stats.chain_visits += d->acc[t].stats.chain_visits;
+        d->stats.chain_blended += d->acc[t].stats.chain_blended;
+        d->stats.chain_fallback += d->acc[t].stats.chain_fallback;
+        d->stats.chain_folded += d->acc[t].stats.chain_folded;
+    }
     if (request->energy || request->virial) {
         result->energy += tn_sum_fixed(d->segment_energy, (size_t)ns);
         for (int t = 0; t < team; t++)
@@ -648,6 +828,16 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
 void tn_vdw_tpm_set_weight_skin(tn_term *term, double r_skin)
 {
     ((vdw_data *)term->data)->r_skin = r_skin;
+}
+
+void tn_vdw_tpm_set_kink_radius(tn_term *term, double critical_radius)
+{
+    ((vdw_data *)term->data)->kink_radius = critical_radius;
+}
+
+tn_vdw_chain_stats tn_vdw_tpm_chain_stats(const tn_term *term)
+{
+    return ((const vdw_data *)term->data)->stats;
 }
 
 static void vdw_destroy(tn_term *self)
@@ -666,6 +856,7 @@ static void vdw_destroy(tn_term *self)
         free(d->seg_center);
         free(d->seg_vec);
         free(d->seg_ell);
+        free(d->node_kink);
         free(d);
     }
     free(self);
@@ -683,6 +874,7 @@ tn_status tn_vdw_tpm_create(const tn_tpm_table *table, tn_vdw_mode mode, tn_term
     d->table = table;
     d->mode = mode;
     d->r_skin = TPM_SKIN_IN_WEIGHTS;
+    d->kink_radius = TPM_KINK_RADIUS;
     d->constants = tn_tpm_constants_for(table->params.radius);
     t->name = "vdw";
     t->kind = TN_TERM_VDW;
