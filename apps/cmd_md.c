@@ -8,6 +8,7 @@
 #include "io/resume.h"
 #include "io/sample.h"
 #include "io/thermo.h"
+#include "ff/vdw_tpm.h"
 #include "md/md.h"
 #include <math.h>
 #include <stdlib.h>
@@ -44,7 +45,9 @@ static const char *md_help =
     "  --quiet                no progress line\n"
     "  --json                 one JSON object on stdout: steps, wall_s, node_steps_per_s, ns_per_day,\n"
     "                         stretch_eV, bend_eV, vdw_eV, crosslink_eV, potential_eV, kinetic_eV, total_eV,\n"
-    "                         temperature_K, initial_total_eV, buckled_nodes, crosslinks, broken_crosslinks\n";
+    "                         temperature_K, initial_total_eV, buckled_nodes, crosslinks, broken_crosslinks,\n"
+    "                         vdw_chain_visits, vdw_chain_blended_fraction, vdw_chain_pairwise_fraction (chain\n"
+    "                         visits of the run blended into / in the segment-segment form: kinked chains)\n";
 
 typedef struct {
     const char *sample, *thermo, *dump, *out, *checkpoint;
@@ -340,6 +343,13 @@ int cmd_md(int argc, char **argv)
         cli_json_integer(&j, "buckled_nodes", row.buckled_nodes);
         cli_json_integer(&j, "crosslinks", row.crosslinks);
         cli_json_integer(&j, "broken_crosslinks", row.broken_crosslinks);
+        for (int t = 0; t < ffp->n_terms; t++)
+            if (ffp->terms[t]->kind == TN_TERM_VDW) { /* chain visits of the whole run (segment-chain mode) */
+                tn_vdw_chain_stats cs = tn_vdw_tpm_chain_stats_total(ffp->terms[t]);
+                cli_json_integer(&j, "vdw_chain_visits", cs.chain_visits);
+                cli_json_number(&j, "vdw_chain_blended_fraction", cs.chain_visits ? (double)cs.chain_blended / cs.chain_visits : 0.0);
+                cli_json_number(&j, "vdw_chain_pairwise_fraction", cs.chain_visits ? (double)cs.chain_fallback / cs.chain_visits : 0.0);
+            }
         cli_json_end(&j);
     } else {
         printf("steps %ld (to step %ld, t = %.6g ps) in %.3f s: %.4g node-steps/s, %.4g ns/day\n", steps_done, sys.step,

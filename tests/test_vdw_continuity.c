@@ -98,6 +98,45 @@ static void test_repro_pair(void)
     tn_system_destroy(&hi);
 }
 
+/* (2) Conditioning: the film shifted by +L_x and back (node positions change by ~1e-13 A) keeps its
+ * forces to round-off. G(X2) - G(X1) as a difference of cumulative integrals lost 1e-7 eV/A where a
+ * nearly parallel equivalent line passes s's axis line far away at an overlapping gap. */
+static void test_conditioning(void)
+{
+    tn_system sys;
+    read_sample("vdw_film_cl.sample", &sys);
+    const int n = sys.n_nodes;
+    double (*f0)[3] = malloc((size_t)n * sizeof *f0), worst = 0, fmax_ = 0;
+    for (int mode = 0; mode < 2; mode++) {
+        tn_system copy;
+        read_sample("vdw_film_cl.sample", &copy);
+        vdw_setup v;
+        setup(&v, &copy, mode ? TN_VDW_SEGMENT_SEGMENT : TN_VDW_SEGMENT_CHAIN);
+        double u0 = energy_forces(&v, &copy);
+        memcpy(f0, copy.force, (size_t)n * sizeof *f0);
+        const double lx = copy.box.length[0];
+        for (int i = 0; i < n; i++) {
+            volatile double x = copy.pos[i][0] + lx;
+            copy.pos[i][0] = x - lx;
+        }
+        double u1 = energy_forces(&v, &copy);
+        worst = fmax_ = 0;
+        for (int i = 0; i < n; i++)
+            for (int a = 0; a < 3; a++) {
+                worst = fmax(worst, fabs(copy.force[i][a] - f0[i][a]));
+                fmax_ = fmax(fmax_, fabs(f0[i][a]));
+            }
+        printf("  film shifted by +L_x and back, %s: |dU| %.1e eV, max |dF| %.1e eV/A (max |F| %.2f)\n",
+               mode ? "segment-segment" : "segment-chain", fabs(u1 - u0), worst, fmax_);
+        CHECK(worst < 1e-9, "%s forces change by %.2e eV/A under a round-off shift", mode ? "segment" : "chain", worst);
+        CHECK(fabs(u1 - u0) < 1e-10, "energy changes by %.2e eV under a round-off shift", fabs(u1 - u0));
+        teardown(&v);
+        tn_system_destroy(&copy);
+    }
+    free(f0);
+    tn_system_destroy(&sys);
+}
+
 /* Positions of a path p(s), s in [0, 1]: fills sys->pos. */
 typedef void (*path_fn)(tn_system *sys, double s);
 
@@ -443,6 +482,7 @@ int main(int argc, char **argv)
     if (!full) p.n_h = p.n_x = 300;
     REQUIRE_OK(tn_tpm_table_build(&p, &table));
     test_repro_pair();
+    test_conditioning();
     test_paths();
     test_fd();
     test_film_nve(full ? 2500 : 250);

@@ -193,13 +193,12 @@ static void general_infinite(const tn_tpm_table *t, const tn_tpm_constants *k, c
     }
     corrections cr;
     corrections_at(t, k, &g, &cr);
-    double gh1, gx1, gh2, gx2;
-    double g1 = tn_tpm_g(t, g.h, cr.c_a * g.xi1, &gh1, &gx1), g2 = tn_tpm_g(t, g.h, cr.c_a * g.xi2, &gh2, &gx2);
+    double gh, gx1, gx2, dg = tn_tpm_g_difference(t, g.h, cr.c_a * g.xi1, cr.c_a * g.xi2, &gh, &gx1, &gx2);
     partials p;
-    p.u = cr.c_u / cr.c_a * (g2 - g1);
+    p.u = cr.c_u / cr.c_a * dg;
     p.u_1 = -cr.c_u * gx1;
     p.u_2 = cr.c_u * gx2;
-    p.u_h = cr.dcu_dh / cr.c_u * p.u + cr.c_u / cr.c_a * (gh2 - gh1);
+    p.u_h = cr.dcu_dh / cr.c_u * p.u + cr.c_u / cr.c_a * gh;
     p.u_alpha = (cr.dcu_da / cr.c_u - cr.dca_da / cr.c_a) * p.u + cr.c_u * cr.dca_da / cr.c_a * (g.xi2 * gx2 - g.xi1 * gx1);
     p.u_e = 0.0;
     out->energy = p.u;

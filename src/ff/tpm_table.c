@@ -334,6 +334,7 @@ void tn_tpm_table_free(tn_tpm_table *t)
     tn_cubic1d_free(&t->u_inf);
     tn_bicubic_free(&t->u_semi);
     tn_bicubic_free(&t->g_table);
+    tn_cubic1d_free(&t->g_total);
     tn_cubic1d_free(&t->line_integral);
 }
 
@@ -542,13 +543,24 @@ static void g_abscissa(const tn_tpm_table *t, double h, double *x_min, double *d
     *dx_max = -h / *x_max;
 }
 
+/* The G table holds the tail T(h, t) = int_{X(h,t)}^{X_max(h)} u_inf(sqrt(h^2 + s^2)) ds, summed from
+ * X_max down, and g_total(h) = T(h, 0) = F(h, 1) (spec 3.3: G(h, X) = sign(X) (T(h, 0) - T(h, t(|X|)))).
+ * A segment on one side of the closest approach of a line then gets G(X2) - G(X1) = T1 - T2 from two
+ * moderate tails. Below a gap of ~2 A the integral from X_min holds the huge repulsive core (1e4-1e5
+ * eV in the overlap rows), and the difference of two such cumulative values lost 1e-11 eV in U and
+ * 1e-7 eV/A in the forces (a nearly parallel equivalent line whose axis line passes 100 A away at a
+ * 0.5 A gap; found as forces changing when positions moved by 1e-13 A). */
 static tn_status build_g_table(tn_tpm_table *t)
 {
     const int nh = t->params.n_h, nt = 1000;
     const double dh = t->h_max / nh;
     t->g_x_star = t->h_max + 1.0;
-    double *values = malloc((size_t)(nh + 1) * (nt + 1) * sizeof *values);
-    if (!values) return tn_error(TN_ERR_NOMEM, "G table");
+    double *values = malloc((size_t)(nh + 1) * (nt + 1) * sizeof *values), *total = malloc((size_t)(nh + 1) * sizeof *total);
+    if (!values || !total) {
+        free(values);
+        free(total);
+        return tn_error(TN_ERR_NOMEM, "G table");
+    }
     static const double gl_x[3] = {-0.7745966692414834, 0.0, 0.7745966692414834};
     static const double gl_w[3] = {0.5555555555555556, 0.8888888888888888, 0.5555555555555556};
 #pragma omp parallel for schedule(static)
@@ -557,20 +569,35 @@ static tn_status build_g_table(tn_tpm_table *t)
         g_abscissa(t, h, &x_min, &dx_min, &x_max, &dx_max);
         double step = (x_max - x_min) / nt, acc = 0.0;
         double *row = values + (size_t)i * (nt + 1);
-        row[0] = 0.0;
-        for (int j = 0; j < nt; j++) {
+        row[nt] = 0.0;
+        for (int j = nt - 1; j >= 0; j--) {
             double mid = x_min + (j + 0.5) * step, part = 0.0;
             for (int q = 0; q < 3; q++) {
                 double s = mid + 0.5 * step * gl_x[q];
                 part += gl_w[q] * tn_tpm_u_inf(t, sqrt(h * h + s * s), NULL);
             }
             acc += 0.5 * step * part;
-            row[j + 1] = acc;
+            row[j] = acc;
         }
+        total[i] = row[0];
     }
     tn_status st = tn_bicubic_build(&t->g_table, nh + 1, nt + 1, 0.0, dh, 0.0, 1.0 / nt, values);
+    if (st == TN_OK) st = tn_cubic1d_build(&t->g_total, nh + 1, 0.0, dh, total);
     free(values);
+    free(total);
     return st;
+}
+
+/* Tail T(h, |x|) with dT/dh at fixed |x| and dT/d|x|. */
+static double g_tail(const tn_tpm_table *t, double h, double a, double *dt_dh, double *dt_da)
+{
+    double x_min, dx_min, x_max, dx_max;
+    g_abscissa(t, h, &x_min, &dx_min, &x_max, &dx_max);
+    double width = x_max - x_min, tt = (a - x_min) / width, f_h, f_t;
+    double f = tn_bicubic_eval(&t->g_table, h, tt, &f_h, &f_t);
+    *dt_da = f_t / width;
+    *dt_dh = f_h - f_t * (tt * dx_max + (1 - tt) * dx_min) / width;
+    return f;
 }
 
 double tn_tpm_g(const tn_tpm_table *t, double h, double x, double *dg_dh, double *dg_dx)
@@ -580,13 +607,32 @@ double tn_tpm_g(const tn_tpm_table *t, double h, double x, double *dg_dh, double
         if (dg_dx) *dg_dx = 0.0;
         return 0.0;
     }
-    double sign = x < 0 ? -1.0 : 1.0, a = fabs(x), x_min, dx_min, x_max, dx_max;
-    g_abscissa(t, h, &x_min, &dx_min, &x_max, &dx_max);
-    double width = x_max - x_min, tt = (a - x_min) / width, f_h, f_t;
-    double f = tn_bicubic_eval(&t->g_table, h, tt, &f_h, &f_t);
-    if (dg_dx) *dg_dx = f_t / width;
-    if (dg_dh) *dg_dh = sign * (f_h - f_t * (tt * dx_max + (1 - tt) * dx_min) / width);
-    return sign * f;
+    double sign = x < 0 ? -1.0 : 1.0, th, ta, d_total;
+    double tail = g_tail(t, h, fabs(x), &th, &ta), total = tn_cubic1d_eval(&t->g_total, h, &d_total);
+    if (dg_dx) *dg_dx = -ta;
+    if (dg_dh) *dg_dh = sign * (d_total - th);
+    return sign * (total - tail);
+}
+
+double tn_tpm_g_difference(const tn_tpm_table *t, double h, double x1, double x2, double *d_dh, double *d_dx1,
+                           double *d_dx2)
+{
+    if (h >= t->h_max) {
+        *d_dh = *d_dx1 = *d_dx2 = 0.0;
+        return 0.0;
+    }
+    double th1, ta1, th2, ta2;
+    double tail1 = g_tail(t, h, fabs(x1), &th1, &ta1), tail2 = g_tail(t, h, fabs(x2), &th2, &ta2);
+    *d_dx1 = -ta1;
+    *d_dx2 = -ta2;
+    if ((x1 >= 0.0) == (x2 >= 0.0)) { /* one side of the closest approach: the two tails alone */
+        double sign = x2 >= 0.0 ? 1.0 : -1.0;
+        *d_dh = sign * (th1 - th2);
+        return sign * (tail1 - tail2);
+    }
+    double d_total, total = tn_cubic1d_eval(&t->g_total, h, &d_total), sign2 = x2 >= 0.0 ? 1.0 : -1.0;
+    *d_dh = sign2 * (2.0 * d_total - th1 - th2);
+    return sign2 * (2.0 * total - tail1 - tail2);
 }
 
 /* Tables derived from u_inf: built after the densities, whether computed or read from the cache

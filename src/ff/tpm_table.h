@@ -29,8 +29,10 @@ typedef struct {
     /* Correction A(h) of the segment-infinite tube approximation (spec 3.2): PCHIP through 21 knots. */
     int n_a_knots;
     double a_knot_h[21], a_knot_value[21], a_knot_slope[21];
-    /* G(h, X) = int_0^X u_inf(sqrt(h^2 + s^2)) ds as F(h, t) on X = X_min(h) + t (X_max(h) - X_min(h)) (spec 3.3). */
+    /* G(h, X) = int_0^X u_inf(sqrt(h^2 + s^2)) ds (spec 3.3), held as the tail T(h, t) = int_X^X_max on
+     * X = X_min(h) + t (X_max(h) - X_min(h)) and the whole integral g_total(h) = T(h, 0) [eV]. */
     tn_bicubic g_table;
+    tn_cubic1d g_total;
     double g_x_star;       /* X* = h_max + 1 A */
     tn_cubic1d line_integral; /* Lambda(d) = int phi(sqrt(d^2 + s^2)) ds over the whole line [eV A^-1 ... per atom pair] */
     /* Characteristic numbers from direct quadrature (spec 2.4). */
@@ -68,6 +70,11 @@ double tn_tpm_direct_u_cross90(const tn_tpm_table *t, double h, double xi);
 
 /* G(h, X) and its partial derivatives (may be NULL), odd in X (spec 3.3). */
 double tn_tpm_g(const tn_tpm_table *t, double h, double x, double *dg_dh, double *dg_dx);
+
+/* G(h, x2) - G(h, x1) with its partial derivatives (all required): for x1, x2 on one side of 0 the
+ * difference of the two tails, without the large cumulative integral of the overlap rows. */
+double tn_tpm_g_difference(const tn_tpm_table *t, double h, double x1, double x2, double *d_dh, double *d_dx1,
+                           double *d_dx2);
 
 /* Interpolated densities and their derivatives (may be NULL). Zero for h >= h_max. */
 static inline double tn_tpm_u_inf(const tn_tpm_table *t, double h, double *du_dh)

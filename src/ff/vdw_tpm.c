@@ -20,6 +20,7 @@ typedef struct {
     int tube, k;
     double qa[3], qb[3];
     double length, ell, dist, d_hi;
+    int kinked;          /* a node of the segment has a kink measure K > 0 */
 } member;
 
 /* Per-thread accumulators. */
@@ -42,8 +43,11 @@ typedef struct {
     double r_skin;
     double kink_radius;          /* R_cr of the kink blend [A] */
     tn_vdw_chain_stats stats;    /* of the last force call */
+    tn_vdw_chain_stats total;    /* since the term was created */
     double *node_kink;           /* (n): kink measure K of each node, see node_kink() */
     size_t cap_node_kink;
+    unsigned char *seg_kinked;   /* (segments): a node of the segment has K > 0 */
+    size_t cap_seg_kinked;
     tn_tpm_constants constants;
     double *thread_forces;
     size_t cap_thread_forces;
@@ -68,6 +72,7 @@ typedef struct {
     const double (*seg_vec)[3];     /* minimum-image segment vector [A] */
     const double *seg_ell;          /* half-diagonal sqrt((L/2)^2 + R^2) [A] */
     const double *node_kink;        /* per node: kink measure K (node_kink()) */
+    const unsigned char *seg_kinked; /* per segment: a node has K > 0 */
     double kink_radius;             /* R_cr [A] */
 } visit_ctx;
 
@@ -446,28 +451,33 @@ static double visit_chain(const visit_ctx *c, thread_acc *acc, int i1, int i2, c
     }
     chain_weights cw;
     cw.W = cw.Lbar = 0.0;
+    int kinked = 0;
     for (int i = 0; i < nc; i++) {
-        double span = mem[i].d_hi - d_lo, dS;
+        double span = mem[i].d_hi - d_lo;
         cw.tau[i] = (mem[i].dist - d_lo) / span;
         cw.w[i] = smooth_step(cw.tau[i], &cw.dw[i]);
         cw.dw[i] /= span;
         cw.W += cw.w[i];
         cw.Lbar += cw.w[i] * mem[i].length;
-        cw.m[i] = smooth_step((mem[i].dist - mem[i].d_hi) / TPM_MEMBER_MARGIN, &dS);
-        cw.dm[i] = dS / TPM_MEMBER_MARGIN;
+        kinked |= mem[i].kinked;
     }
     if (cw.W <= 1e-6) return 0.0; /* 3.7.4 b: the chain does not interact (its segments are beyond reach) */
     cw.Lbar /= cw.W;
 
     /* Kink factor B (node kinks precomputed per force call; most chains have none). */
     double B = 1.0;
-    int n_kinked = 0;
-    for (int i = 0; i <= nc; i++)
-        if (c->node_kink[node[i]] > 0.0) {
-            double rho = 1.0 - (1.0 - (i > 0 ? cw.m[i - 1] : 0.0)) * (1.0 - (i < nc ? cw.m[i] : 0.0));
-            B *= 1.0 - rho * c->node_kink[node[i]];
-            n_kinked++;
+    if (kinked) {
+        for (int i = 0; i < nc; i++) {
+            double dS;
+            cw.m[i] = smooth_step((mem[i].dist - mem[i].d_hi) / TPM_MEMBER_MARGIN, &dS);
+            cw.dm[i] = dS / TPM_MEMBER_MARGIN;
         }
+        for (int i = 0; i <= nc; i++)
+            if (c->node_kink[node[i]] > 0.0) {
+                double rho = 1.0 - (1.0 - (i > 0 ? cw.m[i - 1] : 0.0)) * (1.0 - (i < nc ? cw.m[i] : 0.0));
+                B *= 1.0 - rho * c->node_kink[node[i]];
+            }
+    }
 
     double (*Fq)[3] = acc->chain_pos + (nc + 1); /* scratch after the positions */
     for (int i = 0; i <= nc; i++) Fq[i][0] = Fq[i][1] = Fq[i][2] = 0.0;
@@ -555,7 +565,6 @@ static double visit_chain(const visit_ctx *c, thread_acc *acc, int i1, int i2, c
             if (beta[i] != 0.0 && cw.dm[i] != 0.0)
                 add_distance_gradient(du * beta[i] * cw.dm[i], 1.0, &mem[i], cs, ns_vec, ell_s, Fr1, Fr2, Fq[i], Fq[i + 1]);
     }
-    (void)n_kinked;
     add_force(acc, i1, Fr1, 0.5);
     add_force(acc, i2, Fr2, 0.5);
     add_virial(acc, r1, cs, Fr1, 0.5);
@@ -632,6 +641,7 @@ static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, th
         m->node_b = sys->next[ja];
         m->tube = sys->tube[ja];
         m->k = sys->k[ja];
+        m->kinked = c->seg_kinked[t];
         if (nm > 0 && compare_members(&acc->members[nm - 1], m) > 0) sorted = 0;
         nm++;
     }
@@ -768,26 +778,29 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
         }
         d->seg_ell[s] = half_diagonal(sqrt(dot3(v, v)), radius);
     }
-    /* Kink measure of every node (the chain blend of visit_chain; the cosine is that of the bending term). */
+    /* Kink measure of every node (the chain blend of visit_chain; the cosine is that of the bending term,
+     * from the minimum-image segment vectors above), and a flag per segment. */
     TN_TRY(tn_reserve((void **)&d->node_kink, &d->cap_node_kink, (size_t)n, sizeof *d->node_kink, "vdw kinks"));
+    TN_TRY(tn_reserve((void **)&d->seg_kinked, &d->cap_seg_kinked, (size_t)ns, sizeof *d->seg_kinked, "vdw kinks"));
+    const int chain_mode = d->mode == TN_VDW_SEGMENT_CHAIN;
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (int i = 0; i < n; i++) {
         const int ip = sys->prev[i], in = sys->next[i];
         d->node_kink[i] = 0.0;
-        if (d->mode != TN_VDW_SEGMENT_CHAIN || ip < 0 || in < 0) continue;
-        double u[3], v[3];
-        for (int a = 0; a < 3; a++) {
-            u[a] = sys->pos[ip][a] - sys->pos[i][a];
-            v[a] = sys->pos[in][a] - sys->pos[i][a];
-        }
-        tn_box_min_image(&sys->box, u);
-        tn_box_min_image(&sys->box, v);
-        double cosine = dot3(u, v) / sqrt(dot3(u, u) * dot3(v, v)), dK_dc;
+        if (!chain_mode || ip < 0 || in < 0) continue;
+        const int sp = nl->segment_of_node[ip], sn = nl->segment_of_node[i];
+        const double *u = d->seg_vec[sp], *v = d->seg_vec[sn]; /* (i - ip) and (in - i) */
+        double cosine = -dot3(u, v) / sqrt(dot3(u, u) * dot3(v, v)), dK_dc;
         d->node_kink[i] = node_kink(cosine, 0.5 * (sys->length0[ip] + sys->length0[i]), d->kink_radius, &dK_dc);
+    }
+#pragma omp parallel for schedule(static) num_threads(threads)
+    for (int s = 0; s < ns; s++) {
+        const int i = nl->segment_node[s];
+        d->seg_kinked[s] = d->node_kink[i] > 0.0 || d->node_kink[sys->next[i]] > 0.0;
     }
     visit_ctx ctx = {table, &d->constants, sys, radius, table->params.r_cut, d->r_skin,
                      (const double(*)[3])d->seg_center, (const double(*)[3])d->seg_vec, d->seg_ell,
-                     d->node_kink, d->kink_radius};
+                     d->node_kink, d->seg_kinked, d->kink_radius};
     const tn_vdw_mode mode = d->mode;
     int team = 1; /* the threads that really ran (fewer than asked when OMP_DYNAMIC is on) */
 #pragma omp parallel num_threads(threads)
@@ -816,6 +829,10 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
         d->stats.chain_fallback += d->acc[t].stats.chain_fallback;
         d->stats.chain_folded += d->acc[t].stats.chain_folded;
     }
+    d->total.chain_visits += d->stats.chain_visits;
+    d->total.chain_blended += d->stats.chain_blended;
+    d->total.chain_fallback += d->stats.chain_fallback;
+    d->total.chain_folded += d->stats.chain_folded;
     if (request->energy || request->virial) {
         result->energy += tn_sum_fixed(d->segment_energy, (size_t)ns);
         for (int t = 0; t < team; t++)
@@ -840,6 +857,11 @@ tn_vdw_chain_stats tn_vdw_tpm_chain_stats(const tn_term *term)
     return ((const vdw_data *)term->data)->stats;
 }
 
+tn_vdw_chain_stats tn_vdw_tpm_chain_stats_total(const tn_term *term)
+{
+    return ((const vdw_data *)term->data)->total;
+}
+
 static void vdw_destroy(tn_term *self)
 {
     vdw_data *d = self->data;
@@ -857,6 +879,7 @@ static void vdw_destroy(tn_term *self)
         free(d->seg_vec);
         free(d->seg_ell);
         free(d->node_kink);
+        free(d->seg_kinked);
         free(d);
     }
     free(self);

@@ -34,7 +34,8 @@ void tn_vdw_tpm_set_weight_skin(tn_term *term, double r_skin);
  * complete at twice that curvature. */
 void tn_vdw_tpm_set_kink_radius(tn_term *term, double critical_radius);
 
-tn_vdw_chain_stats tn_vdw_tpm_chain_stats(const tn_term *term);
+tn_vdw_chain_stats tn_vdw_tpm_chain_stats(const tn_term *term);        /* of the last force call */
+tn_vdw_chain_stats tn_vdw_tpm_chain_stats_total(const tn_term *term);  /* since the term was created */
 
 /* Neighbour-list range for the system (spec 3.7.3): 2 l_max + r_c + R_skin + C3 with l_max of the
  * longest segment allowed (1.25 x the longest rest length), plus the skin. */
