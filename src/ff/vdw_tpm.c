@@ -317,18 +317,24 @@ static double chain_form(const visit_ctx *c, const double r1[3], const double r2
     /* Line-fixed evaluations (3.7.7 step 1) with their coefficients in U; one with a zero coefficient
      * is not needed for U nor for dU/dW_k where dW_k != 0. */
     const double c_st = (1.0 - Wa) * (1.0 - Wb), c_a = Wa, c_b = (1.0 - Wa) * Wb, c_bp = -Wa * Wb;
-    tn_tpm_result st = {0}, qa = {0}, qb = {0}, qbp = {0};
-    if (c_st != 0.0) tn_tpm_segment_infinite(c->table, c->k, r1, r2, Qc, M, &st);
-    if (c_a != 0.0) tn_tpm_segment_semi_raw(c->table, c->k, r1, r2, ends[0].E, M, &qa);
-    if (c_b != 0.0) tn_tpm_segment_semi_raw(c->table, c->k, r1, r2, ends[1].E, minus_M, &qb);
-    if (c_bp != 0.0) tn_tpm_segment_semi_raw(c->table, c->k, r1, r2, ends[1].E, M, &qbp);
-    const double energy = c_st * st.energy + c_a * qa.energy + c_b * qb.energy + c_bp * qbp.energy;
-    if (energy == 0.0 && Wa == 0.0 && Wb == 0.0) return 0.0; /* out of reach: all forces vanish */
-    double F1[3], F2[3];
-    for (int a = 0; a < 3; a++) {
-        F1[a] = c_st * st.f1[a] + c_a * qa.f1[a] + c_b * qb.f1[a] + c_bp * qbp.f1[a];
-        F2[a] = c_st * st.f2[a] + c_a * qa.f2[a] + c_b * qb.f2[a] + c_bp * qbp.f2[a];
+    tn_tpm_result ev[4]; /* ST, Q_a, Q_b, Q'_b */
+    const double coef[4] = {c_st, c_a, c_b, c_bp};
+    if (c_st != 0.0) tn_tpm_segment_infinite(c->table, c->k, r1, r2, Qc, M, &ev[0]);
+    if (c_a != 0.0) tn_tpm_segment_semi_raw(c->table, c->k, r1, r2, ends[0].E, M, &ev[1]);
+    if (c_b != 0.0) tn_tpm_segment_semi_raw(c->table, c->k, r1, r2, ends[1].E, minus_M, &ev[2]);
+    if (c_bp != 0.0) tn_tpm_segment_semi_raw(c->table, c->k, r1, r2, ends[1].E, M, &ev[3]);
+    double energy = 0.0, F1[3] = {0, 0, 0}, F2[3] = {0, 0, 0}, u_ev[4] = {0, 0, 0, 0}, ue_ev[4] = {0, 0, 0, 0};
+    for (int x = 0; x < 4; x++) {
+        if (coef[x] == 0.0) continue;
+        u_ev[x] = ev[x].energy;
+        ue_ev[x] = ev[x].u_e;
+        energy += coef[x] * ev[x].energy;
+        for (int a = 0; a < 3; a++) {
+            F1[a] += coef[x] * ev[x].f1[a];
+            F2[a] += coef[x] * ev[x].f2[a];
+        }
     }
+    if (energy == 0.0 && Wa == 0.0 && Wb == 0.0) return 0.0; /* out of reach: all forces vanish */
 
     /* Reaction on the reference pair (Q1, Q2), 3.7.7 step 1 (linear in the line-fixed forces). */
     double FT[3], MT[3], a1[3], a2[3], c1[3], c2[3], P1[3], P2[3], MxM[3];
@@ -353,9 +359,7 @@ static double chain_form(const visit_ctx *c, const double r1[3], const double r2
     for (int a = 0; a < 3; a++) ns_vec[a] = r2[a] - r1[a];
     /* End position (step 2): d(eta_e)/dD_k = -1 for Q_a and Q_b (their t points into the tube), +1 for
      * Q'_b; g_k = -dU/dD_k. End blend: -(dU/dW_k) grad W_k. */
-    const double g_end[2] = {c_a * qa.u_e, c_b * qb.u_e - c_bp * qbp.u_e};
-    const double dU_dW[2] = {-(1.0 - Wb) * st.energy + qa.energy - Wb * qb.energy - Wb * qbp.energy,
-                             -(1.0 - Wa) * st.energy + (1.0 - Wa) * qb.energy - Wa * qbp.energy};
+    const double g_end[2] = {c_a * ue_ev[1], c_b * ue_ev[2] - c_bp * ue_ev[3]};
     for (int side = 0; side < 2; side++) {
         if (ends[side].W == 0.0) continue;
         const double g = g_end[side];
@@ -366,7 +370,9 @@ static double chain_form(const visit_ctx *c, const double r1[3], const double r2
         }
         if (ends[side].dW != 0.0) {
             const int seg = ends[side].seg;
-            add_distance_gradient(dU_dW[side] * ends[side].dW, 1.0, &mem[seg], cs, ns_vec, ell_s, Fr1, Fr2, Fq[seg],
+            const double dU_dW = side == 0 ? -(1.0 - Wb) * u_ev[0] + u_ev[1] - Wb * u_ev[2] - Wb * u_ev[3]
+                                           : -(1.0 - Wa) * u_ev[0] + (1.0 - Wa) * u_ev[2] - Wa * u_ev[3];
+            add_distance_gradient(dU_dW * ends[side].dW, 1.0, &mem[seg], cs, ns_vec, ell_s, Fr1, Fr2, Fq[seg],
                                   Fq[seg + 1]);
         }
     }
@@ -498,17 +504,17 @@ static double visit_chain(const visit_ctx *c, thread_acc *acc, int i1, int i2, c
         acc->stats.chain_fallback++;
         return u_pairs;
     }
-    if (B < 1.0) acc->stats.chain_blended++;
-    for (int a = 0; a < 3; a++) {
-        Fr1[a] *= B;
-        Fr2[a] *= B;
-    }
-    for (int i = 0; i <= nc; i++)
-        for (int a = 0; a < 3; a++) Fq[i][a] *= B;
     /* Blend force -(U_chain - U_SS) grad B (zero where B = 1). */
     double F_out[2][3] = {{0, 0, 0}, {0, 0, 0}}, x_out[2][3];
     int out_node[2] = {-1, -1};
     if (B < 1.0) {
+        acc->stats.chain_blended++;
+        for (int a = 0; a < 3; a++) {
+            Fr1[a] *= B;
+            Fr2[a] *= B;
+        }
+        for (int i = 0; i <= nc; i++)
+            for (int a = 0; a < 3; a++) Fq[i][a] *= B;
         const double du = u_chain - 2.0 * u_pairs;
         double ns_vec[3];
         for (int a = 0; a < 3; a++) ns_vec[a] = r2[a] - r1[a];
@@ -783,6 +789,7 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
     TN_TRY(tn_reserve((void **)&d->node_kink, &d->cap_node_kink, (size_t)n, sizeof *d->node_kink, "vdw kinks"));
     TN_TRY(tn_reserve((void **)&d->seg_kinked, &d->cap_seg_kinked, (size_t)ns, sizeof *d->seg_kinked, "vdw kinks"));
     const int chain_mode = d->mode == TN_VDW_SEGMENT_CHAIN;
+    const double half_inv_radius = 0.5 / d->kink_radius;
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (int i = 0; i < n; i++) {
         const int ip = sys->prev[i], in = sys->next[i];
@@ -790,8 +797,13 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
         if (!chain_mode || ip < 0 || in < 0) continue;
         const int sp = nl->segment_of_node[ip], sn = nl->segment_of_node[i];
         const double *u = d->seg_vec[sp], *v = d->seg_vec[sn]; /* (i - ip) and (in - i) */
-        double cosine = -dot3(u, v) / sqrt(dot3(u, u) * dot3(v, v)), dK_dc;
-        d->node_kink[i] = node_kink(cosine, 0.5 * (sys->length0[ip] + sys->length0[i]), d->kink_radius, &dK_dc);
+        const double l0 = 0.5 * (sys->length0[ip] + sys->length0[i]), x0 = l0 * half_inv_radius;
+        /* below the buckling curvature (tan^2(psi/2) <= x0^2, the common case) without a root:
+         * |u||v| (1 - x0^2) <= (u.v) (1 + x0^2) */
+        const double uv = dot3(u, v), a = 1.0 - x0 * x0, b = 1.0 + x0 * x0;
+        if (uv > 0.0 && a > 0.0 && dot3(u, u) * dot3(v, v) * a * a <= uv * uv * b * b) continue;
+        double cosine = -uv / sqrt(dot3(u, u) * dot3(v, v)), dK_dc;
+        d->node_kink[i] = node_kink(cosine, l0, d->kink_radius, &dK_dc);
     }
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (int s = 0; s < ns; s++) {
