@@ -243,37 +243,31 @@ static void test_masked_energy(void)
     tp.n_h = tp.n_x = 300; /* coarse tables: only the bookkeeping is tested */
     tn_tpm_table table;
     REQUIRE_OK(tn_tpm_table_build(&tp, &table));
-    tn_ff_options opt = tn_ff_default_options();
-    opt.tpm_table = &table;
-    tn_forcefield ff;
-    REQUIRE_OK(tn_forcefield_standard(&ff, &opt));
-    tn_neigh nl;
-    REQUIRE_OK(tn_neigh_init(&nl, tn_vdw_tpm_list_cutoff(&table, &sys), 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
-    tn_md md;
-    tn_md_params mp = tn_md_default_params();
-    REQUIRE_OK(tn_md_init(&md, &mp, &ff, &nl));
+    test_md run;
+    test_md_init(&run, &sys, &table, 0, tn_md_default_params().dt);
+    tn_md *md = &run.md;
+    tn_forcefield *ff = &run.ff;
     unsigned char all[12], some[12], rest[12];
     for (int i = 0; i < sys.n_nodes; i++) all[i] = 1, some[i] = (i % 3 == 0), rest[i] = !some[i];
     double by_mask[3][TN_TERM_KIND_COUNT];
     const unsigned char *masks[3] = {all, some, rest};
     for (int m = 0; m < 3; m++) {
-        md.request = (tn_ff_request){.energy = 1, .energy_mask = masks[m]};
-        REQUIRE_OK(tn_md_compute_forces(&md, &sys));
-        memcpy(by_mask[m], ff.masked_energy, sizeof by_mask[m]);
+        md->request = (tn_ff_request){.energy = 1, .energy_mask = masks[m]};
+        REQUIRE_OK(tn_md_compute_forces(md, &sys));
+        memcpy(by_mask[m], ff->masked_energy, sizeof by_mask[m]);
     }
     printf("  masked energies: stretch %.6g bend %.6g vdW %.6g CL %.6g eV (totals %.6g %.6g %.6g %.6g)\n",
            by_mask[0][TN_TERM_STRETCH], by_mask[0][TN_TERM_BEND], by_mask[0][TN_TERM_VDW], by_mask[0][TN_TERM_CROSSLINK],
-           ff.energy[TN_TERM_STRETCH], ff.energy[TN_TERM_BEND], ff.energy[TN_TERM_VDW], ff.energy[TN_TERM_CROSSLINK]);
-    CHECK(fabs(ff.energy[TN_TERM_VDW]) > 1 && fabs(ff.energy[TN_TERM_CROSSLINK]) > 1 && ff.energy[TN_TERM_BEND] > 0 &&
-          ff.energy[TN_TERM_STRETCH] > 0.1, "a system with every term");
+           ff->energy[TN_TERM_STRETCH], ff->energy[TN_TERM_BEND], ff->energy[TN_TERM_VDW], ff->energy[TN_TERM_CROSSLINK]);
+    CHECK(fabs(ff->energy[TN_TERM_VDW]) > 1 && fabs(ff->energy[TN_TERM_CROSSLINK]) > 1 && ff->energy[TN_TERM_BEND] > 0 &&
+          ff->energy[TN_TERM_STRETCH] > 0.1, "a system with every term");
     for (int k = TN_TERM_STRETCH; k <= TN_TERM_CROSSLINK; k++) {
-        CHECK_CLOSE(by_mask[0][k], ff.energy[k], 1e-10, 1e-12);
-        CHECK_CLOSE(by_mask[1][k] + by_mask[2][k], ff.energy[k], 1e-10, 1e-12);
+        CHECK_CLOSE(by_mask[0][k], ff->energy[k], 1e-10, 1e-12);
+        CHECK_CLOSE(by_mask[1][k] + by_mask[2][k], ff->energy[k], 1e-10, 1e-12);
     }
-    CHECK(fabs(by_mask[1][TN_TERM_CROSSLINK]) > 0 && fabs(by_mask[1][TN_TERM_CROSSLINK]) < fabs(ff.energy[TN_TERM_CROSSLINK]),
+    CHECK(fabs(by_mask[1][TN_TERM_CROSSLINK]) > 0 && fabs(by_mask[1][TN_TERM_CROSSLINK]) < fabs(ff->energy[TN_TERM_CROSSLINK]),
           "a subset holds part of the CL energy");
-    tn_neigh_destroy(&nl);
-    tn_forcefield_destroy(&ff);
+    test_md_destroy(&run);
     tn_tpm_table_free(&table);
     tn_system_destroy(&sys);
 }

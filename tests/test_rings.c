@@ -169,11 +169,7 @@ static void test_files(void)
 int main(int argc, char **argv)
 {
     int full = argc > 1 && strcmp(argv[1], "full") == 0;
-    tn_tube_type tt;
-    REQUIRE_OK(tn_tube_type_init(&tt, 10, 10));
-    tn_tpm_params p = tn_tpm_default_params(tt.radius);
-    if (!full) p.n_h = p.n_x = 300;
-    REQUIRE_OK(tn_tpm_table_build(&p, &table));
+    load_table_10_10(&table, full);
     test_topology_and_energy();
     test_forces();
     test_files();

@@ -3,7 +3,12 @@
 #define TN_TEST_SYSTEMS_H
 #include "core/constants.h"
 #include "core/rng.h"
+#include "ff/standard.h"
+#include "ff/vdw_tpm.h"
+#include "md/md.h"
 #include "model/system.h"
+#include "model/tube_type.h"
+#include "neigh/neigh.h"
 #include "tn_test.h"
 #include <math.h>
 #include <stdlib.h>
@@ -52,6 +57,44 @@ static inline void make_random_chains(tn_system *sys, const tn_box *box, int n_t
     }
     free(pos);
     free(rest);
+}
+
+/* (10,10) tubular-potential tables: the production grid, or a coarse 300 x 300 one (fast) for tests
+ * of bookkeeping, continuity and forces. */
+static inline void load_table_10_10(tn_tpm_table *table, int production)
+{
+    tn_tube_type tt;
+    REQUIRE_OK(tn_tube_type_init(&tt, 10, 10));
+    tn_tpm_params p = tn_tpm_default_params(tt.radius);
+    if (!production) p.n_h = p.n_x = 300;
+    REQUIRE_OK(tn_tpm_table_build(&p, table));
+}
+
+/* The standard force field with the tubular term of `table` (segment-chain or segment-segment), its
+ * neighbour list and a velocity-Verlet integrator (NVE) with time step dt [ps]. */
+typedef struct {
+    tn_forcefield ff;
+    tn_neigh nl;
+    tn_md md;
+} test_md;
+
+static inline void test_md_init(test_md *r, const tn_system *sys, const tn_tpm_table *table, int segment_segment,
+                                double dt)
+{
+    tn_ff_options opt = tn_ff_default_options();
+    opt.tpm_table = table;
+    opt.vdw_segment_segment = segment_segment;
+    REQUIRE_OK(tn_forcefield_standard(&r->ff, &opt));
+    REQUIRE_OK(tn_neigh_init(&r->nl, tn_vdw_tpm_list_cutoff(table, sys), 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
+    tn_md_params mp = tn_md_default_params();
+    mp.dt = dt;
+    REQUIRE_OK(tn_md_init(&r->md, &mp, &r->ff, &r->nl));
+}
+
+static inline void test_md_destroy(test_md *r)
+{
+    tn_neigh_destroy(&r->nl);
+    tn_forcefield_destroy(&r->ff);
 }
 
 static inline tn_box make_box(double edge, int px, int py, int pz)

@@ -176,25 +176,18 @@ static void test_nve_pair(long steps)
         }
         REQUIRE_OK(tn_system_add_tube(&sys, type, 21, (const double(*)[3])pos, NULL, NULL, l0));
     }
-    tn_ff_options opt = tn_ff_default_options();
-    opt.tpm_table = &table;
-    opt.vdw_segment_segment = mode == TN_VDW_SEGMENT_SEGMENT;
-    tn_forcefield ff;
-    REQUIRE_OK(tn_forcefield_standard(&ff, &opt));
-    tn_neigh nl;
-    REQUIRE_OK(tn_neigh_init(&nl, tn_vdw_tpm_list_cutoff(&table, &sys), 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
-    tn_md md;
-    tn_md_params mp = tn_md_default_params();
-    mp.dt = 0.0025; /* the collision at gap 2.8 A is stiff: 5 fs gives 1.1e-4 eV per node, 2.5 fs 2.8e-5 */
-    REQUIRE_OK(tn_md_init(&md, &mp, &ff, &nl));
-    REQUIRE_OK(tn_md_compute_forces(&md, &sys));
-    double e0 = ff.potential_energy + tn_system_kinetic_energy(&sys), max_drift = 0, gap_min = 1e9, gap_max = 0;
+    test_md run; /* the collision at gap 2.8 A is stiff: 5 fs gives 1.1e-4 eV per node, 2.5 fs 2.8e-5 */
+    test_md_init(&run, &sys, &table, mode == TN_VDW_SEGMENT_SEGMENT, 0.0025);
+    tn_md *md = &run.md;
+    tn_forcefield *ff = &run.ff;
+    REQUIRE_OK(tn_md_compute_forces(md, &sys));
+    double e0 = ff->potential_energy + tn_system_kinetic_energy(&sys), max_drift = 0, gap_min = 1e9, gap_max = 0;
     double gap_sum = 0, p_max = 0;
     long count = 0;
     for (long s = 1; s <= steps; s++) {
-        REQUIRE_OK(tn_md_step(&md, &sys));
+        REQUIRE_OK(tn_md_step(md, &sys));
         if (s % 20) continue;
-        double e = ff.potential_energy + tn_system_kinetic_energy(&sys);
+        double e = ff->potential_energy + tn_system_kinetic_energy(&sys);
         max_drift = fmax(max_drift, fabs(e - e0));
         double cx[2] = {0, 0};
         for (int i = 0; i < sys.n_nodes; i++) cx[sys.tube[i]] += sys.pos[i][0] / 21.0;
@@ -214,8 +207,7 @@ static void test_nve_pair(long steps)
     CHECK(gap_mean > 2.9 && gap_mean < 3.6, "mean gap %.3f A should be near 3.14 A", gap_mean);
     CHECK(max_drift / sys.n_nodes < 5e-5, "energy drift %.2e eV per node", max_drift / sys.n_nodes);
     CHECK(p_max < 1e-8, "momentum %.2e", p_max);
-    tn_neigh_destroy(&nl);
-    tn_forcefield_destroy(&ff);
+    test_md_destroy(&run);
     tn_system_destroy(&sys);
 }
 

@@ -385,21 +385,17 @@ static void test_film_nve(int steps)
 {
     tn_system sys;
     read_sample("vdw_film_cl.sample", &sys);
-    tn_ff_options opt = tn_ff_default_options();
-    opt.tpm_table = &table;
-    tn_forcefield ff;
-    REQUIRE_OK(tn_forcefield_standard(&ff, &opt));
-    tn_neigh nl;
-    REQUIRE_OK(tn_neigh_init(&nl, tn_vdw_tpm_list_cutoff(&table, &sys), 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
-    tn_md md;
-    tn_md_params mp = tn_md_default_params();
-    mp.dt = 0.002;
-    REQUIRE_OK(tn_md_init(&md, &mp, &ff, &nl));
-    md.request.energy = 1;
-    REQUIRE_OK(tn_md_compute_forces(&md, &sys));
+    test_md run;
+    const double dt = 0.002;
+    test_md_init(&run, &sys, &table, 0, dt);
+    tn_md *md = &run.md;
+    tn_forcefield *ff = &run.ff;
+    tn_neigh *nl = &run.nl;
+    md->request.energy = 1;
+    REQUIRE_OK(tn_md_compute_forces(md, &sys));
     tn_term *vdw = NULL;
-    for (int t = 0; t < ff.n_terms; t++)
-        if (ff.terms[t]->kind == TN_TERM_VDW) vdw = ff.terms[t];
+    for (int t = 0; t < ff->n_terms; t++)
+        if (ff->terms[t]->kind == TN_TERM_VDW) vdw = ff->terms[t];
     CHECK(vdw != NULL, "the film needs the vdW term");
     const int n = sys.n_nodes;
     double (*saved)[3] = malloc((size_t)n * sizeof *saved), (*f_prev)[3] = malloc((size_t)n * sizeof *f_prev);
@@ -412,7 +408,7 @@ static void test_film_nve(int steps)
         memset(sys.force, 0, (size_t)n * sizeof *sys.force);                            \
         tn_ff_request rq = {.energy = 1};                                               \
         tn_term_result rr = {0};                                                        \
-        REQUIRE_OK(vdw->compute(vdw, &sys, &nl, &rq, &rr));                             \
+        REQUIRE_OK(vdw->compute(vdw, &sys, nl, &rq, &rr));                             \
         memcpy(f_out, sys.force, (size_t)n * sizeof *saved);                            \
         memcpy(sys.force, saved, (size_t)n * sizeof *saved);                            \
         u_out = rr.energy;                                                              \
@@ -420,14 +416,14 @@ static void test_film_nve(int steps)
     double u_prev;
     VDW_ALONE(u_prev, f_prev);
     for (int i = 0; i < n; i++) tn_system_unwrapped(&sys, i, x_prev[i]);
-    e_total[0] = ff.potential_energy + tn_system_kinetic_energy(&sys);
+    e_total[0] = ff->potential_energy + tn_system_kinetic_energy(&sys);
     double worst = 0, du_max = 0, p0[3];
     tn_system_momentum(&sys, p0);
     long blended = 0, visits = 0;
     double (*f_now)[3] = malloc((size_t)n * sizeof *f_now);
     for (int s = 1; s <= steps; s++) {
-        REQUIRE_OK(tn_md_step(&md, &sys));
-        e_total[s] = ff.potential_energy + tn_system_kinetic_energy(&sys);
+        REQUIRE_OK(tn_md_step(md, &sys));
+        e_total[s] = ff->potential_energy + tn_system_kinetic_energy(&sys);
         double u_now, work = 0;
         VDW_ALONE(u_now, f_now);
         tn_vdw_chain_stats st = tn_vdw_tpm_chain_stats(vdw);
@@ -450,7 +446,7 @@ static void test_film_nve(int steps)
     /* linear trend of the total energy over the run */
     double st_ = 0, se = 0, stt = 0, ste = 0;
     for (int s = 0; s <= steps; s++) {
-        double t = s * mp.dt;
+        double t = s * dt;
         st_ += t, se += e_total[s], stt += t * t, ste += t * e_total[s];
     }
     double m = steps + 1, slope = (m * ste - st_ * se) / (m * stt - st_ * st_), p1[3];
@@ -467,8 +463,7 @@ static void test_film_nve(int steps)
     free(f_now);
     free(x_prev);
     free(e_total);
-    tn_neigh_destroy(&nl);
-    tn_forcefield_destroy(&ff);
+    test_md_destroy(&run);
     tn_system_destroy(&sys);
 }
 
@@ -476,11 +471,7 @@ int main(int argc, char **argv)
 {
     if (argc > 1) data_dir = argv[1];
     int full = argc > 2 && strcmp(argv[2], "full") == 0;
-    tn_tube_type tt;
-    REQUIRE_OK(tn_tube_type_init(&tt, 10, 10));
-    tn_tpm_params p = tn_tpm_default_params(tt.radius);
-    if (!full) p.n_h = p.n_x = 300;
-    REQUIRE_OK(tn_tpm_table_build(&p, &table));
+    load_table_10_10(&table, full);
     test_repro_pair();
     test_conditioning();
     test_paths();
