@@ -3,7 +3,7 @@
  * A term adds its forces to sys->force (and, on request, its energy to sys->node_energy) and
  * reports its energy and virial. New terms (tubular vdW, cross-links, walls) plug in through
  * tn_forcefield_add() without changes to the integrator. Terms are evaluated in the order
- * added; bending must come before the tubular potential, which reads the buckling flags. */
+ * added (the bending term sets the buckling flags that the thermo log and dumps report). */
 #ifndef TN_FF_FORCEFIELD_H
 #define TN_FF_FORCEFIELD_H
 #include "model/system.h"

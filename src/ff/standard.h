@@ -18,6 +18,7 @@ typedef struct {
 
 tn_ff_options tn_ff_default_options(void);
 
-/* Initialises ff with the selected terms (bending before any term that reads buckling flags). */
+/* Initialises ff with the selected terms (stretch, bend, CLs, vdW, walls); the vdW kink blend takes
+ * the bending term's R_cr. */
 tn_status tn_forcefield_standard(tn_forcefield *ff, const tn_ff_options *options);
 #endif
