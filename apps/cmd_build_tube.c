@@ -24,7 +24,7 @@ int cmd_build_tube(int argc, char **argv)
 {
     static const char *const flags[] = {"json", "help", NULL};
     int n1 = 10, n2 = 10, json = 0;
-    double length = 1000.0, segment_length = 20.0, bend_angle = 0.0, box_edge = 0.0;
+    double length = 1000.0, segment_length = 20.0, bend_angle = 0.0, box_edge = -1.0; /* -1: from the extent */
     const char *out = NULL;
     cli_args args;
     static const char *const valued[] = {"chirality", "length", "segment-length", "bend-angle", "box", "out", NULL};
@@ -58,6 +58,11 @@ int cmd_build_tube(int argc, char **argv)
         tn_error(TN_ERR_INPUT, "--bend-angle %g rad must not exceed a full turn", bend_angle);
         return cli_fail("build-tube");
     }
+    if (length > TN_MAX_COORDINATE || length / segment_length > 1e7) {
+        tn_error(TN_ERR_INPUT, "--length %g A in segments of %g A: at most %g A and 1e7 segments", length, segment_length,
+                 TN_MAX_COORDINATE);
+        return cli_fail("build-tube");
+    }
     int n_segments = (int)lround(length / segment_length);
     if (n_segments < 1) n_segments = 1;
     int n_nodes = n_segments + 1;
@@ -88,7 +93,11 @@ int cmd_build_tube(int argc, char **argv)
         }
     double extent = 0.0;
     for (int a = 0; a < 3; a++) extent = fmax(extent, 2.0 * fmax(fabs(lo[a]), fabs(hi[a])));
-    if (box_edge <= 0.0) box_edge = extent + 100.0;
+    if (box_edge == -1.0) box_edge = extent + 100.0;
+    else if (!(box_edge > 0.0 && box_edge <= TN_MAX_COORDINATE)) {
+        tn_error(TN_ERR_INPUT, "--box %g A must be positive and at most %g A", box_edge, TN_MAX_COORDINATE);
+        return cli_fail("build-tube");
+    }
     if (box_edge < extent) {
         free(pos);
         free(length0);

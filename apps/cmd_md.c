@@ -152,6 +152,8 @@ static int parse(int argc, char **argv, md_options *o)
                 st = tn_error(TN_ERR_INPUT, "--pistons: %s must have LO < HI", value);
         } else if (strcmp(name, "piston-stiffness") == 0) {
             st = cli_quantity(name, value, TN_DIM_PRESSURE, &o->piston_stiffness);
+            if (st == TN_OK && !(o->piston_stiffness > 0.0))
+                st = tn_error(TN_ERR_INPUT, "--piston-stiffness: %s must be positive", value);
         } else if (strcmp(name, "barostat") == 0) {
             o->md.barostat_axes = 0;
             for (const char *c = value; *c; c++) {
@@ -186,6 +188,13 @@ static int parse(int argc, char **argv, md_options *o)
     if (!o->sample) return cli_usage_error("md", "missing SAMPLE");
     if (o->have_steps == o->have_run) return cli_usage_error("md", "give one of --steps N (last step) or --run N");
     if (o->resume && !o->checkpoint) return cli_usage_error("md", "--resume needs --checkpoint FILE");
+    /* values far outside the physical range (a bare number is in internal units: ps, K) */
+    if (o->have_dt && o->md.dt > 0.05)
+        fprintf(stderr, "tubenet md: warning: --dt %g fs is beyond 50 fs (the default for 2 nm segments is 5 fs); "
+                        "a bare number is in ps\n", o->md.dt * 1000);
+    if (o->md.target_temperature > 1e5 || (o->have_init_temp && o->init_temp > 1e5))
+        fprintf(stderr, "tubenet md: warning: a temperature of %g K is beyond 1e5 K (the self-assembly anneal is 10,000 K)\n",
+                fmax(o->md.target_temperature, o->have_init_temp ? o->init_temp : 0.0));
     return 0;
 }
 

@@ -73,7 +73,15 @@ static int handler(void *user, const char *section, const char *name, const char
         }
         return 1;
     }
+    if (r->n == 0) { /* keys outside a stage section (the prescan catches them first) */
+        snprintf(r->error, sizeof r->error, "key '%s' outside a [COMMAND LABEL] section", name);
+        return 0;
+    }
     stage *s = &r->stages[r->n - 1];
+    if (strcmp(name, "help") == 0) {
+        snprintf(r->error, sizeof r->error, "section [%s]: 'help' is not a recipe key (a stage must run)", section);
+        return 0;
+    }
     char opt[96];
     if (strcmp(name, "sample") == 0 || strcmp(name, "kind") == 0) {
         if (!add_arg(s, value)) goto full;
@@ -93,6 +101,63 @@ static int handler(void *user, const char *section, const char *name, const char
 full:
     snprintf(r->error, sizeof r->error, "section [%s]: too many options or out of memory", section);
     return 0;
+}
+
+/* What inih would accept silently or misread: a key before the first section, an unclosed section
+ * header, a line longer than inih's 200-character buffer (split into bogus lines), and one section
+ * name twice (inih merges the two into one stage). Returns 0, or the line of the first problem with
+ * the message in `error`; *n_sections gets the number of stage sections. */
+static int prescan(FILE *f, char *error, size_t size, int *n_sections)
+{
+    enum { MAX_NAMES = 2 * MAX_STAGES + 2 };
+    char names[MAX_NAMES][128];
+    int name_line[MAX_NAMES], n_names = 0, line_no = 0, in_section = 0;
+    char *line = NULL;
+    size_t cap = 0;
+    ssize_t len;
+    *n_sections = 0;
+    while ((len = getline(&line, &cap, f)) >= 0) {
+        line_no++;
+        if (len >= 199 && !(len == 199 && line[len - 1] == '\n')) {
+            snprintf(error, size, "line longer than 198 characters");
+            break;
+        }
+        char *p = line;
+        while (*p == ' ' || *p == '\t') p++;
+        char *end = p + strlen(p);
+        while (end > p && (end[-1] == '\n' || end[-1] == '\r' || end[-1] == ' ' || end[-1] == '\t')) *--end = '\0';
+        if (*p == '\0' || *p == ';' || *p == '#') continue;
+        if (*p == '[') {
+            char *close = strchr(p, ']');
+            if (!close) {
+                snprintf(error, size, "section header '%s' is not closed with ']'", p);
+                break;
+            }
+            *close = '\0';
+            char *name = p + 1;
+            while (*name == ' ') name++;
+            for (char *e = name + strlen(name); e > name && e[-1] == ' ';) *--e = '\0';
+            int dup = -1;
+            for (int k = 0; k < n_names && dup < 0; k++)
+                if (strcmp(names[k], name) == 0) dup = k;
+            if (dup >= 0) {
+                snprintf(error, size, "section [%s] appears twice (first at line %d): give each stage its own label, "
+                                      "e.g. [md relax] and [md anneal]", name, name_line[dup]);
+                break;
+            }
+            if (n_names < MAX_NAMES) {
+                snprintf(names[n_names], sizeof names[n_names], "%s", name);
+                name_line[n_names++] = line_no;
+            }
+            if (strcmp(name, "recipe") != 0) (*n_sections)++;
+            in_section = 1;
+        } else if (!in_section) {
+            snprintf(error, size, "'%s' comes before the first [section]", p);
+            break;
+        }
+    }
+    free(line);
+    return error[0] ? line_no : 0;
 }
 
 static void free_recipe(recipe *r)
@@ -121,9 +186,24 @@ int cmd_run(int argc, char **argv)
         tn_error(TN_ERR_NOMEM, "recipe");
         return cli_fail("run");
     }
+    FILE *scan = fopen(path, "r");
+    if (!scan) {
+        tn_error(TN_ERR_IO, "%s: cannot read the recipe", path);
+        free(r);
+        return cli_fail("run");
+    }
+    int n_sections = 0, bad_line = prescan(scan, r->error, sizeof r->error, &n_sections);
+    fclose(scan);
+    if (bad_line || n_sections == 0) {
+        if (bad_line) tn_error(TN_ERR_INPUT, "%s:%d: %s", path, bad_line, r->error);
+        else tn_error(TN_ERR_INPUT, "%s: no stage: a recipe needs at least one [COMMAND LABEL] section", path);
+        free(r);
+        return cli_fail("run");
+    }
     int line = ini_parse(path, handler, r);
     if (line != 0 || r->error[0]) {
         if (line < 0) tn_error(TN_ERR_IO, "%s: cannot read the recipe", path);
+        else if (r->error[0] && line > 0) tn_error(TN_ERR_INPUT, "%s:%d: %s", path, line, r->error);
         else if (r->error[0]) tn_error(TN_ERR_INPUT, "%s: %s", path, r->error);
         else tn_error(TN_ERR_INPUT, "%s:%d: not INI syntax", path, line);
         free_recipe(r);

@@ -42,6 +42,48 @@ errors)
     "$TN" nosuchcommand 2> /dev/null; [ $? -eq 2 ] || fail "unknown command must exit 2"
     for c in energy md build-tube convert tpm-table crosslink; do "$TN" $c --help > /dev/null || fail "$c --help"; done
     ;;
+hostile)
+    # Issue 15, hangs and crashes: every case must stop within the timeout with exit 1 and a message naming
+    # the file or the node and the value (before: hangs, SIGFPE, SIGSEGV, silent moves).
+    D="$(dirname "$0")/data/hostile"
+    t() { timeout 60 "$@"; }
+    expect() { # expect PATTERN CMD...: exit 1 (not a crash, a hang or success) and PATTERN in stderr
+        pat="$1"; shift
+        t "$@" > /dev/null 2> "$W/err"; rc=$?
+        [ $rc -eq 1 ] || fail "exit $rc (1 expected) for: $* ($(head -c 300 "$W/err"))"
+        grep -q -- "$pat" "$W/err" || fail "message lacks '$pat' for: $*: $(head -c 300 "$W/err")"
+    }
+    expect "s_box_huge.sample:8: .*1e+300" "$TN" energy "$D/s_box_huge.sample"
+    expect "s_far_outside_nonper.sample:.*beyond" "$TN" energy "$D/s_far_outside_nonper.sample"
+    expect "s_far_outside_per2.sample:.*1e+200" "$TN" energy "$D/s_far_outside_per2.sample"
+    expect "s_huge_image.sample:.*image" "$TN" energy "$D/s_huge_image.sample"
+    expect "s_vel_huge.sample:.*velocity" "$TN" energy "$D/s_vel_huge.sample"
+    for f in d_box_huge d_far_z d_image_huge; do
+        expect "$f.data" "$TN" energy "$D/$f.data" --chirality 10,10 --periodic xy
+    done
+    expect "blew up" "$TN" md "$D/tube.sample" --steps 10 --init-temp 1e30K --quiet
+    grep -q "warning: a temperature of 1e+30 K" "$W/err" || fail "no warning for 1e30 K"
+    expect "from node 12 (tube 1" "$TN" md "$D/small.sample" --steps 300 --dt 100fs --quiet
+    expect "box length 1e+31 A" "$TN" build film --box 1e30nm,1e30nm,4nm --tubes 2 --length 5nm --out "$W/x.sample"
+    expect "1e+31 A" "$TN" build-tube --length 1e30nm --out "$W/x.sample"
+    expect "chiral indices above 1000" "$TN" build-tube --chirality 2000000000,2000000000 --out "$W/x.sample"
+    expect "box -50 A must be positive" "$TN" build-tube --box -5nm --out "$W/x.sample"
+    expect "1e+06 /nm is beyond 20 /nm" "$TN" crosslink "$D/small.sample" --density 1e6/nm --preset SS_10_10 --out "$W/c.sample"
+    expect "piston-stiffness" "$TN" md "$D/tube.sample" --steps 1 --pistons 0,10nm --piston-stiffness -5
+    # recipes (D4, D8): stray keys, unclosed headers, long lines, merged sections, help, no stage
+    printf 'x = 1\n[build-tube]\nout = a.sample\n' > "$W/r1.ini"
+    expect "r1.ini:1: 'x = 1' comes before" "$TN" run "$W/r1.ini"
+    printf '[build-tube\nout = a.sample\n' > "$W/r2.ini"
+    expect "r2.ini:1: section header" "$TN" run "$W/r2.ini"
+    awk 'BEGIN { s = "out = "; for (i = 0; i < 300; i++) s = s "a"; print "[build-tube]"; print s }' > "$W/r3.ini"
+    expect "r3.ini:2: line longer" "$TN" run "$W/r3.ini"
+    printf '[md]\nsample = a.sample\nrun = 10\n[md]\nsample = b.sample\nrun = 5\n' > "$W/r4.ini"
+    expect "r4.ini:4: section \[md\] appears twice" "$TN" run "$W/r4.ini"
+    printf '[build-tube]\nhelp = true\n' > "$W/r5.ini"
+    expect "r5.ini:2: .*'help' is not a recipe key" "$TN" run "$W/r5.ini"
+    printf '; nothing\n' > "$W/r6.ini"
+    expect "r6.ini: no stage" "$TN" run "$W/r6.ini"
+    ;;
 resume)
     # A run killed at step 200 and resumed matches a straight run bit for bit (sample, log, dump).
     "$TN" build-tube --length 60nm --bend-angle 150deg --out "$W/t.sample" > /dev/null || fail "build-tube"

@@ -25,6 +25,10 @@ tn_status tn_crosslinks_insert(tn_system *sys, const tn_neigh *nl, const tn_cl_i
     if (!(o->linear_density >= 0 && o->tolerance > 0 && o->gap > 0))
         return tn_error(TN_ERR_INPUT, "insertion: density %g 1/A must be >= 0, tolerance %g A and gap %g A > 0",
                         o->linear_density, o->tolerance, o->gap);
+    if (o->linear_density > TN_CL_MAX_LINEAR_DENSITY)
+        return tn_error(TN_ERR_INPUT, "insertion: n_CL = %g /nm is beyond %g /nm (one CL end per %g A of tube; the "
+                                      "dissertation's films use 0.1-2.5 /nm)",
+                        10 * o->linear_density, 10 * TN_CL_MAX_LINEAR_DENSITY, 1 / TN_CL_MAX_LINEAR_DENSITY);
     const int ns = nl->n_segments;
     if (ns == 0) return tn_error(TN_ERR_INPUT, "insertion: the sample has no segments");
     /* cumulative segment lengths: segments drawn uniformly in tube length */
@@ -37,7 +41,9 @@ tn_status tn_crosslinks_insert(tn_system *sys, const tn_neigh *nl, const tn_cl_i
     rep->target = lround(total * o->linear_density / 2.0); /* N_CL = N_T L_T n_CL / 2 */
     long max_attempts = o->max_attempts > 0 ? o->max_attempts : 2000 * (rep->target + 1);
     const tn_cl_params *params = &set->params[o->param];
-    for (long attempt = 0; rep->inserted < rep->target && attempt < max_attempts; attempt++) {
+    long since_last = 0; /* attempts since the last insertion: a stalled insertion stops */
+    for (long attempt = 0; rep->inserted < rep->target && attempt < max_attempts && since_last < TN_CL_STALL_ATTEMPTS;
+         attempt++, since_last++) {
         rep->attempts++;
         double u[4];
         tn_rng_uniform4(o->seed, TN_RNG_CROSSLINK, (uint64_t)attempt, 0, u);
@@ -76,6 +82,7 @@ tn_status tn_crosslinks_insert(tn_system *sys, const tn_neigh *nl, const tn_cl_i
             return st;
         }
         rep->inserted++;
+        since_last = -1;
     }
     free(cum);
     rep->reached = rep->inserted >= rep->target;

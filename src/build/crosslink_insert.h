@@ -9,6 +9,12 @@
 #include "neigh/neigh.h"
 #include <stdint.h>
 
+/* Densest accepted n_CL [1/A] (20 /nm: four times the densest CL layer of the bundle model, 0.49 /A,
+ * and eight times the densest film of the dissertation), and the attempts without an insertion after
+ * which an insertion stops as stalled. */
+#define TN_CL_MAX_LINEAR_DENSITY 2.0
+#define TN_CL_STALL_ATTEMPTS 2000000L
+
 typedef struct {
     int param;              /* index of the CL parameter set in sys->crosslinks */
     double linear_density;  /* target n_CL: CL ends per unit tube length [1/A] */

@@ -1,4 +1,5 @@
 #include "build/dispersed.h"
+#include "core/constants.h"
 #include "core/error.h"
 #include "core/util.h"
 #include <gsl/gsl_cdf.h>
@@ -158,9 +159,18 @@ tn_status tn_build_dispersed(tn_system *sys, const tn_dispersed_options *o, tn_d
     if (!(o->box[0] > 0 && o->box[1] > 0 && o->box[2] > 0 && o->segment_length > 0 && o->min_gap >= 0))
         return tn_error(TN_ERR_INPUT, "build: box %g x %g x %g A, segment length %g A must be positive, min gap %g A >= 0",
                         o->box[0], o->box[1], o->box[2], o->segment_length, o->min_gap);
+    for (int a = 0; a < 3; a++)
+        if (!(o->box[a] <= TN_MAX_COORDINATE))
+            return tn_error(TN_ERR_INPUT, "build: box length %g A along %c is beyond %g A (10 cm)", o->box[a], "xyz"[a],
+                            TN_MAX_COORDINATE);
     if (!(o->density > 0 || o->n_tubes > 0)) return tn_error(TN_ERR_INPUT, "build: give a density or a tube count");
     const double lmax = o->weibull ? o->l_max : o->length, lmin = o->weibull ? o->l_min : o->length;
-    if (!(lmin > 0 && lmax >= lmin)) return tn_error(TN_ERR_INPUT, "build: tube lengths %g..%g A", lmin, lmax);
+    if (!(lmin > 0 && lmax >= lmin && lmax <= TN_MAX_COORDINATE))
+        return tn_error(TN_ERR_INPUT, "build: tube lengths %g..%g A must be positive and below %g A", lmin, lmax,
+                        TN_MAX_COORDINATE);
+    if (lmax / o->segment_length > 1e7)
+        return tn_error(TN_ERR_INPUT, "build: tubes of %g A in segments of %g A would have over 1e7 nodes each", lmax,
+                        o->segment_length);
     if (o->weibull && !(o->weibull_shape > 0 && o->weibull_scale > 0))
         return tn_error(TN_ERR_INPUT, "build: Weibull shape %g and scale %g must be positive", o->weibull_shape,
                         o->weibull_scale);

@@ -1,15 +1,18 @@
 #include "core/error.h"
 #include <stdarg.h>
 #include <stdio.h>
+#include <string.h>
 
 static _Thread_local char last_message[1024];
 
 tn_status tn_error(tn_status s, const char *fmt, ...)
 {
+    char message[sizeof last_message]; /* an argument may be tn_last_error() itself (adding a prefix) */
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(last_message, sizeof last_message, fmt, ap);
+    vsnprintf(message, sizeof message, fmt, ap);
     va_end(ap);
+    memcpy(last_message, message, sizeof message);
     return s;
 }
 

@@ -750,11 +750,24 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
         if (row > max_row) max_row = row;
     }
     double needed = 2.0 * half_diagonal(sqrt(longest), radius) + table->params.r_cut + TPM_SKIN_IN_WEIGHTS + TPM_MEMBER_MARGIN;
-    if (needed > nl->cutoff)
+    if (needed > nl->cutoff) {
+        int worst = 0; /* the longest segment, for the message */
+        for (int s = 0; s < ns; s++) {
+            int i = nl->segment_node[s], j = sys->next[i];
+            double dr[3] = {sys->pos[j][0] - sys->pos[i][0], sys->pos[j][1] - sys->pos[i][1], sys->pos[j][2] - sys->pos[i][2]};
+            tn_box_min_image(&sys->box, dr);
+            if (dot3(dr, dr) >= longest) {
+                worst = i;
+                break;
+            }
+        }
         return tn_error(TN_ERR_RANGE,
-                        "vdw: a segment stretched to %.3g A needs a neighbour range of %.4g A, the list has %.4g A "
-                        "(step %ld)",
-                        sqrt(longest), needed, nl->cutoff, sys->step);
+                        "vdw (step %ld): the segment from node %ld (tube %d, node %d of it) is stretched to %.3g A (rest "
+                        "length %.3g A) and needs a neighbour range of %.4g A, the list has %.4g A: the dynamics blew up "
+                        "(time step too long, or a force out of range)",
+                        sys->step, sys->gid[worst], sys->tube[worst], sys->k[worst], sqrt(longest), sys->length0[worst],
+                        needed, nl->cutoff);
+    }
     for (int t = 0; t < threads; t++) {
         thread_acc *acc = &d->acc[t];
         TN_TRY(tn_reserve((void **)&acc->members, &acc->cap_members, (size_t)max_row + 1, sizeof *acc->members,

@@ -290,7 +290,10 @@ tn_status tn_lammps_data_read(const char *path, const tn_lammps_read_options *op
         tn_box box;
         tn_box_set(&box, lo, hi, opt->periodic);
         sys->box = box;
-        st = tn_system_add_type(sys, opt->n1, opt->n2, &type);
+        char what[1100];
+        snprintf(what, sizeof what, "%s (xlo xhi / ylo yhi / zlo zhi)", path);
+        st = tn_box_check(&box, what);
+        if (st == TN_OK) st = tn_system_add_type(sys, opt->n1, opt->n2, &type);
     }
     if (st == TN_OK) {
         qsort(d.atoms, (size_t)d.n_atoms, sizeof *d.atoms, compare_atoms);
@@ -329,9 +332,13 @@ tn_status tn_lammps_data_read(const char *path, const tn_lammps_read_options *op
                                   d.atoms[last].id);
                 closed = 1;
             }
-            if (st == TN_OK)
+            if (st == TN_OK) {
                 st = tn_system_add_tube_ex(sys, type, n, (const double(*)[3])pos, (const int(*)[3])image,
                                            (const double(*)[3])vel, opt->segment_length0 > 0.0 ? length0 : NULL, closed);
+                if (st != TN_OK)
+                    st = tn_error(st, "%s: molecule %ld (atom ids %ld..%ld): %s", path, d.atoms[first].mol,
+                                  d.atoms[first].id, d.atoms[last].id, tn_last_error());
+            }
             if (st == TN_OK && opt->use_file_masses) {
                 int base = sys->n_nodes - n;
                 for (int j = 0; j < n; j++) {

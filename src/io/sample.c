@@ -185,6 +185,7 @@ static tn_status read_body(tn_text_reader *r, tn_system *sys)
             if (n_tubes < 0) return tn_text_error(r, "tube count %ld must be >= 0", n_tubes);
             tn_box box;
             tn_box_set(&box, lo, hi, periodic);
+            if (tn_box_check(&box, "box_lo/box_hi") != TN_OK) return tn_text_error(r, "%s", tn_last_error());
             sys->box = box;
         } else if (strcmp(key, "tube") == 0) {
             if (n_tubes < 0) return tn_text_error(r, "'tube' before 'tubes N'");

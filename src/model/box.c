@@ -1,4 +1,20 @@
 #include "model/box.h"
+#include "core/constants.h"
+#include "core/error.h"
+
+tn_status tn_box_check(const tn_box *box, const char *what)
+{
+    for (int a = 0; a < 3; a++) {
+        const double lo = box->lo[a], hi = box->hi[a];
+        if (!isfinite(lo) || !isfinite(hi) || fabs(lo) > TN_MAX_COORDINATE || fabs(hi) > TN_MAX_COORDINATE)
+            return tn_error(TN_ERR_INPUT, "%s: box along %c from %g to %g A: bounds must be finite and within +-%g A",
+                            what, "xyz"[a], lo, hi, TN_MAX_COORDINATE);
+        if (!(hi > lo))
+            return tn_error(TN_ERR_INPUT, "%s: box along %c: upper bound %g A must exceed the lower bound %g A", what,
+                            "xyz"[a], hi, lo);
+    }
+    return TN_OK;
+}
 
 void tn_box_set(tn_box *box, const double lo[3], const double hi[3], const int periodic[3])
 {

@@ -1,6 +1,7 @@
 /* Orthorhombic simulation box, periodic or not per axis. */
 #ifndef TN_MODEL_BOX_H
 #define TN_MODEL_BOX_H
+#include "tubenet/tubenet.h"
 #include <math.h>
 
 typedef struct {
@@ -11,6 +12,10 @@ typedef struct {
 } tn_box;
 
 void tn_box_set(tn_box *box, const double lo[3], const double hi[3], const int periodic[3]);
+
+/* TN_OK if every bound is finite and within +-TN_MAX_COORDINATE and every length is positive; else an
+ * error naming the axis and the values (`what` says where the box came from, e.g. a file name). */
+tn_status tn_box_check(const tn_box *box, const char *what);
 
 /* Minimum-image difference along periodic axes: d <- d - L rint(d / L). */
 static inline void tn_box_min_image(const tn_box *box, double d[3])
@@ -25,7 +30,9 @@ static inline void tn_box_wrap(const tn_box *box, double x[3], int image[3])
     for (int a = 0; a < 3; a++) {
         if (!box->periodic[a]) continue;
         double shift = floor((x[a] - box->lo[a]) / box->length[a]);
-        if (shift != 0.0) {
+        /* a position that is not finite or absurdly far (a blow-up) stays as it is, for the neighbour list
+         * to report it, instead of overflowing the int image counter */
+        if (shift != 0.0 && fabs(shift) < 1e9) {
             x[a] -= shift * box->length[a];
             if (x[a] >= box->hi[a]) x[a] = box->lo[a]; /* round-off at the upper face */
             image[a] += (int)shift;

@@ -90,6 +90,25 @@ tn_status tn_system_add_tube_ex(tn_system *sys, int type, int n_nodes, const dou
         return tn_error(TN_ERR_INPUT, "a %s tube needs at least %d nodes, got %d", closed ? "closed" : "", closed ? 3 : 2,
                         n_nodes);
     if (sys->n_ghost) return tn_error(TN_ERR_STATE, "cannot add tubes while ghost nodes exist");
+    TN_TRY(tn_box_check(&sys->box, "the system"));
+    const long next_gid = sys->n_tubes ? sys->tubes[sys->n_tubes - 1].gid + 1 : 0;
+    for (int j = 0; j < n_nodes; j++) /* values an int image counter, a cell index or the integrator cannot hold */
+        for (int a = 0; a < 3; a++) {
+            if (!isfinite(pos[j][a]) || (vel && !isfinite(vel[j][a])))
+                return tn_error(TN_ERR_INPUT, "tube %ld node %d: non-finite coordinate", next_gid, j);
+            const double unwrapped = pos[j][a] + (image ? image[j][a] * sys->box.length[a] : 0.0);
+            if (fabs(pos[j][a]) > TN_MAX_COORDINATE || fabs(unwrapped) > TN_MAX_COORDINATE)
+                return tn_error(TN_ERR_INPUT, "tube %ld node %d: %c = %g A (image %d) is beyond +-%g A", next_gid, j,
+                                "xyz"[a], pos[j][a], image ? image[j][a] : 0, TN_MAX_COORDINATE);
+            if (sys->box.periodic[a] &&
+                fabs(floor((pos[j][a] - sys->box.lo[a]) * sys->box.inv_length[a])) + abs(image ? image[j][a] : 0) > 1e9)
+                return tn_error(TN_ERR_INPUT, "tube %ld node %d: %c = %g A is %g box lengths (%g A) away: beyond the "
+                                              "image counter", next_gid, j, "xyz"[a], pos[j][a],
+                                (pos[j][a] - sys->box.lo[a]) * sys->box.inv_length[a], sys->box.length[a]);
+            if (vel && fabs(vel[j][a]) > TN_MAX_VELOCITY)
+                return tn_error(TN_ERR_INPUT, "tube %ld node %d: velocity v%c = %g A/ps is beyond %g A/ps (1e8 m/s)",
+                                next_gid, j, "xyz"[a], vel[j][a], TN_MAX_VELOCITY);
+        }
     TN_TRY(reserve_nodes(sys, sys->n_nodes + n_nodes));
     TN_TRY(tn_reserve((void **)&sys->tubes, &sys->cap_tubes, (size_t)sys->n_tubes + 1, sizeof *sys->tubes,
                       "the tube table"));
@@ -104,8 +123,6 @@ tn_status tn_system_add_tube_ex(tn_system *sys, int type, int n_nodes, const dou
     for (int j = 0; j < n_nodes; j++) {
         int i = first + j;
         for (int a = 0; a < 3; a++) {
-            if (!isfinite(pos[j][a]) || (vel && !isfinite(vel[j][a])))
-                return tn_error(TN_ERR_INPUT, "tube %ld node %d: non-finite coordinate", tube->gid, j);
             sys->pos[i][a] = pos[j][a];
             sys->vel[i][a] = vel ? vel[j][a] : 0.0;
             sys->force[i][a] = 0.0;

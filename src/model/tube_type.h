@@ -3,6 +3,8 @@
 #define TN_MODEL_TUBE_TYPE_H
 #include "tubenet/tubenet.h"
 
+enum { TN_MAX_CHIRAL_INDEX = 1000 }; /* largest accepted n1, n2 */
+
 typedef struct {
     int n1, n2;               /* chiral indices */
     double radius;            /* R_T [A], Section 1.1 with l_c = 1.421 A */

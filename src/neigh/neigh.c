@@ -1,4 +1,5 @@
 #include "neigh/neigh.h"
+#include "core/constants.h"
 #include "core/error.h"
 #include "core/util.h"
 #include <math.h>
@@ -105,15 +106,22 @@ tn_status tn_neigh_build(tn_neigh *nl, tn_system *sys)
             }
         }
         if (!isfinite(c[0] + c[1] + c[2]))
-            return tn_error(TN_ERR_NUMERIC, "neighbour list: segment at node %ld has a non-finite position", sys->gid[i]);
+            return tn_error(TN_ERR_NUMERIC, "neighbour list (step %ld): node %ld (tube %d, node %d of it) has a non-finite "
+                                            "position: the dynamics blew up",
+                            sys->step, sys->gid[i], sys->tube[i], sys->k[i]);
+        for (int a = 0; a < 3; a++)
+            if (fabs(c[a]) > TN_MAX_COORDINATE)
+                return tn_error(TN_ERR_NUMERIC, "neighbour list (step %ld): node %ld (tube %d, node %d of it) is at %c = %g A, "
+                                                "beyond +-%g A: the dynamics blew up (time step too long, or a force "
+                                                "out of range)",
+                                sys->step, sys->gid[i], sys->tube[i], sys->k[i], "xyz"[a], c[a], TN_MAX_COORDINATE);
         nl->segment_node[s++] = i;
     }
     int n_cells[3];
     double cell_size[3];
     for (int a = 0; a < 3; a++) {
         double extent = hi[a] - lo[a];
-        n_cells[a] = extent > r_list ? (int)floor(extent / r_list) : 1;
-        if (n_cells[a] > 1024) n_cells[a] = 1024;
+        n_cells[a] = extent > r_list ? (int)fmin(floor(extent / r_list), 1024.0) : 1;
         cell_size[a] = extent > 0.0 ? extent / n_cells[a] : 1.0;
     }
     size_t total_cells = (size_t)n_cells[0] * (size_t)n_cells[1] * (size_t)n_cells[2];
