@@ -293,7 +293,11 @@ int cmd_deform(int argc, char **argv)
         else if (strcmp(name, "dt") == 0) {
             st = cli_quantity(name, value, TN_DIM_TIME, &mp.dt);
             have_dt = 1;
-        } else if (strcmp(name, "sample-strain") == 0) st = cli_quantity(name, value, TN_DIM_NONE, &o.sample_strain);
+        } else if (strcmp(name, "sample-strain") == 0) {
+            st = cli_quantity(name, value, TN_DIM_NONE, &o.sample_strain);
+            if (st == TN_OK && !(o.sample_strain > 0 && o.sample_strain < 1))
+                st = tn_error(TN_ERR_INPUT, "--sample-strain %s must lie in (0, 1)", value);
+        }
         else if (strcmp(name, "eps-threshold") == 0) st = cli_quantity(name, value, TN_DIM_NONE, &o.eps_threshold);
         else if (strcmp(name, "fit") == 0) {
             char tail;

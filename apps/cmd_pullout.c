@@ -125,7 +125,11 @@ int cmd_pullout(int argc, char **argv)
         else if (strcmp(name, "velocity") == 0) st = cli_quantity(name, value, TN_DIM_VELOCITY, &po.velocity);
         else if (strcmp(name, "distance") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &po.distance);
         else if (strcmp(name, "relax") == 0) st = cli_quantity(name, value, TN_DIM_TIME, &po.relax_time);
-        else if (strcmp(name, "sample-dz") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &po.sample_dz);
+        else if (strcmp(name, "sample-dz") == 0) {
+            st = cli_quantity(name, value, TN_DIM_LENGTH, &po.sample_dz);
+            if (st == TN_OK && !(po.sample_dz > 0 && po.sample_dz <= 100))
+                st = tn_error(TN_ERR_INPUT, "--sample-dz %s must lie in (0, 100 A]", value);
+        }
         else if (strcmp(name, "fit-range") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &fit_range);
         else if (strcmp(name, "secant") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &secant);
         else if (strcmp(name, "dt") == 0) {

@@ -61,6 +61,21 @@ hostile)
     for f in d_box_huge d_far_z d_image_huge; do
         expect "$f.data" "$TN" energy "$D/$f.data" --chirality 10,10 --periodic xy
     done
+    # D7: the Bonds section defines the tubes; no section, column or velocity is dropped silently
+    expect "atoms 3 and 4 have no bond" "$TN" energy "$D/d_missing_bond.data" --chirality 10,10 --periodic xy
+    expect "atoms 2 and 3 have no bond" "$TN" energy "$D/d_bond_ring_bad.data" --chirality 10,10 --periodic xy
+    expect "listed twice" "$TN" energy "$D/d_dup_bond.data" --chirality 10,10 --periodic xy
+    expect "no bonds" "$TN" energy "$D/d_zero_bonds.data" --chirality 10,10 --periodic xy
+    expect "d_vel_misspelled.data:43: unknown section 'Velocitys'" "$TN" energy "$D/d_vel_misspelled.data" --chirality 10,10 --periodic xy
+    expect "d_vel_extra_cols.data:49: velocity line needs" "$TN" energy "$D/d_vel_extra_cols.data" --chirality 10,10 --periodic xy
+    expect "no line for atom 5" "$TN" energy "$D/d_vel_missing_line.data" --chirality 10,10 --periodic xy
+    expect "declares 100000000000000 atoms" "$TN" energy "$D/d_huge_atoms.data" --chirality 10,10 --periodic xy
+    expect "d_id_min.data:21: atom id" "$TN" energy "$D/d_id_min.data" --chirality 10,10 --periodic xy
+    expect "s_huge_nodes.sample:9: declares 2000000000 nodes" "$TN" energy "$D/s_huge_nodes.sample"
+    expect "s_nul_in_line.sample:6: step '0?garbage'" "$TN" energy "$D/s_nul_in_line.sample"
+    expect "s_step_huge.sample:.*step" "$TN" energy "$D/s_step_huge.sample"
+    expect "s_l0_huge.sample:.*rest length" "$TN" energy "$D/s_l0_huge.sample"
+    expect "c_param_huge.sample:.*eps0 1e+300" "$TN" energy "$D/c_param_huge.sample"
     expect "blew up" "$TN" md "$D/tube.sample" --steps 10 --init-temp 1e30K --quiet
     grep -q "warning: a temperature of 1e+30 K" "$W/err" || fail "no warning for 1e30 K"
     expect "from node 12 (tube 1" "$TN" md "$D/small.sample" --steps 300 --dt 100fs --quiet

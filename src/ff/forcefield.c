@@ -47,8 +47,8 @@ tn_status tn_forcefield_compute(tn_forcefield *ff, tn_system *sys, const struct 
     const unsigned char *mask = request->energy ? request->energy_mask : NULL;
     tn_ff_request req = *request;
     if (mask) req.node_energy = 1; /* the masked sums come from the per-node split */
-    memset(sys->force, 0, (size_t)n * sizeof *sys->force);
-    if (req.node_energy) memset(sys->node_energy, 0, (size_t)n * sizeof *sys->node_energy);
+    if (n > 0) memset(sys->force, 0, (size_t)n * sizeof *sys->force);
+    if (req.node_energy && n > 0) memset(sys->node_energy, 0, (size_t)n * sizeof *sys->node_energy);
     memset(ff->energy, 0, sizeof ff->energy);
     memset(ff->masked_energy, 0, sizeof ff->masked_energy);
     memset(ff->virial, 0, sizeof ff->virial);

@@ -119,7 +119,24 @@ typedef struct {
     long *ids_sorted, *ids_order;
     long (*closing)[3];   /* candidate closing bonds of rings: molecule, lower id, higher id */
     long n_closing;
+    long *chain_bonds;    /* lower atom id of every bond between consecutive ids (sorted) */
+    long n_chain_bonds;
+    unsigned char *vel_seen; /* (n_atoms, by index): the atom has a Velocities line */
 } data_file;
+
+/* First words of the sections of a LAMMPS data file (read or skipped); any other capitalised line is
+ * an error, so a misspelled section does not silently lose its data. */
+static int known_section(const char *word)
+{
+    static const char *const known[] = {"Atoms", "Velocities", "Masses", "Bonds", "Angles", "Dihedrals", "Impropers",
+                                        "Pair", "PairIJ", "Bond", "Angle", "Dihedral", "Improper", "BondBond",
+                                        "BondAngle", "MiddleBondTorsion", "EndBondTorsion", "AngleTorsion",
+                                        "AngleAngleTorsion", "BondBond13", "AngleAngle", "Ellipsoids", "Lines",
+                                        "Triangles", "Bodies", NULL};
+    for (const char *const *k = known; *k; k++)
+        if (strcmp(word, *k) == 0) return 1;
+    return 0;
+}
 
 static tn_status build_id_index(data_file *d)
 {
@@ -179,6 +196,12 @@ static tn_status read_sections(tn_text_reader *r, data_file *d, double lo[3], do
     for (int a = 0; a < 3; a++)
         if (!have_box[a]) return tn_error(TN_ERR_INPUT, "%s: missing box bounds '%clo %chi'", r->path, "xyz"[a], "xyz"[a]);
     if (d->n_atoms <= 0) return tn_error(TN_ERR_INPUT, "%s: the header declares no atoms", r->path);
+    if (r->file_size >= 0 && (d->n_atoms > r->file_size / 14 || d->n_bonds > r->file_size / 8))
+        return tn_error(TN_ERR_INPUT, "%s: the header declares %ld atoms and %ld bonds, but the file has only %ld bytes",
+                        r->path, d->n_atoms, d->n_bonds, r->file_size);
+    if (d->n_bonds > d->n_atoms)
+        return tn_error(TN_ERR_INPUT, "%s: %ld bonds for %ld atoms: chains and rings of atoms have at most one bond per "
+                                      "atom", r->path, d->n_bonds, d->n_atoms);
     d->atoms = calloc((size_t)d->n_atoms, sizeof *d->atoms);
     d->bonds = calloc((size_t)(d->n_bonds > 0 ? d->n_bonds : 1), sizeof *d->bonds);
     if (!d->atoms || !d->bonds) return tn_error(TN_ERR_NOMEM, "%s: cannot allocate %ld atoms", r->path, d->n_atoms);
@@ -187,6 +210,8 @@ static tn_status read_sections(tn_text_reader *r, data_file *d, double lo[3], do
         char name[32];
         snprintf(name, sizeof name, "%s", section);
         section = NULL;
+        if (!known_section(name))
+            return tn_text_error(r, "unknown section '%s' (sections: Atoms, Velocities, Masses, Bonds, Angles, ...)", name);
         int is_atoms = strcmp(name, "Atoms") == 0, is_masses = strcmp(name, "Masses") == 0;
         int is_bonds = strcmp(name, "Bonds") == 0, is_vel = strcmp(name, "Velocities") == 0;
         long count = 0;
@@ -210,6 +235,8 @@ static tn_status read_sections(tn_text_reader *r, data_file *d, double lo[3], do
                                          r->n_tokens);
                 data_atom *at = &d->atoms[count++];
                 TN_TRY(tn_text_long(r, 0, "atom id", &at->id));
+                if (at->id < 1 || at->id > 1000000000000000L)
+                    return tn_text_error(r, "atom id %ld must lie in 1..1e15", at->id);
                 TN_TRY(tn_text_long(r, 1, "molecule id", &at->mol));
                 TN_TRY(tn_text_int(r, 2, "atom type", &at->type));
                 if (at->type < 1 || at->type > d->n_atom_types) return tn_text_error(r, "atom type %d out of range", at->type);
@@ -224,13 +251,21 @@ static tn_status read_sections(tn_text_reader *r, data_file *d, double lo[3], do
                 count++;
             } else if (is_vel) {
                 if (!have_velocities) {
+                    if (count == 0 && d->atoms_read != d->n_atoms)
+                        return tn_text_error(r, "'Velocities' before 'Atoms'");
                     TN_TRY(build_id_index(d));
+                    if (!(d->vel_seen = calloc((size_t)d->n_atoms, 1)))
+                        return tn_error(TN_ERR_NOMEM, "%s: velocity flags", r->path);
                     have_velocities = 1;
                 }
+                count++;
                 long id, idx;
+                if (r->n_tokens != 4) return tn_text_error(r, "velocity line needs 'id vx vy vz', found %d values", r->n_tokens);
                 TN_TRY(tn_text_long(r, 0, "atom id", &id));
                 idx = find_id(d->ids_sorted, d->ids_order, d->n_atoms, id);
                 if (idx < 0) return tn_text_error(r, "velocity of unknown atom id %ld", id);
+                if (d->vel_seen[idx]) return tn_text_error(r, "a second velocity line for atom %ld", id);
+                d->vel_seen[idx] = 1;
                 for (int a = 0; a < 3; a++) TN_TRY(tn_text_double(r, 1 + a, "velocity", &d->atoms[idx].v[a]));
             }
             /* Angles, Dihedrals, ... and coefficient sections are skipped: angles follow from bonds. */
@@ -242,6 +277,11 @@ static tn_status read_sections(tn_text_reader *r, data_file *d, double lo[3], do
         return tn_error(TN_ERR_INPUT, "%s: %ld atoms declared but %ld found in 'Atoms'", r->path, d->n_atoms, d->atoms_read);
     if (d->bonds_read != d->n_bonds)
         return tn_error(TN_ERR_INPUT, "%s: %ld bonds declared but %ld found in 'Bonds'", r->path, d->n_bonds, d->bonds_read);
+    if (have_velocities)
+        for (long i = 0; i < d->n_atoms; i++)
+            if (!d->vel_seen[i])
+                return tn_error(TN_ERR_INPUT, "%s: 'Velocities' has no line for atom %ld (every atom needs one)", r->path,
+                                d->atoms[i].id);
     return TN_OK;
 }
 
@@ -269,7 +309,15 @@ static tn_status check_bonds(const char *path, data_file *d)
                             "%s: bond %ld joins atoms %ld (molecule %ld) and %ld (molecule %ld); the MESOCNT layout "
                             "needs bonds between consecutive ids of one molecule (or first to last: a ring)",
                             path, b + 1, x->id, x->mol, y->id, y->mol);
+        if (!d->chain_bonds && !(d->chain_bonds = malloc((size_t)d->n_bonds * sizeof *d->chain_bonds)))
+            return tn_error(TN_ERR_NOMEM, "%s: bonds", path);
+        d->chain_bonds[d->n_chain_bonds++] = x->id < y->id ? x->id : y->id;
     }
+    if (d->n_chain_bonds) qsort(d->chain_bonds, (size_t)d->n_chain_bonds, sizeof *d->chain_bonds, compare_long);
+    for (long b = 1; b < d->n_chain_bonds; b++)
+        if (d->chain_bonds[b] == d->chain_bonds[b - 1])
+            return tn_error(TN_ERR_INPUT, "%s: the bond between atoms %ld and %ld is listed twice", path, d->chain_bonds[b],
+                            d->chain_bonds[b] + 1);
     return TN_OK;
 }
 
@@ -284,7 +332,11 @@ tn_status tn_lammps_data_read(const char *path, const tn_lammps_read_options *op
     double lo[3], hi[3];
     tn_status st = read_sections(&r, &d, lo, hi);
     tn_text_close(&r);
-    if (st == TN_OK && d.n_bonds > 0) st = check_bonds(path, &d);
+    if (st == TN_OK && d.n_bonds <= 0)
+        st = tn_error(TN_ERR_INPUT, "%s: no bonds: in the MESOCNT layout the tubes are the chains of bonds (bonds = "
+                                    "segments between consecutive atom ids of a molecule)",
+                      path);
+    if (st == TN_OK) st = check_bonds(path, &d);
     int type = 0;
     if (st == TN_OK) {
         tn_box box;
@@ -311,6 +363,7 @@ tn_status tn_lammps_data_read(const char *path, const tn_lammps_read_options *op
                 if (j > 0 && at->id != d.atoms[first + j - 1].id + 1)
                     st = tn_error(TN_ERR_INPUT, "%s: molecule %ld: atom ids %ld and %ld are not consecutive", path,
                                   at->mol, d.atoms[first + j - 1].id, at->id);
+
                 for (int a = 0; a < 3; a++) {
                     pos[j][a] = at->x[a];
                     vel[j][a] = at->v[a];
@@ -331,6 +384,14 @@ tn_status tn_lammps_data_read(const char *path, const tn_lammps_read_options *op
                                   path, d.closing[c][0], d.closing[c][1], d.closing[c][2], d.atoms[first].id,
                                   d.atoms[last].id);
                 closed = 1;
+            }
+            for (int j = 1; j < n && st == TN_OK; j++) { /* every consecutive pair bonded: one chain per molecule */
+                long lower = d.atoms[first + j - 1].id;
+                if (!bsearch(&lower, d.chain_bonds, (size_t)d.n_chain_bonds, sizeof lower, compare_long))
+                    st = tn_error(TN_ERR_INPUT,
+                                  "%s: molecule %ld: atoms %ld and %ld have no bond in 'Bonds' (a tube is one chain of "
+                                  "bonds; split the molecule or add the bond)",
+                                  path, d.atoms[first].mol, lower, lower + 1);
             }
             if (st == TN_OK) {
                 st = tn_system_add_tube_ex(sys, type, n, (const double(*)[3])pos, (const int(*)[3])image,
@@ -360,6 +421,8 @@ tn_status tn_lammps_data_read(const char *path, const tn_lammps_read_options *op
     free(d.atoms);
     free(d.bonds);
     free(d.closing);
+    free(d.chain_bonds);
+    free(d.vel_seen);
     free(d.ids_sorted);
     free(d.ids_order);
     if (st != TN_OK) tn_system_destroy(sys);

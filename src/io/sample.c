@@ -37,6 +37,7 @@ static tn_status read_tube(tn_text_reader *r, tn_system *sys, long expected_id)
     TN_TRY(tn_text_int(r, 6, "node count", &n_nodes));
     if (n_nodes < (closed ? 3 : 2))
         return tn_text_error(r, "tube %ld: node count %d must be >= %d", id, n_nodes, closed ? 3 : 2);
+    TN_TRY(tn_text_check_count(r, n_nodes, 20, "nodes")); /* a node line has 10 numbers */
     int type;
     if (tn_tube_type_init(&(tn_tube_type){0}, n1, n2) != TN_OK)
         return tn_text_error(r, "tube %ld: invalid chirality (%d,%d)", id, n1, n2);
@@ -69,6 +70,9 @@ static tn_status read_tube(tn_text_reader *r, tn_system *sys, long expected_id)
         if (st != TN_OK) break;
         if ((j < n_nodes - 1 || closed) && !(length0[j] > 0.0))
             st = tn_text_error(r, "tube %ld node %d: rest length l0 = %s must be positive", id, j, r->tokens[9]);
+        else if ((j < n_nodes - 1 || closed) && !(length0[j] >= 0.01 && length0[j] <= 1e6))
+            st = tn_text_error(r, "tube %ld node %d: rest length l0 = %s A is outside 0.01 A .. 100 um", id, j,
+                               r->tokens[9]);
         else if (j == n_nodes - 1 && !closed && length0[j] != 0.0)
             st = tn_text_error(r, "tube %ld: the last node has no segment, its l0 must be 0 (found %s)", id,
                                r->tokens[9]);
@@ -167,6 +171,7 @@ static tn_status read_body(tn_text_reader *r, tn_system *sys)
             if (have_step) return tn_text_error(r, "duplicate 'step'");
             TN_TRY(expect_tokens(r, 2));
             TN_TRY(tn_text_long(r, 1, "step", &step));
+            if (step < 0 || step > 1000000000000000L) return tn_text_error(r, "step %ld must lie in 0..1e15", step);
             have_step = 1;
         } else if (strcmp(key, "time") == 0) {
             if (have_time) return tn_text_error(r, "duplicate 'time'");

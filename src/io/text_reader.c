@@ -6,6 +6,7 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 tn_status tn_text_open(tn_text_reader *r, const char *path)
 {
@@ -14,6 +15,15 @@ tn_status tn_text_open(tn_text_reader *r, const char *path)
     r->strip_comments = 1;
     r->file = fopen(path, "r");
     if (!r->file) return tn_error(TN_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
+    struct stat sb;
+    r->file_size = fstat(fileno(r->file), &sb) == 0 && S_ISREG(sb.st_mode) ? (long)sb.st_size : -1;
+    return TN_OK;
+}
+
+tn_status tn_text_check_count(const tn_text_reader *r, long count, long min_bytes, const char *what)
+{
+    if (r->file_size >= 0 && count > 0 && count > r->file_size / min_bytes)
+        return tn_text_error(r, "declares %ld %s, but the file has only %ld bytes", count, what, r->file_size);
     return TN_OK;
 }
 
@@ -30,6 +40,9 @@ int tn_text_next_raw(tn_text_reader *r)
     ssize_t got = getline(&r->line, &r->line_cap, r->file);
     if (got < 0) return 0;
     r->line_number++;
+    /* a NUL byte would end the line silently: make it a visible character that no number or key parses */
+    for (ssize_t k = 0; k < got; k++)
+        if (r->line[k] == '\0') r->line[k] = '?';
     if (r->strip_comments) {
         char *hash = strchr(r->line, '#');
         if (hash) *hash = '\0';

@@ -16,10 +16,15 @@ typedef struct {
     int n_tokens;
     char *tokens[TN_MAX_TOKENS];
     int strip_comments;   /* 1 by default */
+    long file_size;       /* bytes (-1 if unknown): a declared count that cannot fit in it is refused */
 } tn_text_reader;
 
 tn_status tn_text_open(tn_text_reader *r, const char *path);
 void tn_text_close(tn_text_reader *r);
+
+/* TN_OK if `count` records of at least `min_bytes` bytes each can be in the file; else an error at the
+ * current line ("declares N <what> but the file has B bytes"), before anything is allocated for them. */
+tn_status tn_text_check_count(const tn_text_reader *r, long count, long min_bytes, const char *what);
 
 /* Reads the next line that has tokens; returns 1 on a line, 0 at end of file. */
 int tn_text_next(tn_text_reader *r);

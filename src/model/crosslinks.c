@@ -31,6 +31,12 @@ tn_status tn_crosslinks_add_params(tn_crosslink_set *set, const char *name, cons
         return tn_error(TN_ERR_INPUT,
                         "cross-link parameters '%s': r0 %g, eps0 %g, a %g, gamma %g must be positive and r_* %g < r_c %g",
                         name, params->r0, params->eps0, params->a, params->gamma, params->r_star, params->r_cut);
+    /* beyond any covalent bond (Table 2.2: eps0 5-20 eV, r0 1.5-3.4 A, a 1-7 /A, gamma 0.5-20, r_c 4.4 A) */
+    if (!(params->eps0 <= 1e3 && params->r0 <= 100 && params->a <= 1e3 && params->gamma <= 1e4 && params->r_cut <= 100))
+        return tn_error(TN_ERR_INPUT,
+                        "cross-link parameters '%s': eps0 %g eV, r0 %g A, a %g /A, gamma %g, r_c %g A beyond any bond (at "
+                        "most 1e3 eV, 100 A, 1e3 /A, 1e4, 100 A)",
+                        name, params->eps0, params->r0, params->a, params->gamma, params->r_cut);
     memset(&set->params[set->n_params], 0, sizeof set->params[0]);
     set->params[set->n_params] = *params;
     snprintf(set->names[set->n_params], sizeof set->names[0], "%s", name);
