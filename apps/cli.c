@@ -9,10 +9,22 @@
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 int cli_fail(const char *command)
 {
     fprintf(stderr, "tubenet %s: error: %s\n", command, tn_last_error());
+    return 1;
+}
+
+int cli_guard_checkpoint(const char *command, const char *checkpoint, int resume, int force)
+{
+    struct stat sb;
+    if (!checkpoint || resume || force || stat(checkpoint, &sb) != 0) return 0;
+    fprintf(stderr,
+            "tubenet %s: error: the checkpoint %s exists (the state of an earlier run): continue that run with "
+            "--resume, or start over and replace it with --force\n",
+            command, checkpoint);
     return 1;
 }
 

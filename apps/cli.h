@@ -12,6 +12,10 @@ int cli_fail(const char *command);
 /* Usage error: message + hint to --help; returns exit code 2. */
 int cli_usage_error(const char *command, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 
+/* A run's checkpoint is not replaced by accident: with `checkpoint` existing and neither --resume nor
+ * --force given, prints an error and returns 1 (0 otherwise). */
+int cli_guard_checkpoint(const char *command, const char *checkpoint, int resume, int force);
+
 /* Parses an option value with units; on failure records "--option: ..." */
 tn_status cli_quantity(const char *option, const char *text, tn_dim dim, double *value);
 tn_status cli_long(const char *option, const char *text, long min, long *value);

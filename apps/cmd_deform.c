@@ -54,6 +54,7 @@ static const char *deform_help =
     "                        --checkpoint-every-strain E (default 0.005) and at the end\n"
     "  --resume              continue from --checkpoint FILE if it exists (same SAMPLE and options): the\n"
     "                        setup is redone from SAMPLE, the dump is cut back to the checkpoint and appended\n"
+    "  --force               start over although --checkpoint FILE exists (refused otherwise)\n"
     "  --out FILE            the final sample   --dump FILE --dump-every-strain E (default 0.005); the dump\n"
     "                        has the columns strain and network (1: segment in the load-transfer network)\n"
     "  --quiet   --json      modulus_GPa, strength_MPa, strain_at_strength, elastic_limit_strain,\n"
@@ -246,7 +247,7 @@ static tn_status write_maps(const char *prefix, const tn_system *sys, const tn_d
 int cmd_deform(int argc, char **argv)
 {
     static const char *const flags[] = {"json", "help", "quiet", "tension", "compression", "affine", "no-vdw",
-                                        "no-buckling", "file-masses", "resume", NULL};
+                                        "no-buckling", "file-masses", "resume", "force", NULL};
     static const char *const valued[] = {"axis", "strain-rate", "max-strain", "clip", "temperature", "tau", "dt",
                                          "sample-strain", "fit", "eps-threshold", "vdw-mode", "csv", "out", "dump", "dump-every-strain",
                                          "map-cell", "maps", "bundle-every-strain", "checkpoint", "checkpoint-every-strain",
@@ -259,7 +260,7 @@ int cmd_deform(int argc, char **argv)
     cli_sample_options_default(&so);
     const char *sample = NULL, *csv = "deform.csv", *out = NULL, *dump_path = NULL, *maps = NULL, *checkpoint = NULL;
     double checkpoint_every = 0.005;
-    int resume = 0;
+    int resume = 0, force = 0;
     double fit_lo = 0.001, fit_hi = 0.004, dump_every = 0.005;
     int json = 0, quiet = 0, tension = 0, compression = 0, have_dt = 0, no_vdw = 0;
     cli_args args;
@@ -317,6 +318,7 @@ int cmd_deform(int argc, char **argv)
         else if (strcmp(name, "checkpoint") == 0) checkpoint = value;
         else if (strcmp(name, "checkpoint-every-strain") == 0) st = cli_quantity(name, value, TN_DIM_NONE, &checkpoint_every);
         else if (strcmp(name, "resume") == 0) resume = 1;
+        else if (strcmp(name, "force") == 0) force = 1;
         else if (!cli_sample_option(&so, name, value, &st)) return cli_usage_error("deform", "unknown option --%s", name);
         if (st != TN_OK) return cli_fail("deform");
     }
@@ -324,6 +326,7 @@ int cmd_deform(int argc, char **argv)
     if (!sample) return cli_usage_error("deform", "missing SAMPLE");
     if (tension == compression) return cli_usage_error("deform", "give one of --tension or --compression");
     if (resume && !checkpoint) return cli_usage_error("deform", "--resume needs --checkpoint FILE");
+    if (cli_guard_checkpoint("deform", checkpoint, resume, force)) return 1;
     o.compression = compression;
     tn_system loaded, sys;
     if (cli_load_system(sample, &so, &loaded) != TN_OK) return cli_fail("deform");

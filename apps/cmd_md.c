@@ -34,6 +34,7 @@ static const char *md_help =
     "  --checkpoint-every N   (default 10000)\n"
     "  --resume               continue from --checkpoint FILE if it exists (same options otherwise);\n"
     "                         thermo and dump files are cut back to the checkpoint and appended\n"
+    "  --force                start over although --checkpoint FILE exists (refused otherwise)\n"
     "  --no-buckling          harmonic bending only\n"
     "  --no-vdw               leave out the tubular van der Waals term\n"
     "  --vdw-mode MODE        chain (default: segment-chain assembly, spec 3.7) or segment (pairwise)\n"
@@ -52,7 +53,7 @@ static const char *md_help =
 typedef struct {
     const char *sample, *thermo, *dump, *out, *checkpoint;
     long steps, thermo_every, dump_every, checkpoint_every;
-    int have_steps, have_run, resume, quiet, json, have_init_temp, have_dt, no_vdw;
+    int have_steps, have_run, resume, force, quiet, json, have_init_temp, have_dt, no_vdw;
     long run;
     double init_temp, piston_stiffness;
     unsigned long seed;
@@ -63,7 +64,7 @@ typedef struct {
 
 static int parse(int argc, char **argv, md_options *o)
 {
-    static const char *const flags[] = {"json", "no-buckling", "no-vdw", "help", "resume", "quiet", "file-masses", NULL};
+    static const char *const flags[] = {"json", "no-buckling", "no-vdw", "help", "resume", "force", "quiet", "file-masses", NULL};
     memset(o, 0, sizeof *o);
     o->thermo_every = 100;
     o->dump_every = 1000;
@@ -127,6 +128,8 @@ static int parse(int argc, char **argv, md_options *o)
             st = cli_long(name, value, 1, &o->checkpoint_every);
         } else if (strcmp(name, "resume") == 0) {
             o->resume = 1;
+        } else if (strcmp(name, "force") == 0) {
+            o->force = 1;
         } else if (strcmp(name, "quiet") == 0) {
             o->quiet = 1;
         } else if (strcmp(name, "json") == 0) {
@@ -188,6 +191,7 @@ static int parse(int argc, char **argv, md_options *o)
     if (!o->sample) return cli_usage_error("md", "missing SAMPLE");
     if (o->have_steps == o->have_run) return cli_usage_error("md", "give one of --steps N (last step) or --run N");
     if (o->resume && !o->checkpoint) return cli_usage_error("md", "--resume needs --checkpoint FILE");
+    if (cli_guard_checkpoint("md", o->checkpoint, o->resume, o->force)) return 1;
     /* values far outside the physical range (a bare number is in internal units: ps, K) */
     if (o->have_dt && o->md.dt > 0.05)
         fprintf(stderr, "tubenet md: warning: --dt %g fs is beyond 50 fs (the default for 2 nm segments is 5 fs); "

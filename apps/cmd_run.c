@@ -8,14 +8,15 @@
 #include <sys/stat.h>
 
 static const char *run_help =
-    "usage: tubenet run RECIPE.ini [--resume] [--dry-run]\n\n"
+    "usage: tubenet run RECIPE.ini [--resume | --force] [--dry-run]\n\n"
     "Runs the sections of an INI recipe in order. A section [COMMAND LABEL] runs `tubenet COMMAND`\n"
     "with one option per key (key = value gives --key value; key = true gives the flag --key; the\n"
     "keys `sample` and `kind` give the positional argument). The optional first section [recipe] sets\n"
     "  seed = S      passed as --seed to every stage that takes one and does not set its own\n"
     "Each finished stage leaves RECIPE.stageN.done; with --resume finished stages are skipped and an md or\n"
     "deform stage with a checkpoint continues from it (--resume is passed on), so a killed protocol resumes\n"
-    "where it stopped. --dry-run prints the commands. Examples: examples/recipes/*.ini.\n";
+    "where it stopped. Without --resume a recipe with finished stages is refused; --force starts it over\n"
+    "(replacing the stages' checkpoints). --dry-run prints the commands. Examples: examples/recipes/*.ini.\n";
 
 enum { MAX_STAGES = 64, MAX_ARGS = 96 };
 
@@ -169,18 +170,20 @@ static void free_recipe(recipe *r)
 int cmd_run(int argc, char **argv)
 {
     const char *path = NULL;
-    int resume = 0, dry = 0;
+    int resume = 0, dry = 0, force = 0;
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--help") == 0) {
             printf("%s", run_help);
             return 0;
         } else if (strcmp(argv[i], "--resume") == 0) resume = 1;
+        else if (strcmp(argv[i], "--force") == 0) force = 1;
         else if (strcmp(argv[i], "--dry-run") == 0) dry = 1;
         else if (argv[i][0] == '-') return cli_usage_error("run", "unknown option %s", argv[i]);
         else if (path) return cli_usage_error("run", "more than one recipe given ('%s')", argv[i]);
         else path = argv[i];
     }
     if (!path) return cli_usage_error("run", "missing RECIPE.ini");
+    if (resume && force) return cli_usage_error("run", "--resume and --force exclude each other");
     recipe *r = calloc(1, sizeof *r);
     if (!r) {
         tn_error(TN_ERR_NOMEM, "recipe");
@@ -210,6 +213,20 @@ int cmd_run(int argc, char **argv)
         free(r);
         return cli_fail("run");
     }
+    if (!resume && !force && !dry) /* a finished or interrupted protocol is not started over by accident */
+        for (int i = 0; i < r->n; i++) {
+            char marker[1100];
+            struct stat sb;
+            snprintf(marker, sizeof marker, "%s.stage%d.done", path, i + 1);
+            if (stat(marker, &sb) == 0) {
+                tn_error(TN_ERR_INPUT, "%s: stage %d finished in an earlier run (%s): continue with --resume, or start "
+                                       "over with --force",
+                         path, i + 1, marker);
+                free_recipe(r);
+                free(r);
+                return cli_fail("run");
+            }
+        }
     int rc = 0;
     for (int i = 0; i < r->n && rc == 0; i++) {
         stage *s = &r->stages[i];
@@ -224,7 +241,9 @@ int cmd_run(int argc, char **argv)
                     s->label[0] ? " " : "", s->label);
             continue;
         }
-        if (resume && (strcmp(s->command, "md") == 0 || strcmp(s->command, "deform") == 0) && s->has_checkpoint && !s->has_resume) add_arg(s, "--resume");
+        const int checkpointed = (strcmp(s->command, "md") == 0 || strcmp(s->command, "deform") == 0) && s->has_checkpoint;
+        if (resume && checkpointed && !s->has_resume) add_arg(s, "--resume");
+        if (force && checkpointed) add_arg(s, "--force");
         s->argv[s->argc] = NULL;
         fprintf(stderr, "tubenet run: stage %d/%d [%s%s%s]: tubenet", i + 1, r->n, s->command, s->label[0] ? " " : "",
                 s->label);

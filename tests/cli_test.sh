@@ -85,6 +85,18 @@ hostile)
     expect "box -50 A must be positive" "$TN" build-tube --box -5nm --out "$W/x.sample"
     expect "1e+06 /nm is beyond 20 /nm" "$TN" crosslink "$D/small.sample" --density 1e6/nm --preset SS_10_10 --out "$W/c.sample"
     expect "piston-stiffness" "$TN" md "$D/tube.sample" --steps 1 --pistons 0,10nm --piston-stiffness -5
+    # D11: a run's checkpoint (and a finished recipe) is not replaced without --resume or --force
+    t "$TN" md "$D/tube.sample" --steps 20 --checkpoint "$W/k.ckpt" --thermo "$W/k.csv" --thermo-every 10 --quiet > /dev/null || fail "md with a checkpoint"
+    rows=$(wc -l < "$W/k.csv")
+    expect "k.ckpt exists" "$TN" md "$D/tube.sample" --steps 10 --checkpoint "$W/k.ckpt" --thermo "$W/k.csv" --quiet
+    [ "$(wc -l < "$W/k.csv")" -eq "$rows" ] || fail "a refused run touched the thermo log"
+    t "$TN" md "$D/tube.sample" --steps 10 --checkpoint "$W/k.ckpt" --force --quiet > /dev/null || fail "md --force"
+    expect "k.ckpt exists" "$TN" deform "$D/small.sample" --tension --max-strain 0.001 --checkpoint "$W/k.ckpt"
+    printf '[build-tube t]\nout = %s\n' "$W/rt.sample" > "$W/rt.ini"
+    t "$TN" run "$W/rt.ini" > /dev/null 2>&1 || fail "recipe"
+    expect "stage 1 finished in an earlier run" "$TN" run "$W/rt.ini"
+    t "$TN" run "$W/rt.ini" --resume > /dev/null 2>&1 || fail "recipe --resume"
+    t "$TN" run "$W/rt.ini" --force > /dev/null 2>&1 || fail "recipe --force"
     # recipes (D4, D8): stray keys, unclosed headers, long lines, merged sections, help, no stage
     printf 'x = 1\n[build-tube]\nout = a.sample\n' > "$W/r1.ini"
     expect "r1.ini:1: 'x = 1' comes before" "$TN" run "$W/r1.ini"
