@@ -119,6 +119,28 @@ static void test_checkpoint(void)
     REQUIRE_OK(tn_checkpoint_read(path, &b, &read_meta));
     CHECK(read_meta.extra_out == NULL && read_meta.extra_size == 0, "no extra state");
     tn_system_destroy(&b);
+    /* A valid checksum over invalid contents (written so by a defect or by hand) is refused like a bad
+     * sample: NaN or far positions, zero mass, a buckling flag of 7, a bad step (issue 15, D14). */
+    struct {
+        const char *what, *expect;
+    } bad[5] = {{"NaN position", "position"}, {"position 1e300", "position"}, {"zero mass", "mass"},
+                {"buckled = 7", "buckling flag"}, {"step -5", "step"}};
+    for (int k = 0; k < 5; k++) {
+        tn_system c;
+        make_test_system(&c);
+        switch (k) {
+        case 0: c.pos[1][0] = NAN; break;
+        case 1: c.pos[1][2] = 1e300; break;
+        case 2: c.mass[2] = 0.0; break;
+        case 3: c.buckled[2] = 7; break;
+        default: c.step = -5; break;
+        }
+        REQUIRE_OK(tn_checkpoint_write(path, &c, &meta));
+        CHECK(tn_checkpoint_read(path, &b, &read_meta) == TN_ERR_CORRUPT && strstr(tn_last_error(), bad[k].expect) &&
+                  strstr(tn_last_error(), path),
+              "checkpoint with %s accepted or unclear: %s", bad[k].what, tn_last_error());
+        tn_system_destroy(&c);
+    }
     tn_system_destroy(&a);
 }
 

@@ -1,4 +1,6 @@
 #include "io/checkpoint.h"
+#include <math.h>
+#include "core/constants.h"
 #include "core/error.h"
 #include "core/util.h"
 #include "io/atomic_file.h"
@@ -91,6 +93,56 @@ tn_status tn_checkpoint_write(const char *path, const tn_system *sys, const tn_c
 static tn_status corrupt(const char *path, const char *what)
 {
     return tn_error(TN_ERR_CORRUPT, "%s: not a valid tubenet checkpoint (%s)", path, what);
+}
+
+/* The contents of a checkpoint whose checksum matched, validated like a sample (a checksum only proves
+ * that the file is what was written, not that what was written is a state to continue from). */
+static tn_status validate_state(const char *path, const tn_system *sys, int64_t step, int32_t forces_valid)
+{
+    char what[1100];
+    snprintf(what, sizeof what, "%s (checkpoint)", path);
+    TN_TRY(tn_box_check(&sys->box, what));
+    for (int a = 0; a < 3; a++)
+        if (sys->box.periodic[a] != 0 && sys->box.periodic[a] != 1)
+            return tn_error(TN_ERR_CORRUPT, "%s: periodic flag %d along %c", what, sys->box.periodic[a], "xyz"[a]);
+    if (step < 0 || step > 1000000000000000L || !isfinite(sys->time) || (forces_valid != 0 && forces_valid != 1))
+        return tn_error(TN_ERR_CORRUPT, "%s: step %lld, time %g ps or force flag %d out of range", what, (long long)step,
+                        sys->time, forces_valid);
+    for (int i = 0; i < sys->n_nodes; i++) {
+        for (int a = 0; a < 3; a++) {
+            const double x = sys->pos[i][a], v = sys->vel[i][a], f = sys->force[i][a];
+            if (!isfinite(x) || fabs(x) > TN_MAX_COORDINATE || !isfinite(v) || fabs(v) > TN_MAX_VELOCITY || !isfinite(f) ||
+                abs(sys->image[i][a]) > 1000000000)
+                return tn_error(TN_ERR_CORRUPT, "%s: node %ld (tube %d): position %g A, velocity %g A/ps, force %g eV/A or "
+                                                "image %d along %c out of range",
+                                what, sys->gid[i], sys->tube[i], x, v, f, sys->image[i][a], "xyz"[a]);
+        }
+        if (!(sys->mass[i] > 0.0 && isfinite(sys->mass[i])) || sys->buckled[i] > 1)
+            return tn_error(TN_ERR_CORRUPT, "%s: node %ld: mass %g amu or buckling flag %d invalid", what, sys->gid[i],
+                            sys->mass[i], sys->buckled[i]);
+        const int has_segment = sys->next[i] >= 0;
+        if (has_segment ? !(sys->length0[i] >= 0.01 && sys->length0[i] <= 1e6) : sys->length0[i] != 0.0)
+            return tn_error(TN_ERR_CORRUPT, "%s: node %ld: rest length %g A invalid", what, sys->gid[i], sys->length0[i]);
+    }
+    const tn_crosslink_set *cls = &sys->crosslinks;
+    tn_crosslink_set check;
+    memset(&check, 0, sizeof check);
+    for (int m = 0; m < cls->n_params; m++) {
+        int index;
+        if (!memchr(cls->names[m], '\0', sizeof cls->names[m]) ||
+            (cls->params[m].gbm != TN_GBM_CENTER && cls->params[m].gbm != TN_GBM_SURFACE) ||
+            tn_crosslinks_add_params(&check, cls->names[m], &cls->params[m], &index) != TN_OK)
+            return tn_error(TN_ERR_CORRUPT, "%s: cross-link parameter set %d invalid (%s)", what, m,
+                            memchr(cls->names[m], '\0', sizeof cls->names[m]) ? tn_last_error() : "unterminated name");
+    }
+    for (int m = 0; m < cls->n; m++) {
+        const tn_crosslink *cl = &cls->items[m];
+        if ((cl->broken != 0 && cl->broken != 1) || tn_system_local_index(sys, cl->seg1_gid) < 0 ||
+            tn_system_local_index(sys, cl->seg2_gid) < 0)
+            return tn_error(TN_ERR_CORRUPT, "%s: cross-link %d: broken flag %d or segments %ld, %ld invalid", what, m,
+                            cl->broken, cl->seg1_gid, cl->seg2_gid);
+    }
+    return TN_OK;
 }
 
 static tn_status read_body(binary_stream *s, const char *path, tn_system *sys, tn_checkpoint_meta *meta)
@@ -197,6 +249,11 @@ static tn_status read_body(binary_stream *s, const char *path, tn_system *sys, t
     if (!have || stored != expected || fread(&trailing, 1, 1, s->file) == 1) {
         free(meta->extra_out), meta->extra_out = NULL, meta->extra_size = 0;
         return corrupt(path, !have ? "missing checksum" : stored != expected ? "checksum mismatch" : "trailing data");
+    }
+    tn_status valid = validate_state(path, sys, step, forces_valid);
+    if (valid != TN_OK) {
+        free(meta->extra_out), meta->extra_out = NULL, meta->extra_size = 0;
+        return valid;
     }
     sys->step = step;
     meta->forces_valid = forces_valid;
