@@ -17,6 +17,13 @@ int cli_fail(const char *command)
     return 1;
 }
 
+FILE *cli_output_open(tn_atomic_file *out, const char *path)
+{
+    return tn_atomic_open(out, path) == TN_OK ? out->file : NULL;
+}
+
+tn_status cli_output_close(tn_atomic_file *out) { return tn_atomic_commit(out); }
+
 int cli_guard_checkpoint(const char *command, const char *checkpoint, int resume, int force)
 {
     struct stat sb;

@@ -2,6 +2,7 @@
 #ifndef TN_APPS_CLI_H
 #define TN_APPS_CLI_H
 #include "core/units.h"
+#include "io/atomic_file.h"
 #include "ff/standard.h"
 #include "neigh/neigh.h"
 #include "model/system.h"
@@ -11,6 +12,12 @@
 int cli_fail(const char *command);
 /* Usage error: message + hint to --help; returns exit code 2. */
 int cli_usage_error(const char *command, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+
+/* Output files (CSV curves, maps, PDFs) written atomically: to PATH.tmp, checked, synced and renamed on
+ * close, so a full disk or a crash never leaves a torn file behind an exit 0. open returns NULL with the
+ * error recorded; close returns the status of the whole write (TN_OK or an error naming the path). */
+FILE *cli_output_open(tn_atomic_file *out, const char *path);
+tn_status cli_output_close(tn_atomic_file *out);
 
 /* A run's checkpoint is not replaced by accident: with `checkpoint` existing and neither --resume nor
  * --force given, prints an error and returns 1 (0 otherwise). */

@@ -75,8 +75,9 @@ static tn_status thickness_map(const tn_system *sys, double cell, const char *pr
     if (prefix) {
         char path[1024], png[1024];
         snprintf(path, sizeof path, "%s_thickness.csv", prefix);
-        FILE *f = fopen(path, "w");
-        if (!f) st = tn_error(TN_ERR_IO, "%s: cannot open for writing", path);
+        tn_atomic_file out;
+        FILE *f = cli_output_open(&out, path);
+        if (!f) st = TN_ERR_IO;
         if (f) {
             fprintf(f, "x_nm,y_nm,thickness_nm,top_nm,bottom_nm,nodes\n");
             for (int iy = 0; iy < m.n[1]; iy++)
@@ -87,7 +88,7 @@ static tn_status thickness_map(const tn_system *sys, double cell, const char *pr
                             (m.lo[1] + (iy + 0.5) * m.cell[1]) / 10, h / 10, isfinite(h) ? m.top[c] / 10 : NAN,
                             isfinite(h) ? m.bottom[c] / 10 : NAN, m.count[c]);
                 }
-            if (fclose(f) != 0) st = tn_error(TN_ERR_IO, "%s: write failed", path);
+            st = cli_output_close(&out);
             snprintf(png, sizeof png, "%s_thickness.png", prefix);
             if (st == TN_OK && tn_plot_map_png(png, path, 1, 2, 3, "Film thickness", "x (nm)", "y (nm)", "h (nm)") != TN_OK)
                 fprintf(stderr, "tubenet analyze: warning: no plot: %s\n", tn_last_error());
@@ -97,12 +98,10 @@ static tn_status thickness_map(const tn_system *sys, double cell, const char *pr
     return st;
 }
 
-static FILE *open_out(const char *prefix, const char *suffix, char *path, size_t n)
+static FILE *open_out(tn_atomic_file *out, const char *prefix, const char *suffix, char *path, size_t n)
 {
     snprintf(path, n, "%s%s", prefix, suffix);
-    FILE *f = fopen(path, "w");
-    if (!f) tn_error(TN_ERR_IO, "%s: cannot open for writing", path);
-    return f;
+    return cli_output_open(out, path);
 }
 
 /* Histogram PDF of values over [lo, hi) in nbins bins (density: integrates to 1). */
@@ -118,16 +117,17 @@ static tn_status write_pdf(const char *path, const char *xname, const double *v,
         if (b >= nbins) b = nbins - 1;
         h[b]++, used++;
     }
-    FILE *f = fopen(path, "w");
+    tn_atomic_file out;
+    FILE *f = cli_output_open(&out, path);
     if (!f) {
         free(h);
-        return tn_error(TN_ERR_IO, "%s: cannot open for writing", path);
+        return TN_ERR_IO;
     }
     fprintf(f, "%s,pdf\n", xname);
     const double w = (hi - lo) / nbins;
     for (int b = 0; b < nbins; b++) fprintf(f, "%.6g,%.6g\n", lo + (b + 0.5) * w, used ? h[b] / (used * w) : 0.0);
     free(h);
-    return fclose(f) == 0 ? TN_OK : tn_error(TN_ERR_IO, "%s: write failed", path);
+    return cli_output_close(&out);
 }
 
 static void plot_pdf(const char *csv, const char *png, const char *title, const char *xlabel)
@@ -223,13 +223,14 @@ int cmd_analyze(int argc, char **argv)
 
     if (prefix) {
         char path[1024], png[1024];
-        FILE *f = open_out(prefix, "_bundle_pdf.csv", path, sizeof path);
+        tn_atomic_file out;
+        FILE *f = open_out(&out, prefix, "_bundle_pdf.csv", path, sizeof path);
         if (!f) st = TN_ERR_IO;
         else {
             fprintf(f, "N_B,pdf,D_nm\n");
             for (int k = 1; k <= max_nb; k++)
                 fprintf(f, "%d,%.6g,%.5g\n", k, count[k] / (s.n_segments ? s.n_segments : 1), tn_bundle_diameter(&s, k) / 10);
-            if (fclose(f) != 0) st = tn_error(TN_ERR_IO, "%s: write failed", path);
+            st = cli_output_close(&out);
             snprintf(png, sizeof png, "%s_bundle_pdf.png", prefix);
             if (st == TN_OK) plot_pdf(path, png, "Local bundle size", "N_B (tubes in the bundle cross-section)");
         }
@@ -248,10 +249,10 @@ int cmd_analyze(int argc, char **argv)
             snprintf(png, sizeof png, "%s_strain_pdf.png", prefix);
             if (st == TN_OK) plot_pdf(path, png, "Segment strain", "L / L0 - 1");
         }
-        if (st == TN_OK && (f = open_out(prefix, "_tortuosity.csv", path, sizeof path))) {
+        if (st == TN_OK && (f = open_out(&out, prefix, "_tortuosity.csv", path, sizeof path))) {
             fprintf(f, "tube,tortuosity\n");
             for (int t = 0; t < s.n_tubes; t++) fprintf(f, "%d,%.8g\n", t + 1, s.tortuosity[t]);
-            if (fclose(f) != 0) st = tn_error(TN_ERR_IO, "%s: write failed", path);
+            st = cli_output_close(&out);
         } else if (st == TN_OK) st = TN_ERR_IO;
         if (st == TN_OK) {
             /* per node: N_B and strain of the segment starting there (the last node: its previous segment) */
@@ -262,12 +263,13 @@ int cmd_analyze(int argc, char **argv)
                 nb[i] = s.bundle_size[q], strain[i] = s.strain[q];
                 if (j >= 0 && sys.next[j] < 0) nb[j] = s.bundle_size[q], strain[j] = s.strain[q];
             }
-            if (st == TN_OK && (f = open_out(prefix, ".dump", path, sizeof path))) {
+            if (st == TN_OK && (f = open_out(&out, prefix, ".dump", path, sizeof path))) {
                 const char *names[2] = {"N_B", "strain"};
                 const double *vals[2] = {nb, strain};
                 memset(sys.force, 0, (size_t)sys.n_nodes * sizeof *sys.force);
                 if (st == TN_OK) st = tn_lammps_dump_frame_ex(f, &sys, 2, names, vals);
-                if (fclose(f) != 0 && st == TN_OK) st = tn_error(TN_ERR_IO, "%s: write failed", path);
+                if (st == TN_OK) st = cli_output_close(&out);
+                else tn_atomic_abort(&out);
             } else if (st == TN_OK) st = TN_ERR_IO;
             free(nb);
             free(strain);

@@ -111,11 +111,12 @@ int cmd_bundle_pullout(int argc, char **argv)
     if (tn_bundle_model_run(&p, &curve, &info) != TN_OK) return cli_fail("bundle-pullout");
     tn_pullout_summary sum;
     tn_status st = tn_pullout_analyze(&curve, p.vdw.gap0, fit_range, secant, &sum);
-    FILE *f = st == TN_OK ? fopen(csv, "w") : NULL;
-    if (st == TN_OK && !f) st = tn_error(TN_ERR_IO, "%s: cannot open for writing", csv);
+    tn_atomic_file out;
+    FILE *f = st == TN_OK ? cli_output_open(&out, csv) : NULL;
+    if (st == TN_OK && !f) st = TN_ERR_IO;
     if (f) {
         tn_pullout_csv(f, &curve);
-        if (fclose(f) != 0) st = tn_error(TN_ERR_IO, "%s: write failed", csv);
+        st = cli_output_close(&out);
     }
     char png[1024] = "";
     if (st == TN_OK && !no_plot) {

@@ -180,9 +180,10 @@ static tn_status write_maps(const char *prefix, const tn_system *sys, const tn_d
         if (st == TN_OK) st = tn_surface_map_fill(sys, &cur);
         if (st == TN_OK) st = tn_poisson_map(ref, &cur, strain, o->map_min_nodes, nu, &res->poisson_mean, &res->poisson_cells);
         FILE *f = NULL;
+        tn_atomic_file out;
         if (st == TN_OK) {
             snprintf(path, sizeof path, "%s_poisson.csv", prefix);
-            if (!(f = fopen(path, "w"))) st = tn_error(TN_ERR_IO, "%s: cannot open for writing", path);
+            if (!(f = cli_output_open(&out, path))) st = TN_ERR_IO;
         }
         if (f) { /* cells at their undeformed centres (the material they hold) */
             fprintf(f, "x0_nm,y0_nm,h0_nm,h_nm,poisson,nodes\n");
@@ -193,7 +194,7 @@ static tn_status write_maps(const char *prefix, const tn_system *sys, const tn_d
                             (ref->lo[1] + (iy + 0.5) * ref->cell[1]) / 10, tn_surface_thickness(ref, k, o->map_min_nodes) / 10,
                             tn_surface_thickness(&cur, k, o->map_min_nodes) / 10, nu[k], cur.count[k]);
                 }
-            if (fclose(f) != 0) st = tn_error(TN_ERR_IO, "%s: write failed", path);
+            st = cli_output_close(&out);
             snprintf(png, sizeof png, "%s_poisson.png", prefix);
             if (st == TN_OK && tn_plot_map_png(png, path, 1, 2, 5, "Local Poisson coefficient", "x0 (nm)", "y0 (nm)", "nu") != TN_OK)
                 fprintf(stderr, "tubenet deform: warning: no plot: %s\n", tn_last_error());
@@ -203,7 +204,7 @@ static tn_status write_maps(const char *prefix, const tn_system *sys, const tn_d
         if (st == TN_OK) {
             if (tn_surface_relief(&top, o->map_min_nodes, &res->relief) == TN_OK) res->have_relief = 1;
             snprintf(path, sizeof path, "%s_height.csv", prefix);
-            if (!(f = fopen(path, "w"))) st = tn_error(TN_ERR_IO, "%s: cannot open for writing", path);
+            if (!(f = cli_output_open(&out, path))) st = TN_ERR_IO;
             if (f) {
                 fprintf(f, "x_nm,y_nm,top_nm,bottom_nm,thickness_nm,nodes\n");
                 for (int iy = 0; iy < top.n[1]; iy++)
@@ -214,7 +215,7 @@ static tn_status write_maps(const char *prefix, const tn_system *sys, const tn_d
                                 (top.lo[1] + (iy + 0.5) * top.cell[1]) / 10, ok ? top.top[k] / 10 : NAN,
                                 ok ? top.bottom[k] / 10 : NAN, tn_surface_thickness(&top, k, o->map_min_nodes) / 10, top.count[k]);
                     }
-                if (fclose(f) != 0) st = tn_error(TN_ERR_IO, "%s: write failed", path);
+                st = cli_output_close(&out);
                 snprintf(png, sizeof png, "%s_height.png", prefix);
                 if (st == TN_OK && tn_plot_map_png(png, path, 1, 2, 3, "Top surface height", "x (nm)", "y (nm)", "z (nm)") != TN_OK)
                     fprintf(stderr, "tubenet deform: warning: no plot: %s\n", tn_last_error());
@@ -404,11 +405,12 @@ int cmd_deform(int argc, char **argv)
     if (st == TN_OK && s.modulus_points < 3)
         fprintf(stderr, "tubenet deform: warning: no modulus: %d curve points with %g <= |strain| <= %g (raise "
                         "--max-strain above %g or change --fit)\n", s.modulus_points, fit_lo, fit_hi, fit_hi);
-    FILE *f = st == TN_OK ? fopen(csv, "w") : NULL;
-    if (st == TN_OK && !f) st = tn_error(TN_ERR_IO, "%s: cannot open for writing", csv);
+    tn_atomic_file curve_file;
+    FILE *f = st == TN_OK ? cli_output_open(&curve_file, csv) : NULL;
+    if (st == TN_OK && !f) st = TN_ERR_IO;
     if (f) {
         tn_deform_csv(f, &curve);
-        if (fclose(f) != 0) st = tn_error(TN_ERR_IO, "%s: write failed", csv);
+        st = cli_output_close(&curve_file);
     }
     if (st == TN_OK && out) st = tn_sample_write(out, &sys);
     char png[1024] = "", prefix[1024];

@@ -5,6 +5,7 @@
 #include "core/error.h"
 #include "core/util.h"
 #include "io/plot.h"
+#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -173,7 +174,11 @@ int cmd_fit_cl(int argc, char **argv)
         }
         fprintf(f, "%.6g,%.8g,%.8g,%.8g,%.3e,%.3e,%.3e,%d\n", o.model.cl.a, r.cl.eps0, r.cl.r0, r.cl.gamma, r.residual[0],
                 r.residual[1], r.residual[2], r.converged);
-        fflush(f);
+        if (fflush(f) != 0 || ferror(f)) { /* rows appear as the sweep runs; a failed write stops it */
+            tn_error(TN_ERR_IO, "%s: write failed: %s", csv, strerror(errno));
+            fclose(f);
+            return cli_fail("fit-cl");
+        }
         if (!json)
             printf("a = %.4g 1/A: eps0 = %.4g eV, r0 = %.4g A, gamma = %.4g %s\n", o.model.cl.a, r.cl.eps0, r.cl.r0,
                    r.cl.gamma, r.converged ? "" : "(no fit within the tolerance)");
@@ -181,7 +186,7 @@ int cmd_fit_cl(int argc, char **argv)
         if (r.converged) o.model.cl = r.cl; /* continuation: the next a starts here */
     }
     if (fclose(f) != 0) {
-        tn_error(TN_ERR_IO, "%s: write failed", csv);
+        tn_error(TN_ERR_IO, "%s: write failed: %s", csv, strerror(errno));
         return cli_fail("fit-cl");
     }
     char png[1024] = "";

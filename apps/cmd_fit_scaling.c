@@ -35,8 +35,9 @@ static tn_status write_outputs(const char *prefix, const tn_scaling_point *p, in
     char pts[1024], crv[1024], png[1100];
     snprintf(pts, sizeof pts, "%s_points.csv", prefix);
     snprintf(crv, sizeof crv, "%s_curves.csv", prefix);
-    FILE *f = fopen(pts, "w");
-    if (!f) return tn_error(TN_ERR_IO, "%s: cannot open for writing", pts);
+    tn_atomic_file out;
+    FILE *f = cli_output_open(&out, pts);
+    if (!f) return TN_ERR_IO;
     const double gamma = r[TN_LAW_43].fitted ? r[TN_LAW_43].p[2] : 0, delta = r[TN_LAW_44].fitted ? r[TN_LAW_44].p[2] : 0;
     fprintf(f, "N,xi_E,xi_S,E_GPa,S_max_MPa,L_T_nm,n_CL_per_nm,E_eq41,S_eq42,E_eq43,S_eq44\n");
     double nmin = INFINITY, nmax = 0, xe[2] = {INFINITY, 0}, xs[2] = {INFINITY, 0};
@@ -49,9 +50,9 @@ static tn_status write_outputs(const char *prefix, const tn_scaling_point *p, in
         nmin = fmin(nmin, N), nmax = fmax(nmax, N);
         xe[0] = fmin(xe[0], xi_e), xe[1] = fmax(xe[1], xi_e), xs[0] = fmin(xs[0], xi_s), xs[1] = fmax(xs[1], xi_s);
     }
-    if (fclose(f) != 0) return tn_error(TN_ERR_IO, "%s: write failed", pts);
+    TN_TRY(cli_output_close(&out));
     /* the laws as curves of their own variable (4.3/4.4 at n_CL = 1/nm: xi = N there) */
-    if (!(f = fopen(crv, "w"))) return tn_error(TN_ERR_IO, "%s: cannot open for writing", crv);
+    if (!(f = cli_output_open(&out, crv))) return TN_ERR_IO;
     fprintf(f, "N,E_eq41,S_eq42,xi_E,E_eq43,xi_S,S_eq44\n");
     for (int k = 0; k <= 200; k++) {
         double t = k / 200.0, N = nmin + t * (nmax - nmin), a = xe[0] + t * (xe[1] - xe[0]), b = xs[0] + t * (xs[1] - xs[0]);
@@ -61,7 +62,7 @@ static tn_status write_outputs(const char *prefix, const tn_scaling_point *p, in
                 r[2].fitted ? r[2].p[0] + r[2].p[1] * pow(a, r[2].p[3]) : NAN, b,
                 r[3].fitted ? r[3].p[0] + r[3].p[1] * pow(b, r[3].p[3]) : NAN);
     }
-    if (fclose(f) != 0) return tn_error(TN_ERR_IO, "%s: write failed", crv);
+    TN_TRY(cli_output_close(&out));
     struct {
         const char *suffix, *title, *xlabel, *ylabel;
         int xp, yp, xc, yc, law;

@@ -10,6 +10,7 @@
 #include "io/thermo.h"
 #include "ff/vdw_tpm.h"
 #include "md/md.h"
+#include <errno.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -202,6 +203,16 @@ static int parse(int argc, char **argv, md_options *o)
     return 0;
 }
 
+/* A log write that failed (disk full, I/O error) stops the run at once with the file and the reason;
+ * flush: also push the buffered rows to the file (at checkpoints, so that log and checkpoint agree). */
+static tn_status check_log(FILE *f, const char *path, int flush)
+{
+    if ((flush && fflush(f) != 0) || ferror(f)) /* errno: of the failed flush or of the write that failed */
+        return tn_error(TN_ERR_IO, "%s: write failed: %s (the run stops; resume from the last checkpoint)", path,
+                        errno ? strerror(errno) : "I/O error");
+    return TN_OK;
+}
+
 static void format_duration(double seconds, char *out, size_t n)
 {
     if (!isfinite(seconds) || seconds < 0) seconds = 0;
@@ -301,16 +312,23 @@ int cmd_md(int argc, char **argv)
         if ((st = tn_md_step(&md, &sys)) != TN_OK) break;
         if (log_now) {
             tn_thermo_collect(&sys, ffp, &row);
-            if (thermo_now) tn_thermo_csv_row(thermo, &row);
+            if (thermo_now) {
+                tn_thermo_csv_row(thermo, &row);
+                if ((st = check_log(thermo, o.thermo, 0)) != TN_OK) break;
+            }
             if (!isfinite(row.total)) {
                 st = tn_error(TN_ERR_NUMERIC, "total energy is not finite at step %ld", sys.step);
                 break;
             }
         }
-        if (dump_now && (st = tn_lammps_dump_frame(dump, &sys)) != TN_OK) break;
+        if (dump_now && (tn_lammps_dump_frame(dump, &sys) != TN_OK || (st = check_log(dump, o.dump, 0)) != TN_OK)) {
+            if (st == TN_OK) st = check_log(dump, o.dump, 1);
+            if (st == TN_OK) st = tn_error(TN_ERR_IO, "%s: %s", o.dump, tn_last_error());
+            break;
+        }
         if (o.checkpoint && (sys.step % o.checkpoint_every == 0 || sys.step == o.steps)) {
-            if (thermo) fflush(thermo);
-            if (dump) fflush(dump);
+            if (thermo && (st = check_log(thermo, o.thermo, 1)) != TN_OK) break;
+            if (dump && (st = check_log(dump, o.dump, 1)) != TN_OK) break;
             meta.forces_valid = 1;
             if ((st = tn_checkpoint_write(o.checkpoint, &sys, &meta)) != TN_OK) break;
         }
@@ -373,8 +391,10 @@ int cmd_md(int argc, char **argv)
                row.temperature, row.buckled_nodes);
     }
 done:
-    if (thermo && fclose(thermo) != 0 && st == TN_OK) st = tn_error(TN_ERR_IO, "%s: write failed", o.thermo);
-    if (dump && fclose(dump) != 0 && st == TN_OK) st = tn_error(TN_ERR_IO, "%s: write failed", o.dump);
+    if (thermo && st == TN_OK) st = check_log(thermo, o.thermo, 1);
+    if (dump && st == TN_OK) st = check_log(dump, o.dump, 1);
+    if (thermo && fclose(thermo) != 0 && st == TN_OK) st = tn_error(TN_ERR_IO, "%s: write failed: %s", o.thermo, strerror(errno));
+    if (dump && fclose(dump) != 0 && st == TN_OK) st = tn_error(TN_ERR_IO, "%s: write failed: %s", o.dump, strerror(errno));
     cli_forcefield_destroy(&cf);
     tn_system_destroy(&sys);
     return st == TN_OK ? 0 : cli_fail("md");

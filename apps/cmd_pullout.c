@@ -203,16 +203,14 @@ int cmd_pullout(int argc, char **argv)
     if (st != TN_OK) goto done;
     double wall = tn_wall_time() - pc.start;
 
-    FILE *f = fopen(csv, "w");
+    tn_atomic_file out;
+    FILE *f = cli_output_open(&out, csv);
     if (!f) {
-        st = tn_error(TN_ERR_IO, "%s: cannot open for writing", csv);
+        st = TN_ERR_IO;
         goto done;
     }
     tn_pullout_csv(f, &curve);
-    if (fclose(f) != 0) {
-        st = tn_error(TN_ERR_IO, "%s: write failed", csv);
-        goto done;
-    }
+    if ((st = cli_output_close(&out)) != TN_OK) goto done;
     if (final_out && (st = tn_sample_write(final_out, &sys)) != TN_OK) goto done;
     tn_pullout_summary sum;
     if ((st = tn_pullout_analyze(&curve, gap0, fit_range, secant, &sum)) != TN_OK) goto done;

@@ -97,6 +97,13 @@ hostile)
     expect "stage 1 finished in an earlier run" "$TN" run "$W/rt.ini"
     t "$TN" run "$W/rt.ini" --resume > /dev/null 2>&1 || fail "recipe --resume"
     t "$TN" run "$W/rt.ini" --force > /dev/null 2>&1 || fail "recipe --force"
+    # D13: a failed log write stops the run with the file and the reason (a full disk: /dev/full)
+    expect "/dev/full: write failed: No space left" "$TN" md "$D/tube.sample" --steps 200 --thermo /dev/full --thermo-every 1 --quiet
+    expect "/dev/full: write failed" "$TN" md "$D/tube.sample" --steps 200 --dump /dev/full --dump-every 10 --quiet
+    # D12: identical results do not make a determined fit
+    out=$(t "$TN" fit-scaling "$D/all_same.csv" --out "$W/fs" --json 2> /dev/null) || fail "fit-scaling"
+    echo "$out" | grep -q '"eq41_determined": 0' || fail "Eq. 4.1 determined by 12 identical rows: $out"
+    echo "$out" | grep -q '"eq42_determined": 0' || fail "Eq. 4.2 determined by 12 identical rows: $out"
     # recipes (D4, D8): stray keys, unclosed headers, long lines, merged sections, help, no stage
     printf 'x = 1\n[build-tube]\nout = a.sample\n' > "$W/r1.ini"
     expect "r1.ini:1: 'x = 1' comes before" "$TN" run "$W/r1.ini"

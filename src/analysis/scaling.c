@@ -135,8 +135,9 @@ static void why_append(tn_scaling_result *r, const char *fmt, double v)
 }
 
 /* The fit inside the law's domain? (see the header) */
-static void assess(tn_scaling_law law, tn_scaling_result *r, int n, double n_max)
+static void assess(tn_scaling_law law, tn_scaling_result *r, int n, int distinct_n, int distinct_pairs, double n_max)
 {
+    const int n_distinct = law <= TN_LAW_42 ? distinct_n : distinct_pairs; /* of N, or of (L_T, n_CL) */
     r->determined = 1;
     r->why[0] = 0;
     if (!r->fitted) return;
@@ -144,6 +145,8 @@ static void assess(tn_scaling_law law, tn_scaling_result *r, int n, double n_max
         if (!isfinite(r->p[k])) why_append(r, "%sparameter %g not finite", k + 1);
     if (!isfinite(r->rms)) why_append(r, "%sRMS %g", r->rms);
     if (n <= r->n_params) why_append(r, "%s%g points for as many parameters: an exact fit", n);
+    else if (n_distinct < r->n_params)
+        why_append(r, "%sonly %g distinct values of the variable: the law's shape is not constrained", n_distinct);
     const int power = law == TN_LAW_41 ? 2 : law == TN_LAW_42 ? 1 : 3, prefactor = law <= TN_LAW_42 ? 0 : 1;
     const char *power_name = law == TN_LAW_41 || law == TN_LAW_43 ? "alpha" : "beta";
     char fmt[64];
@@ -235,7 +238,17 @@ tn_status tn_scaling_fit(const tn_scaling_point *pts, int n, tn_scaling_result o
     }
     double n_max = 0;
     for (int i = 0; i < n; i++) n_max = fmax(n_max, N[i]);
-    for (int law = 0; law < TN_LAW_COUNT; law++) assess((tn_scaling_law)law, &out[law], n, n_max);
+    int distinct_n = 0, distinct_pairs = 0;
+    for (int i = 0; i < n; i++) {
+        int new_n = 1, new_pair = 1;
+        for (int j = 0; j < i; j++) {
+            if (N[j] == N[i]) new_n = 0;
+            if (pts[j].length == pts[i].length && pts[j].density == pts[i].density) new_pair = 0;
+        }
+        distinct_n += new_n, distinct_pairs += new_pair;
+    }
+    for (int law = 0; law < TN_LAW_COUNT; law++)
+        assess((tn_scaling_law)law, &out[law], n, distinct_n, distinct_pairs, n_max);
     free(N), free(E), free(S), free(xi);
     return TN_OK;
 }

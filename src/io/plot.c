@@ -11,6 +11,23 @@ int tn_plot_available(void)
     return system("command -v gnuplot > /dev/null 2>&1") == 0;
 }
 
+/* gnuplot's exit status and the PNG itself: gnuplot exits 0 when the disk fills up under it, leaving a
+ * truncated picture; a PNG that does not end with its IEND chunk is removed and reported. */
+static tn_status finish_png(const char *png, int rc)
+{
+    if (rc != 0) return tn_error(TN_ERR_IO, "%s: gnuplot failed (status %d)", png, rc);
+    static const unsigned char iend[12] = {0, 0, 0, 0, 'I', 'E', 'N', 'D', 0xAE, 0x42, 0x60, 0x82};
+    unsigned char tail[12];
+    FILE *f = fopen(png, "rb");
+    int ok = f && fseek(f, -12, SEEK_END) == 0 && fread(tail, 1, 12, f) == 12 && memcmp(tail, iend, 12) == 0;
+    if (f) fclose(f);
+    if (!ok) {
+        remove(png);
+        return tn_error(TN_ERR_IO, "%s: the picture is incomplete (disk full?): removed", png);
+    }
+    return TN_OK;
+}
+
 /* gnuplot string literal: no quotes or backslashes inside (paths and titles are ours or the user's). */
 static int plain(const char *s)
 {
@@ -36,9 +53,7 @@ tn_status tn_plot_csv_png(const char *png, const char *csv, const char *title, c
                 series[i].points ? "points pt 7 ps 1.5" : "lines lw 2", series[i].right_axis ? 2 : 1,
                 plain(series[i].title) ? series[i].title : "");
     fprintf(gp, "\n");
-    int rc = pclose(gp);
-    if (rc != 0) return tn_error(TN_ERR_IO, "%s: gnuplot failed (status %d)", png, rc);
-    return TN_OK;
+    return finish_png(png, pclose(gp));
 }
 
 tn_status tn_plot_segments(const char *prefix, const tn_system *sys, int n, const int *seg_node, const double *value,
@@ -86,7 +101,7 @@ tn_status tn_plot_segments(const char *prefix, const tn_system *sys, int n, cons
         fprintf(gp, "set palette defined (0 'blue', 1 'cyan', 2 'green', 3 'yellow', 4 'red')\nunset key\n");
         fprintf(gp, "set title \"%s, segments coloured by %s\"\n", v ? "side view" : "top view", what);
         fprintf(gp, "plot \"%s\" using %s:7 with vectors nohead lw 1 lc palette\n", seg, views[v][1]);
-        if (pclose(gp) != 0) st = tn_error(TN_ERR_IO, "%s: gnuplot failed", png);
+        st = finish_png(png, pclose(gp));
     }
     remove(seg);
     return st;
@@ -105,7 +120,5 @@ tn_status tn_plot_map_png(const char *png, const char *csv, int xcol, int ycol, 
     fprintf(gp, "set ylabel \"%s\"\nset cblabel \"%s\"\nunset key\n", ylabel, cblabel);
     fprintf(gp, "set palette defined (0 'blue', 1 'cyan', 2 'green', 3 'yellow', 4 'red')\n");
     fprintf(gp, "plot \"%s\" using %d:%d:%d skip 1 with image\n", csv, xcol, ycol, vcol);
-    int rc = pclose(gp);
-    if (rc != 0) return tn_error(TN_ERR_IO, "%s: gnuplot failed (status %d)", png, rc);
-    return TN_OK;
+    return finish_png(png, pclose(gp));
 }
