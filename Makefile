@@ -4,7 +4,7 @@ BUILD      ?= build
 ASAN_BUILD ?= build-asan
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 
-.PHONY: all deps build test test-release test-asan demo demo-tube bench clean
+.PHONY: all deps build test test-release test-asan fuzz demo demo-tube bench clean
 
 all: build
 
@@ -25,6 +25,16 @@ test-asan: deps
 	@cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=Debug -DTUBENET_SANITIZE=ON -DTUBENET_OPENMP=OFF >/dev/null
 	@cmake --build $(ASAN_BUILD) -j $(JOBS)
 	ctest --test-dir $(ASAN_BUILD) --output-on-failure -j $(JOBS) -L unit
+
+# Every file reader against seeded mutations under AddressSanitizer + UBSan, bounded in time
+# (FUZZ_ITERATIONS mutated files or FUZZ_SECONDS, whichever ends first; FUZZ_SEED picks the stream).
+FUZZ_ITERATIONS ?= 200000
+FUZZ_SECONDS    ?= 300
+FUZZ_SEED       ?= $(shell date +%s)
+fuzz: deps
+	@cmake -S . -B $(ASAN_BUILD) -DCMAKE_BUILD_TYPE=Debug -DTUBENET_SANITIZE=ON -DTUBENET_OPENMP=OFF >/dev/null
+	@cmake --build $(ASAN_BUILD) -j $(JOBS) --target fuzz_readers
+	$(ASAN_BUILD)/tests/fuzz_readers tests/data/hostile $(FUZZ_ITERATIONS) $(FUZZ_SECONDS) $(FUZZ_SEED)
 
 demo: build
 	@sh scripts/demo.sh $(BUILD)/tubenet results/demo

@@ -42,6 +42,8 @@ tubenet_test(test_deform)
 tubenet_test(test_surface)
 tubenet_test(test_scaling)
 tubenet_test(test_vdw_continuity ${CMAKE_CURRENT_SOURCE_DIR}/data)
+# A short seeded run of the reader fuzzer (`make fuzz` runs it long under ASan + UBSan).
+tubenet_test(fuzz_readers ${CMAKE_CURRENT_SOURCE_DIR}/data/hostile 1500 60 1)
 tubenet_physics_test(test_tpm_table_full test_tpm_table full)
 tubenet_physics_test(test_tpm_segment_full test_tpm_segment full)
 tubenet_physics_test(test_vdw_full test_vdw full)

@@ -104,6 +104,20 @@ hostile)
     out=$(t "$TN" fit-scaling "$D/all_same.csv" --out "$W/fs" --json 2> /dev/null) || fail "fit-scaling"
     echo "$out" | grep -q '"eq41_determined": 0' || fail "Eq. 4.1 determined by 12 identical rows: $out"
     echo "$out" | grep -q '"eq42_determined": 0' || fail "Eq. 4.2 determined by 12 identical rows: $out"
+    # the recipe reader against 60 seeded mutations of a real recipe: exit 0, 1 or 2 with no crash or hang
+    R="$(dirname "$0")/../examples/recipes/film.ini"
+    for k in $(seq 1 60); do
+        awk -v seed=$k 'BEGIN { srand(seed); m = int(rand() * 5) } {
+            r = rand()
+            if (m == 0 && r < 0.1) next                                  # lines deleted
+            if (m == 1 && r < 0.1) { print; print; next }                # lines duplicated
+            if (m == 2 && r < 0.1) { print substr($0, 1, int(length($0) * rand())); next } # lines cut
+            if (m == 3 && r < 0.1) { gsub(/[]=[]/, ""); print; next }    # brackets and = removed
+            if (m == 4 && r < 0.05) { print "[" $0; next }               # headers broken
+            print }' "$R" > "$W/m.ini"
+        t "$TN" run "$W/m.ini" --dry-run > /dev/null 2> "$W/err"; rc=$?
+        [ $rc -le 2 ] || fail "mutated recipe $k: exit $rc ($(head -c 200 "$W/err"))"
+    done
     # recipes (D4, D8): stray keys, unclosed headers, long lines, merged sections, help, no stage
     printf 'x = 1\n[build-tube]\nout = a.sample\n' > "$W/r1.ini"
     expect "r1.ini:1: 'x = 1' comes before" "$TN" run "$W/r1.ini"

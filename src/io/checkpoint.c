@@ -7,6 +7,8 @@
 #include <errno.h>
 #include <stdlib.h>
 #include <string.h>
+#include <stdint.h>
+#include <sys/stat.h>
 
 static const char CHECKPOINT_MAGIC[8] = {'T', 'N', 'C', 'K', 'P', 'T', '\n', '\0'};
 enum { CHECKPOINT_VERSION = 4 }; /* 2: cross-links, 3: closed tubes, 4: extra state */
@@ -15,6 +17,7 @@ typedef struct {
     FILE *file;
     uint64_t hash;
     int failed;
+    int64_t size;   /* file size [bytes] (reading): no declared count may need more than the file holds */
 } binary_stream;
 
 static void put(binary_stream *s, const void *data, size_t n)
@@ -39,7 +42,7 @@ tn_status tn_checkpoint_write(const char *path, const tn_system *sys, const tn_c
 {
     tn_atomic_file f;
     TN_TRY(tn_atomic_open(&f, path));
-    binary_stream s = {f.file, TN_FNV1A_INIT, 0};
+    binary_stream s = {f.file, TN_FNV1A_INIT, 0, 0};
     uint32_t version = CHECKPOINT_VERSION, endian = 0x01020304u;
     put(&s, CHECKPOINT_MAGIC, sizeof CHECKPOINT_MAGIC);
     put(&s, &version, sizeof version);
@@ -112,7 +115,7 @@ static tn_status validate_state(const char *path, const tn_system *sys, int64_t 
         for (int a = 0; a < 3; a++) {
             const double x = sys->pos[i][a], v = sys->vel[i][a], f = sys->force[i][a];
             if (!isfinite(x) || fabs(x) > TN_MAX_COORDINATE || !isfinite(v) || fabs(v) > TN_MAX_VELOCITY || !isfinite(f) ||
-                abs(sys->image[i][a]) > 1000000000)
+                sys->image[i][a] > 1000000000 || sys->image[i][a] < -1000000000)
                 return tn_error(TN_ERR_CORRUPT, "%s: node %ld (tube %d): position %g A, velocity %g A/ps, force %g eV/A or "
                                                 "image %d along %c out of range",
                                 what, sys->gid[i], sys->tube[i], x, v, f, sys->image[i][a], "xyz"[a]);
@@ -174,7 +177,7 @@ static tn_status read_body(binary_stream *s, const char *path, tn_system *sys, t
             return corrupt(path, "bad tube type");
         }
     }
-    if (!get(s, &n_tubes, sizeof n_tubes) || n_tubes < 0 || n_tubes > (1L << 30)) {
+    if (!get(s, &n_tubes, sizeof n_tubes) || n_tubes < 0 || n_tubes > (1L << 30) || n_tubes * 12 > s->size) {
         free(type_map);
         return corrupt(path, "bad tube count");
     }
@@ -189,7 +192,7 @@ static tn_status read_body(binary_stream *s, const char *path, tn_system *sys, t
         ok = tubes[t][0] >= 0 && tubes[t][0] < n_types && tubes[t][1] >= 2 && (tubes[t][2] == 0 || tubes[t][2] == 1);
         total += tubes[t][1];
     }
-    ok = ok && get(s, &n_nodes, sizeof n_nodes) && n_nodes == total && n_nodes < (1L << 31);
+    ok = ok && get(s, &n_nodes, sizeof n_nodes) && n_nodes == total && n_nodes < (1L << 31) && n_nodes * 100 <= s->size;
     tn_status st = ok ? TN_OK : corrupt(path, "inconsistent tube table");
     /* Build the topology with temporary zero geometry, then overwrite the per-node state. */
     double (*zeros)[3] = NULL;
@@ -218,7 +221,8 @@ static tn_status read_body(binary_stream *s, const char *path, tn_system *sys, t
         !get(s, sys->buckled, n * sizeof *sys->buckled))
         return corrupt(path, "truncated node data");
     int32_t cl_counts[2];
-    if (!get(s, cl_counts, sizeof cl_counts) || cl_counts[0] < 0 || cl_counts[0] > TN_CL_MAX_PARAMS || cl_counts[1] < 0)
+    if (!get(s, cl_counts, sizeof cl_counts) || cl_counts[0] < 0 || cl_counts[0] > TN_CL_MAX_PARAMS || cl_counts[1] < 0 ||
+        (int64_t)cl_counts[1] * (int64_t)sizeof(tn_crosslink) > s->size)
         return corrupt(path, "bad cross-link table");
     tn_crosslink_set *cls = &sys->crosslinks;
     cls->n_params = cl_counts[0];
@@ -233,7 +237,7 @@ static tn_status read_body(binary_stream *s, const char *path, tn_system *sys, t
     meta->extra_out = NULL, meta->extra_size = 0;
     if (version >= 4) {
         uint64_t extra_size;
-        if (!get(s, &extra_size, sizeof extra_size) || extra_size > ((uint64_t)1 << 40)) return corrupt(path, "bad extra state");
+        if (!get(s, &extra_size, sizeof extra_size) || extra_size > (uint64_t)s->size) return corrupt(path, "bad extra state");
         if (extra_size) {
             if (!(meta->extra_out = malloc((size_t)extra_size))) return tn_error(TN_ERR_NOMEM, "checkpoint extra state");
             meta->extra_size = (size_t)extra_size;
@@ -266,7 +270,8 @@ tn_status tn_checkpoint_read(const char *path, tn_system *sys, tn_checkpoint_met
     tn_system_init(sys, &empty);
     FILE *file = fopen(path, "rb");
     if (!file) return tn_error(TN_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
-    binary_stream s = {file, TN_FNV1A_INIT, 0};
+    struct stat sb;
+    binary_stream s = {file, TN_FNV1A_INIT, 0, fstat(fileno(file), &sb) == 0 ? (int64_t)sb.st_size : INT64_MAX};
     tn_status st = read_body(&s, path, sys, meta);
     fclose(file);
     if (st != TN_OK) tn_system_destroy(sys);

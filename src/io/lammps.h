@@ -24,7 +24,8 @@ typedef struct {
 } tn_lammps_read_options;
 
 /* Reads a data file into an uninitialised *sys. Atoms of a molecule form one tube ordered by
- * atom id; bonds, when present, must join consecutive ids of one molecule, or its first and last atom:
- * a closed tube (ring through the periodic box, as tn_lammps_data_write writes one). */
+ * atom id; its bonds must join every pair of consecutive ids (one chain per molecule), and may join its
+ * first and last atom: a closed tube (ring through the periodic box, as tn_lammps_data_write writes one).
+ * Unknown sections, incomplete Velocities and counts that cannot fit in the file are errors. */
 tn_status tn_lammps_data_read(const char *path, const tn_lammps_read_options *options, tn_system *sys);
 #endif

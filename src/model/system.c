@@ -101,7 +101,7 @@ tn_status tn_system_add_tube_ex(tn_system *sys, int type, int n_nodes, const dou
                 return tn_error(TN_ERR_INPUT, "tube %ld node %d: %c = %g A (image %d) is beyond +-%g A", next_gid, j,
                                 "xyz"[a], pos[j][a], image ? image[j][a] : 0, TN_MAX_COORDINATE);
             if (sys->box.periodic[a] &&
-                fabs(floor((pos[j][a] - sys->box.lo[a]) * sys->box.inv_length[a])) + abs(image ? image[j][a] : 0) > 1e9)
+                fabs(floor((pos[j][a] - sys->box.lo[a]) * sys->box.inv_length[a])) + fabs(image ? (double)image[j][a] : 0.0) > 1e9)
                 return tn_error(TN_ERR_INPUT, "tube %ld node %d: %c = %g A is %g box lengths (%g A) away: beyond the "
                                               "image counter", next_gid, j, "xyz"[a], pos[j][a],
                                 (pos[j][a] - sys->box.lo[a]) * sys->box.inv_length[a], sys->box.length[a]);
