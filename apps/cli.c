@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 int cli_fail(const char *command)
 {
@@ -23,6 +24,32 @@ FILE *cli_output_open(tn_atomic_file *out, const char *path)
 }
 
 tn_status cli_output_close(tn_atomic_file *out) { return tn_atomic_commit(out); }
+
+int cli_check_output(const char *command, const char *option, const char *path, const char *input)
+{
+    if (!path) return 0;
+    char dir[4096];
+    snprintf(dir, sizeof dir, "%s", path);
+    char *slash = strrchr(dir, '/');
+    if (slash == dir) dir[1] = '\0';
+    else if (slash) *slash = '\0';
+    else snprintf(dir, sizeof dir, ".");
+    struct stat sd, si, so;
+    if (stat(dir, &sd) != 0 || !S_ISDIR(sd.st_mode)) {
+        fprintf(stderr, "tubenet %s: error: %s %s: the directory %s does not exist\n", command, option, path, dir);
+        return 1;
+    }
+    if (access(dir, W_OK) != 0) {
+        fprintf(stderr, "tubenet %s: error: %s %s: the directory %s is not writable\n", command, option, path, dir);
+        return 1;
+    }
+    if (input && stat(input, &si) == 0 && stat(path, &so) == 0 && si.st_dev == so.st_dev && si.st_ino == so.st_ino &&
+        S_ISREG(so.st_mode)) {
+        fprintf(stderr, "tubenet %s: error: %s %s is the input file: it would be overwritten\n", command, option, path);
+        return 1;
+    }
+    return 0;
+}
 
 int cli_guard_checkpoint(const char *command, const char *checkpoint, int resume, int force)
 {

@@ -19,6 +19,12 @@ int cli_usage_error(const char *command, const char *fmt, ...) __attribute__((fo
 FILE *cli_output_open(tn_atomic_file *out, const char *path);
 tn_status cli_output_close(tn_atomic_file *out);
 
+/* An output path checked before a run starts, not found bad at its end: its directory must exist and be
+ * writable, and it must not be the input file (`input` may be NULL; a final sample, written atomically
+ * at the end, may replace its input: pass NULL). Prints an error naming the option
+ * and returns 1 when it is bad, 0 otherwise (also for path == NULL). */
+int cli_check_output(const char *command, const char *option, const char *path, const char *input);
+
 /* A run's checkpoint is not replaced by accident: with `checkpoint` existing and neither --resume nor
  * --force given, prints an error and returns 1 (0 otherwise). */
 int cli_guard_checkpoint(const char *command, const char *checkpoint, int resume, int force);

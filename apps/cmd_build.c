@@ -98,6 +98,7 @@ int cmd_build(int argc, char **argv)
     o.kind = strcmp(kind, "fiber") == 0 ? TN_SAMPLE_FIBER : TN_SAMPLE_FILM;
     if (!have_box) return cli_usage_error("build", "missing --box LX,LY,LZ");
     if (!out) return cli_usage_error("build", "missing --out FILE");
+    if (cli_check_output("build", "--out", out, NULL) || cli_check_output("build", "--data", data, NULL)) return 1;
     if (!(o.density > 0) && o.n_tubes <= 0) return cli_usage_error("build", "give --density or --tubes");
     tn_system sys;
     tn_box empty = {0};

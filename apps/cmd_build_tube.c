@@ -49,6 +49,7 @@ int cmd_build_tube(int argc, char **argv)
     }
     if (got < 0) return cli_fail("build-tube");
     if (!out) return cli_usage_error("build-tube", "missing --out FILE");
+    if (cli_check_output("build-tube", "--out", out, NULL)) return 1;
     if (!(length > 0.0) || !(segment_length > 0.0) || segment_length > length) {
         tn_error(TN_ERR_INPUT, "--length %g A and --segment-length %g A must be positive, segment <= length", length,
                  segment_length);

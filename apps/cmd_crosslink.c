@@ -62,6 +62,7 @@ int cmd_crosslink(int argc, char **argv)
     }
     if (got < 0) return cli_fail("crosslink");
     if (!sample || !out) return cli_usage_error("crosslink", "need SAMPLE and --out FILE");
+    if (cli_check_output("crosslink", "--out", out, NULL)) return 1;
     if (!(density >= 0)) return cli_usage_error("crosslink", "missing --density, e.g. 0.5/nm");
     tn_cl_params p;
     char pname[32];

@@ -328,6 +328,10 @@ int cmd_deform(int argc, char **argv)
     if (tension == compression) return cli_usage_error("deform", "give one of --tension or --compression");
     if (resume && !checkpoint) return cli_usage_error("deform", "--resume needs --checkpoint FILE");
     if (cli_guard_checkpoint("deform", checkpoint, resume, force)) return 1;
+    if (cli_check_output("deform", "--out", out, NULL) || cli_check_output("deform", "--checkpoint", checkpoint, sample) ||
+        cli_check_output("deform", "--csv", csv, sample) || cli_check_output("deform", "--dump", dump_path, sample) ||
+        cli_check_output("deform", "--maps", maps, sample))
+        return 1;
     o.compression = compression;
     tn_system loaded, sys;
     if (cli_load_system(sample, &so, &loaded) != TN_OK) return cli_fail("deform");

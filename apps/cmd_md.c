@@ -193,6 +193,9 @@ static int parse(int argc, char **argv, md_options *o)
     if (o->have_steps == o->have_run) return cli_usage_error("md", "give one of --steps N (last step) or --run N");
     if (o->resume && !o->checkpoint) return cli_usage_error("md", "--resume needs --checkpoint FILE");
     if (cli_guard_checkpoint("md", o->checkpoint, o->resume, o->force)) return 1;
+    if (cli_check_output("md", "--out", o->out, NULL) || cli_check_output("md", "--checkpoint", o->checkpoint, o->sample) ||
+        cli_check_output("md", "--thermo", o->thermo, o->sample) || cli_check_output("md", "--dump", o->dump, o->sample))
+        return 1;
     /* values far outside the physical range (a bare number is in internal units: ps, K) */
     if (o->have_dt && o->md.dt > 0.05)
         fprintf(stderr, "tubenet md: warning: --dt %g fs is beyond 50 fs (the default for 2 nm segments is 5 fs); "

@@ -150,6 +150,9 @@ int cmd_pullout(int argc, char **argv)
         if (st != TN_OK) return cli_fail("pullout");
     }
     if (got < 0) return cli_fail("pullout");
+    if (cli_check_output("pullout", "--csv", csv, NULL) || cli_check_output("pullout", "--dump", dump_path, NULL) ||
+        cli_check_output("pullout", "--out", final_out, NULL) || cli_check_output("pullout", "--plot", plot, NULL))
+        return 1;
     b.seed = (uint64_t)seed;
     po.seed = (uint64_t)seed;
     if (!(fit_range > 0 && secant > 0 && dump_dz > 0 && mp.tau > 0 && mp.target_temperature >= 0 && (!have_dt || mp.dt > 0)))

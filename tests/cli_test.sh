@@ -100,6 +100,13 @@ hostile)
     # D13: a failed log write stops the run with the file and the reason (a full disk: /dev/full)
     expect "/dev/full: write failed: No space left" "$TN" md "$D/tube.sample" --steps 200 --thermo /dev/full --thermo-every 1 --quiet
     expect "/dev/full: write failed" "$TN" md "$D/tube.sample" --steps 200 --dump /dev/full --dump-every 10 --quiet
+    # D16, D18: output paths checked before the run: a missing directory, the input as a log
+    cp "$D/tube.sample" "$W/in.sample"
+    expect "--thermo .*in.sample is the input file" "$TN" md "$W/in.sample" --steps 10 --thermo "$W/in.sample" --quiet
+    cmp -s "$D/tube.sample" "$W/in.sample" || fail "the input sample was touched"
+    expect "directory $W/none does not exist" "$TN" md "$W/in.sample" --steps 10 --out "$W/none/x.sample" --quiet
+    expect "directory $W/none does not exist" "$TN" deform "$W/in.sample" --tension --max-strain 0.01 --csv "$W/none/d.csv"
+    expect "directory $W/none does not exist" "$TN" crosslink "$D/small.sample" --density 0.1/nm --out "$W/none/c.sample"
     # D12: identical results do not make a determined fit
     out=$(t "$TN" fit-scaling "$D/all_same.csv" --out "$W/fs" --json 2> /dev/null) || fail "fit-scaling"
     echo "$out" | grep -q '"eq41_determined": 0' || fail "Eq. 4.1 determined by 12 identical rows: $out"
