@@ -139,6 +139,7 @@ int cmd_bundle_pullout(int argc, char **argv)
         cli_json_number(&j, "vdw_m", p.vdw.m);
         cli_json_number(&j, "vdw_n", p.vdw.n);
         cli_json_integer(&j, "nodes", info.nodes);
+        cli_json_number(&j, "tilt_A", info.tilt); /* the tilt on the grid (Eqs. 2.40-2.41), 0 without */
         cli_json_number(&j, "dt_fs", info.dt * 1e3);
         cli_json_integer(&j, "steps", info.steps);
         cli_json_number(&j, "wall_s", info.wall_s);

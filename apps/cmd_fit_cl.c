@@ -96,6 +96,10 @@ int cmd_fit_cl(int argc, char **argv)
     t.E_p *= gpa, t.S_max *= gpa;
     if (!(t.E_p > 0 && t.S_max > 0 && t.dz_max > 0))
         return cli_usage_error("fit-cl", "need the targets --E-p, --S-p-max and --dz-max (positive)");
+    if (t.E_p > 1000 || t.S_max > 1000 || t.dz_max > 100) /* pullout targets are GPa and A (Table 2.1: 7-11 GPa, 1-3.5 A) */
+        return cli_usage_error("fit-cl", "targets E_p %g GPa, S_p,max %g GPa, dz_max %g A are beyond 1000 GPa / 100 A: a bare "
+                                         "number is in eV/A^3 (160 GPa) or A; give units, e.g. --E-p 11GPa --S-p-max 6.4GPa",
+                               t.E_p, t.S_max, t.dz_max);
     double a1 = 0, a2 = 0;
     int na = 0;
     if (sweep && !parse_sweep(sweep, &a1, &a2, &na))

@@ -107,6 +107,10 @@ hostile)
     expect "directory $W/none does not exist" "$TN" md "$W/in.sample" --steps 10 --out "$W/none/x.sample" --quiet
     expect "directory $W/none does not exist" "$TN" deform "$W/in.sample" --tension --max-strain 0.01 --csv "$W/none/d.csv"
     expect "directory $W/none does not exist" "$TN" crosslink "$D/small.sample" --density 0.1/nm --out "$W/none/c.sample"
+    # D19, D20: bare stresses far out of range; a tilt the bundle grid cannot hold
+    t "$TN" fit-cl --E-p 11 --S-p-max 6.4 --dz-max 3.45A --gbm ss --a 1.3/A --n0 0.49/A --n1 0.8/A 2> "$W/err"
+    [ $? -eq 2 ] && grep -q "beyond 1000 GPa" "$W/err" || fail "bare stress targets (1762 GPa) accepted: $(cat "$W/err")"
+    expect "a grid that holds b: --dZ 0.6478" "$TN" bundle-pullout --gbm ss --r0 2.4 --eps0 17.9 --a 1.9 --gamma 1 --tilt 1.3
     # D12: identical results do not make a determined fit
     out=$(t "$TN" fit-scaling "$D/all_same.csv" --out "$W/fs" --json 2> /dev/null) || fail "fit-scaling"
     echo "$out" | grep -q '"eq41_determined": 0' || fail "Eq. 4.1 determined by 12 identical rows: $out"

@@ -313,6 +313,19 @@ tn_status tn_bundle_model_run(const tn_bundle_model_params *p, tn_pullout_curve 
     const int M = st.M;
     const double dZ = p->length / M;
     int s = (int)lround(p->tilt / dZ);
+    if (p->tilt > 0 && fabs(p->tilt - s * dZ) > 0.01 * dZ) { /* the tilted families sit on grid nodes */
+        double suggest = 0;
+        for (int k = 1; k <= 64 && !suggest; k++) {
+            int m = (int)lround(p->length / (p->tilt / k));
+            if (m >= 4 && p->length / m <= p->dZ * 1.0001 && fabs(p->tilt - k * p->length / m) <= 0.01 * p->length / m)
+                suggest = p->length / m;
+        }
+        return tn_error(TN_ERR_INPUT,
+                        "bundle model: the tilt b = %g A is not a multiple of the grid spacing %g A (L_T / %d): the CLs "
+                        "would sit at %g A; %s%.6g A",
+                        p->tilt, dZ, M, s * dZ, suggest ? "a grid that holds b: --dZ " : "choose --dZ so that b / dZ and L_T / dZ are integers, e.g. ",
+                        suggest ? suggest : p->tilt / ceil(p->tilt / dZ));
+    }
     if (s == 0) {
         st.nf = 1;
         st.f[0] = (family){0, 0.0, p->n0 / 6, p->n1 / 6};
