@@ -109,6 +109,9 @@ void cli_sample_options_default(cli_sample_options *o)
 int cli_sample_option(cli_sample_options *o, const char *name, const char *value, tn_status *status)
 {
     *status = TN_OK;
+    if (strcmp(name, "chirality") == 0 || strcmp(name, "segment-length") == 0 || strcmp(name, "periodic") == 0 ||
+        strcmp(name, "file-masses") == 0)
+        o->have_data_options = 1;
     if (strcmp(name, "chirality") == 0) {
         *status = tn_parse_chirality(value, &o->n1, &o->n2);
         o->have_chirality = *status == TN_OK;
@@ -136,7 +139,14 @@ int cli_sample_option(cli_sample_options *o, const char *name, const char *value
 
 tn_status cli_load_system(const char *path, const cli_sample_options *o, tn_system *sys)
 {
-    if (tn_sample_detect(path)) return tn_sample_read(path, sys);
+    if (tn_sample_detect(path)) {
+        if (o->have_data_options)
+            return tn_error(TN_ERR_INPUT, "%s is a tubenet sample: it carries its chirality, rest lengths, periodicity and "
+                                          "masses; --chirality, --segment-length, --periodic and --file-masses are for "
+                                          "LAMMPS data files",
+                            path);
+        return tn_sample_read(path, sys);
+    }
     FILE *probe = fopen(path, "r");
     if (!probe) return tn_error(TN_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
     fclose(probe);
@@ -220,6 +230,11 @@ int cli_args_next(cli_args *a, const char **name, const char **value)
         a->buffer[n] = '\0';
         *name = a->buffer;
         *value = eq + 1;
+        for (const char *const *f = a->flags; f && *f; f++)
+            if (strcmp(*f, *name) == 0) {
+                tn_error(TN_ERR_INPUT, "option --%s takes no value (given '%s')", *name, *value);
+                return -1;
+            }
         return 1;
     }
     *name = arg + 2;
@@ -295,6 +310,11 @@ int cli_cl_option(cli_cl_options *o, const char *name, const char *value, tn_sta
         if (strcmp(value, "cc") != 0 && strcmp(value, "ss") != 0)
             *st = tn_error(TN_ERR_INPUT, "--gbm: '%s' must be cc (centre-to-centre) or ss (surface-to-surface)", value);
     } else return 0;
+    if (*st == TN_OK && strcmp(name, "preset") != 0 && strcmp(name, "gbm") != 0) {
+        const double v = strcmp(name, "r0") == 0 ? o->r0 : strcmp(name, "eps0") == 0 ? o->eps0 : strcmp(name, "a") == 0 ? o->a
+                       : strcmp(name, "gamma") == 0 ? o->gamma : strcmp(name, "r-star") == 0 ? o->r_star : o->r_cut;
+        if (!(v > 0)) *st = tn_error(TN_ERR_INPUT, "--%s: %s must be positive", name, value);
+    }
     return 1;
 }
 

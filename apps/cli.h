@@ -37,6 +37,7 @@ tn_status cli_long(const char *option, const char *text, long min, long *value);
  * LAMMPS data file, which needs the chirality. */
 typedef struct {
     int have_chirality;
+    int have_data_options;   /* a data-file option was given (refused for a native sample, which carries them) */
     int n1, n2;
     double segment_length0;  /* [A]; <= 0: from geometry */
     int periodic[3];

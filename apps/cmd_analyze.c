@@ -176,11 +176,20 @@ int cmd_analyze(int argc, char **argv)
             if (strlen(value) != 1 || !strchr("xyz", value[0]))
                 return cli_usage_error("analyze", "--axis '%s' must be x, y or z", value);
             axis = value[0] - 'x';
-        } else if (strcmp(name, "gap") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &gap);
-        else if (strcmp(name, "gap-threshold") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &gap_threshold);
+        } else if (strcmp(name, "gap") == 0) {
+            st = cli_quantity(name, value, TN_DIM_LENGTH, &gap);
+            if (st == TN_OK && !(gap > 0)) st = tn_error(TN_ERR_INPUT, "--gap: %s must be positive", value);
+        }
+        else if (strcmp(name, "gap-threshold") == 0) {
+            st = cli_quantity(name, value, TN_DIM_LENGTH, &gap_threshold);
+            if (st == TN_OK && !(gap_threshold > 0)) st = tn_error(TN_ERR_INPUT, "--gap-threshold: %s must be positive", value);
+        }
         else if (strcmp(name, "parallel-angle") == 0) st = cli_quantity(name, value, TN_DIM_ANGLE, &parallel);
         else if (strcmp(name, "out") == 0) prefix = value;
-        else if (strcmp(name, "map-cell") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &map_cell);
+        else if (strcmp(name, "map-cell") == 0) {
+            st = cli_quantity(name, value, TN_DIM_LENGTH, &map_cell);
+            if (st == TN_OK && !(map_cell > 0)) st = tn_error(TN_ERR_INPUT, "--map-cell: %s must be positive", value);
+        }
         else if (!cli_sample_option(&so, name, value, &st)) return cli_usage_error("analyze", "unknown option --%s", name);
         if (st != TN_OK) return cli_fail("analyze");
     }

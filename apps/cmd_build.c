@@ -1,6 +1,7 @@
 /* tubenet build fiber|film: initial samples of straight dispersed tubes (Sections 3.1.1, 3.2). */
 #include "build/dispersed.h"
 #include "cli.h"
+#include "core/constants.h"
 #include "core/error.h"
 #include "io/lammps.h"
 #include "io/sample.h"
@@ -70,13 +71,21 @@ int cmd_build(int argc, char **argv)
             have_box = 1;
         } else if (strcmp(name, "density") == 0) {
             st = cli_quantity(name, value, TN_DIM_DENSITY, &o.density);
-        } else if (strcmp(name, "tubes") == 0) st = cli_long(name, value, 1, &o.n_tubes);
+            if (st == TN_OK && o.n_tubes > 0) st = tn_error(TN_ERR_INPUT, "give one of --density or --tubes");
+        } else if (strcmp(name, "tubes") == 0) {
+            st = cli_long(name, value, 1, &o.n_tubes);
+            if (st == TN_OK && o.density > 0) st = tn_error(TN_ERR_INPUT, "give one of --density or --tubes");
+        }
         else if (strcmp(name, "length") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &o.length);
         else if (strcmp(name, "weibull-shape") == 0) st = cli_quantity(name, value, TN_DIM_NONE, &o.weibull_shape);
         else if (strcmp(name, "weibull-scale") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &o.weibull_scale);
         else if (strcmp(name, "length-min") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &o.l_min);
         else if (strcmp(name, "length-max") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &o.l_max);
-        else if (strcmp(name, "theta-max") == 0) st = cli_quantity(name, value, TN_DIM_ANGLE, &o.theta_max);
+        else if (strcmp(name, "theta-max") == 0) {
+            st = cli_quantity(name, value, TN_DIM_ANGLE, &o.theta_max);
+            if (st == TN_OK && !(o.theta_max >= 0 && o.theta_max <= 0.5 * TN_PI + 1e-12))
+                st = tn_error(TN_ERR_INPUT, "--theta-max: %s must lie in 0..90 deg (a cone half-angle)", value);
+        }
         else if (strcmp(name, "axis") == 0) {
             if (strlen(value) != 1 || !strchr("xyz", value[0]))
                 return cli_usage_error("build", "--axis '%s' must be x, y or z", value);

@@ -53,7 +53,10 @@ int cmd_crosslink(int argc, char **argv)
         else if (cli_cl_option(&cl_opts, name, value, &st)) {
         }
         else if (strcmp(name, "density") == 0) st = cli_quantity(name, value, TN_DIM_INV_LENGTH, &density);
-        else if (strcmp(name, "gap") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &gap);
+        else if (strcmp(name, "gap") == 0) {
+            st = cli_quantity(name, value, TN_DIM_LENGTH, &gap);
+            if (st == TN_OK && !(gap > 0)) st = tn_error(TN_ERR_INPUT, "--gap: %s must be positive", value);
+        }
         else if (strcmp(name, "tolerance") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &tolerance);
         else if (strcmp(name, "seed") == 0) st = cli_long(name, value, 0, &seed);
         else if (strcmp(name, "out") == 0) out = value;

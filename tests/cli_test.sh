@@ -111,6 +111,15 @@ hostile)
     t "$TN" fit-cl --E-p 11 --S-p-max 6.4 --dz-max 3.45A --gbm ss --a 1.3/A --n0 0.49/A --n1 0.8/A 2> "$W/err"
     [ $? -eq 2 ] && grep -q "beyond 1000 GPa" "$W/err" || fail "bare stress targets (1762 GPa) accepted: $(cat "$W/err")"
     expect "a grid that holds b: --dZ 0.6478" "$TN" bundle-pullout --gbm ss --r0 2.4 --eps0 17.9 --a 1.9 --gamma 1 --tilt 1.3
+    # D16: values that were silently ignored
+    expect "theta-max: 200deg must lie in 0..90" "$TN" build fiber --box 100nm,100nm,100nm --tubes 2 --length 20nm --theta-max 200deg --out "$W/x.sample"
+    expect "give one of --density or --tubes" "$TN" build film --box 100nm,100nm,10nm --tubes 2 --density 0.1g/cm3 --length 20nm --out "$W/x.sample"
+    expect "is a tubenet sample: it carries its chirality" "$TN" energy "$D/small.sample" --chirality 26,0
+    expect "option --json takes no value" "$TN" energy "$D/small.sample" --json=no
+    expect "gap: -1A must be positive" "$TN" analyze "$D/small.sample" --gap -1A
+    expect "map-cell: 0 must be positive" "$TN" analyze "$D/small.sample" --map-cell 0
+    expect "gap: -3A must be positive" "$TN" crosslink "$D/small.sample" --density 0.1/nm --gap -3A --out "$W/c.sample"
+    expect "r0: -2A must be positive" "$TN" crosslink "$D/small.sample" --density 0.1/nm --r0 -2A --out "$W/c.sample"
     # D12: identical results do not make a determined fit
     out=$(t "$TN" fit-scaling "$D/all_same.csv" --out "$W/fs" --json 2> /dev/null) || fail "fit-scaling"
     echo "$out" | grep -q '"eq41_determined": 0' || fail "Eq. 4.1 determined by 12 identical rows: $out"
