@@ -120,6 +120,17 @@ hostile)
     expect "map-cell: 0 must be positive" "$TN" analyze "$D/small.sample" --map-cell 0
     expect "gap: -3A must be positive" "$TN" crosslink "$D/small.sample" --density 0.1/nm --gap -3A --out "$W/c.sample"
     expect "r0: -2A must be positive" "$TN" crosslink "$D/small.sample" --density 0.1/nm --r0 -2A --out "$W/c.sample"
+    # D10: deform killed after its first checkpoint and resumed reproduces the uninterrupted curve bit for bit
+    A="--tension --affine --strain-rate 5/ns --max-strain 0.05 --clip 3nm --temperature 30K --checkpoint-every-strain 0.002 --quiet"
+    t "$TN" deform "$D/small.sample" $A --csv "$W/da.csv" --checkpoint "$W/da.ckpt" > /dev/null 2>&1 || fail "deform"
+    "$TN" deform "$D/small.sample" $A --csv "$W/db.csv" --checkpoint "$W/db.ckpt" > /dev/null 2>&1 &
+    pid=$!
+    k=0
+    while [ ! -f "$W/db.ckpt" ] && [ $k -lt 600 ]; do sleep 0.02; k=$((k + 1)); done
+    kill -9 $pid 2> /dev/null
+    wait $pid 2> /dev/null
+    t "$TN" deform "$D/small.sample" $A --csv "$W/db.csv" --checkpoint "$W/db.ckpt" --resume > /dev/null 2>&1 || fail "deform --resume"
+    cmp -s "$W/da.csv" "$W/db.csv" || fail "resumed deform curve differs: $(diff "$W/da.csv" "$W/db.csv" | head -3)"
     # D12: identical results do not make a determined fit
     out=$(t "$TN" fit-scaling "$D/all_same.csv" --out "$W/fs" --json 2> /dev/null) || fail "fit-scaling"
     echo "$out" | grep -q '"eq41_determined": 0' || fail "Eq. 4.1 determined by 12 identical rows: $out"

@@ -286,6 +286,10 @@ static tn_status restore_state(tn_system *sys, const tn_system *st)
     memcpy(sys->vel, st->vel, n * sizeof *sys->vel);
     memcpy(sys->image, st->image, n * sizeof *sys->image);
     memcpy(sys->buckled, st->buckled, n * sizeof *sys->buckled);
+    /* the forces of the checkpoint: with the affine approach the next half kick uses the forces of the
+     * positions before the last rescaling, as the uninterrupted run does (recomputing them at the
+     * rescaled positions changed the curve by 1e-5 after a resume) */
+    memcpy(sys->force, st->force, n * sizeof *sys->force);
     if (st->crosslinks.n)
         memcpy(sys->crosslinks.items, st->crosslinks.items, (size_t)st->crosslinks.n * sizeof *sys->crosslinks.items);
     sys->crosslinks.n_broken = st->crosslinks.n_broken;
@@ -392,7 +396,8 @@ tn_status tn_deform_run_ex(tn_system *sys, tn_md *md, const tn_deform_options *o
     if (st == TN_OK) {
         tn_md_drive_apply(&drive, sys);
         md->request = (tn_ff_request){.energy = 1, .virial = 0, .node_energy = 0, .energy_mask = deformable};
-        st = tn_md_compute_forces(md, sys);
+        if (resume) md->forces_valid = 1; /* the checkpoint's forces (restore_state): a bit-identical continuation */
+        else st = tn_md_compute_forces(md, sys);
     }
     tn_deform_point pt = {0};
     if (st == TN_OK && !resume) {
