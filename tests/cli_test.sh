@@ -76,6 +76,7 @@ hostile)
     expect "s_step_huge.sample:.*step" "$TN" energy "$D/s_step_huge.sample"
     expect "s_l0_huge.sample:.*rest length" "$TN" energy "$D/s_l0_huge.sample"
     expect "c_param_huge.sample:.*eps0 1e+300" "$TN" energy "$D/c_param_huge.sample"
+    expect "c_dup_cl.sample:129: cross-link 2 repeats cross-link 1" "$TN" energy "$D/c_dup_cl.sample"
     expect "blew up" "$TN" md "$D/tube.sample" --steps 10 --init-temp 1e30K --quiet
     grep -q "warning: a temperature of 1e+30 K" "$W/err" || fail "no warning for 1e30 K"
     expect "from node 12 (tube 1" "$TN" md "$D/small.sample" --steps 300 --dt 100fs --quiet

@@ -41,12 +41,15 @@ tn_status tn_crosslinks_insert(tn_system *sys, const tn_neigh *nl, const tn_cl_i
     rep->target = lround(total * o->linear_density / 2.0); /* N_CL = N_T L_T n_CL / 2 */
     long max_attempts = o->max_attempts > 0 ? o->max_attempts : 2000 * (rep->target + 1);
     const tn_cl_params *params = &set->params[o->param];
+    const int n_before = set->n;
     long since_last = 0; /* attempts since the last insertion: a stalled insertion stops */
     for (long attempt = 0; rep->inserted < rep->target && attempt < max_attempts && since_last < TN_CL_STALL_ATTEMPTS;
          attempt++, since_last++) {
         rep->attempts++;
         double u[4];
-        tn_rng_uniform4(o->seed, TN_RNG_CROSSLINK, (uint64_t)attempt, 0, u);
+        /* keyed also by the CLs already present: a second insertion into a cross-linked sample (another
+         * preset, the same seed) does not retrace the first one's points (0 for a first insertion) */
+        tn_rng_uniform4(o->seed, TN_RNG_CROSSLINK, (uint64_t)attempt, (uint64_t)n_before, u);
         double pick = u[0] * total;
         int lo = 0, hi = ns - 1;
         while (lo < hi) {

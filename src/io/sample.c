@@ -211,6 +211,10 @@ static tn_status read_body(tn_text_reader *r, tn_system *sys)
                                     params_section ? "crosslink_params" : "crosslinks", m, count);
                 TN_TRY(params_section ? read_cl_params(r, sys) : read_crosslink(r, sys));
             }
+            long first, dup = params_section ? -1 : tn_crosslinks_find_duplicate(&sys->crosslinks, &first);
+            if (dup >= 0)
+                return tn_text_error(r, "cross-link %ld repeats cross-link %ld (same segments, positions and parameters)", dup + 1,
+                                     first + 1);
         } else if (strcmp(key, "end") == 0) {
             if (n_tubes < 0) return tn_text_error(r, "'end' before 'tubes N'");
             if (tubes_read != n_tubes)

@@ -44,6 +44,45 @@ tn_status tn_crosslinks_add_params(tn_crosslink_set *set, const char *name, cons
     return TN_OK;
 }
 
+typedef struct {
+    long a, b;
+    double ta, tb;
+    int param;
+    long index;
+} cl_key;
+
+static int compare_keys(const void *x, const void *y)
+{
+    const cl_key *p = x, *q = y;
+    if (p->a != q->a) return p->a < q->a ? -1 : 1;
+    if (p->b != q->b) return p->b < q->b ? -1 : 1;
+    if (p->ta != q->ta) return p->ta < q->ta ? -1 : 1;
+    if (p->tb != q->tb) return p->tb < q->tb ? -1 : 1;
+    if (p->param != q->param) return p->param < q->param ? -1 : 1;
+    return (p->index > q->index) - (p->index < q->index);
+}
+
+long tn_crosslinks_find_duplicate(const tn_crosslink_set *set, long *first)
+{
+    if (set->n < 2) return -1;
+    cl_key *k = malloc((size_t)set->n * sizeof *k);
+    if (!k) return -1; /* a check, not a requirement: without memory nothing is reported */
+    for (long m = 0; m < set->n; m++) { /* the pair in a canonical order */
+        const tn_crosslink *c = &set->items[m];
+        int swap = c->seg2_gid < c->seg1_gid || (c->seg2_gid == c->seg1_gid && c->t2 < c->t1);
+        k[m] = (cl_key){swap ? c->seg2_gid : c->seg1_gid, swap ? c->seg1_gid : c->seg2_gid, swap ? c->t2 : c->t1,
+                        swap ? c->t1 : c->t2, c->param, m};
+    }
+    qsort(k, (size_t)set->n, sizeof *k, compare_keys);
+    long dup = -1;
+    for (long m = 1; m < set->n && dup < 0; m++)
+        if (k[m].a == k[m - 1].a && k[m].b == k[m - 1].b && k[m].ta == k[m - 1].ta && k[m].tb == k[m - 1].tb &&
+            k[m].param == k[m - 1].param)
+            dup = k[m].index, *first = k[m - 1].index;
+    free(k);
+    return dup;
+}
+
 tn_status tn_crosslinks_add(tn_crosslink_set *set, const tn_crosslink *cl)
 {
     if (cl->param < 0 || cl->param >= set->n_params) return tn_error(TN_ERR_INPUT, "cross-link parameter index %d", cl->param);

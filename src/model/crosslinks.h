@@ -32,6 +32,10 @@ void tn_crosslinks_destroy(tn_crosslink_set *set);
 /* Index of a named parameter set, adding it (or checking it is identical) */
 tn_status tn_crosslinks_add_params(tn_crosslink_set *set, const char *name, const tn_cl_params *params, int *index);
 tn_status tn_crosslinks_add(tn_crosslink_set *set, const tn_crosslink *cl);
+/* Index of a CL that repeats an earlier one (same segments, end positions and parameter set, either
+ * order), -1 if none;
+ * *first gets the earlier one. O(n log n). */
+long tn_crosslinks_find_duplicate(const tn_crosslink_set *set, long *first);
 
 /* Presets of Table 2.2 as read in the errata ((26,0): PL_1, PL_2, PH_1, PH_2; (10,10): SS_10_10),
  * with r_* = 3.2 A and r_c = 4.4 A. Returns TN_ERR_INPUT for an unknown name (listing the known). */
