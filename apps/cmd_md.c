@@ -320,7 +320,11 @@ int cmd_md(int argc, char **argv)
                 if ((st = check_log(thermo, o.thermo, 0)) != TN_OK) break;
             }
             if (!isfinite(row.total)) {
-                st = tn_error(TN_ERR_NUMERIC, "total energy is not finite at step %ld", sys.step);
+                const char *term = "kinetic";
+                for (int k = 0; k < TN_TERM_KIND_COUNT; k++)
+                    if (!isfinite(row.energy[k])) term = tn_term_kind_name((tn_term_kind)k);
+                st = tn_error(TN_ERR_NUMERIC, "the total energy is not finite at step %ld (the %s energy): the dynamics blew up",
+                              sys.step, term);
                 break;
             }
         }

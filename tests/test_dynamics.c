@@ -219,8 +219,34 @@ static void test_thread_independence(void)
 #endif
 }
 
+/* A blow-up names the node and the term (issue 15): a tube with a node pulled onto its neighbour (a
+ * zero-length segment, whose direction and bending angle are undefined). */
+static void test_blow_up_message(void)
+{
+    tn_box box = make_box(600.0, 0, 0, 0);
+    tn_system sys;
+    tn_system_init(&sys, &box);
+    int type;
+    REQUIRE_OK(tn_system_add_type(&sys, 10, 10, &type));
+    double pos[4][3] = {{100, 100, 100}, {120, 100, 100}, {120, 100, 100}, {160, 100, 100}}, l0[4] = {20, 20, 20, 0};
+    REQUIRE_OK(tn_system_add_tube(&sys, type, 4, (const double(*)[3])pos, NULL, NULL, l0));
+    tn_forcefield ff;
+    tn_ff_options opt = tn_ff_default_options();
+    REQUIRE_OK(tn_forcefield_standard(&ff, &opt));
+    tn_md md;
+    tn_md_params mp = tn_md_default_params();
+    REQUIRE_OK(tn_md_init(&md, &mp, &ff, NULL));
+    tn_status st = tn_md_step(&md, &sys);
+    CHECK((st == TN_ERR_NUMERIC || st == TN_ERR_RANGE) && strstr(tn_last_error(), "node 1") &&
+              (strstr(tn_last_error(), "stretch") || strstr(tn_last_error(), "bend")),
+          "blow-up message without node or term: %s (status %d)", tn_last_error(), st);
+    tn_forcefield_destroy(&ff);
+    tn_system_destroy(&sys);
+}
+
 int main(void)
 {
+    test_blow_up_message();
     test_nve();
     test_time_reversibility();
     test_thermostat();

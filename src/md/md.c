@@ -55,7 +55,9 @@ tn_status tn_md_compute_forces(tn_md *md, tn_system *sys)
     return TN_OK;
 }
 
-static tn_status check_forces(const tn_system *sys)
+/* Non-finite forces stop the run; the terms are then evaluated one by one (the run is over, the forces
+ * no longer matter) to name the term that produced them. */
+static tn_status check_forces(const tn_md *md, tn_system *sys)
 {
     int bad = -1;
 #pragma omp parallel for schedule(static) if (sys->n_nodes >= TN_PAR_MIN_NODES)
@@ -64,10 +66,24 @@ static tn_status check_forces(const tn_system *sys)
 #pragma omp atomic write
             bad = i;
         }
-    if (bad >= 0)
-        return tn_error(TN_ERR_NUMERIC, "non-finite force on node %ld (tube %d) at step %ld", sys->gid[bad],
-                        sys->tube[bad], sys->step);
-    return TN_OK;
+    if (bad < 0) return TN_OK;
+    const char *culprit = "an unknown term";
+    for (int t = 0; t < md->ff->n_terms; t++) {
+        memset(sys->force, 0, (size_t)sys->n_nodes * sizeof *sys->force);
+        tn_ff_request req = {.energy = 1};
+        tn_term_result r = {0};
+        tn_term *term = md->ff->terms[t];
+        if (term->compute(term, sys, term->needs_neighbors ? md->neigh : NULL, &req, &r) != TN_OK ||
+            !isfinite(sys->force[bad][0] + sys->force[bad][1] + sys->force[bad][2]) || !isfinite(r.energy)) {
+            culprit = term->name;
+            break;
+        }
+    }
+    return tn_error(TN_ERR_NUMERIC,
+                    "non-finite force on node %ld (tube %d, node %d of it, at %g %g %g A) at step %ld, from the %s term: the "
+                    "dynamics blew up (time step too long, or a force out of range)",
+                    sys->gid[bad], sys->tube[bad], sys->k[bad], sys->pos[bad][0], sys->pos[bad][1], sys->pos[bad][2],
+                    sys->step, culprit);
 }
 
 /* Temperature and centre-of-mass velocity in one pass over the masses and momenta: without a drive
@@ -124,7 +140,7 @@ tn_status tn_md_step(tn_md *md, tn_system *sys)
     sys->step++;
     sys->time += dt;
     TN_TRY(tn_md_compute_forces(md, sys));
-    TN_TRY(check_forces(sys));
+    TN_TRY(check_forces(md, sys));
 
     /* Second half kick. */
 #pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_NODES)
