@@ -1,6 +1,7 @@
 /* tubenet analyze SAMPLE: structural characterization (Chapter 3): bundle size, HOF, tilt, tortuosity,
  * density, strain; PDFs as CSV and PNG, a dump with N_B and strain per node, top and side views. */
 #include "analysis/structure.h"
+#include "core/constants.h"
 #include "analysis/surface.h"
 #include "cli.h"
 #include "core/error.h"
@@ -157,7 +158,7 @@ int cmd_analyze(int argc, char **argv)
     cli_sample_options so;
     cli_sample_options_default(&so);
     const char *sample = NULL, *prefix = NULL;
-    double gap = -1, gap_threshold = -1, parallel = 20.0 * M_PI / 180.0, map_cell = 500.0;
+    double gap = -1, gap_threshold = -1, parallel = 20.0 * TN_PI / 180.0, map_cell = 500.0;
     int axis = 2, json = 0;
     cli_args args;
     cli_args_init(&args, argc, argv, flags, valued);
@@ -206,7 +207,7 @@ int cmd_analyze(int argc, char **argv)
     o.axis[0] = o.axis[1] = o.axis[2] = 0;
     o.axis[axis] = 1;
     if (gap_threshold > 0) o.gap_threshold = gap_threshold;
-    o.parallel_deg = parallel * 180.0 / M_PI;
+    o.parallel_deg = parallel * 180.0 / TN_PI;
     tn_structure s;
     memset(&s, 0, sizeof s);
     if (st == TN_OK) st = tn_structure_analyze(&sys, &o, &s);

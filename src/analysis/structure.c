@@ -1,4 +1,6 @@
 #include "analysis/structure.h"
+#include "core/constants.h"
+#include "core/vec3.h"
 #include "core/error.h"
 #include "core/util.h"
 #include "neigh/neigh.h"
@@ -9,7 +11,6 @@
 #include <omp.h>
 #endif
 
-static inline double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
 void tn_structure_default_options(tn_structure_options *o, double gap)
 {
@@ -135,7 +136,7 @@ tn_status tn_structure_analyze(tn_system *sys, const tn_structure_options *o, tn
         tn_structure_free(s);
         return st;
     }
-    const double cos_par = cos(o->parallel_deg * M_PI / 180.0);
+    const double cos_par = cos(o->parallel_deg * TN_PI / 180.0);
     int failed = 0;
 #pragma omp parallel
     {
@@ -156,7 +157,7 @@ tn_status tn_structure_analyze(tn_system *sys, const tn_structure_options *o, tn
         free(point);
     }
     double sum_nb = 0, sum_cos2 = 0, sum_len = 0, sum_tilt = 0;
-    s->diameter_per_sqrt_nb = (2.0 * radius + o->gap) * sqrt(6.0 / (M_PI * sqrt(3.0)));
+    s->diameter_per_sqrt_nb = (2.0 * radius + o->gap) * sqrt(6.0 / (TN_PI * sqrt(3.0)));
     for (int q = 0; q < ns; q++) {
         int i = nl.segment_node[q];
         double v[3];
@@ -165,7 +166,7 @@ tn_status tn_structure_analyze(tn_system *sys, const tn_structure_options *o, tn
         s->segment_node[q] = i;
         s->length[q] = len;
         s->strain[q] = sys->length0[i] > 0 ? len / sys->length0[i] - 1.0 : 0.0;
-        s->tilt_deg[q] = acos(fmin(1.0, c)) * 180.0 / M_PI;
+        s->tilt_deg[q] = acos(fmin(1.0, c)) * 180.0 / TN_PI;
         sum_nb += s->bundle_size[q];
         sum_cos2 += len * c * c; /* HOF over segments, weighted by length */
         sum_len += len;

@@ -1,4 +1,5 @@
 #include "build/bundle.h"
+#include "core/constants.h"
 #include "core/error.h"
 #include "core/rng.h"
 #include <math.h>
@@ -83,7 +84,7 @@ tn_status tn_bundle_build(tn_system *sys, const tn_bundle_options *o, tn_bundle_
     for (int tube = 0; tube < 7 && st == TN_OK; tube++) {
         double cx = 0.0, cy = 0.0;
         if (tube > 0) {
-            double phi = (tube - 1) * M_PI / 3.0;
+            double phi = (tube - 1) * TN_PI / 3.0;
             cx = d * cos(phi), cy = d * sin(phi);
         }
         for (int k = 0; k < n_seg; k++) {

@@ -1,4 +1,5 @@
 #include "build/dispersed.h"
+#include "core/vec3.h"
 #include "core/constants.h"
 #include "core/error.h"
 #include "core/util.h"
@@ -20,7 +21,7 @@ void tn_dispersed_default_options(tn_dispersed_options *o)
     o->segment_length = 20.0;
     o->length = 2000.0;
     o->weibull_shape = 2.08, o->weibull_scale = 4300.0, o->l_min = 1000.0, o->l_max = 20000.0;
-    o->theta_max = 15.0 * M_PI / 180.0;
+    o->theta_max = 15.0 * TN_PI / 180.0;
     o->axis = 2;
     o->min_gap = 3.0;
     o->wall_gap = 1.0;
@@ -73,7 +74,6 @@ static int cell_index(const grid *g, const double x[3])
     return (c[0] * g->nc[1] + c[1]) * g->nc[2] + c[2];
 }
 
-static inline double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
 /* Squared distance between segments p + s u and q + t v, s, t in [0, 1] (closest points, clamped). */
 static double segment_distance2(const double p[3], const double u[3], const double q[3], const double v[3])
@@ -232,7 +232,7 @@ tn_status tn_build_dispersed(tn_system *sys, const tn_dispersed_options *o, tn_d
         for (; attempt < o->max_attempts && !placed; attempt++) {
             double c[3], d[3];
             for (int k = 0; k < 3; k++) c[k] = gsl_rng_uniform(rng) * o->box[k];
-            double phi = 2 * M_PI * gsl_rng_uniform(rng);
+            double phi = 2 * TN_PI * gsl_rng_uniform(rng);
             if (o->kind == TN_SAMPLE_FILM) {
                 c[2] = R + o->wall_gap + gsl_rng_uniform(rng) * (o->box[2] - 2 * (R + o->wall_gap));
                 d[0] = cos(phi), d[1] = sin(phi), d[2] = 0;

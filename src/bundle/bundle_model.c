@@ -348,7 +348,7 @@ tn_status tn_bundle_model_run(const tn_bundle_model_params *p, tn_pullout_curve 
 
     const double c = sqrt(p->k_str * TN_FTM2V / p->rho); /* axial sound speed [A/ps] */
     const double dt = p->dt > 0 ? p->dt : 0.8 * dZ / c; /* Courant number 0.8 (limit 1 for the wave equation) */
-    curve->area = 2.0 * M_PI * p->radius * p->length * p->theta_deg / 30.0;
+    curve->area = 2.0 * TN_PI * p->radius * p->length * p->theta_deg / 30.0;
     const double to_gpa = TN_EVA3_GPA / curve->area;
     const double t_start = tn_wall_time();
     tn_status status = forces(&st);

@@ -108,7 +108,7 @@ tn_status tn_pullout_run(tn_system *sys, tn_md *md, const tn_pullout_options *o,
     memset(curve, 0, sizeof *curve);
     const tn_tube *pulled = &sys->tubes[o->central_tube];
     const double radius = sys->types[pulled->type].radius;
-    curve->area = 2.0 * M_PI * radius * sys->box.length[2] * o->theta_deg / 30.0;
+    curve->area = 2.0 * TN_PI * radius * sys->box.length[2] * o->theta_deg / 30.0;
 
     tn_md_drive drive;
     tn_md_drive_init(&drive);

@@ -1,7 +1,7 @@
 #include "ff/crosslink_bond.h"
+#include "core/vec3.h"
 #include <math.h>
 
-static inline double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
 
 double tn_cl_potential2(const tn_cl_params *p, double r, double *dphi_dr, double *d2phi_dr2)
 {

@@ -1,14 +1,8 @@
 #include "ff/tpm_segment.h"
+#include "core/vec3.h"
 #include <math.h>
 #include <string.h>
 
-static inline double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-static inline void cross3(const double a[3], const double b[3], double c[3])
-{
-    c[0] = a[1] * b[2] - a[2] * b[1];
-    c[1] = a[2] * b[0] - a[0] * b[2];
-    c[2] = a[0] * b[1] - a[1] * b[0];
-}
 
 /* 20-point Gauss-Legendre on [0, 1]: nodes theta_k and weights (sum 1). */
 static const double gl20_x[20] = {

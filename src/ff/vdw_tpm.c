@@ -1,4 +1,5 @@
 #include "ff/vdw_tpm.h"
+#include "core/vec3.h"
 #include "core/error.h"
 #include "core/util.h"
 #include "ff/term_scratch.h"
@@ -105,13 +106,6 @@ static int thread_id(void)
 #endif
 }
 
-static inline double dot3(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-static inline void cross3(const double a[3], const double b[3], double c[3])
-{
-    c[0] = a[1] * b[2] - a[2] * b[1];
-    c[1] = a[2] * b[0] - a[0] * b[2];
-    c[2] = a[0] * b[1] - a[1] * b[0];
-}
 
 /* Cubic smooth step S(tau) of spec Section 0 and dS/dtau. */
 static inline double smooth_step(double tau, double *dS)
