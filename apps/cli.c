@@ -23,8 +23,6 @@ FILE *cli_output_open(tn_atomic_file *out, const char *path)
     return tn_atomic_open(out, path) == TN_OK ? out->file : NULL;
 }
 
-tn_status cli_output_close(tn_atomic_file *out) { return tn_atomic_commit(out); }
-
 int cli_check_output(const char *command, const char *option, const char *path, const char *input)
 {
     if (!path) return 0;

@@ -15,9 +15,8 @@ int cli_usage_error(const char *command, const char *fmt, ...) __attribute__((fo
 
 /* Output files (CSV curves, maps, PDFs) written atomically: to PATH.tmp, checked, synced and renamed on
  * close, so a full disk or a crash never leaves a torn file behind an exit 0. open returns NULL with the
- * error recorded; close returns the status of the whole write (TN_OK or an error naming the path). */
-FILE *cli_output_open(tn_atomic_file *out, const char *path);
-tn_status cli_output_close(tn_atomic_file *out);
+ * error recorded; tn_atomic_commit closes it with the status of the whole write (an error names the path). */
+FILE *cli_output_open(tn_atomic_file *out, const char *path); /* close with tn_atomic_commit */
 
 /* An output path checked before a run starts, not found bad at its end: its directory must exist and be
  * writable, and it must not be the input file (`input` may be NULL; a final sample, written atomically

@@ -89,7 +89,7 @@ static tn_status thickness_map(const tn_system *sys, double cell, const char *pr
                             (m.lo[1] + (iy + 0.5) * m.cell[1]) / 10, h / 10, isfinite(h) ? m.top[c] / 10 : NAN,
                             isfinite(h) ? m.bottom[c] / 10 : NAN, m.count[c]);
                 }
-            st = cli_output_close(&out);
+            st = tn_atomic_commit(&out);
             snprintf(png, sizeof png, "%s_thickness.png", prefix);
             if (st == TN_OK && tn_plot_map_png(png, path, 1, 2, 3, "Film thickness", "x (nm)", "y (nm)", "h (nm)") != TN_OK)
                 fprintf(stderr, "tubenet analyze: warning: no plot: %s\n", tn_last_error());
@@ -128,7 +128,7 @@ static tn_status write_pdf(const char *path, const char *xname, const double *v,
     const double w = (hi - lo) / nbins;
     for (int b = 0; b < nbins; b++) fprintf(f, "%.6g,%.6g\n", lo + (b + 0.5) * w, used ? h[b] / (used * w) : 0.0);
     free(h);
-    return cli_output_close(&out);
+    return tn_atomic_commit(&out);
 }
 
 static void plot_pdf(const char *csv, const char *png, const char *title, const char *xlabel)
@@ -240,7 +240,7 @@ int cmd_analyze(int argc, char **argv)
             fprintf(f, "N_B,pdf,D_nm\n");
             for (int k = 1; k <= max_nb; k++)
                 fprintf(f, "%d,%.6g,%.5g\n", k, count[k] / (s.n_segments ? s.n_segments : 1), tn_bundle_diameter(&s, k) / 10);
-            st = cli_output_close(&out);
+            st = tn_atomic_commit(&out);
             snprintf(png, sizeof png, "%s_bundle_pdf.png", prefix);
             if (st == TN_OK) plot_pdf(path, png, "Local bundle size", "N_B (tubes in the bundle cross-section)");
         }
@@ -262,7 +262,7 @@ int cmd_analyze(int argc, char **argv)
         if (st == TN_OK && (f = open_out(&out, prefix, "_tortuosity.csv", path, sizeof path))) {
             fprintf(f, "tube,tortuosity\n");
             for (int t = 0; t < s.n_tubes; t++) fprintf(f, "%d,%.8g\n", t + 1, s.tortuosity[t]);
-            st = cli_output_close(&out);
+            st = tn_atomic_commit(&out);
         } else if (st == TN_OK) st = TN_ERR_IO;
         if (st == TN_OK) {
             /* per node: N_B and strain of the segment starting there (the last node: its previous segment) */
@@ -278,7 +278,7 @@ int cmd_analyze(int argc, char **argv)
                 const double *vals[2] = {nb, strain};
                 memset(sys.force, 0, (size_t)sys.n_nodes * sizeof *sys.force);
                 if (st == TN_OK) st = tn_lammps_dump_frame_ex(f, &sys, 2, names, vals);
-                if (st == TN_OK) st = cli_output_close(&out);
+                if (st == TN_OK) st = tn_atomic_commit(&out);
                 else tn_atomic_abort(&out);
             } else if (st == TN_OK) st = TN_ERR_IO;
             free(nb);

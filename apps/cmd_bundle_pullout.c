@@ -116,7 +116,7 @@ int cmd_bundle_pullout(int argc, char **argv)
     if (st == TN_OK && !f) st = TN_ERR_IO;
     if (f) {
         tn_pullout_csv(f, &curve);
-        st = cli_output_close(&out);
+        st = tn_atomic_commit(&out);
     }
     char png[1024] = "";
     if (st == TN_OK && !no_plot) {

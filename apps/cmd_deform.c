@@ -194,7 +194,7 @@ static tn_status write_maps(const char *prefix, const tn_system *sys, const tn_d
                             (ref->lo[1] + (iy + 0.5) * ref->cell[1]) / 10, tn_surface_thickness(ref, k, o->map_min_nodes) / 10,
                             tn_surface_thickness(&cur, k, o->map_min_nodes) / 10, nu[k], cur.count[k]);
                 }
-            st = cli_output_close(&out);
+            st = tn_atomic_commit(&out);
             snprintf(png, sizeof png, "%s_poisson.png", prefix);
             if (st == TN_OK && tn_plot_map_png(png, path, 1, 2, 5, "Local Poisson coefficient", "x0 (nm)", "y0 (nm)", "nu") != TN_OK)
                 fprintf(stderr, "tubenet deform: warning: no plot: %s\n", tn_last_error());
@@ -215,7 +215,7 @@ static tn_status write_maps(const char *prefix, const tn_system *sys, const tn_d
                                 (top.lo[1] + (iy + 0.5) * top.cell[1]) / 10, ok ? top.top[k] / 10 : NAN,
                                 ok ? top.bottom[k] / 10 : NAN, tn_surface_thickness(&top, k, o->map_min_nodes) / 10, top.count[k]);
                     }
-                st = cli_output_close(&out);
+                st = tn_atomic_commit(&out);
                 snprintf(png, sizeof png, "%s_height.png", prefix);
                 if (st == TN_OK && tn_plot_map_png(png, path, 1, 2, 3, "Top surface height", "x (nm)", "y (nm)", "z (nm)") != TN_OK)
                     fprintf(stderr, "tubenet deform: warning: no plot: %s\n", tn_last_error());
@@ -414,7 +414,7 @@ int cmd_deform(int argc, char **argv)
     if (st == TN_OK && !f) st = TN_ERR_IO;
     if (f) {
         tn_deform_csv(f, &curve);
-        st = cli_output_close(&curve_file);
+        st = tn_atomic_commit(&curve_file);
     }
     if (st == TN_OK && out) st = tn_sample_write(out, &sys);
     char png[1024] = "", prefix[1024];

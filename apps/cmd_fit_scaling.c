@@ -50,7 +50,7 @@ static tn_status write_outputs(const char *prefix, const tn_scaling_point *p, in
         nmin = fmin(nmin, N), nmax = fmax(nmax, N);
         xe[0] = fmin(xe[0], xi_e), xe[1] = fmax(xe[1], xi_e), xs[0] = fmin(xs[0], xi_s), xs[1] = fmax(xs[1], xi_s);
     }
-    TN_TRY(cli_output_close(&out));
+    TN_TRY(tn_atomic_commit(&out));
     /* the laws as curves of their own variable (4.3/4.4 at n_CL = 1/nm: xi = N there) */
     if (!(f = cli_output_open(&out, crv))) return TN_ERR_IO;
     fprintf(f, "N,E_eq41,S_eq42,xi_E,E_eq43,xi_S,S_eq44\n");
@@ -62,7 +62,7 @@ static tn_status write_outputs(const char *prefix, const tn_scaling_point *p, in
                 r[2].fitted ? r[2].p[0] + r[2].p[1] * pow(a, r[2].p[3]) : NAN, b,
                 r[3].fitted ? r[3].p[0] + r[3].p[1] * pow(b, r[3].p[3]) : NAN);
     }
-    TN_TRY(cli_output_close(&out));
+    TN_TRY(tn_atomic_commit(&out));
     struct {
         const char *suffix, *title, *xlabel, *ylabel;
         int xp, yp, xc, yc, law;

@@ -213,7 +213,7 @@ int cmd_pullout(int argc, char **argv)
         goto done;
     }
     tn_pullout_csv(f, &curve);
-    if ((st = cli_output_close(&out)) != TN_OK) goto done;
+    if ((st = tn_atomic_commit(&out)) != TN_OK) goto done;
     if (final_out && (st = tn_sample_write(final_out, &sys)) != TN_OK) goto done;
     tn_pullout_summary sum;
     if ((st = tn_pullout_analyze(&curve, gap0, fit_range, secant, &sum)) != TN_OK) goto done;

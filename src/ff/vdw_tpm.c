@@ -229,6 +229,15 @@ static void add_distance_gradient(double g, double tau_scale, const member *e, c
     }
 }
 
+/* Membership weight of chain segment i, 0 outside the chain (i < 0 or i >= nc). */
+static inline double segment_membership(const chain_weights *cw, int i, int nc) { return i >= 0 && i < nc ? cw->m[i] : 0.0; }
+
+/* Relevance rho_i = 1 - (1 - m_{i-1})(1 - m_i) of chain node i for the kink blend (see visit_chain). */
+static inline double node_relevance(const chain_weights *cw, int i, int nc)
+{
+    return 1.0 - (1.0 - segment_membership(cw, i - 1, nc)) * (1.0 - segment_membership(cw, i, nc));
+}
+
 /* Equivalent-tube energy U(s, c) of one chain (spec 3.7.5-3.7.7) for the full visit (the caller halves
  * it), with the forces -grad U added to Fr1, Fr2 and Fq (chain nodes 0..nc). *folded is set when the
  * folded-chain guard (3.7.4 c) applies; nothing is computed then.
@@ -474,8 +483,7 @@ static double visit_chain(const visit_ctx *c, thread_acc *acc, int i1, int i2, c
         }
         for (int i = 0; i <= nc; i++)
             if (c->node_kink[node[i]] > 0.0) {
-                double rho = 1.0 - (1.0 - (i > 0 ? cw.m[i - 1] : 0.0)) * (1.0 - (i < nc ? cw.m[i] : 0.0));
-                B *= 1.0 - rho * c->node_kink[node[i]];
+                B *= 1.0 - node_relevance(&cw, i, nc) * c->node_kink[node[i]];
             }
     }
 
@@ -517,15 +525,12 @@ static double visit_chain(const visit_ctx *c, thread_acc *acc, int i1, int i2, c
         for (int i = 0; i <= nc; i++) {
             const double K = c->node_kink[node[i]];
             if (K <= 0.0) continue;
-            const double m_lo = i > 0 ? cw.m[i - 1] : 0.0, m_hi = i < nc ? cw.m[i] : 0.0;
-            const double rho = 1.0 - (1.0 - m_lo) * (1.0 - m_hi);
+            const double m_lo = segment_membership(&cw, i - 1, nc), m_hi = segment_membership(&cw, i, nc);
+            const double rho = node_relevance(&cw, i, nc);
             /* B without this node's factor (a product over the other kinked nodes) */
             double others = 1.0;
             for (int j = 0; j <= nc; j++)
-                if (j != i && c->node_kink[node[j]] > 0.0) {
-                    double rj = 1.0 - (1.0 - (j > 0 ? cw.m[j - 1] : 0.0)) * (1.0 - (j < nc ? cw.m[j] : 0.0));
-                    others *= 1.0 - rj * c->node_kink[node[j]];
-                }
+                if (j != i && c->node_kink[node[j]] > 0.0) others *= 1.0 - node_relevance(&cw, j, nc) * c->node_kink[node[j]];
             if (others == 0.0) continue;
             if (i > 0) beta[i - 1] -= others * K * (1.0 - m_hi);
             if (i < nc) beta[i] -= others * K * (1.0 - m_lo);
