@@ -1,3 +1,4 @@
+#include "io/tpm_cache.h"
 #include "cli.h"
 #include "core/error.h"
 #include "core/util.h"
@@ -249,6 +250,12 @@ int cli_args_next(cli_args *a, const char **name, const char **value)
     return 1;
 }
 
+const char *cli_cache_dir(void)
+{
+    static char buffer[1024];
+    return tn_tpm_cache_default_dir(buffer, sizeof buffer);
+}
+
 tn_status cli_forcefield_setup(cli_forcefield *c, const tn_system *sys, tn_ff_options options, int no_vdw, int quiet)
 {
     memset(c, 0, sizeof *c);
@@ -263,7 +270,7 @@ tn_status cli_forcefield_setup(cli_forcefield *c, const tn_system *sys, tn_ff_op
         int from_cache = 0;
         char path[1024];
         double t0 = tn_wall_time();
-        TN_TRY(tn_tpm_table_load_or_build(&p, NULL, &c->table, &from_cache, path, sizeof path));
+        TN_TRY(tn_tpm_cache_load_or_build(&p, cli_cache_dir(), &c->table, &from_cache, path, sizeof path));
         c->have_table = 1;
         if (!quiet && !from_cache)
             fprintf(stderr, "tubenet: computed tubular-potential tables for (%d,%d) in %.1f s%s%s\n", type->n1, type->n2,
@@ -349,7 +356,7 @@ tn_status cli_equilibrium_gap(double radius, double *gap)
 {
     tn_tpm_params tp = tn_tpm_default_params(radius);
     tn_tpm_table table;
-    TN_TRY(tn_tpm_table_load_or_build(&tp, NULL, &table, NULL, NULL, 0));
+    TN_TRY(tn_tpm_cache_load_or_build(&tp, cli_cache_dir(), &table, NULL, NULL, 0));
     *gap = table.h_eq - 2.0 * radius;
     tn_tpm_table_free(&table);
     return TN_OK;

@@ -75,6 +75,10 @@ typedef struct {
 tn_status cli_forcefield_setup(cli_forcefield *c, const tn_system *sys, tn_ff_options options, int no_vdw, int quiet);
 void cli_forcefield_destroy(cli_forcefield *c);
 
+/* The tubular-potential table cache of the program (io/tpm_cache.h): $TUBENET_CACHE_DIR, else
+ * ~/.cache/tubenet; NULL: none. */
+const char *cli_cache_dir(void);
+
 /* delta_h0: the equilibrium surface gap of two parallel tubes of this radius (tubular potential tables,
  * from the cache or computed). */
 tn_status cli_equilibrium_gap(double radius, double *gap);

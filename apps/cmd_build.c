@@ -1,5 +1,5 @@
 /* tubenet build fiber|film: initial samples of straight dispersed tubes (Sections 3.1.1, 3.2). */
-#include "build/dispersed.h"
+#include "sample/dispersed.h"
 #include "cli.h"
 #include "core/constants.h"
 #include "core/error.h"

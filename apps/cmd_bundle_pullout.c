@@ -1,4 +1,5 @@
 /* tubenet bundle-pullout: the 1-D bundle model of the pullout test (Section 2.2.2). */
+#include "io/tpm_cache.h"
 #include "bundle/bundle_model.h"
 #include "cli.h"
 #include "core/error.h"
@@ -46,7 +47,7 @@ tn_status cli_bundle_vdw(int n1, int n2, const char *mode, tn_vdw_density *v)
     TN_TRY(tn_tube_type_init(&t, n1, n2));
     tn_tpm_params tp = tn_tpm_default_params(t.radius);
     tn_tpm_table table;
-    TN_TRY(tn_tpm_table_load_or_build(&tp, NULL, &table, NULL, NULL, 0));
+    TN_TRY(tn_tpm_cache_load_or_build(&tp, cli_cache_dir(), &table, NULL, NULL, 0));
     tn_status st = tn_vdw_density_fit(table.well_depth, table.h_eq - 2 * t.radius, table.zero_gap, table.stiffness, v);
     tn_tpm_table_free(&table);
     return st;

@@ -1,8 +1,9 @@
 /* tubenet crosslink SAMPLE: insert cross-links by acceptance-rejection (Section 3.2.1). */
-#include "build/crosslink_insert.h"
+#include "sample/crosslink_insert.h"
 #include "ff/crosslink.h"
 #include "cli.h"
 #include "core/error.h"
+#include "ff/crosslink_bond.h"
 #include "io/sample.h"
 #include <math.h>
 #include <string.h>

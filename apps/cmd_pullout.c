@@ -1,5 +1,5 @@
 /* tubenet pullout: the mesoscopic pullout test of Section 2.2.5 on a seven-tube cross-linked bundle. */
-#include "build/bundle.h"
+#include "sample/bundle.h"
 #include "cli.h"
 #include "core/error.h"
 #include "core/util.h"

@@ -1,4 +1,5 @@
 /* tubenet tpm-table: tubular-potential tables for a chirality and their characteristic numbers. */
+#include "io/tpm_cache.h"
 #include "cli.h"
 #include "core/error.h"
 #include "core/util.h"
@@ -49,7 +50,7 @@ int cmd_tpm_table(int argc, char **argv)
     int from_cache;
     char path[1024];
     double t0 = tn_wall_time();
-    if (tn_tpm_table_load_or_build(&p, cache_dir, &t, &from_cache, path, sizeof path) != TN_OK)
+    if (tn_tpm_cache_load_or_build(&p, cache_dir ? cache_dir : cli_cache_dir(), &t, &from_cache, path, sizeof path) != TN_OK)
         return cli_fail("tpm-table");
     double seconds = tn_wall_time() - t0;
     tn_status st = TN_OK;

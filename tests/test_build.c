@@ -3,7 +3,7 @@
  * thickness, Weibull lengths follow the truncated Eq. 3.1, an unreachable target is reported, and the
  * build is reproducible for a seed. */
 #include "analysis/structure.h"
-#include "build/dispersed.h"
+#include "sample/dispersed.h"
 #include "core/error.h"
 #include "tn_test.h"
 #include <string.h>

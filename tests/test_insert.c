@@ -1,7 +1,7 @@
 /* Cross-link insertion (Sections 3.2.1-3.2.2): a seven-tube (26,0) bundle reaches the target
  * density; deterministic by seed; every inserted CL starts within the tolerance of the gap; an
  * unreachable target stops and says how close it got. */
-#include "build/crosslink_insert.h"
+#include "sample/crosslink_insert.h"
 #include "core/error.h"
 #include "ff/crosslink.h"
 #include "test_systems.h"

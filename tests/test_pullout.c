@@ -1,10 +1,12 @@
 /* The seven-tube bundle and the mesoscopic pullout test (Section 2.2.5): bundle geometry and CL
  * distributions (regular / random, eps_S = eps0 n0 / n_S), prescribed-velocity drive, the stress of an
  * axially rigid bundle against the closed form of the CL layer, and a full pull to CL breaking. */
-#include "build/bundle.h"
+#include "io/tpm_cache.h"
+#include "sample/bundle.h"
 #include "bundle/bundle_model.h"
 #include "core/constants.h"
 #include "core/error.h"
+#include "ff/crosslink_bond.h"
 #include "experiments/pullout.h"
 #include "ff/crosslink.h"
 #include "ff/standard.h"
@@ -261,7 +263,8 @@ int main(void)
     tn_tube_type tt;
     REQUIRE_OK(tn_tube_type_init(&tt, 26, 0));
     tn_tpm_params p = tn_tpm_default_params(tt.radius);
-    REQUIRE_OK(tn_tpm_table_load_or_build(&p, getenv("TUBENET_CACHE_DIR"), &table, NULL, NULL, 0));
+    char cache_dir[1024];
+    REQUIRE_OK(tn_tpm_cache_load_or_build(&p, tn_tpm_cache_default_dir(cache_dir, sizeof cache_dir), &table, NULL, NULL, 0));
     gap0 = table.h_eq - 2 * tt.radius;
     test_bundle();
     test_rigid_stiffness();

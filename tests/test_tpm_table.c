@@ -3,6 +3,7 @@
  * identities, interpolation derivatives and the disk cache, plus the direct-quadrature numbers.
  * With "full": the production 1001 x 1001 tables of (10,10) and (26,0) against the spec and the
  * dissertation (Section 2.2.2). */
+#include "io/tpm_cache.h"
 #include "core/error.h"
 #include "ff/tpm_table.h"
 #include "model/tube_type.h"
@@ -86,12 +87,12 @@ static void test_coarse_tables_and_cache(void)
     tn_tpm_table built, cached;
     int from_cache = -1;
     char path[1024];
-    REQUIRE_OK(tn_tpm_table_load_or_build(&p, dir, &built, &from_cache, path, sizeof path));
+    REQUIRE_OK(tn_tpm_cache_load_or_build(&p, dir, &built, &from_cache, path, sizeof path));
     CHECK(from_cache == 0 && path[0] != '\0', "first call must build and write the cache (%s)", path);
     check_identities(&built, "(10,10) 241 x 241");
     check_derivatives(&built, "(10,10) 241 x 241");
     CHECK_CLOSE(built.h_eq - 2 * p.radius, 3.144, 0, 0.005);
-    REQUIRE_OK(tn_tpm_table_load_or_build(&p, dir, &cached, &from_cache, path, sizeof path));
+    REQUIRE_OK(tn_tpm_cache_load_or_build(&p, dir, &cached, &from_cache, path, sizeof path));
     CHECK(from_cache == 1, "second call must read the cache");
     CHECK(memcmp(built.u_semi.f, cached.u_semi.f, (size_t)built.u_semi.nx * built.u_semi.ny * sizeof(double)) == 0,
           "cached table differs");
@@ -112,7 +113,7 @@ static void test_coarse_tables_and_cache(void)
     fseek(f, 4096, SEEK_SET);
     fputc(c ^ 0x01, f);
     fclose(f);
-    REQUIRE_OK(tn_tpm_table_load_or_build(&p, dir, &cached, &from_cache, path, sizeof path));
+    REQUIRE_OK(tn_tpm_cache_load_or_build(&p, dir, &cached, &from_cache, path, sizeof path));
     CHECK(from_cache == 0, "a corrupt cache must be rebuilt");
     CHECK(memcmp(built.u_semi.f, cached.u_semi.f, (size_t)built.u_semi.nx * built.u_semi.ny * sizeof(double)) == 0,
           "rebuilt table differs");
@@ -121,7 +122,7 @@ static void test_coarse_tables_and_cache(void)
     tn_tpm_params q = p;
     q.eps_lj *= 1.01;
     char path2[1024];
-    REQUIRE_OK(tn_tpm_table_load_or_build(&q, dir, &cached, &from_cache, path2, sizeof path2));
+    REQUIRE_OK(tn_tpm_cache_load_or_build(&q, dir, &cached, &from_cache, path2, sizeof path2));
     CHECK(from_cache == 0 && strcmp(path, path2) != 0, "changed parameters must not reuse the cache");
     CHECK_CLOSE(cached.well_depth, 1.01 * built.well_depth, 1e-9, 0);
     tn_tpm_table_free(&cached);

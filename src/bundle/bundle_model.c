@@ -1,6 +1,7 @@
 #include "bundle/bundle_model.h"
 #include "core/constants.h"
 #include "core/error.h"
+#include "ff/crosslink_bond.h"
 #include "core/util.h"
 #include "model/crosslinks.h"
 #include "model/tube_type.h"

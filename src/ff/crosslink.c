@@ -1,5 +1,6 @@
 #include "ff/crosslink.h"
 #include "core/error.h"
+#include "ff/crosslink_bond.h"
 #include <math.h>
 #include <stdlib.h>
 

@@ -6,17 +6,7 @@
 #ifndef TN_FF_CROSSLINK_BOND_H
 #define TN_FF_CROSSLINK_BOND_H
 
-typedef enum { TN_GBM_CENTER = 0, TN_GBM_SURFACE = 1 } tn_gbm;
-
-typedef struct {
-    tn_gbm gbm;      /* geometric bond model */
-    double r0;       /* equilibrium CL length [A] */
-    double eps0;     /* well depth [eV] */
-    double a;        /* Morse parameter [1/A] (stiffness 2 a^2 eps0) */
-    double gamma;    /* direction parameter [-] */
-    double r_star;   /* start of the cutoff, 3.2 A */
-    double r_cut;    /* end of the cutoff (and breaking length), 4.4 A */
-} tn_cl_params;
+#include "model/cl_params.h"
 
 /* Eq. 2.34: phi(r) = eps0 e^{-a(r - r0)} [e^{-a(r - r0)} - 2] S(tau), S = 1 - tau^3 (10 - 15 tau + 6 tau^2),
  * tau = (r - r_*)/(r_c - r_*). *dphi_dr (may be NULL) gets the derivative. */

@@ -3,7 +3,7 @@
  * axis distance h, and u_s(h, x), the density on a cross-section of tube 1 at axial offset x from
  * the end of a parallel semi-infinite tube 2 (x > 0: inside its span). Computed by quadrature of
  * the smoothly cut carbon LJ potential over both tube surfaces, tabulated on uniform grids with
- * C1 cubic interpolation, and cached on disk keyed by every parameter. */
+ * C1 cubic interpolation (cached on disk by io/tpm_cache.h). */
 #ifndef TN_FF_TPM_TABLE_H
 #define TN_FF_TPM_TABLE_H
 #include "core/spline.h"
@@ -52,12 +52,11 @@ double tn_tpm_direct_u_semi(const tn_tpm_params *p, double h, double x);
 /* Computes the tables (seconds; OpenMP parallel). */
 tn_status tn_tpm_table_build(const tn_tpm_params *p, tn_tpm_table *table);
 
-/* Loads the tables from cache_dir if a file with exactly these parameters exists and passes its
- * checksum; otherwise builds them and writes the cache atomically (a corrupt or mismatched file
- * is rebuilt, never trusted). cache_dir NULL: $TUBENET_CACHE_DIR, else $HOME/.cache/tubenet, else
- * no caching. *from_cache (may be NULL) tells which happened. */
-tn_status tn_tpm_table_load_or_build(const tn_tpm_params *p, const char *cache_dir, tn_tpm_table *table,
-                                     int *from_cache, char *cache_path, size_t cache_path_size);
+/* A table from its stored parts (io/tpm_cache.c): the node values u_inf[n_h + 1] and
+ * u_semi[(n_h + 1) (n_x + 1)], the characteristic numbers {h_eq, well depth, zero gap, stiffness} and the
+ * knot values of A(h); the derived tables are rebuilt from them. */
+tn_status tn_tpm_table_assemble(const tn_tpm_params *p, const double *u_inf, const double *u_semi,
+                                const double numbers[4], const double *a_values, int n_a_values, tn_tpm_table *table);
 
 void tn_tpm_table_free(tn_tpm_table *table);
 

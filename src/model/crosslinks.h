@@ -4,7 +4,7 @@
  * (presets of Table 2.2 or user-defined). */
 #ifndef TN_MODEL_CROSSLINKS_H
 #define TN_MODEL_CROSSLINKS_H
-#include "ff/crosslink_bond.h"
+#include "model/cl_params.h"
 #include "tubenet/tubenet.h"
 
 enum { TN_CL_MAX_PARAMS = 16 };

@@ -1,4 +1,4 @@
-#include "build/bundle.h"
+#include "sample/bundle.h"
 #include "core/constants.h"
 #include "core/error.h"
 #include "core/rng.h"

@@ -4,8 +4,8 @@
  * along z). A tube is accepted only if its surface gap to every tube already placed exceeds the
  * minimum gap (3 A); overlap tests use a cell grid of the placed segments (cost ~ O(N)). Lengths are
  * constant or Weibull (Eq. 3.1) truncated to [L_min, L_max]. */
-#ifndef TN_BUILD_DISPERSED_H
-#define TN_BUILD_DISPERSED_H
+#ifndef TN_SAMPLE_DISPERSED_H
+#define TN_SAMPLE_DISPERSED_H
 #include "model/system.h"
 #include <stdint.h>
 

@@ -2,8 +2,8 @@
  * surrounding tubes, straight, parallel to z and closed through the periodic box (infinitely long),
  * with cross-links between neighbouring tubes at linear densities n0 (centre-surround, n0/6 per pair)
  * and n1 (surround-surround, n1/6 per pair). */
-#ifndef TN_BUILD_BUNDLE_H
-#define TN_BUILD_BUNDLE_H
+#ifndef TN_SAMPLE_BUNDLE_H
+#define TN_SAMPLE_BUNDLE_H
 #include "model/system.h"
 #include <stdint.h>
 

@@ -1,4 +1,4 @@
-#include "build/dispersed.h"
+#include "sample/dispersed.h"
 #include "core/vec3.h"
 #include "core/constants.h"
 #include "core/error.h"

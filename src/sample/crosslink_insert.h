@@ -3,8 +3,8 @@
  * beyond 5 positions) from the neighbour list, and acceptance when the CL length of the chosen bond
  * model is within a tolerance of the equilibrium inter-tube gap. Deterministic for a seed
  * (counter-based random numbers keyed by the attempt). */
-#ifndef TN_BUILD_CROSSLINK_INSERT_H
-#define TN_BUILD_CROSSLINK_INSERT_H
+#ifndef TN_SAMPLE_CROSSLINK_INSERT_H
+#define TN_SAMPLE_CROSSLINK_INSERT_H
 #include "model/system.h"
 #include "neigh/neigh.h"
 #include <stdint.h>

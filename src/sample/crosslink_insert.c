@@ -1,4 +1,4 @@
-#include "build/crosslink_insert.h"
+#include "sample/crosslink_insert.h"
 #include "core/constants.h"
 #include "core/error.h"
 #include "core/rng.h"
