@@ -256,39 +256,22 @@ const char *cli_cache_dir(void)
     return tn_tpm_cache_default_dir(buffer, sizeof buffer);
 }
 
-tn_status cli_forcefield_setup(cli_forcefield *c, const tn_system *sys, tn_ff_options options, int no_vdw, int quiet)
+tn_sim_config cli_sim_config(tn_ff_options ff, int no_vdw)
 {
-    memset(c, 0, sizeof *c);
-    tn_forcefield_init(&c->ff);
-    if (!no_vdw && sys->n_types > 0) {
-        const tn_tube_type *type = &sys->types[0];
-        for (int t = 1; t < sys->n_types; t++)
-            if (fabs(sys->types[t].radius - type->radius) > 1e-9)
-                return tn_error(TN_ERR_INPUT, "the tubular potential needs one tube radius; the sample has (%d,%d) and (%d,%d)",
-                                type->n1, type->n2, sys->types[t].n1, sys->types[t].n2);
-        tn_tpm_params p = tn_tpm_default_params(type->radius);
-        int from_cache = 0;
-        char path[1024];
-        double t0 = tn_wall_time();
-        TN_TRY(tn_tpm_cache_load_or_build(&p, cli_cache_dir(), &c->table, &from_cache, path, sizeof path));
-        c->have_table = 1;
-        if (!quiet && !from_cache)
-            fprintf(stderr, "tubenet: computed tubular-potential tables for (%d,%d) in %.1f s%s%s\n", type->n1, type->n2,
-                    tn_wall_time() - t0, path[0] ? ", cached in " : "", path);
-        options.tpm_table = &c->table;
-        double cutoff = tn_vdw_tpm_list_cutoff(&c->table, sys);
-        TN_TRY(tn_neigh_init(&c->neigh, cutoff, 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
-        c->have_neigh = 1;
-    }
-    return tn_forcefield_standard(&c->ff, &options);
+    tn_sim_config c = tn_sim_default_config();
+    c.ff = ff;
+    c.vdw = !no_vdw;
+    c.table_cache_dir = cli_cache_dir();
+    return c;
 }
 
-void cli_forcefield_destroy(cli_forcefield *c)
+tn_status cli_sim_init(tn_sim *sim, const tn_sim_config *config, tn_system *sys, int quiet)
 {
-    tn_forcefield_destroy(&c->ff);
-    if (c->have_table) tn_tpm_table_free(&c->table);
-    if (c->have_neigh) tn_neigh_destroy(&c->neigh);
-    memset(c, 0, sizeof *c);
+    TN_TRY(tn_sim_init(sim, config, sys));
+    if (!quiet && sim->table_computed)
+        fprintf(stderr, "tubenet: computed tubular-potential tables for (%d,%d) in %.1f s%s%s\n", sim->sys.types[0].n1,
+                sim->sys.types[0].n2, sim->table_seconds, sim->table_path[0] ? ", cached in " : "", sim->table_path);
+    return TN_OK;
 }
 
 const char *cli_cl_options_help =
@@ -350,16 +333,6 @@ void cli_png_path(const char *plot, const char *csv, char *out, size_t n)
     char *dot = strrchr(out, '.');
     if (dot && !strchr(dot, '/')) *dot = 0;
     strncat(out, ".png", n - strlen(out) - 1);
-}
-
-tn_status cli_equilibrium_gap(double radius, double *gap)
-{
-    tn_tpm_params tp = tn_tpm_default_params(radius);
-    tn_tpm_table table;
-    TN_TRY(tn_tpm_cache_load_or_build(&tp, cli_cache_dir(), &table, NULL, NULL, 0));
-    *gap = table.h_eq - 2.0 * radius;
-    tn_tpm_table_free(&table);
-    return TN_OK;
 }
 
 void cli_json_pullout_summary(cli_json *j, const tn_pullout_summary *s)

@@ -63,25 +63,15 @@ int cli_cl_option(cli_cl_options *o, const char *name, const char *value, tn_sta
 tn_status cli_cl_params(const cli_cl_options *o, tn_cl_params *p, char *name, size_t name_size);
 extern const char *cli_cl_options_help;
 
-/* The force field of a command: stretch + bend (+ tubular vdW with its tables and neighbour list
- * unless no_vdw). Tables come from the cache (computed on first use for a chirality). */
-typedef struct {
-    tn_forcefield ff;
-    tn_tpm_table table;
-    int have_table;
-    tn_neigh neigh;
-    int have_neigh;
-} cli_forcefield;
-tn_status cli_forcefield_setup(cli_forcefield *c, const tn_system *sys, tn_ff_options options, int no_vdw, int quiet);
-void cli_forcefield_destroy(cli_forcefield *c);
-
+/* The simulation context of a command (sim/context.h): the force field of `ff` (+ the tubular vdW term
+ * unless no_vdw) with the program's table cache. */
+#include "sim/context.h"
 /* The tubular-potential table cache of the program (io/tpm_cache.h): $TUBENET_CACHE_DIR, else
  * ~/.cache/tubenet; NULL: none. */
 const char *cli_cache_dir(void);
-
-/* delta_h0: the equilibrium surface gap of two parallel tubes of this radius (tubular potential tables,
- * from the cache or computed). */
-tn_status cli_equilibrium_gap(double radius, double *gap);
+tn_sim_config cli_sim_config(tn_ff_options ff, int no_vdw);
+/* tn_sim_init (taking over *sys), with a note on stderr when the tables were computed (unless quiet). */
+tn_status cli_sim_init(tn_sim *sim, const tn_sim_config *config, tn_system *sys, int quiet);
 
 /* The PNG path of a plot: `plot` if given, else `csv` with its extension replaced by .png. */
 void cli_png_path(const char *plot, const char *csv, char *out, size_t n);

@@ -200,7 +200,7 @@ int cmd_analyze(int argc, char **argv)
     if (cli_load_system(sample, &so, &sys) != TN_OK) return cli_fail("analyze");
     tn_status st = TN_OK;
     if (gap <= 0 && sys.n_types > 0) {
-        st = cli_equilibrium_gap(sys.types[0].radius, &gap);
+        st = tn_sim_equilibrium_gap(sys.types[0].radius, cli_cache_dir(), &gap);
     }
     tn_structure_options o;
     tn_structure_default_options(&o, gap);

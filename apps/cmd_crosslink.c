@@ -75,7 +75,7 @@ int cmd_crosslink(int argc, char **argv)
     if (cli_load_system(sample, &sample_opts, &sys) != TN_OK) return cli_fail("crosslink");
     tn_status st = TN_OK;
     if (gap <= 0 && sys.n_types > 0) { /* the equilibrium gap of the tubular potential */
-        st = cli_equilibrium_gap(sys.types[0].radius, &gap);
+        st = tn_sim_equilibrium_gap(sys.types[0].radius, cli_cache_dir(), &gap);
     }
     int param = -1;
     if (st == TN_OK) st = tn_crosslinks_add_params(&sys.crosslinks, pname, &p, &param);

@@ -346,13 +346,16 @@ int cmd_deform(int argc, char **argv)
         sys = loaded;
     }
     if (!have_dt) mp.dt = tn_md_recommended_dt(&sys);
-    if (sys.n_types > 0 && cli_equilibrium_gap(sys.types[0].radius, &o.structure_gap) != TN_OK) {
-        tn_system_destroy(&sys);
-        return cli_fail("deform");
+    tn_tpm_table tables = {0}; /* loaded once: the <N_B> gap here, the vdW term of the run */
+    if (sys.n_types > 0) {
+        if (tn_sim_tables(sys.types[0].radius, cli_cache_dir(), &tables, NULL) != TN_OK) {
+            tn_system_destroy(&sys);
+            return cli_fail("deform");
+        }
+        o.structure_gap = tables.h_eq - 2.0 * sys.types[0].radius;
     }
-    cli_forcefield cf;
-    memset(&cf, 0, sizeof cf);
-    tn_md md;
+    tn_sim sim;
+    memset(&sim, 0, sizeof sim);
     tn_deform_curve curve = {0};
     FILE *dump = NULL;
     /* resume: the stored system and loop state (the setup is redone from SAMPLE) */
@@ -376,8 +379,10 @@ int cmd_deform(int argc, char **argv)
             tn_error(TN_ERR_CORRUPT, "%s: %s", checkpoint, msg);
         }
     }
-    if (st == TN_OK) st = cli_forcefield_setup(&cf, &sys, ffo, no_vdw, quiet);
-    if (st == TN_OK) st = tn_md_init(&md, &mp, &cf.ff, cf.have_neigh ? &cf.neigh : NULL);
+    tn_sim_config config = cli_sim_config(ffo, no_vdw);
+    config.md = mp;
+    if (sys.n_types > 0) config.tables = &tables;
+    if (st == TN_OK) st = cli_sim_init(&sim, &config, &sys, quiet);
     if (st == TN_OK && dump_path && resumed) st = tn_log_truncate_after(dump_path, TN_LOG_LAMMPS_DUMP, ck_sys.step);
     if (st == TN_OK && dump_path && !(dump = fopen(dump_path, resumed ? "a" : "w")))
         st = tn_error(TN_ERR_IO, "%s: cannot open the dump for writing", dump_path);
@@ -386,7 +391,7 @@ int cmd_deform(int argc, char **argv)
                       .status = TN_OK};
     if (st == TN_OK && !quiet)
         fprintf(stderr, "tubenet deform: %s along %c, %d nodes, %ld segments cut, strain rate %g /ns, T = %g K, dt = %g fs\n",
-                compression ? "compression" : "tension", 'x' + o.axis, sys.n_nodes, cut, o.strain_rate * 1e3,
+                compression ? "compression" : "tension", 'x' + o.axis, sim.sys.n_nodes, cut, o.strain_rate * 1e3,
                 mp.target_temperature, mp.dt * 1e3);
     deform_checkpoint_ctx cctx = {.path = checkpoint, .seed = 0};
     tn_deform_hooks hooks = {.progress = on_point, .progress_ctx = &ctx, .checkpoint = checkpoint ? write_checkpoint : NULL,
@@ -395,11 +400,11 @@ int cmd_deform(int argc, char **argv)
                              .resume = resumed && st == TN_OK ? &ck_state : NULL};
     if (hooks.resume) ctx.count = ck_state.point;
     double connected = NAN;
-    if (st == TN_OK) st = tn_deform_clip_connected(&sys, &o, &connected);
-    if (st == TN_OK && sys.crosslinks.n > 0 && !(connected > 0))
+    if (st == TN_OK) st = tn_deform_clip_connected(&sim.sys, &o, &connected);
+    if (st == TN_OK && sim.sys.crosslinks.n > 0 && !(connected > 0))
         fprintf(stderr, "tubenet deform: warning: no path of tubes and intact CLs joins the two clip layers: only vdW "
                         "friction can carry the load (`tubenet analyze` shows the CL network)\n");
-    if (st == TN_OK) st = tn_deform_run_ex(&sys, &md, &o, &curve, &hooks);
+    if (st == TN_OK) st = tn_deform_run_ex(&sim.sys, &sim.md, &o, &curve, &hooks);
     if (have_ck) tn_system_destroy(&ck_sys);
     free(ck_meta.extra_out);
     if (!quiet) fputc('\n', stderr);
@@ -416,7 +421,7 @@ int cmd_deform(int argc, char **argv)
         tn_deform_csv(f, &curve);
         st = tn_atomic_commit(&curve_file);
     }
-    if (st == TN_OK && out) st = tn_sample_write(out, &sys);
+    if (st == TN_OK && out) st = tn_sample_write(out, &sim.sys);
     char png[1024] = "", prefix[1024];
     if (st == TN_OK) {
         cli_png_path(NULL, csv, png, sizeof png);
@@ -443,7 +448,7 @@ int cmd_deform(int argc, char **argv)
             fprintf(stderr, "tubenet deform: warning: no plot: %s\n", tn_last_error());
     }
     deform_maps dm = {.poisson_mean = NAN};
-    if (st == TN_OK) st = write_maps(prefix, &sys, &curve, &o, &ctx.fields, &dm);
+    if (st == TN_OK) st = write_maps(prefix, &sim.sys, &curve, &o, &ctx.fields, &dm);
     if (st == TN_OK) {
         double wall = tn_wall_time() - ctx.start;
         if (json) {
@@ -492,7 +497,8 @@ int cmd_deform(int argc, char **argv)
     if (dump) fclose(dump);
     segment_fields_free(&ctx.fields);
     tn_deform_curve_destroy(&curve);
-    cli_forcefield_destroy(&cf);
-    tn_system_destroy(&sys);
+    tn_sim_destroy(&sim);
+    tn_system_destroy(&sys); /* when the run did not start (else it is the context's, and empty here) */
+    tn_tpm_table_free(&tables);
     return st == TN_OK ? 0 : cli_fail("deform");
 }

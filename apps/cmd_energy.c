@@ -70,17 +70,17 @@ int cmd_energy(int argc, char **argv)
 
     tn_system sys;
     if (cli_load_system(sample_path, &sample_opts, &sys) != TN_OK) return cli_fail("energy");
-    cli_forcefield cf;
-    tn_ff_request request = {.energy = 1, .virial = 1, .node_energy = 1};
+    tn_sim sim;
+    tn_sim_config config = cli_sim_config(ff_opts, no_vdw);
+    if (cli_sim_init(&sim, &config, &sys, json) != TN_OK) return cli_fail("energy");
+    sim.md.request = (tn_ff_request){.energy = 1, .virial = 1, .node_energy = 1};
     int rc = 0;
-    tn_forcefield *ffp = &cf.ff;
-    if (cli_forcefield_setup(&cf, &sys, ff_opts, no_vdw, json) != TN_OK ||
-        (cf.have_neigh && tn_neigh_build(&cf.neigh, &sys) != TN_OK) ||
-        tn_forcefield_compute(ffp, &sys, cf.have_neigh ? &cf.neigh : NULL, &request) != TN_OK ||
-        tn_system_check_finite(&sys, sample_path) != TN_OK || (forces_path && write_forces(forces_path, &sys) != TN_OK)) {
+    if (tn_md_compute_forces(&sim.md, &sim.sys) != TN_OK || tn_system_check_finite(&sim.sys, sample_path) != TN_OK ||
+        (forces_path && write_forces(forces_path, &sim.sys) != TN_OK)) {
         rc = cli_fail("energy");
     } else {
-        tn_forcefield ff = cf.ff;
+        const tn_system sys = sim.sys;
+        const tn_forcefield ff = sim.ff;
         int buckled = 0;
         for (int i = 0; i < sys.n_nodes; i++) buckled += sys.buckled[i];
         char missing[128] = "[";
@@ -118,7 +118,6 @@ int cmd_energy(int argc, char **argv)
             if (forces_path) printf("forces      written to %s\n", forces_path);
         }
     }
-    cli_forcefield_destroy(&cf);
-    tn_system_destroy(&sys);
+    tn_sim_destroy(&sim);
     return rc;
 }

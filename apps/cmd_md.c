@@ -7,9 +7,9 @@
 #include "io/lammps.h"
 #include "io/resume.h"
 #include "io/sample.h"
-#include "io/thermo.h"
+#include "sim/context.h"
+#include "sim/observers.h"
 #include "ff/vdw_tpm.h"
-#include "md/md.h"
 #include <errno.h>
 #include <math.h>
 #include <stdlib.h>
@@ -206,28 +206,88 @@ static int parse(int argc, char **argv, md_options *o)
     return 0;
 }
 
-/* A log write that failed (disk full, I/O error) stops the run at once with the file and the reason;
- * flush: also push the buffered rows to the file (at checkpoints, so that log and checkpoint agree). */
-static tn_status check_log(FILE *f, const char *path, int flush)
+static void print_progress(void *ctx, const tn_progress_info *p)
 {
-    if ((flush && fflush(f) != 0) || ferror(f)) /* errno: of the failed flush or of the write that failed */
-        return tn_error(TN_ERR_IO, "%s: write failed: %s (the run stops; resume from the last checkpoint)", path,
-                        errno ? strerror(errno) : "I/O error");
-    return TN_OK;
+    char eta[32];
+    tn_format_duration(p->eta_s, eta, sizeof eta);
+    fprintf(stderr, "\rstep %ld/%ld  t = %.4g ps  %.3g ns/day  %.3g node-steps/s  ETA %s  E_tot = %.8g eV   ", p->step,
+            p->last_step, p->time, p->ns_per_day, p->node_steps_per_s, eta, p->total_energy);
 }
 
-static void format_duration(double seconds, char *out, size_t n)
+/* The starting state: the SAMPLE, or the checkpoint of an earlier run (its logs cut back to it). */
+static tn_status load_start(md_options *o, tn_system *sys, tn_checkpoint_meta *meta, int *resumed)
 {
-    if (!isfinite(seconds) || seconds < 0) seconds = 0;
-    long s = (long)(seconds + 0.5);
-    snprintf(out, n, "%02ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
+    struct stat st_buf;
+    *resumed = o->resume && stat(o->checkpoint, &st_buf) == 0;
+    if (o->have_run) { /* the last step from the SAMPLE's own step (also when resuming from a checkpoint) */
+        TN_TRY(cli_load_system(o->sample, &o->sample_opts, sys));
+        o->steps = sys->step + o->run;
+        tn_system_destroy(sys);
+    }
+    if (!*resumed) {
+        TN_TRY(cli_load_system(o->sample, &o->sample_opts, sys));
+        if (o->have_init_temp) tn_velocities_init(sys, o->init_temp, o->seed);
+        return TN_OK;
+    }
+    TN_TRY(tn_checkpoint_read(o->checkpoint, sys, meta));
+    free(meta->extra_out), meta->extra_out = NULL; /* md keeps no state of its own */
+    if (meta->seed != o->seed && !o->quiet)
+        fprintf(stderr, "tubenet md: note: checkpoint seed %lu differs from --seed %lu; using the checkpoint's\n",
+                (unsigned long)meta->seed, o->seed);
+    if (!o->quiet) fprintf(stderr, "tubenet md: resuming from %s at step %ld\n", o->checkpoint, sys->step);
+    tn_status st = TN_OK;
+    if (o->thermo) st = tn_log_truncate_after(o->thermo, TN_LOG_CSV, sys->step);
+    if (st == TN_OK && o->dump) st = tn_log_truncate_after(o->dump, TN_LOG_LAMMPS_DUMP, sys->step);
+    if (st != TN_OK) tn_system_destroy(sys);
+    return st;
 }
 
-static FILE *open_log(const char *path, int append, const char *what)
+static void report(const md_options *o, const tn_sim *sim, const tn_run *run, double wall)
 {
-    FILE *f = fopen(path, append ? "a" : "w");
-    if (!f) tn_error(TN_ERR_IO, "%s: cannot open %s for writing", path, what);
-    return f;
+    const tn_system *sys = &sim->sys;
+    const tn_thermo_row *row = &run->row;
+    long steps_done = sys->step - run->first_step;
+    double node_steps = (double)steps_done * sys->n_nodes / (wall > 0 ? wall : 1e-9);
+    double ns_per_day = (double)steps_done * sim->md.params.dt * 1e-3 / (wall > 0 ? wall : 1e-9) * 86400.0;
+    if (!o->json) {
+        printf("steps %ld (to step %ld, t = %.6g ps) in %.3f s: %.4g node-steps/s, %.4g ns/day\n", steps_done, sys->step,
+               sys->time, wall, node_steps, ns_per_day);
+        printf("final: stretch %.9g eV, bend %.9g eV, kinetic %.9g eV, total %.9g eV (start %.9g eV), T = %.4g K, "
+               "%d buckled nodes\n",
+               row->energy[TN_TERM_STRETCH], row->energy[TN_TERM_BEND], row->kinetic, row->total, run->initial_total,
+               row->temperature, row->buckled_nodes);
+        return;
+    }
+    cli_json j;
+    cli_json_begin(&j);
+    cli_json_integer(&j, "steps", steps_done);
+    cli_json_integer(&j, "final_step", sys->step);
+    cli_json_number(&j, "time_ps", sys->time);
+    cli_json_number(&j, "wall_s", wall);
+    cli_json_number(&j, "node_steps_per_s", node_steps);
+    cli_json_number(&j, "ns_per_day", ns_per_day);
+    cli_json_integer(&j, "threads", tn_num_threads());
+    cli_json_integer(&j, "nodes", sys->n_nodes);
+    cli_json_number(&j, "stretch_eV", row->energy[TN_TERM_STRETCH]);
+    cli_json_number(&j, "bend_eV", row->energy[TN_TERM_BEND]);
+    cli_json_number(&j, "vdw_eV", row->energy[TN_TERM_VDW]);
+    cli_json_number(&j, "crosslink_eV", row->energy[TN_TERM_CROSSLINK]);
+    cli_json_number(&j, "potential_eV", row->potential);
+    cli_json_number(&j, "kinetic_eV", row->kinetic);
+    cli_json_number(&j, "total_eV", row->total);
+    cli_json_number(&j, "initial_total_eV", run->initial_total);
+    cli_json_number(&j, "temperature_K", row->temperature);
+    cli_json_integer(&j, "buckled_nodes", row->buckled_nodes);
+    cli_json_integer(&j, "crosslinks", row->crosslinks);
+    cli_json_integer(&j, "broken_crosslinks", row->broken_crosslinks);
+    for (int t = 0; t < sim->ff.n_terms; t++)
+        if (sim->ff.terms[t]->kind == TN_TERM_VDW) { /* chain visits of the whole run (segment-chain mode) */
+            tn_vdw_chain_stats cs = tn_vdw_tpm_chain_stats_total(sim->ff.terms[t]);
+            cli_json_integer(&j, "vdw_chain_visits", cs.chain_visits);
+            cli_json_number(&j, "vdw_chain_blended_fraction", cs.chain_visits ? (double)cs.chain_blended / cs.chain_visits : 0.0);
+            cli_json_number(&j, "vdw_chain_pairwise_fraction", cs.chain_visits ? (double)cs.chain_fallback / cs.chain_visits : 0.0);
+        }
+    cli_json_end(&j);
 }
 
 int cmd_md(int argc, char **argv)
@@ -235,174 +295,52 @@ int cmd_md(int argc, char **argv)
     md_options o;
     int rc = parse(argc, argv, &o);
     if (rc) return rc;
-
     tn_system sys;
     tn_checkpoint_meta meta = {.seed = o.seed, .forces_valid = 0};
-    struct stat st_buf;
-    int resumed = o.resume && stat(o.checkpoint, &st_buf) == 0;
-    if (o.have_run) { /* the last step from the SAMPLE's own step (also when resuming from a checkpoint) */
-        if (cli_load_system(o.sample, &o.sample_opts, &sys) != TN_OK) return cli_fail("md");
-        o.steps = sys.step + o.run;
-        tn_system_destroy(&sys);
-    }
-    if (resumed) {
-        if (tn_checkpoint_read(o.checkpoint, &sys, &meta) != TN_OK) return cli_fail("md");
-        free(meta.extra_out), meta.extra_out = NULL; /* md keeps no state of its own */
-        if (meta.seed != o.seed && !o.quiet)
-            fprintf(stderr, "tubenet md: note: checkpoint seed %lu differs from --seed %lu; using the checkpoint's\n",
-                    (unsigned long)meta.seed, o.seed);
-        if (!o.quiet) fprintf(stderr, "tubenet md: resuming from %s at step %ld\n", o.checkpoint, sys.step);
-        if ((o.thermo && tn_log_truncate_after(o.thermo, TN_LOG_CSV, sys.step) != TN_OK) ||
-            (o.dump && tn_log_truncate_after(o.dump, TN_LOG_LAMMPS_DUMP, sys.step) != TN_OK)) {
-            tn_system_destroy(&sys);
-            return cli_fail("md");
-        }
-    } else {
-        if (cli_load_system(o.sample, &o.sample_opts, &sys) != TN_OK) return cli_fail("md");
-        if (o.have_init_temp) tn_velocities_init(&sys, o.init_temp, o.seed);
-    }
+    int resumed;
+    if (load_start(&o, &sys, &meta, &resumed) != TN_OK) return cli_fail("md");
+    tn_sim sim;
+    tn_sim_config config = cli_sim_config(o.ff, o.no_vdw);
+    config.md = o.md;
+    if (!o.have_dt) config.md.dt = 0.0; /* the recommended step of the sample */
+    if (cli_sim_init(&sim, &config, &sys, o.quiet) != TN_OK) return cli_fail("md");
+    sim.md.forces_valid = resumed && meta.forces_valid; /* the checkpoint's forces: a bit-identical continuation */
 
-    if (!o.have_dt) o.md.dt = tn_md_recommended_dt(&sys);
-    cli_forcefield cf;
-    tn_md md;
-    FILE *thermo = NULL, *dump = NULL;
-    tn_status st = cli_forcefield_setup(&cf, &sys, o.ff, o.no_vdw, o.quiet);
-    tn_forcefield *ffp = &cf.ff;
-    if (st == TN_OK) st = tn_md_init(&md, &o.md, ffp, cf.have_neigh ? &cf.neigh : NULL);
-    if (st == TN_OK && o.thermo && !(thermo = open_log(o.thermo, resumed, "the thermo log"))) st = TN_ERR_IO;
-    if (st == TN_OK && o.dump && !(dump = open_log(o.dump, resumed, "the dump"))) st = TN_ERR_IO;
-    if (st != TN_OK) goto done;
-    if (thermo && !resumed) tn_thermo_csv_header(thermo);
-
-    /* Energies of the starting state. With a valid checkpoint the stored forces are used as they are
-     * (bit-identical continuation); energies are then recomputed into a scratch copy of the forces. */
-    md.request = (tn_ff_request){.energy = 1, .virial = 1, .node_energy = dump != NULL};
-    if (resumed && meta.forces_valid) {
-        size_t bytes = (size_t)sys.n_nodes * sizeof *sys.force;
-        double (*saved)[3] = malloc(bytes ? bytes : 1);
-        if (!saved) { st = tn_error(TN_ERR_NOMEM, "force copy"); goto done; }
-        memcpy(saved, sys.force, bytes);
-        st = tn_md_compute_forces(&md, &sys);
-        memcpy(sys.force, saved, bytes);
-        free(saved);
-    } else {
-        st = tn_md_compute_forces(&md, &sys);
+    tn_thermo_log thermo;
+    tn_dump_log dump;
+    tn_checkpointer checkpoint;
+    tn_progress progress;
+    tn_observer final = {.at_end = 1, .needs = {.energy = 1, .virial = 1}}; /* the energies of the report */
+    tn_observer *obs[5];
+    int n_obs = 0;
+    memset(&thermo, 0, sizeof thermo), memset(&dump, 0, sizeof dump);
+    tn_status st = TN_OK;
+    if (o.thermo && (st = tn_thermo_log_open(&thermo, o.thermo, o.thermo_every, resumed)) == TN_OK) obs[n_obs++] = &thermo.base;
+    if (st == TN_OK && o.dump && (st = tn_dump_log_open(&dump, o.dump, o.dump_every, resumed)) == TN_OK) obs[n_obs++] = &dump.base;
+    if (st == TN_OK && o.checkpoint) {
+        tn_checkpointer_init(&checkpoint, o.checkpoint, o.checkpoint_every, &meta);
+        if (thermo.log.file) tn_checkpointer_add_log(&checkpoint, &thermo.log);
+        if (dump.log.file) tn_checkpointer_add_log(&checkpoint, &dump.log);
+        obs[n_obs++] = &checkpoint.base;
     }
-    if (st != TN_OK) goto done;
-    tn_thermo_row row;
-    tn_thermo_collect(&sys, ffp, &row);
-    double initial_total = row.total;
-    if (!resumed) {
-        if (thermo) tn_thermo_csv_row(thermo, &row);
-        if (dump) st = tn_lammps_dump_frame(dump, &sys);
-        if (st != TN_OK) goto done;
+    if (!o.quiet) {
+        tn_progress_init(&progress, 2.0, print_progress, NULL);
+        obs[n_obs++] = &progress.base;
     }
-
-    const long first_step = sys.step;
-    const double wall_start = tn_wall_time();
-    double last_progress = wall_start;
-    if (!o.quiet)
-        fprintf(stderr, "tubenet md: %d nodes, %d tubes, dt = %g fs, %s, steps %ld -> %ld, %d thread(s)\n", sys.n_nodes,
-                sys.n_tubes, o.md.dt * 1e3, o.md.thermostat ? "Berendsen thermostat" : "NVE", first_step, o.steps,
-                tn_num_threads());
-    while (sys.step < o.steps) {
-        long next = sys.step + 1;
-        int progress_now = !o.quiet && (tn_wall_time() - last_progress > 2.0 || next == o.steps);
-        int thermo_now = thermo && next % o.thermo_every == 0;
-        int log_now = thermo_now || progress_now || next == o.steps;
-        int dump_now = dump && next % o.dump_every == 0;
-        md.request = (tn_ff_request){.energy = log_now || dump_now, .virial = log_now, .node_energy = dump_now};
-        if ((st = tn_md_step(&md, &sys)) != TN_OK) break;
-        if (log_now) {
-            tn_thermo_collect(&sys, ffp, &row);
-            if (thermo_now) {
-                tn_thermo_csv_row(thermo, &row);
-                if ((st = check_log(thermo, o.thermo, 0)) != TN_OK) break;
-            }
-            if (!isfinite(row.total)) {
-                const char *term = "kinetic";
-                for (int k = 0; k < TN_TERM_KIND_COUNT; k++)
-                    if (!isfinite(row.energy[k])) term = tn_term_kind_name((tn_term_kind)k);
-                st = tn_error(TN_ERR_NUMERIC, "the total energy is not finite at step %ld (the %s energy): the dynamics blew up",
-                              sys.step, term);
-                break;
-            }
-        }
-        if (dump_now && (tn_lammps_dump_frame(dump, &sys) != TN_OK || (st = check_log(dump, o.dump, 0)) != TN_OK)) {
-            if (st == TN_OK) st = check_log(dump, o.dump, 1);
-            if (st == TN_OK) st = tn_error(TN_ERR_IO, "%s: %s", o.dump, tn_last_error());
-            break;
-        }
-        if (o.checkpoint && (sys.step % o.checkpoint_every == 0 || sys.step == o.steps)) {
-            if (thermo && (st = check_log(thermo, o.thermo, 1)) != TN_OK) break;
-            if (dump && (st = check_log(dump, o.dump, 1)) != TN_OK) break;
-            meta.forces_valid = 1;
-            if ((st = tn_checkpoint_write(o.checkpoint, &sys, &meta)) != TN_OK) break;
-        }
-        if (progress_now) {
-            double now = tn_wall_time();
-            last_progress = now;
-            double done_steps = (double)(sys.step - first_step), elapsed = now - wall_start;
-            double rate = done_steps / (elapsed > 0 ? elapsed : 1e-9);
-            char eta[32];
-            format_duration((o.steps - sys.step) / (rate > 0 ? rate : 1e-9), eta, sizeof eta);
-            fprintf(stderr, "\rstep %ld/%ld  t = %.4g ps  %.3g ns/day  %.3g node-steps/s  ETA %s  E_tot = %.8g eV   ",
-                    sys.step, o.steps, sys.time, rate * o.md.dt * 1e-3 * 86400.0, rate * sys.n_nodes, eta, row.total);
-        }
-    }
+    obs[n_obs++] = &final;
+    if (st == TN_OK && !o.quiet)
+        fprintf(stderr, "tubenet md: %d nodes, %d tubes, dt = %g fs, %s, steps %ld -> %ld, %d thread(s)\n", sim.sys.n_nodes,
+                sim.sys.n_tubes, sim.md.params.dt * 1e3, o.md.thermostat ? "Berendsen thermostat" : "NVE", sim.sys.step,
+                o.steps, tn_num_threads());
+    tn_run run = {.wall_start = tn_wall_time()};
+    tn_run_options ro = {.last_step = o.steps, .start_energies = 1};
+    if (st == TN_OK) st = tn_run_steps(&sim.md, &sim.sys, &ro, obs, n_obs, &run);
     if (!o.quiet) fputc('\n', stderr);
-    if (st != TN_OK) goto done;
-    double wall = tn_wall_time() - wall_start;
-    if (sys.step == first_step) tn_thermo_collect(&sys, ffp, &row);
-    if (o.out && (st = tn_sample_write(o.out, &sys)) != TN_OK) goto done;
-    long steps_done = sys.step - first_step;
-    double node_steps = (double)steps_done * sys.n_nodes / (wall > 0 ? wall : 1e-9);
-    double ns_per_day = (double)steps_done * o.md.dt * 1e-3 / (wall > 0 ? wall : 1e-9) * 86400.0;
-    if (o.json) {
-        cli_json j;
-        cli_json_begin(&j);
-        cli_json_integer(&j, "steps", steps_done);
-        cli_json_integer(&j, "final_step", sys.step);
-        cli_json_number(&j, "time_ps", sys.time);
-        cli_json_number(&j, "wall_s", wall);
-        cli_json_number(&j, "node_steps_per_s", node_steps);
-        cli_json_number(&j, "ns_per_day", ns_per_day);
-        cli_json_integer(&j, "threads", tn_num_threads());
-        cli_json_integer(&j, "nodes", sys.n_nodes);
-        cli_json_number(&j, "stretch_eV", row.energy[TN_TERM_STRETCH]);
-        cli_json_number(&j, "bend_eV", row.energy[TN_TERM_BEND]);
-        cli_json_number(&j, "vdw_eV", row.energy[TN_TERM_VDW]);
-        cli_json_number(&j, "crosslink_eV", row.energy[TN_TERM_CROSSLINK]);
-        cli_json_number(&j, "potential_eV", row.potential);
-        cli_json_number(&j, "kinetic_eV", row.kinetic);
-        cli_json_number(&j, "total_eV", row.total);
-        cli_json_number(&j, "initial_total_eV", initial_total);
-        cli_json_number(&j, "temperature_K", row.temperature);
-        cli_json_integer(&j, "buckled_nodes", row.buckled_nodes);
-        cli_json_integer(&j, "crosslinks", row.crosslinks);
-        cli_json_integer(&j, "broken_crosslinks", row.broken_crosslinks);
-        for (int t = 0; t < ffp->n_terms; t++)
-            if (ffp->terms[t]->kind == TN_TERM_VDW) { /* chain visits of the whole run (segment-chain mode) */
-                tn_vdw_chain_stats cs = tn_vdw_tpm_chain_stats_total(ffp->terms[t]);
-                cli_json_integer(&j, "vdw_chain_visits", cs.chain_visits);
-                cli_json_number(&j, "vdw_chain_blended_fraction", cs.chain_visits ? (double)cs.chain_blended / cs.chain_visits : 0.0);
-                cli_json_number(&j, "vdw_chain_pairwise_fraction", cs.chain_visits ? (double)cs.chain_fallback / cs.chain_visits : 0.0);
-            }
-        cli_json_end(&j);
-    } else {
-        printf("steps %ld (to step %ld, t = %.6g ps) in %.3f s: %.4g node-steps/s, %.4g ns/day\n", steps_done, sys.step,
-               sys.time, wall, node_steps, ns_per_day);
-        printf("final: stretch %.9g eV, bend %.9g eV, kinetic %.9g eV, total %.9g eV (start %.9g eV), T = %.4g K, "
-               "%d buckled nodes\n",
-               row.energy[TN_TERM_STRETCH], row.energy[TN_TERM_BEND], row.kinetic, row.total, initial_total,
-               row.temperature, row.buckled_nodes);
-    }
-done:
-    if (thermo && st == TN_OK) st = check_log(thermo, o.thermo, 1);
-    if (dump && st == TN_OK) st = check_log(dump, o.dump, 1);
-    if (thermo && fclose(thermo) != 0 && st == TN_OK) st = tn_error(TN_ERR_IO, "%s: write failed: %s", o.thermo, strerror(errno));
-    if (dump && fclose(dump) != 0 && st == TN_OK) st = tn_error(TN_ERR_IO, "%s: write failed: %s", o.dump, strerror(errno));
-    cli_forcefield_destroy(&cf);
-    tn_system_destroy(&sys);
+    const double wall = tn_wall_time() - run.wall_start; /* the steps, not the setup */
+    if (st == TN_OK && o.out) st = tn_sample_write(o.out, &sim.sys);
+    st = tn_log_file_close(&thermo.log, st);
+    st = tn_log_file_close(&dump.log, st);
+    if (st == TN_OK) report(&o, &sim, &run, wall);
+    tn_sim_destroy(&sim);
     return st == TN_OK ? 0 : cli_fail("md");
 }

@@ -165,24 +165,26 @@ int cmd_pullout(int argc, char **argv)
     /* delta_h0: the equilibrium gap of two parallel tubes without CLs (tubular potential). */
     tn_tube_type type;
     if (tn_tube_type_init(&type, b.n1, b.n2) != TN_OK) return cli_fail("pullout");
-    double gap0;
-    if (cli_equilibrium_gap(type.radius, &gap0) != TN_OK) return cli_fail("pullout");
+    tn_tpm_table tables; /* loaded once: delta_h0 here, the vdW term of the run */
+    if (tn_sim_tables(type.radius, cli_cache_dir(), &tables, NULL) != TN_OK) return cli_fail("pullout");
+    const double gap0 = tables.h_eq - 2.0 * type.radius;
     b.gap = gap0;
 
     tn_system sys;
     tn_box empty = {0};
     tn_system_init(&sys, &empty);
     tn_bundle_report rep;
-    cli_forcefield cf;
-    memset(&cf, 0, sizeof cf);
+    tn_sim sim;
+    memset(&sim, 0, sizeof sim);
     tn_pullout_curve curve = {0};
     FILE *dump = NULL;
-    tn_md md;
     tn_status st = tn_bundle_build(&sys, &b, &rep);
     if (st == TN_OK && sample_out) st = tn_sample_write(sample_out, &sys);
-    if (st == TN_OK) st = cli_forcefield_setup(&cf, &sys, ffo, 0, quiet);
-    if (st == TN_OK && !have_dt) mp.dt = tn_md_recommended_dt(&sys);
-    if (st == TN_OK) st = tn_md_init(&md, &mp, &cf.ff, &cf.neigh);
+    tn_sim_config config = cli_sim_config(ffo, 0);
+    config.md = mp;
+    if (!have_dt) config.md.dt = 0.0;
+    config.tables = &tables;
+    if (st == TN_OK) st = cli_sim_init(&sim, &config, &sys, quiet);
     if (st == TN_OK && dump_path && !(dump = fopen(dump_path, "w")))
         st = tn_error(TN_ERR_IO, "%s: cannot open the dump for writing", dump_path);
     if (st != TN_OK) goto done;
@@ -192,15 +194,15 @@ int cmd_pullout(int argc, char **argv)
                 "%ld surround (eps_S %.4g / %.4g eV, %s), dt = %.3g fs, T = %g K\n",
                 b.n1, b.n2, b.length / 10, rep.segments_per_tube, rep.segment_length,
                 b.distribution == TN_CL_REGULAR ? "regular" : "random", rep.crosslinks_centre, rep.crosslinks_surround,
-                rep.eps_centre, rep.eps_surround, cl_name, mp.dt * 1e3, mp.target_temperature);
+                rep.eps_centre, rep.eps_surround, cl_name, sim.md.params.dt * 1e3, mp.target_temperature);
     progress_ctx pc = {.dump = dump,
                        .dump_stride = (long)fmax(1.0, round(dump_dz / po.sample_dz)),
                        .quiet = quiet,
                        .start = tn_wall_time(),
                        .distance = po.distance,
                        .status = TN_OK};
-    if (dump) st = tn_lammps_dump_frame(dump, &sys);
-    if (st == TN_OK) st = tn_pullout_run(&sys, &md, &po, &curve, on_point, &pc);
+    if (dump) st = tn_lammps_dump_frame(dump, &sim.sys);
+    if (st == TN_OK) st = tn_pullout_run(&sim.sys, &sim.md, &po, &curve, on_point, &pc);
     if (!quiet) fputc('\n', stderr);
     if (st == TN_OK) st = pc.status;
     if (st != TN_OK) goto done;
@@ -214,7 +216,7 @@ int cmd_pullout(int argc, char **argv)
     }
     tn_pullout_csv(f, &curve);
     if ((st = tn_atomic_commit(&out)) != TN_OK) goto done;
-    if (final_out && (st = tn_sample_write(final_out, &sys)) != TN_OK) goto done;
+    if (final_out && (st = tn_sample_write(final_out, &sim.sys)) != TN_OK) goto done;
     tn_pullout_summary sum;
     if ((st = tn_pullout_analyze(&curve, gap0, fit_range, secant, &sum)) != TN_OK) goto done;
     char png[1024] = "";
@@ -257,7 +259,8 @@ int cmd_pullout(int argc, char **argv)
 done:
     if (dump && fclose(dump) != 0 && st == TN_OK) st = tn_error(TN_ERR_IO, "%s: write failed", dump_path);
     tn_pullout_curve_destroy(&curve);
-    cli_forcefield_destroy(&cf);
-    tn_system_destroy(&sys);
+    tn_sim_destroy(&sim);
+    tn_system_destroy(&sys); /* a failed build (else it is the context's, and empty here) */
+    tn_tpm_table_free(&tables); /* not taken over when the context was not set up */
     return st == TN_OK ? 0 : cli_fail("pullout");
 }

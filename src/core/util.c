@@ -1,5 +1,7 @@
 #include "core/util.h"
 #include "core/error.h"
+#include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <time.h>
 #ifdef _OPENMP
@@ -84,4 +86,12 @@ int tn_num_threads(void)
 #else
     return 1;
 #endif
+}
+
+void tn_format_duration(double seconds, char *out, size_t size)
+{
+    if (!isfinite(seconds) || seconds < 0) seconds = 0;
+    if (seconds > 1e9) seconds = 1e9;
+    long s = (long)(seconds + 0.5);
+    snprintf(out, size, "%02ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
 }

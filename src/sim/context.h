@@ -1,0 +1,63 @@
+/* The simulation context: one system with everything that acts on it, built once from a plain config.
+ * It owns the system, the force field (the tubular-potential tables with their derived constants, taken
+ * from the table cache; the CL parameters travel with the system), the segment neighbour list (cutoff
+ * and skin derived here, in one place) and the integrator. Commands, recipes and experiments set one
+ * up, run it (sim/run.h) and read the results from it.
+ *
+ * Domains: the system keeps owned nodes 0 .. n_nodes-1 and ghosts after them, bonded partners are found
+ * through local prev/next indices only and CLs name their segments by global id (model/system.h), so a
+ * spatial domain of an MPI run is one context over its owned nodes and their ghosts; the run driver is
+ * where the halo exchange goes, before each force call. */
+#ifndef TN_SIM_CONTEXT_H
+#define TN_SIM_CONTEXT_H
+#include "ff/standard.h"
+#include "ff/tpm_table.h"
+#include "md/md.h"
+#include "neigh/neigh.h"
+
+typedef struct {
+    tn_ff_options ff;             /* stretching, bending (buckling), vdW assembly, pistons */
+    int vdw;                      /* 1: the tubular vdW term (0: bonded terms and CLs only) */
+    const char *table_cache_dir;  /* tubular-potential table cache (io/tpm_cache.h); NULL: not cached */
+    tn_tpm_table *tables;         /* tables already loaded (tn_sim_tables), taken over by the context and left
+                                   * empty; NULL: loaded from the cache */
+    double neigh_skin;            /* Verlet skin of the segment list [A] */
+    tn_md_params md;              /* dt <= 0: tn_md_recommended_dt of the system */
+} tn_sim_config;
+
+/* The standard force field with vdW, skin 2 A, NVE with the recommended time step; no table cache. */
+tn_sim_config tn_sim_default_config(void);
+
+typedef struct {
+    tn_system sys;
+    tn_sim_config config;
+    tn_forcefield ff;
+    tn_tpm_table table;
+    int have_table;
+    tn_neigh neigh;
+    int have_neigh;
+    tn_md md;
+    /* where the tables came from: computed (in table_seconds, written to table_path when cached) or read */
+    int table_computed;
+    double table_seconds;
+    char table_path[1024];
+} tn_sim;
+
+/* Takes over *sys (left empty: destroy it or not, either is safe) and builds the force field, the
+ * neighbour list and the integrator for it. On failure nothing is held (the system is destroyed). */
+tn_status tn_sim_init(tn_sim *sim, const tn_sim_config *config, tn_system *sys);
+void tn_sim_destroy(tn_sim *sim);
+
+/* The tubular-potential tables for tubes of this radius [A], from the cache (computed and cached on
+ * first use); *computed (may be NULL): 1 when they were computed now. */
+tn_status tn_sim_tables(double radius, const char *cache_dir, tn_tpm_table *table, int *computed);
+
+/* delta_h0: the equilibrium surface gap of two parallel tubes of this radius [A] (tubular potential). */
+tn_status tn_sim_equilibrium_gap(double radius, const char *cache_dir, double *gap);
+
+/* The centre-distance cutoff of a segment list in which every pair of segments whose surfaces come
+ * within `surface_range` [A] is listed: the longest segment (current length, or its rest length
+ * stretched by 25 %), both radii and the range, plus 1 A. For analyses and CL insertion (the vdW term
+ * derives its own, tighter list cutoff from its tables). */
+double tn_sim_contact_cutoff(const tn_system *sys, double surface_range);
+#endif

@@ -1,0 +1,110 @@
+#include "sim/run.h"
+#include "core/error.h"
+#include "core/util.h"
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+static int due(const tn_observer *o, long step, long last_step, double now)
+{
+    if (o->every > 0 && (step - o->offset) % o->every == 0) return 1;
+    if (o->at_end && step == last_step) return 1;
+    return o->every_seconds > 0 && now - o->last_call >= o->every_seconds;
+}
+
+/* A non-finite total energy names its term: the dynamics blew up. */
+static tn_status check_finite(const tn_run *r)
+{
+    if (isfinite(r->row.total)) return TN_OK;
+    const char *term = "kinetic";
+    for (int k = 0; k < TN_TERM_KIND_COUNT; k++)
+        if (!isfinite(r->row.energy[k])) term = tn_term_kind_name((tn_term_kind)k);
+    return tn_error(TN_ERR_NUMERIC, "the total energy is not finite at step %ld (the %s energy): the dynamics blew up",
+                    r->sys->step, term);
+}
+
+static void collect(tn_run *r)
+{
+    tn_thermo_collect(r->sys, r->md->ff, &r->row);
+    r->row_step = r->sys->step;
+}
+
+/* Energies of the current state without touching valid forces (they stay bit-identical). */
+static tn_status start_energies(tn_run *r, tn_ff_request request)
+{
+    tn_md *md = r->md;
+    tn_system *sys = r->sys;
+    const tn_ff_request saved = md->request;
+    md->request = request;
+    md->request.energy = 1;
+    tn_status st;
+    if (md->forces_valid) {
+        size_t bytes = (size_t)sys->n_nodes * sizeof *sys->force;
+        double(*copy)[3] = malloc(bytes ? bytes : 1);
+        if (!copy) return tn_error(TN_ERR_NOMEM, "run: force copy of %d nodes", sys->n_nodes);
+        memcpy(copy, sys->force, bytes);
+        st = tn_md_compute_forces(md, sys);
+        memcpy(sys->force, copy, bytes);
+        free(copy);
+    } else {
+        st = tn_md_compute_forces(md, sys);
+    }
+    md->request = saved;
+    if (st != TN_OK) return st;
+    collect(r);
+    r->initial_total = r->row.total;
+    return check_finite(r);
+}
+
+tn_status tn_run_steps(tn_md *md, tn_system *sys, const tn_run_options *o, tn_observer *const *obs, int n,
+                       tn_run *report)
+{
+    tn_run r;
+    memset(&r, 0, sizeof r);
+    r.md = md, r.sys = sys, r.first_step = sys->step, r.last_step = o->last_step, r.row_step = -1;
+    r.initial_total = NAN;
+    const tn_ff_request base = md->request; /* e.g. an experiment's energy mask */
+    tn_ff_request begin_needs = base;
+    for (int k = 0; k < n; k++) begin_needs.node_energy |= obs[k]->needs.node_energy, begin_needs.virial |= obs[k]->needs.virial;
+    tn_status st = TN_OK;
+    if (o->start_energies) st = start_energies(&r, begin_needs);
+    r.wall_start = tn_wall_time();
+    for (int k = 0; k < n; k++) obs[k]->last_call = r.wall_start;
+    for (int k = 0; k < n && st == TN_OK; k++)
+        if (obs[k]->begin) st = obs[k]->begin(obs[k], &r);
+    while (st == TN_OK && sys->step < o->last_step) {
+        const long next = sys->step + 1;
+        const double now = tn_wall_time();
+        tn_ff_request request = base;
+        unsigned char calls[64], *call = n <= 64 ? calls : malloc((size_t)n);
+        if (!call) {
+            st = tn_error(TN_ERR_NOMEM, "run: %d observers", n);
+            break;
+        }
+        for (int k = 0; k < n; k++) {
+            call[k] = (unsigned char)due(obs[k], next, o->last_step, now);
+            if (call[k]) {
+                request.energy |= obs[k]->needs.energy;
+                request.virial |= obs[k]->needs.virial;
+                request.node_energy |= obs[k]->needs.node_energy;
+            }
+        }
+        md->request = request;
+        st = tn_md_step(md, sys);
+        md->request = base;
+        if (st == TN_OK && request.energy) {
+            collect(&r);
+            st = check_finite(&r);
+        }
+        for (int k = 0; k < n && st == TN_OK; k++)
+            if (call[k]) {
+                obs[k]->last_call = now;
+                if (obs[k]->observe) st = obs[k]->observe(obs[k], &r);
+            }
+        if (call != calls) free(call);
+    }
+    for (int k = 0; k < n && st == TN_OK; k++)
+        if (obs[k]->end) st = obs[k]->end(obs[k], &r);
+    if (report) *report = r;
+    return st;
+}
