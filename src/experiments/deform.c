@@ -4,6 +4,7 @@
 #include "core/constants.h"
 #include "core/error.h"
 #include "core/util.h"
+#include "sim/run.h"
 #include <gsl/gsl_multifit.h>
 #include <math.h>
 #include <stdint.h>
@@ -266,6 +267,32 @@ tn_status tn_deform_clip_connected(const tn_system *sys, const tn_deform_options
     return tn_percolating_network(sys, o->axis, lo + o->clip, hi - o->clip, -1.0, fraction, NULL);
 }
 
+/* The loading of a step: the affine rescaling (the modified approach: every position scaled with the
+ * deformable length), L_D += V_D dt, and the clip-layer forces summed for the point's mean. */
+typedef struct {
+    tn_observer base;
+    int affine, axis;
+    double center, v_d, dt;
+    double *length;
+    const int *left, *right;
+    int n_left, n_right;
+    double force_sum;
+} loading;
+
+static tn_status loading_step(tn_observer *self, const tn_run *run)
+{
+    loading *l = (loading *)self;
+    tn_system *sys = run->sys;
+    const int ax = l->axis;
+    if (l->affine) {
+        double mu = (*l->length + l->v_d * l->dt) / *l->length;
+        for (int i = 0; i < sys->n_nodes; i++) sys->pos[i][ax] = l->center + mu * (sys->pos[i][ax] - l->center);
+    }
+    *l->length += l->v_d * l->dt;
+    l->force_sum += clip_force(sys, l->left, l->n_left, ax) - clip_force(sys, l->right, l->n_right, ax);
+    return TN_OK;
+}
+
 tn_status tn_deform_run(tn_system *sys, tn_md *md, const tn_deform_options *o, tn_deform_curve *curve,
                         tn_deform_progress progress, void *ctx)
 {
@@ -409,22 +436,18 @@ tn_status tn_deform_run_ex(tn_system *sys, tn_md *md, const tn_deform_options *o
         if (st == TN_OK) st = tn_reserve((void **)&curve->points, &curve->cap, 1, sizeof *curve->points, "deform curve");
         if (st == TN_OK) curve->points[curve->n++] = pt;
     }
+    md->request.energy = 0; /* energies at the end of each point (the driver's observers ask) */
+    loading load = {.base = {.every = 1, .observe = loading_step}, .affine = o->affine, .axis = ax, .center = xc,
+                    .v_d = vd, .dt = dt, .length = &ld, .left = left, .right = right, .n_left = nl, .n_right = nr};
+    tn_observer point_end = {.at_end = 1, .needs = {.energy = 1}};
+    tn_observer *observers[2] = {&load.base, &point_end};
     for (long q = q_first; q <= n_points && st == TN_OK; q++) {
-        double f_sum = 0;
-        for (long s = 0; s < per_point && st == TN_OK; s++) {
-            md->request.energy = s == per_point - 1;
-            st = tn_md_step(md, sys);
-            if (st != TN_OK) break;
-            if (o->affine) { /* modified approach: every position scaled with the deformable length */
-                double mu = (ld + vd * dt) / ld;
-                for (int i = 0; i < sys->n_nodes; i++) sys->pos[i][ax] = xc + mu * (sys->pos[i][ax] - xc);
-            }
-            ld += vd * dt;
-            f_sum += clip_force(sys, left, nl, ax) - clip_force(sys, right, nr, ax);
-        }
+        load.force_sum = 0;
+        tn_run_options ro = {.last_step = sys->step + per_point};
+        st = tn_run_steps(md, sys, &ro, observers, 2, NULL);
         if (st != TN_OK) break;
         pt.strain = (ld - L0) / L0;
-        pt.stress = f_sum / per_point / 2.0 * to_gpa;
+        pt.stress = load.force_sum / per_point / 2.0 * to_gpa;
         for (int k = 0; k < TN_TERM_KIND_COUNT; k++) pt.energy[k] = md->ff->energy[k], pt.energy_deformable[k] = md->ff->masked_energy[k];
         pt.broken_fraction = broken_fraction(sys, broken0), pt.time = sys->time, pt.temperature = tn_md_temperature(md, sys);
         st = tn_percolating_network(sys, ax, xc - 0.5 * ld, xc + 0.5 * ld, o->eps_threshold, &pt.percolating_fraction, NULL);

@@ -1,6 +1,7 @@
 #include "experiments/pullout.h"
 #include "core/constants.h"
 #include "core/error.h"
+#include "sim/run.h"
 #include "core/util.h"
 #include <gsl/gsl_multifit.h>
 #include <math.h>
@@ -95,6 +96,20 @@ static tn_status push_point(tn_pullout_curve *c, const tn_pullout_point *p)
     return TN_OK;
 }
 
+/* The axial force on the pulled tube, summed over the steps of a point. */
+typedef struct {
+    tn_observer base;
+    const tn_tube *tube;
+    double sum;
+} pull_force;
+
+static tn_status pull_force_step(tn_observer *self, const tn_run *run)
+{
+    pull_force *p = (pull_force *)self;
+    p->sum += tube_axial_force(run->sys, p->tube);
+    return TN_OK;
+}
+
 tn_status tn_pullout_run(tn_system *sys, tn_md *md, const tn_pullout_options *o, tn_pullout_curve *curve,
                          tn_pullout_progress progress, void *ctx)
 {
@@ -125,7 +140,8 @@ tn_status tn_pullout_run(tn_system *sys, tn_md *md, const tn_pullout_options *o,
     md->params.thermostat = 1;
     md->params.tau = o->relax_tau;
     if (!(run_params.thermostat)) md->params.target_temperature = 0.0;
-    for (long s = 0; s < relax_steps && st == TN_OK; s++) st = tn_md_step(md, sys);
+    tn_run_options relax = {.last_step = sys->step + relax_steps};
+    if (st == TN_OK) st = tn_run_steps(md, sys, &relax, NULL, 0, NULL);
     md->params = run_params;
     if (st == TN_OK) {
         md->request.energy = 1;
@@ -148,15 +164,16 @@ tn_status tn_pullout_run(tn_system *sys, tn_md *md, const tn_pullout_options *o,
     const double dt = md->params.dt, t0 = sys->time;
     const long steps_per_point = (long)fmax(1.0, round(o->sample_dz / (o->velocity * dt)));
     const long n_points = (long)ceil(o->distance / (o->velocity * dt * steps_per_point));
+    md->request.energy = 0; /* energies at the end of each point (the driver's observers ask) */
+    pull_force pf = {.base = {.every = 1, .observe = pull_force_step}, .tube = pulled};
+    tn_observer point_end = {.at_end = 1, .needs = {.energy = 1}};
+    tn_observer *observers[2] = {&pf.base, &point_end};
     for (long q = 1; q <= n_points && st == TN_OK; q++) {
-        double f_sum = 0.0;
-        for (long s = 0; s < steps_per_point && st == TN_OK; s++) {
-            md->request.energy = s == steps_per_point - 1;
-            st = tn_md_step(md, sys);
-            f_sum += tube_axial_force(sys, pulled);
-        }
+        pf.sum = 0.0;
+        tn_run_options ro = {.last_step = sys->step + steps_per_point};
+        st = tn_run_steps(md, sys, &ro, observers, 2, NULL);
         if (st != TN_OK) break;
-        double f = f_sum / steps_per_point;
+        double f = pf.sum / steps_per_point;
         tube_crosslinks(sys, o->central_tube, &total, &broken);
         /* the mean force belongs to the middle of the interval */
         double dz = o->velocity * (sys->time - t0 - 0.5 * (steps_per_point - 1) * dt);
