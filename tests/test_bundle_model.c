@@ -7,6 +7,9 @@
 #include "core/error.h"
 #include "tn_test.h"
 #include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 static void test_vdw_density(void)
 {
@@ -123,9 +126,28 @@ static void test_convergence_and_gap(void)
     tn_pullout_curve_destroy(&c);
 }
 
+/* The fit is the same at one thread and at two (its starts run in parallel). */
+static void check_thread_independent(const tn_fit_options *o, const tn_pullout_targets *t, const tn_fit_result *r)
+{
+#ifdef _OPENMP
+    const int threads = omp_get_max_threads();
+    tn_fit_result other;
+    omp_set_num_threads(threads == 1 ? 2 : 1);
+    REQUIRE_OK(tn_fit_cl(o, t, &other));
+    omp_set_num_threads(threads);
+    CHECK(other.start == r->start && memcmp(&other.cl, &r->cl, sizeof r->cl) == 0 &&
+              memcmp(other.residual, r->residual, sizeof r->residual) == 0,
+          "fit at %d and %d threads: start %d / %d, r0 %.17g / %.17g", threads, threads == 1 ? 2 : 1, r->start,
+          other.start, r->cl.r0, other.cl.r0);
+#else
+    (void)o, (void)t, (void)r;
+#endif
+}
+
 /* From a start away from the presets, the fit recovers the Table 2.2 parameters from the Table 2.1
  * targets within 10 % per parameter. */
-static void fit_case(const char *name, tn_gbm gbm, double a, double n0, double n1, double E, double S, double dz)
+static void fit_case(const char *name, tn_gbm gbm, double a, double n0, double n1, double E, double S, double dz,
+                     int check_threads)
 {
     tn_fit_options o;
     tn_fit_default_options(&o);
@@ -147,6 +169,7 @@ static void fit_case(const char *name, tn_gbm gbm, double a, double n0, double n
     CHECK_CLOSE(r.cl.r0, ref.r0, 0.10, 0);
     CHECK_CLOSE(r.cl.eps0, ref.eps0, 0.10, 0);
     CHECK_CLOSE(r.cl.gamma, ref.gamma, 0.10, 0);
+    if (check_threads) check_thread_independent(&o, &t, &r);
 }
 
 static void test_no_solution(void)
@@ -164,6 +187,7 @@ static void test_no_solution(void)
     REQUIRE_OK(tn_fit_cl(&o, &t, &r));
     CHECK(!r.converged, "E_p = 500 GPa with S_p,max 2.98 GPa at 0.92 A is not reachable (residuals %g %g %g)",
           r.residual[0], r.residual[1], r.residual[2]);
+    check_thread_independent(&o, &t, &r); /* no start reaches: the smallest residual of all */
 }
 
 int main(int argc, char **argv)
@@ -172,12 +196,12 @@ int main(int argc, char **argv)
     test_vdw_density();
     test_table_2_1();
     test_convergence_and_gap();
-    fit_case("PH_2", TN_GBM_SURFACE, 1.3, 0.49, 0.8, 11.0, 6.4, 3.45);
+    fit_case("PH_2", TN_GBM_SURFACE, 1.3, 0.49, 0.8, 11.0, 6.4, 3.45, full);
     test_no_solution();
     if (full) {
-        fit_case("PH_1", TN_GBM_CENTER, 1.3, 0.49, 0.8, 11.0, 6.4, 3.45);
-        fit_case("PL_2", TN_GBM_SURFACE, 5.0, 0.12, 0.55, 7.19, 2.98, 0.92);
-        fit_case("PL_1", TN_GBM_CENTER, 5.0, 0.12, 0.55, 7.19, 2.98, 0.92);
+        fit_case("PH_1", TN_GBM_CENTER, 1.3, 0.49, 0.8, 11.0, 6.4, 3.45, 0);
+        fit_case("PL_2", TN_GBM_SURFACE, 5.0, 0.12, 0.55, 7.19, 2.98, 0.92, 0);
+        fit_case("PL_1", TN_GBM_CENTER, 5.0, 0.12, 0.55, 7.19, 2.98, 0.92, 0);
     }
     return tn_test_report("test_bundle_model");
 }

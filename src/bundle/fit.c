@@ -3,6 +3,7 @@
 #include <gsl/gsl_blas.h>
 #include <gsl/gsl_multifit_nlinear.h>
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 void tn_fit_default_options(tn_fit_options *o)
@@ -75,67 +76,97 @@ static void start_point(const tn_fit_options *o, const tn_pullout_targets *t, in
     x[0] = log(fmin(fmax(eps, 0.5), 200.0)), x[1] = log(r0s[i]), x[2] = log(gammas[i]);
 }
 
+/* One start of the least-squares fit, run to its end (independent of the other starts). */
+typedef struct {
+    double norm;                 /* |residual| at the end (INFINITY: no fit) */
+    double x[3], residual[3];
+    long evaluations;
+    int reached;                 /* well inside the tolerance */
+} fit_start;
+
+/* lowest_reached: the lowest index of a start that reached the tolerance so far (shared); a start above it
+ * can no longer be the result and stops. */
+static tn_status run_start(const tn_fit_options *o, const tn_pullout_targets *t, int k, int *lowest_reached,
+                           fit_start *out)
+{
+    out->norm = INFINITY, out->evaluations = 0, out->reached = 0;
+    fit_ctx ctx = {o->model, *t, 0};
+    gsl_multifit_nlinear_fdf fdf = {.f = residuals, .df = NULL, .fvv = NULL, .n = 3, .p = 3, .params = &ctx};
+    gsl_multifit_nlinear_parameters par = gsl_multifit_nlinear_default_parameters();
+    par.trs = gsl_multifit_nlinear_trs_lm;
+    par.h_df = 1e-4; /* finite-difference step in log-parameters: well above the solver's noise */
+    gsl_multifit_nlinear_workspace *w = gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &par, 3, 3);
+    if (!w) return tn_error(TN_ERR_NOMEM, "fit-cl: workspace of start %d", k);
+    double x0[3];
+    start_point(o, t, k, x0);
+    gsl_vector_view xv = gsl_vector_view_array(x0, 3);
+    int info = 0;
+    gsl_multifit_nlinear_init(&xv.vector, &fdf, w);
+    gsl_vector *f = gsl_multifit_nlinear_residual(w);
+    for (int it = 0; it < o->max_iterations; it++) {
+        double worst = 0;
+        for (int i = 0; i < 3; i++) worst = fmax(worst, fabs(gsl_vector_get(f, (size_t)i)));
+        if (worst < 0.1 * o->tolerance) {
+            out->reached = 1;
+#pragma omp critical(tn_fit_reached)
+            if (k < *lowest_reached) *lowest_reached = k;
+            break;
+        }
+        int lowest;
+#pragma omp atomic read
+        lowest = *lowest_reached;
+        if (lowest < k) break;
+        if (gsl_multifit_nlinear_iterate(w) != GSL_SUCCESS) break; /* no further progress possible */
+        if (gsl_multifit_nlinear_test(1e-9, 1e-9, 1e-12, &info, w) == GSL_SUCCESS) break;
+    }
+    out->norm = gsl_blas_dnrm2(f);
+    for (int i = 0; i < 3; i++) out->x[i] = gsl_vector_get(gsl_multifit_nlinear_position(w), (size_t)i);
+    for (int i = 0; i < 3; i++) out->residual[i] = gsl_vector_get(f, (size_t)i);
+    out->evaluations = ctx.evaluations;
+    gsl_multifit_nlinear_free(w);
+    return TN_OK;
+}
+
 tn_status tn_fit_cl(const tn_fit_options *o, const tn_pullout_targets *t, tn_fit_result *r)
 {
     if (!(t->E_p > 0 && t->S_max > 0 && t->dz_max > 0))
         return tn_error(TN_ERR_INPUT, "fit-cl: targets E_p %g GPa, S_p,max %g GPa, dz_max %g A must be positive", t->E_p,
                         t->S_max, t->dz_max);
+    if (o->n_starts < 1) return tn_error(TN_ERR_INPUT, "fit-cl: %d starts", o->n_starts);
     memset(r, 0, sizeof *r);
+    /* The result: the lowest-index start that reaches the tolerance, else the start with the smallest
+     * residual (then the lowest index). Every start is deterministic and independent of the others, and
+     * a start is cut short only when a lower one has reached the tolerance (so it cannot be the result):
+     * the result is the same at any thread count and timing (the evaluation count is not). */
+    fit_start *starts = malloc((size_t)o->n_starts * sizeof *starts);
+    if (!starts) return tn_error(TN_ERR_NOMEM, "fit-cl: %d starts", o->n_starts);
+    tn_error_slot failure;
+    tn_error_slot_init(&failure);
+    int lowest_reached = o->n_starts;
+#pragma omp parallel for schedule(dynamic, 1)
+    for (int k = 0; k < o->n_starts; k++) {
+        int lowest;
+#pragma omp atomic read
+        lowest = lowest_reached;
+        starts[k].norm = INFINITY, starts[k].evaluations = 0, starts[k].reached = 0;
+        if (lowest < k) continue;
+        tn_error_slot_record(&failure, k, run_start(o, t, k, &lowest_reached, &starts[k]));
+    }
+    tn_status status = tn_error_slot_raise(&failure);
     double best_norm = INFINITY;
     long evaluations = 0;
-    tn_status status = TN_OK;
-    int found = 0; /* a start reached the tolerance: the others stop */
-#pragma omp parallel for schedule(dynamic, 1) reduction(+ : evaluations)
-    for (int k = 0; k < o->n_starts; k++) {
-        int skip;
-#pragma omp atomic read
-        skip = found;
-        if (skip) continue;
-        fit_ctx ctx = {o->model, *t, 0};
-        gsl_multifit_nlinear_fdf fdf = {.f = residuals, .df = NULL, .fvv = NULL, .n = 3, .p = 3, .params = &ctx};
-        gsl_multifit_nlinear_parameters par = gsl_multifit_nlinear_default_parameters();
-        par.trs = gsl_multifit_nlinear_trs_lm;
-        par.h_df = 1e-4; /* finite-difference step in log-parameters: well above the solver's noise */
-        gsl_multifit_nlinear_workspace *w = gsl_multifit_nlinear_alloc(gsl_multifit_nlinear_trust, &par, 3, 3);
-        double x0[3];
-        start_point(o, t, k, x0);
-        gsl_vector_view xv = gsl_vector_view_array(x0, 3);
-        int info = 0;
-        double norm = INFINITY;
-        if (w) {
-            gsl_multifit_nlinear_init(&xv.vector, &fdf, w);
-            gsl_vector *f = gsl_multifit_nlinear_residual(w);
-            for (int it = 0; it < o->max_iterations; it++) {
-                double worst = 0;
-                for (int i = 0; i < 3; i++) worst = fmax(worst, fabs(gsl_vector_get(f, (size_t)i)));
-                if (worst < 0.1 * o->tolerance) { /* well inside the tolerance */
-#pragma omp atomic write
-                    found = 1;
-                    break;
-                }
-#pragma omp atomic read
-                skip = found;
-                if (skip) break;
-                if (gsl_multifit_nlinear_iterate(w) != GSL_SUCCESS) break; /* no further progress possible */
-                if (gsl_multifit_nlinear_test(1e-9, 1e-9, 1e-12, &info, w) == GSL_SUCCESS) break;
-            }
-            norm = gsl_blas_dnrm2(f);
+    for (int k = 0; status == TN_OK && k < o->n_starts; k++) evaluations += starts[k].evaluations;
+    for (int k = 0; status == TN_OK && k < o->n_starts; k++) {
+        if (lowest_reached < o->n_starts ? k == lowest_reached : starts[k].norm < best_norm || k == 0) {
+            best_norm = starts[k].norm;
+            r->start = k;
+            r->cl = o->model.cl;
+            gsl_vector_view xv = gsl_vector_view_array(starts[k].x, 3);
+            params_from(&xv.vector, &r->cl);
+            for (int i = 0; i < 3; i++) r->residual[i] = starts[k].residual[i];
         }
-        evaluations += ctx.evaluations;
-#pragma omp critical(tn_fit_best)
-        {
-            if (!w && status == TN_OK) status = tn_error(TN_ERR_NOMEM, "fit workspace");
-            if (w && norm < best_norm) {
-                best_norm = norm;
-                r->start = k;
-                r->cl = o->model.cl;
-                params_from(gsl_multifit_nlinear_position(w), &r->cl);
-                gsl_vector *f = gsl_multifit_nlinear_residual(w);
-                for (int i = 0; i < 3; i++) r->residual[i] = gsl_vector_get(f, (size_t)i);
-            }
-        }
-        if (w) gsl_multifit_nlinear_free(w);
     }
+    free(starts);
     TN_TRY(status);
     r->evaluations = evaluations;
     const double tv[3] = {t->E_p, t->S_max, t->dz_max};

@@ -34,3 +34,26 @@ const char *tn_status_name(tn_status s)
     }
     return "unknown status";
 }
+
+void tn_error_slot_init(tn_error_slot *slot)
+{
+    slot->status = TN_OK;
+    slot->index = -1;
+    slot->message[0] = '\0';
+}
+
+void tn_error_slot_record(tn_error_slot *slot, long index, tn_status status)
+{
+    if (status == TN_OK) return;
+#pragma omp critical(tn_error_slot)
+    if (slot->status == TN_OK || index < slot->index) {
+        slot->status = status;
+        slot->index = index;
+        snprintf(slot->message, sizeof slot->message, "%s", last_message);
+    }
+}
+
+tn_status tn_error_slot_raise(const tn_error_slot *slot)
+{
+    return slot->status == TN_OK ? TN_OK : tn_error(slot->status, "%s", slot->message);
+}
