@@ -3,7 +3,7 @@ project(tubenet VERSION 0.1.0 LANGUAGES C)
 
 set(CMAKE_C_STANDARD 11)
 set(CMAKE_C_STANDARD_REQUIRED ON)
-set(CMAKE_C_EXTENSIONS ON)  # POSIX getline, strtok_r, fsync
+set(CMAKE_C_EXTENSIONS OFF)  # ISO C11; POSIX calls through _POSIX_C_SOURCE
 if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
@@ -12,7 +12,8 @@ set(CMAKE_C_FLAGS_RELEASE "-O3 -DNDEBUG")
 option(TUBENET_OPENMP "Build with OpenMP threads" ON)
 option(TUBENET_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 
-add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+add_compile_definitions(_POSIX_C_SOURCE=200809L)
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)
 if(TUBENET_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -29,8 +30,13 @@ endif()
 file(GLOB_RECURSE TUBENET_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
 add_library(tubenet_lib STATIC ${TUBENET_SOURCES})
 set_target_properties(tubenet_lib PROPERTIES OUTPUT_NAME tubenet)
-target_include_directories(tubenet_lib PUBLIC ${CMAKE_SOURCE_DIR}/include ${CMAKE_SOURCE_DIR}/src
-                           ${RANDOM123_INCLUDE_DIR})
+# The module headers are the library's API: in the build from src/, installed under include/tubenet/
+# (a program includes "tubenet/tubenet.h" and module headers such as "sim/context.h"; pkg-config tubenet
+# gives both directories). Random123 stays private (core/rng.c only).
+target_include_directories(tubenet_lib PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
+                           $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src> $<INSTALL_INTERFACE:include>
+                           $<INSTALL_INTERFACE:include/tubenet>)
+target_include_directories(tubenet_lib PRIVATE ${RANDOM123_INCLUDE_DIR})
 target_link_libraries(tubenet_lib PUBLIC GSL::gsl m)
 if(TUBENET_OPENMP)
   target_link_libraries(tubenet_lib PUBLIC OpenMP::OpenMP_C)
@@ -39,6 +45,18 @@ endif()
 file(GLOB TUBENET_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/*.c)
 add_executable(tubenet ${TUBENET_APP_SOURCES})
 target_link_libraries(tubenet PRIVATE tubenet_lib PkgConfig::INIH)
+
+include(GNUInstallDirs)
+install(TARGETS tubenet RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS tubenet_lib ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(FILES ${CMAKE_SOURCE_DIR}/include/tubenet/tubenet.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tubenet)
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/src/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tubenet FILES_MATCHING PATTERN "*.h")
+set(TUBENET_PC_OPENMP "")
+if(TUBENET_OPENMP)
+  set(TUBENET_PC_OPENMP "-fopenmp")
+endif()
+configure_file(${CMAKE_SOURCE_DIR}/tubenet.pc.in ${CMAKE_BINARY_DIR}/tubenet.pc @ONLY)
+install(FILES ${CMAKE_BINARY_DIR}/tubenet.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 
 enable_testing()
 add_subdirectory(tests)

@@ -11,7 +11,7 @@
 /* Prints "tubenet <command>: error: <last error>" to stderr; returns the exit code 1. */
 int cli_fail(const char *command);
 /* Usage error: message + hint to --help; returns exit code 2. */
-int cli_usage_error(const char *command, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+int cli_usage_error(const char *command, const char *fmt, ...) TN_PRINTF_FORMAT(2, 3);
 
 /* Output files (CSV curves, maps, PDFs) written atomically: to PATH.tmp, checked, synced and renamed on
  * close, so a full disk or a crash never leaves a torn file behind an exit 0. open returns NULL with the

@@ -38,7 +38,8 @@ static const char *deform_help =
     "                        thickness h (highest z + R_T minus lowest z - R_T of the cell's nodes), local\n"
     "                        Poisson coefficient nu = -(h - h0)/(h0 eps) with cells following the material,\n"
     "                        and the top-surface relief (height, dominant wavelengths) of the deformable part\n"
-    "  --bundle-every-strain E  <N_B> recorded every E of strain (default 0.005)\n"
+    "  --bundle-every-strain E  <N_B> recorded every E of strain (default 0.005)\n";
+static const char *deform_help_outputs = /* two literals: ISO C limits one to 4095 characters */
     "  --csv FILE            the curve (default deform.csv): strain, stress_MPa, stretch_eV, bend_eV, vdw_eV,\n"
     "                        crosslink_eV (whole sample), broken_fraction, time_ps, temperature_K,\n"
     "                        percolating_fraction, mean_bundle_size (nan between records), poisson,\n"
@@ -274,7 +275,7 @@ int cmd_deform(int argc, char **argv)
             if (sample) return cli_usage_error("deform", "more than one SAMPLE given ('%s')", value);
             sample = value;
         } else if (strcmp(name, "help") == 0) {
-            printf("%s\n%s", deform_help, cli_sample_options_help);
+            printf("%s%s\n%s", deform_help, deform_help_outputs, cli_sample_options_help);
             return 0;
         } else if (strcmp(name, "json") == 0) json = 1;
         else if (strcmp(name, "quiet") == 0) quiet = 1;

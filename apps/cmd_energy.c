@@ -79,10 +79,9 @@ int cmd_energy(int argc, char **argv)
         (forces_path && write_forces(forces_path, &sim.sys) != TN_OK)) {
         rc = cli_fail("energy");
     } else {
-        const tn_system sys = sim.sys;
         const tn_forcefield ff = sim.ff;
         int buckled = 0;
-        for (int i = 0; i < sys.n_nodes; i++) buckled += sys.buckled[i];
+        for (int i = 0; i < sim.sys.n_nodes; i++) buckled += sim.sys.buckled[i];
         char missing[128] = "[";
         for (int k = 0; k < TN_TERM_KIND_COUNT; k++) {
             if (k == TN_TERM_WALL || tn_forcefield_has_kind(&ff, (tn_term_kind)k)) continue;
@@ -99,21 +98,21 @@ int cmd_energy(int argc, char **argv)
             cli_json_number(&j, "crosslink_eV", ff.energy[TN_TERM_CROSSLINK]);
             cli_json_number(&j, "total_eV", ff.potential_energy);
             cli_json_raw(&j, "missing_terms", missing);
-            cli_json_integer(&j, "nodes", sys.n_nodes);
-            cli_json_integer(&j, "tubes", sys.n_tubes);
+            cli_json_integer(&j, "nodes", sim.sys.n_nodes);
+            cli_json_integer(&j, "tubes", sim.sys.n_tubes);
             cli_json_integer(&j, "buckled_nodes", buckled);
-            cli_json_integer(&j, "crosslinks", sys.crosslinks.n);
-            cli_json_integer(&j, "broken_crosslinks", sys.crosslinks.n_broken);
+            cli_json_integer(&j, "crosslinks", sim.sys.crosslinks.n);
+            cli_json_integer(&j, "broken_crosslinks", sim.sys.crosslinks.n_broken);
             cli_json_end(&j);
         } else {
-            printf("sample      %s: %d tubes, %d nodes, %d segments\n", sample_path, sys.n_tubes, sys.n_nodes,
+            printf("sample      %s: %d tubes, %d nodes, %d segments\n", sample_path, sim.sys.n_tubes, sim.sys.n_nodes,
                    tn_system_segment_count(&sys));
             printf("stretch     %18.9f eV\n", ff.energy[TN_TERM_STRETCH]);
             printf("bend        %18.9f eV   (%d buckled nodes)\n", ff.energy[TN_TERM_BEND], buckled);
             printf("vdw         %18.9f eV%s\n", ff.energy[TN_TERM_VDW],
                    tn_forcefield_has_kind(&ff, TN_TERM_VDW) ? "" : "   (term not available yet: missing_terms in --json)");
             printf("crosslink   %18.9f eV   (%d cross-links, %ld broken)\n", ff.energy[TN_TERM_CROSSLINK],
-                   sys.crosslinks.n, sys.crosslinks.n_broken);
+                   sim.sys.crosslinks.n, sim.sys.crosslinks.n_broken);
             printf("total       %18.9f eV\n", ff.potential_energy);
             if (forces_path) printf("forces      written to %s\n", forces_path);
         }

@@ -29,6 +29,30 @@ energy)
     out=$("$TN" energy "$W/b.sample" --json --no-buckling) || fail "energy --no-buckling"
     close "$(echo "$out" | json_get bend_eV)" 17.5437 1e-4 || fail "harmonic bend_eV: $out"
     ;;
+library)
+    # The installed library is usable by a program of its own: cmake --install, pkg-config tubenet, and
+    # examples/library/nve.c (a context and the run driver with its own observer) built against it; its
+    # starting energy is `tubenet energy`'s, and its NVE drift is small.
+    BUILD=$(dirname "$TN")
+    SRC=$(cd "$(dirname "$0")/.." && pwd)
+    command -v pkg-config > /dev/null && command -v cc > /dev/null || exit 77
+    cmake --install "$BUILD" --prefix "$W/prefix" > /dev/null || fail "cmake --install"
+    for f in bin/tubenet include/tubenet/tubenet.h include/tubenet/sim/context.h; do
+        [ -f "$W/prefix/$f" ] || fail "not installed: $f"
+    done
+    PC=$(ls "$W"/prefix/lib*/pkgconfig/tubenet.pc "$W"/prefix/lib/*/pkgconfig/tubenet.pc 2> /dev/null | head -1)
+    [ -n "$PC" ] || fail "no tubenet.pc installed"
+    flags=$(PKG_CONFIG_PATH=$(dirname "$PC") pkg-config --cflags --libs tubenet) || fail "pkg-config tubenet"
+    cc -std=c11 -Wall -Wextra -Wpedantic -Werror "$SRC/examples/library/nve.c" $flags -o "$W/nve" 2> "$W/err" ||
+        fail "examples/library/nve.c does not build against the installed library: $(cat "$W/err")"
+    S="$SRC/tests/data/hostile/small.sample"
+    out=$("$W/nve" "$S" 400 --vdw) || fail "nve: $out"
+    e0=$(echo "$out" | sed -n 's/.*E_pot0 \([-0-9.eE+]*\) eV.*/\1/p')
+    drift=$(echo "$out" | sed -n 's/.*drift per node \([-0-9.eE+]*\) eV.*/\1/p')
+    ref=$("$TN" energy "$S" --json | json_get total_eV)
+    close "$e0" "$ref" 1e-9 || fail "library E_pot0 $e0 eV, tubenet energy $ref eV"
+    close "$drift" 0 1e-5 || fail "NVE drift per node $drift eV over 400 steps"
+    ;;
 errors)
     printf 'tubenet_sample 1\nbox_lo 0 0 0\nbox_hi 10 10 10\nperiodic 0 0 0\ntubes 1\ntube 0 chirality 10 10 nodes 2\n0 0 0 0 0 0 0 0 0 -3\n1 0 0 0 0 0 0 0 0 0\nend\n' > "$W/bad.sample"
     "$TN" energy "$W/bad.sample" 2> "$W/err" && fail "bad sample accepted"

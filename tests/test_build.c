@@ -5,6 +5,7 @@
 #include "analysis/structure.h"
 #include "sample/dispersed.h"
 #include "core/error.h"
+#include "core/constants.h"
 #include "tn_test.h"
 #include <string.h>
 
@@ -39,7 +40,7 @@ static void test_min_gap_and_density(void)
     o.box[0] = o.box[1] = o.box[2] = 600.0;
     o.length = 300.0;
     o.segment_length = 50.0;
-    o.theta_max = M_PI / 2; /* any direction: the hardest case for the overlap test */
+    o.theta_max = TN_PI / 2; /* any direction: the hardest case for the overlap test */
     o.density = 0.12;
     tn_system sys;
     tn_dispersed_report r;
@@ -85,7 +86,7 @@ static void test_orientations(void)
     double hof[2];
     const double theta[2] = {3.0, 45.0};
     for (int c = 0; c < 2; c++) {
-        o.theta_max = theta[c] * M_PI / 180;
+        o.theta_max = theta[c] * TN_PI / 180;
         tn_system sys;
         tn_dispersed_report r;
         build(&o, &sys, &r);

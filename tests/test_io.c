@@ -126,20 +126,20 @@ static void test_checkpoint(void)
     } bad[5] = {{"NaN position", "position"}, {"position 1e300", "position"}, {"zero mass", "mass"},
                 {"buckled = 7", "buckling flag"}, {"step -5", "step"}};
     for (int k = 0; k < 5; k++) {
-        tn_system c;
-        make_test_system(&c);
+        tn_system bad_sys;
+        make_test_system(&bad_sys);
         switch (k) {
-        case 0: c.pos[1][0] = NAN; break;
-        case 1: c.pos[1][2] = 1e300; break;
-        case 2: c.mass[2] = 0.0; break;
-        case 3: c.buckled[2] = 7; break;
-        default: c.step = -5; break;
+        case 0: bad_sys.pos[1][0] = NAN; break;
+        case 1: bad_sys.pos[1][2] = 1e300; break;
+        case 2: bad_sys.mass[2] = 0.0; break;
+        case 3: bad_sys.buckled[2] = 7; break;
+        default: bad_sys.step = -5; break;
         }
-        REQUIRE_OK(tn_checkpoint_write(path, &c, &meta));
+        REQUIRE_OK(tn_checkpoint_write(path, &bad_sys, &meta));
         CHECK(tn_checkpoint_read(path, &b, &read_meta) == TN_ERR_CORRUPT && strstr(tn_last_error(), bad[k].expect) &&
                   strstr(tn_last_error(), path),
               "checkpoint with %s accepted or unclear: %s", bad[k].what, tn_last_error());
-        tn_system_destroy(&c);
+        tn_system_destroy(&bad_sys);
     }
     tn_system_destroy(&a);
 }

@@ -54,7 +54,7 @@ static void test_bundles(void)
     init(&sys, 1000, 0);
     const double R = 6.785, d = 2 * R + 3.14;
     for (int t = 0; t < 7; t++) {
-        double x = t ? d * cos((t - 1) * M_PI / 3) : 0, y = t ? d * sin((t - 1) * M_PI / 3) : 0;
+        double x = t ? d * cos((t - 1) * TN_PI / 3) : 0, y = t ? d * sin((t - 1) * TN_PI / 3) : 0;
         tube(&sys, (double[3]){x, y, -100 + 3.0 * t}, z, 11);
     }
     tube(&sys, (double[3]){300, 0, -100}, z, 11);
@@ -69,7 +69,7 @@ static void test_bundles(void)
           "%d others", n7, n1, other);
     /* D = (2 R_T + dh0) sqrt(6 N_B / (pi sqrt 3)) = 1.755 sqrt(N_B) nm for (10,10); the "1.67 sqrt(N_B) nm" of
      * Section 3.1.2 drops the hexagon factor (docs/model.md), Table 3.2 keeps it */
-    CHECK_CLOSE(tn_bundle_diameter(&s, 1.0), (2 * sys.types[0].radius + 3.14) * sqrt(6 / (M_PI * sqrt(3.0))), 1e-12, 0);
+    CHECK_CLOSE(tn_bundle_diameter(&s, 1.0), (2 * sys.types[0].radius + 3.14) * sqrt(6 / (TN_PI * sqrt(3.0))), 1e-12, 0);
     CHECK_CLOSE(tn_bundle_diameter(&s, 1.0), 17.55, 1e-3, 0);
     tn_structure_free(&s);
     /* a wider gap than the threshold breaks the bundle up */
@@ -107,7 +107,7 @@ static void test_orientation_tortuosity_density(void)
     for (int t = 0; t < 4000; t++) {
         double u[4];
         tn_rng_uniform4(3, TN_RNG_BUILD, (uint64_t)t, 0, u);
-        double cz = 2 * u[0] - 1, ph = 2 * M_PI * u[1], sz = sqrt(1 - cz * cz);
+        double cz = 2 * u[0] - 1, ph = 2 * TN_PI * u[1], sz = sqrt(1 - cz * cz);
         double p[3] = {-4000 + 8000 * u[2], -4000 + 8000 * u[3], -4000 + 2.0 * t};
         tube(&sys, p, (double[3]){sz * cos(ph), sz * sin(ph), cz}, 2);
     }

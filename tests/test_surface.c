@@ -2,6 +2,7 @@
  * slab stretched along x and thinned by a known factor (cells follow the material), and the relief of
  * synthetic 1-D and 2-D wavy surfaces (height, dominant wavelength, 1-D fraction). */
 #include "analysis/surface.h"
+#include "core/constants.h"
 #include "tn_test.h"
 #include <string.h>
 
@@ -27,10 +28,10 @@ static void wavy_film(tn_system *sys, double lx, double ly, double dx, height_fn
 
 static double flat(double x, double y, int layer) { return (void)x, (void)y, layer ? 300.0 : 0.0; }
 static const double amp = 200.0, lambda = 5000.0;
-static double wave_1d(double x, double y, int layer) { return (void)y, amp * sin(2 * M_PI * x / lambda) + 150.0 * layer; }
+static double wave_1d(double x, double y, int layer) { return (void)y, amp * sin(2 * TN_PI * x / lambda) + 150.0 * layer; }
 static double wave_2d(double x, double y, int layer)
 {
-    return amp * sin(2 * M_PI * x / lambda) * sin(2 * M_PI * y / lambda) + 150.0 * layer;
+    return amp * sin(2 * TN_PI * x / lambda) * sin(2 * TN_PI * y / lambda) + 150.0 * layer;
 }
 
 static void test_thickness_and_poisson(void)

@@ -17,6 +17,13 @@ typedef enum {
     TN_ERR_STATE     /* API misuse */
 } tn_status;
 
+/* printf-style argument checking where the compiler offers it (GCC, Clang). */
+#if defined(__GNUC__)
+#define TN_PRINTF_FORMAT(fmt, args) __attribute__((format(printf, fmt, args)))
+#else
+#define TN_PRINTF_FORMAT(fmt, args)
+#endif
+
 const char *tn_status_name(tn_status s);
 const char *tn_last_error(void);
 

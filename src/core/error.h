@@ -4,7 +4,7 @@
 #include "tubenet/tubenet.h"
 
 /* Records a printf-style message and returns the status, so code can `return tn_error(...)`. */
-tn_status tn_error(tn_status s, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+tn_status tn_error(tn_status s, const char *fmt, ...) TN_PRINTF_FORMAT(2, 3);
 void tn_error_clear(void);
 
 /* An error raised in a worker thread: the message is the worker's (thread-local), so the worker records

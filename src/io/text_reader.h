@@ -38,5 +38,5 @@ tn_status tn_text_long(const tn_text_reader *r, int i, const char *what, long *v
 tn_status tn_text_int(const tn_text_reader *r, int i, const char *what, int *value);
 
 /* Error at the current line: "<path>:<line>: <message>". */
-tn_status tn_text_error(const tn_text_reader *r, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+tn_status tn_text_error(const tn_text_reader *r, const char *fmt, ...) TN_PRINTF_FORMAT(2, 3);
 #endif
