@@ -79,32 +79,12 @@ int cmd_crosslink(int argc, char **argv)
     }
     int param = -1;
     if (st == TN_OK) st = tn_crosslinks_add_params(&sys.crosslinks, pname, &p, &param);
-    double longest = 0;
-    for (int i = 0; i < sys.n_nodes; i++) longest = fmax(longest, sys.length0[i]);
-    tn_neigh nl;
-    int have_nl = 0;
-    if (st == TN_OK) st = tn_neigh_init(&nl, 1.25 * longest + 2 * sys.types[0].radius + gap + tolerance + 1.0, 0.0, 5);
-    if (st == TN_OK) {
-        have_nl = 1;
-        st = tn_neigh_build(&nl, &sys);
-    }
-    tn_cl_insert_report rep;
+    tn_cl_insert_report rep = {0};
     tn_cl_insert_options o = {.param = param, .linear_density = density, .gap = gap, .tolerance = tolerance,
                               .seed = (uint64_t)seed};
-    const int n_before = sys.crosslinks.n;
-    if (st == TN_OK) st = tn_crosslinks_insert(&sys, &nl, &o, &rep);
+    if (st == TN_OK) st = tn_crosslinks_insert_all(&sys, &o, &rep);
     if (st == TN_OK) st = tn_sample_write(out, &sys);
-    /* the inserted CLs sit at the vdW gap, above their bonded state phi(r0) = -eps0: the energy a first
-     * relaxation releases (a bonding stage with a short time step and strong coupling takes it) */
-    double excess = 0.0;
-    long n_new = 0;
-    for (int m = n_before; st == TN_OK && m < sys.crosslinks.n; m++) {
-        double r = tn_crosslink_length(&sys, m);
-        if (r < 0) continue;
-        excess += tn_cl_potential(&p, r, NULL) + p.eps0;
-        n_new++;
-    }
-    if (n_new) excess /= n_new;
+    const double excess = rep.excess_energy;
     if (st == TN_OK) {
         if (json) {
             cli_json j;
@@ -130,7 +110,6 @@ int cmd_crosslink(int argc, char **argv)
             st = cli_report_cl_network(&sys, NULL, "crosslink");
         }
     }
-    if (have_nl) tn_neigh_destroy(&nl);
     tn_system_destroy(&sys);
     if (st == TN_OK && !rep.reached) {
         fprintf(stderr, "tubenet crosslink: warning: the target density was not reached (%ld of %ld CLs)\n", rep.inserted,

@@ -2,6 +2,7 @@
 #include "core/constants.h"
 #include "core/error.h"
 #include "core/rng.h"
+#include "ff/crosslink.h"
 #include "ff/crosslink_bond.h"
 #include <math.h>
 #include <stdlib.h>
@@ -93,5 +94,33 @@ tn_status tn_crosslinks_insert(tn_system *sys, const tn_neigh *nl, const tn_cl_i
     rep->volume_density = rep->inserted / tn_box_volume(&sys->box);
     double R = sys->n_types ? sys->types[0].radius : 1.0;
     rep->degree = rep->linear_density / (2.0 * TN_PI * R * tn_surface_density());
+    return TN_OK;
+}
+
+tn_status tn_crosslinks_insert_all(tn_system *sys, const tn_cl_insert_options *o, tn_cl_insert_report *rep)
+{
+    if (sys->n_types < 1) return tn_error(TN_ERR_INPUT, "CL insertion: the sample has no tubes");
+    if (o->param < 0 || o->param >= sys->crosslinks.n_params)
+        return tn_error(TN_ERR_INPUT, "CL insertion: parameter set %d does not exist", o->param);
+    double longest = 0, radius = 0;
+    for (int i = 0; i < sys->n_nodes; i++) longest = fmax(longest, sys->length0[i]);
+    for (int t = 0; t < sys->n_types; t++) radius = fmax(radius, sys->types[t].radius);
+    tn_neigh nl;
+    TN_TRY(tn_neigh_init(&nl, 1.25 * longest + 2 * radius + o->gap + o->tolerance + 1.0, 0.0, 5));
+    const int n_before = sys->crosslinks.n;
+    tn_status st = tn_neigh_build(&nl, sys);
+    if (st == TN_OK) st = tn_crosslinks_insert(sys, &nl, o, rep);
+    tn_neigh_destroy(&nl);
+    if (st != TN_OK) return st;
+    const tn_cl_params *p = &sys->crosslinks.params[o->param];
+    double excess = 0.0;
+    long n_new = 0;
+    for (int m = n_before; m < sys->crosslinks.n; m++) {
+        double r = tn_crosslink_length(sys, m);
+        if (r < 0) continue;
+        excess += tn_cl_potential(p, r, NULL) + p->eps0;
+        n_new++;
+    }
+    rep->excess_energy = n_new ? excess / n_new : 0.0;
     return TN_OK;
 }

@@ -32,10 +32,18 @@ typedef struct {
     double volume_density;  /* n_V = N_CL / V [1/A^3] */
     double degree;          /* f_CL = n_CL / (2 pi R_T n_sigma) */
     int reached;            /* 1 if the target was reached */
+    double excess_energy;   /* mean phi(r) + eps0 of the inserted CLs [eV]: they sit at the vdW gap, above
+                             * their bonded state phi(r0) = -eps0, and a first relaxation releases this
+                             * (tn_crosslinks_insert_all only) */
 } tn_cl_insert_report;
 
 /* nl must be built for sys. Adds CLs to sys->crosslinks. Never loops forever: stops after
  * max_attempts and reports how close it got (reached = 0). */
 tn_status tn_crosslinks_insert(tn_system *sys, const tn_neigh *nl, const tn_cl_insert_options *options,
                                tn_cl_insert_report *report);
+
+/* tn_crosslinks_insert with a segment list of its own (cutoff: the longest segment stretched by 25 %,
+ * both radii, the gap, the tolerance and 1 A; the own tube's nearest 5 segments excluded), and the
+ * excess energy of the new CLs in the report. */
+tn_status tn_crosslinks_insert_all(tn_system *sys, const tn_cl_insert_options *options, tn_cl_insert_report *report);
 #endif

@@ -1,7 +1,6 @@
 #include "sim/context.h"
 #include "core/error.h"
 #include "core/util.h"
-#include "core/vec3.h"
 #include "ff/vdw_tpm.h"
 #include "io/tpm_cache.h"
 #include <math.h>
@@ -36,20 +35,6 @@ tn_status tn_sim_equilibrium_gap(double radius, const char *cache_dir, double *g
     *gap = table.h_eq - 2.0 * radius;
     tn_tpm_table_free(&table);
     return TN_OK;
-}
-
-double tn_sim_contact_cutoff(const tn_system *sys, double surface_range)
-{
-    double longest = 0.0, radius = 0.0;
-    for (int i = 0; i < sys->n_nodes; i++)
-        if (sys->next[i] >= 0) {
-            double d[3];
-            for (int a = 0; a < 3; a++) d[a] = sys->pos[sys->next[i]][a] - sys->pos[i][a];
-            tn_box_min_image(&sys->box, d);
-            longest = fmax(longest, fmax(sqrt(dot3(d, d)), 1.25 * sys->length0[i]));
-        }
-    for (int t = 0; t < sys->n_types; t++) radius = fmax(radius, sys->types[t].radius);
-    return longest + 2.0 * radius + surface_range + 1.0;
 }
 
 /* The vdW term's tables and list: one radius per sample (the tables are for one tube pair). */

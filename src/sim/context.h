@@ -55,9 +55,4 @@ tn_status tn_sim_tables(double radius, const char *cache_dir, tn_tpm_table *tabl
 /* delta_h0: the equilibrium surface gap of two parallel tubes of this radius [A] (tubular potential). */
 tn_status tn_sim_equilibrium_gap(double radius, const char *cache_dir, double *gap);
 
-/* The centre-distance cutoff of a segment list in which every pair of segments whose surfaces come
- * within `surface_range` [A] is listed: the longest segment (current length, or its rest length
- * stretched by 25 %), both radii and the range, plus 1 A. For analyses and CL insertion (the vdW term
- * derives its own, tighter list cutoff from its tables). */
-double tn_sim_contact_cutoff(const tn_system *sys, double surface_range);
 #endif
