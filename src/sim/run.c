@@ -63,7 +63,9 @@ tn_status tn_run_steps(tn_md *md, tn_system *sys, const tn_run_options *o, tn_ob
     memset(&r, 0, sizeof r);
     r.md = md, r.sys = sys, r.first_step = sys->step, r.last_step = o->last_step, r.row_step = -1;
     r.initial_total = NAN;
-    const tn_ff_request base = md->request; /* e.g. an experiment's energy mask */
+    /* energies, virial and per-node energies only where an observer asks (an experiment's energy mask stays) */
+    const tn_ff_request base = {.energy_mask = md->request.energy_mask};
+    const tn_ff_request entry = md->request;
     tn_ff_request begin_needs = base;
     for (int k = 0; k < n; k++) begin_needs.node_energy |= obs[k]->needs.node_energy, begin_needs.virial |= obs[k]->needs.virial;
     tn_status st = TN_OK;
@@ -103,6 +105,7 @@ tn_status tn_run_steps(tn_md *md, tn_system *sys, const tn_run_options *o, tn_ob
             }
         if (call != calls) free(call);
     }
+    md->request = entry;
     for (int k = 0; k < n && st == TN_OK; k++)
         if (obs[k]->end) st = obs[k]->end(obs[k], &r);
     if (report) *report = r;

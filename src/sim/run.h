@@ -1,7 +1,8 @@
 /* The run driver: the one loop that advances a system step by step (velocity Verlet, tn_md_step) and
  * hands each step to its observers: the thermo log, dumps, checkpoints, progress with ETA, the drive of
  * an experiment (sim/observers.h, experiments/). An observer says on which steps it wants to be called
- * and what it reads there (energies, virial, per-node energies); the driver computes just that, checks
+ * and what it reads there (energies, virial, per-node energies); the driver computes just that (nothing
+ * more: md->request keeps only its energy mask during the run and is restored after it), checks
  * that the energy is finite (a blow-up stops the run naming the term), and calls the observers in order. */
 #ifndef TN_SIM_RUN_H
 #define TN_SIM_RUN_H
