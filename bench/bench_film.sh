@@ -23,7 +23,7 @@ for t in 1 2; do
         --dt 10fs --temp 300K --tau 0.1ps --init-temp 300K --quiet --json > "$DIR/md_$t.json" 2> "$DIR/time_$t.log"
     rate=$(sed -n 's/.*"node_steps_per_s": \([0-9.eE+-]*\).*/\1/p' "$DIR/md_$t.json")
     rss=$(sed -n 's/.*Maximum resident set size (kbytes): \([0-9]*\).*/\1/p' "$DIR/time_$t.log")
-    ref=$([ $t = 1 ] && echo 1.86e6 || echo 3.47e6)
+    ref=$([ $t = 1 ] && echo 1.24e6 || echo 2.37e6)  # ../shared/bench/README.md
     awk -v t=$t -v r="$rate" -v m="$rss" -v ref="$ref" 'BEGIN {
         printf "threads %d: %.3g node-steps/s, peak memory %.0f MiB; LAMMPS mesocnt (chain mode) %s on %d core(s): ratio %.2f\n",
                t, r, m / 1024, ref, t, r / ref }'
