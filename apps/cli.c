@@ -1,5 +1,6 @@
 #include "io/tpm_cache.h"
 #include "cli.h"
+#include "options.h"
 #include "core/error.h"
 #include "core/util.h"
 #include "ff/vdw_tpm.h"
@@ -391,3 +392,71 @@ tn_status cli_report_cl_network(const tn_system *sys, cli_json *j, const char *c
                 net.crosslinks, net.max_per_pair);
     return TN_OK;
 }
+
+/* ---- the shared option groups ---- */
+
+void cli_ff_args_default(cli_ff_args *a) { memset(a, 0, sizeof *a); }
+
+static tn_status parse_pistons(void *base, const char *value)
+{
+    cli_ff_args *a = base;
+    char buf[128], *comma;
+    snprintf(buf, sizeof buf, "%s", value);
+    if (!(comma = strchr(buf, ','))) return tn_error(TN_ERR_INPUT, "--pistons '%s' must be LO,HI", value);
+    *comma = 0;
+    TN_TRY(tn_parse_quantity(buf, TN_DIM_LENGTH, "--pistons", &a->piston_lo));
+    TN_TRY(tn_parse_quantity(comma + 1, TN_DIM_LENGTH, "--pistons", &a->piston_hi));
+    if (!(a->piston_hi > a->piston_lo)) return tn_error(TN_ERR_INPUT, "--pistons: %s must have LO < HI", value);
+    a->pistons = 1;
+    return TN_OK;
+}
+
+const cli_option cli_ff_group[] = {
+    {.name = "no-buckling", .kind = CLI_FLAG, .offset = offsetof(cli_ff_args, no_buckling), .help = "harmonic bending only"},
+    {.name = "no-vdw", .kind = CLI_FLAG, .offset = offsetof(cli_ff_args, no_vdw),
+     .help = "leave out the tubular van der Waals term"},
+    {.name = "vdw-mode", .kind = CLI_CHOICE, .offset = offsetof(cli_ff_args, vdw_mode), .choices = "chain|segment",
+     .arg = "MODE", .help = "chain (default: segment-chain assembly, spec 3.7) or segment (pairwise)"},
+    {.name = "pistons", .kind = CLI_CUSTOM, .parse = parse_pistons, .arg = "LO,HI",
+     .help = "walls normal to z at z = LO and HI (films, Section 3.2): harmonic repulsion of\n"
+             "nodes within R_T + 1 A of a wall"},
+    {.name = "piston-stiffness", .kind = CLI_QUANTITY, .dim = TN_DIM_PRESSURE, .range = CLI_POSITIVE,
+     .offset = offsetof(cli_ff_args, piston_stiffness), .arg = "K", .help = "of the walls (default 1 eV/A^3)"},
+    {0}};
+
+tn_sim_config cli_sim_config_of(const cli_ff_args *a)
+{
+    tn_ff_options ff = tn_ff_default_options();
+    ff.bend_params.buckling = !a->no_buckling;
+    ff.vdw_segment_segment = a->vdw_mode == 1;
+    if (a->pistons) {
+        ff.pistons = 1;
+        ff.walls = tn_wall_default_params(2, 0, 0);
+        ff.walls.lo = a->piston_lo, ff.walls.hi = a->piston_hi;
+        if (a->piston_stiffness > 0) ff.walls.stiffness = a->piston_stiffness;
+    }
+    return cli_sim_config(ff, a->no_vdw);
+}
+
+static tn_status sample_option(void *base, const char *name, const char *value)
+{
+    cli_sample_options *o = base;
+    tn_status st = TN_OK;
+    if (!cli_sample_option(o, name, value, &st)) return tn_error(TN_ERR_STATE, "--%s: not a sample option", name);
+    return st;
+}
+static tn_status parse_chirality(void *base, const char *value) { return sample_option(base, "chirality", value); }
+static tn_status parse_segment_length(void *base, const char *value) { return sample_option(base, "segment-length", value); }
+static tn_status parse_periodic(void *base, const char *value) { return sample_option(base, "periodic", value); }
+static tn_status parse_file_masses(void *base, const char *value) { return sample_option(base, "file-masses", value); }
+
+const cli_option cli_sample_group[] = {
+    {.name = "chirality", .kind = CLI_CUSTOM, .parse = parse_chirality, .arg = "N,M",
+     .help = "LAMMPS data files: chirality of the tubes (required for data files)"},
+    {.name = "segment-length", .kind = CLI_CUSTOM, .parse = parse_segment_length, .arg = "L",
+     .help = "LAMMPS data files: rest length of every segment (default: from the geometry)"},
+    {.name = "periodic", .kind = CLI_CUSTOM, .parse = parse_periodic, .arg = "AXES",
+     .help = "LAMMPS data files: periodic axes, e.g. xy, xyz (default), none"},
+    {.name = "file-masses", .kind = CLI_FLAG, .parse = parse_file_masses,
+     .help = "LAMMPS data files: node masses from the Masses section (default: from chirality)"},
+    {0}};

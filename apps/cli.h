@@ -63,9 +63,20 @@ int cli_cl_option(cli_cl_options *o, const char *name, const char *value, tn_sta
 tn_status cli_cl_params(const cli_cl_options *o, tn_cl_params *p, char *name, size_t name_size);
 extern const char *cli_cl_options_help;
 
+/* The force-field options of the commands (the group cli_ff_group of apps/options.h). */
+typedef struct {
+    int no_vdw, no_buckling;
+    int vdw_mode;                  /* 0: chain (segment-chain assembly), 1: segment (pairwise) */
+    int pistons;                   /* --pistons LO,HI given */
+    double piston_lo, piston_hi;   /* [A] */
+    double piston_stiffness;       /* [eV/A^3]; <= 0: the wall term's default */
+} cli_ff_args;
+void cli_ff_args_default(cli_ff_args *a);
+
 /* The simulation context of a command (sim/context.h): the force field of `ff` (+ the tubular vdW term
  * unless no_vdw) with the program's table cache. */
 #include "sim/context.h"
+tn_sim_config cli_sim_config_of(const cli_ff_args *ff);
 /* The tubular-potential table cache of the program (io/tpm_cache.h): $TUBENET_CACHE_DIR, else
  * ~/.cache/tubenet; NULL: none. */
 const char *cli_cache_dir(void);

@@ -1,19 +1,27 @@
 /* tubenet energy SAMPLE: each energy term [eV] and optionally per-node forces. */
 #include "cli.h"
+#include "options.h"
 #include "core/error.h"
 #include "io/atomic_file.h"
 #include <string.h>
 
-static const char *energy_help =
+static const char *energy_usage =
     "usage: tubenet energy SAMPLE [options]\n\n"
-    "Prints every energy term of the mesoscopic force field (Eq. 2.4) in eV.\n\n"
-    "  --forces FILE     write per-node forces as CSV: id,tube,k,x_A,y_A,z_A,fx_eV_per_A,fy_eV_per_A,\n"
-    "                    fz_eV_per_A,energy_eV,buckled\n"
-    "  --no-buckling     harmonic bending only (no buckling kinks)\n"
-    "  --no-vdw          leave out the tubular van der Waals term\n"
-    "  --vdw-mode MODE   chain (default: segment-chain assembly, spec 3.7) or segment (pairwise)\n"
-    "  --json            one JSON object on stdout: stretch_eV, bend_eV, vdw_eV, crosslink_eV, total_eV,\n"
-    "                    missing_terms, nodes, tubes, buckled_nodes\n";
+    "Prints every energy term of the mesoscopic force field (Eq. 2.4) in eV.\n\n";
+
+typedef struct {
+    const char *forces;
+    int json;
+} energy_args;
+
+static const cli_option energy_table[] = {
+    {.name = "forces", .kind = CLI_TEXT, .offset = offsetof(energy_args, forces), .arg = "FILE",
+     .help = "write per-node forces as CSV: id,tube,k,x_A,y_A,z_A,fx_eV_per_A,fy_eV_per_A,\n"
+             "fz_eV_per_A,energy_eV,buckled"},
+    {.name = "json", .kind = CLI_FLAG, .offset = offsetof(energy_args, json),
+     .help = "one JSON object on stdout: stretch_eV, bend_eV, vdw_eV, crosslink_eV, total_eV,\n"
+             "missing_terms, nodes, tubes, buckled_nodes"},
+    {0}};
 
 static tn_status write_forces(const char *path, const tn_system *sys)
 {
@@ -29,49 +37,23 @@ static tn_status write_forces(const char *path, const tn_system *sys)
 
 int cmd_energy(int argc, char **argv)
 {
-    static const char *const flags[] = {"json", "no-buckling", "no-vdw", "help", "file-masses", NULL};
+    energy_args ea = {0};
+    cli_ff_args ffa;
+    cli_ff_args_default(&ffa);
     cli_sample_options sample_opts;
     cli_sample_options_default(&sample_opts);
-    tn_ff_options ff_opts = tn_ff_default_options();
-    const char *sample_path = NULL, *forces_path = NULL;
-    int json = 0, no_vdw = 0;
-    cli_args args;
-    static const char *const valued[] = {"forces", "vdw-mode", CLI_SAMPLE_VALUED, NULL};
-    cli_args_init(&args, argc, argv, flags, valued);
-    const char *name, *value;
-    int got;
-    while ((got = cli_args_next(&args, &name, &value)) > 0) {
-        tn_status st = TN_OK;
-        if (!name) {
-            if (sample_path) return cli_usage_error("energy", "more than one SAMPLE given ('%s')", value);
-            sample_path = value;
-        } else if (strcmp(name, "help") == 0) {
-            printf("%s\n%s", energy_help, cli_sample_options_help);
-            return 0;
-        } else if (strcmp(name, "json") == 0) {
-            json = 1;
-        } else if (strcmp(name, "no-buckling") == 0) {
-            ff_opts.bend_params.buckling = 0;
-        } else if (strcmp(name, "no-vdw") == 0) {
-            no_vdw = 1;
-        } else if (strcmp(name, "vdw-mode") == 0) {
-            if (strcmp(value, "chain") != 0 && strcmp(value, "segment") != 0)
-                return cli_usage_error("energy", "--vdw-mode '%s' must be chain or segment", value);
-            ff_opts.vdw_segment_segment = strcmp(value, "segment") == 0;
-        } else if (strcmp(name, "forces") == 0) {
-            forces_path = value;
-        } else if (!cli_sample_option(&sample_opts, name, value, &st)) {
-            return cli_usage_error("energy", "unknown option --%s", name);
-        }
-        if (st != TN_OK) return cli_fail("energy");
-    }
-    if (got < 0) return cli_fail("energy");
-    if (!sample_path) return cli_usage_error("energy", "missing SAMPLE");
-
+    const cli_group groups[] = {{energy_table, &ea}, {cli_ff_group, &ffa}, {cli_sample_group, &sample_opts}, {0}};
+    cli_parsed p;
+    int prc = cli_parse("energy", energy_usage, groups, argc, argv, &p);
+    if (prc) return prc;
+    const char *sample_path = NULL;
+    if (cli_one_positional("energy", &p, "SAMPLE", &sample_path)) return 2;
+    const char *forces_path = ea.forces;
+    const int json = ea.json;
     tn_system sys;
     if (cli_load_system(sample_path, &sample_opts, &sys) != TN_OK) return cli_fail("energy");
     tn_sim sim;
-    tn_sim_config config = cli_sim_config(ff_opts, no_vdw);
+    tn_sim_config config = cli_sim_config_of(&ffa);
     if (cli_sim_init(&sim, &config, &sys, json) != TN_OK) return cli_fail("energy");
     sim.md.request = (tn_ff_request){.energy = 1, .virial = 1, .node_energy = 1};
     int rc = 0;
