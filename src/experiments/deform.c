@@ -548,3 +548,98 @@ void tn_deform_csv(FILE *out, const tn_deform_curve *c)
                 p->energy_deformable[TN_TERM_CROSSLINK]);
     }
 }
+
+void tn_deform_fields_free(tn_deform_fields *f)
+{
+    free(f->seg), free(f->seg_strain), free(f->node_strain), free(f->node_network), free(f->network);
+    memset(f, 0, sizeof *f);
+}
+
+tn_status tn_deform_fields_fill(tn_deform_fields *f, const tn_system *sys, const tn_deform_curve *c, double eps_threshold)
+{
+    if (!f->seg) {
+        size_t n = (size_t)(sys->n_nodes ? sys->n_nodes : 1);
+        f->seg = malloc(n * sizeof *f->seg), f->seg_strain = malloc(n * sizeof *f->seg_strain);
+        f->node_strain = calloc(n, sizeof *f->node_strain), f->node_network = calloc(n, sizeof *f->node_network);
+        f->network = calloc(n, 1);
+        if (!f->seg || !f->seg_strain || !f->node_strain || !f->node_network || !f->network)
+            return tn_error(TN_ERR_NOMEM, "deform: segment fields");
+    }
+    double fp;
+    TN_TRY(tn_percolating_network(sys, c->loading_axis, c->center - 0.5 * c->length, c->center + 0.5 * c->length,
+                                  eps_threshold, &fp, f->network));
+    f->n = 0;
+    for (int i = 0; i < sys->n_nodes; i++) {
+        int j = sys->next[i];
+        if (j < 0) continue;
+        double d[3];
+        for (int a = 0; a < 3; a++) d[a] = sys->pos[j][a] - sys->pos[i][a];
+        tn_box_min_image(&sys->box, d);
+        double e = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) / sys->length0[i] - 1;
+        f->seg[f->n] = i, f->seg_strain[f->n++] = e;
+        f->node_strain[i] = e, f->node_network[i] = f->network[i];
+        if (sys->next[j] < 0) f->node_strain[j] = e, f->node_network[j] = f->network[i];
+    }
+    return TN_OK;
+}
+
+void tn_deform_maps_free(tn_deform_maps *m)
+{
+    if (m->have) {
+        free(m->current.top), free(m->current.bottom), free(m->current.count), free(m->poisson);
+        tn_surface_map_free(&m->top);
+    }
+    memset(m, 0, sizeof *m);
+    m->poisson_mean = NAN;
+}
+
+tn_status tn_deform_maps_compute(const tn_system *sys, const tn_deform_curve *c, int min_nodes, tn_deform_maps *m)
+{
+    memset(m, 0, sizeof *m);
+    m->poisson_mean = NAN;
+    if (!c->have_map) return TN_OK;
+    const tn_surface_map *ref = &c->ref_map;
+    const size_t cells = (size_t)ref->n[0] * ref->n[1];
+    m->have = 1;
+    m->current = *ref; /* same cells, own surfaces */
+    m->current.top = malloc(cells * sizeof *m->current.top), m->current.bottom = malloc(cells * sizeof *m->current.bottom);
+    m->current.count = malloc(cells * sizeof *m->current.count);
+    m->poisson = malloc(cells * sizeof *m->poisson);
+    memset(&m->top, 0, sizeof m->top);
+    tn_status st = TN_OK;
+    if (!m->current.top || !m->current.bottom || !m->current.count || !m->poisson) st = tn_error(TN_ERR_NOMEM, "deform: maps");
+    const double strain = c->n ? c->points[c->n - 1].strain : 0;
+    if (st == TN_OK) st = tn_surface_map_fill(sys, &m->current);
+    if (st == TN_OK) st = tn_poisson_map(ref, &m->current, strain, min_nodes, m->poisson, &m->poisson_mean, &m->poisson_cells);
+    if (st == TN_OK) st = tn_deform_surface_map(sys, c, &m->top);
+    if (st == TN_OK) m->have_relief = tn_surface_relief(&m->top, min_nodes, &m->relief) == TN_OK;
+    if (st != TN_OK) tn_deform_maps_free(m);
+    return st;
+}
+
+void tn_deform_poisson_csv(FILE *f, const tn_deform_curve *c, const tn_deform_maps *m, int min_nodes)
+{
+    const tn_surface_map *ref = &c->ref_map, *cur = &m->current;
+    fprintf(f, "x0_nm,y0_nm,h0_nm,h_nm,poisson,nodes\n");
+    for (int iy = 0; iy < ref->n[1]; iy++)
+        for (int ix = 0; ix < ref->n[0]; ix++) {
+            int k = ix + ref->n[0] * iy;
+            fprintf(f, "%.6g,%.6g,%.6g,%.6g,%.6g,%d\n", (ref->lo[0] + (ix + 0.5) * ref->cell[0]) / 10,
+                    (ref->lo[1] + (iy + 0.5) * ref->cell[1]) / 10, tn_surface_thickness(ref, k, min_nodes) / 10,
+                    tn_surface_thickness(cur, k, min_nodes) / 10, m->poisson[k], cur->count[k]);
+        }
+}
+
+void tn_deform_height_csv(FILE *f, const tn_deform_maps *m, int min_nodes)
+{
+    const tn_surface_map *top = &m->top;
+    fprintf(f, "x_nm,y_nm,top_nm,bottom_nm,thickness_nm,nodes\n");
+    for (int iy = 0; iy < top->n[1]; iy++)
+        for (int ix = 0; ix < top->n[0]; ix++) {
+            int k = ix + top->n[0] * iy;
+            int ok = top->count[k] >= min_nodes;
+            fprintf(f, "%.6g,%.6g,%.6g,%.6g,%.6g,%d\n", (top->lo[0] + (ix + 0.5) * top->cell[0]) / 10,
+                    (top->lo[1] + (iy + 0.5) * top->cell[1]) / 10, ok ? top->top[k] / 10 : NAN,
+                    ok ? top->bottom[k] / 10 : NAN, tn_surface_thickness(top, k, min_nodes) / 10, top->count[k]);
+        }
+}

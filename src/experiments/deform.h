@@ -120,5 +120,37 @@ typedef struct {
 tn_status tn_deform_surface_map(const tn_system *sys, const tn_deform_curve *c, tn_surface_map *m);
 
 tn_status tn_deform_analyze(const tn_deform_curve *c, double fit_lo, double fit_hi, tn_deform_summary *s);
+
+/* Per segment (first node seg[q], q < n) and per node (the segment starting there; a tube's last node
+ * takes its previous one): the local strain L / L0 - 1 and the load-transfer network flag (Section 4.4)
+ * of the current state, for dumps and renderings. Zero-initialise before the first fill. */
+typedef struct {
+    int n;
+    int *seg;
+    double *seg_strain, *node_strain, *node_network;
+    unsigned char *network;    /* per node: the segment starting there is in the network */
+} tn_deform_fields;
+tn_status tn_deform_fields_fill(tn_deform_fields *f, const tn_system *sys, const tn_deform_curve *c, double eps_threshold);
+void tn_deform_fields_free(tn_deform_fields *f);
+
+/* The film-plane maps at the end of a run (films: c->have_map): the local Poisson coefficient of the
+ * undeformed cells (Lagrangian: `current` has the reference cells with the current surfaces) and the top
+ * surface of the current deformable part (Eulerian) with its relief. */
+typedef struct {
+    int have;                  /* 0: not a film, nothing below is set */
+    tn_surface_map current;    /* shares the cell assignment of c->ref_map; owns top, bottom, count */
+    double *poisson;           /* per reference cell (NAN: too few nodes) */
+    double poisson_mean;       /* NAN: no cell */
+    int poisson_cells;
+    tn_surface_map top;
+    int have_relief;
+    tn_relief relief;
+} tn_deform_maps;
+tn_status tn_deform_maps_compute(const tn_system *sys, const tn_deform_curve *c, int min_nodes, tn_deform_maps *m);
+void tn_deform_maps_free(tn_deform_maps *m);
+/* The maps as CSV: x0_nm,y0_nm,h0_nm,h_nm,poisson,nodes (cells at their undeformed centres) and
+ * x_nm,y_nm,top_nm,bottom_nm,thickness_nm,nodes. */
+void tn_deform_poisson_csv(FILE *out, const tn_deform_curve *c, const tn_deform_maps *m, int min_nodes);
+void tn_deform_height_csv(FILE *out, const tn_deform_maps *m, int min_nodes);
 void tn_deform_csv(FILE *out, const tn_deform_curve *c);
 #endif
