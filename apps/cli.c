@@ -460,3 +460,31 @@ const cli_option cli_sample_group[] = {
     {.name = "file-masses", .kind = CLI_FLAG, .parse = parse_file_masses,
      .help = "LAMMPS data files: node masses from the Masses section (default: from chirality)"},
     {0}};
+
+static tn_status parse_gbm(void *base, const char *value)
+{
+    if (strcmp(value, "cc") != 0 && strcmp(value, "ss") != 0)
+        return tn_error(TN_ERR_INPUT, "--gbm: '%s' must be cc (centre-to-centre) or ss (surface-to-surface)", value);
+    ((cli_cl_options *)base)->gbm = value;
+    return TN_OK;
+}
+
+#define CL(member) offsetof(cli_cl_options, member)
+const cli_option cli_cl_group[] = {
+    {.name = "preset", .kind = CLI_TEXT, .offset = CL(preset), .arg = "NAME",
+     .help = "CL parameters: PL_1, PL_2, PH_1, PH_2 ((26,0), Table 2.2) or SS_10_10"},
+    {.name = "r0", .kind = CLI_QUANTITY, .dim = TN_DIM_LENGTH, .range = CLI_POSITIVE, .offset = CL(r0), .arg = "L",
+     .help = "override the preset: equilibrium CL length"},
+    {.name = "eps0", .kind = CLI_QUANTITY, .dim = TN_DIM_ENERGY, .range = CLI_POSITIVE, .offset = CL(eps0), .arg = "E",
+     .help = "well depth"},
+    {.name = "a", .kind = CLI_QUANTITY, .dim = TN_DIM_INV_LENGTH, .range = CLI_POSITIVE, .offset = CL(a), .arg = "K",
+     .help = "Morse parameter"},
+    {.name = "gamma", .kind = CLI_QUANTITY, .dim = TN_DIM_NONE, .range = CLI_POSITIVE, .offset = CL(gamma), .arg = "G",
+     .help = "direction parameter"},
+    {.name = "gbm", .kind = CLI_CUSTOM, .parse = parse_gbm, .arg = "cc|ss", .help = "geometric bond model"},
+    {.name = "r-star", .kind = CLI_QUANTITY, .dim = TN_DIM_LENGTH, .range = CLI_POSITIVE, .offset = CL(r_star), .arg = "L",
+     .help = "start of the CL cutoff, Eq. 2.34 (default 3.2A)"},
+    {.name = "r-cut", .kind = CLI_QUANTITY, .dim = TN_DIM_LENGTH, .range = CLI_POSITIVE, .offset = CL(r_cut), .arg = "L",
+     .help = "end of the CL cutoff (default 4.4A; a CL breaks at r_c)"},
+    {0}};
+#undef CL

@@ -32,14 +32,6 @@ typedef struct {
     int resume, force, json, quiet, tension, compression;
 } deform_args;
 
-static tn_status parse_axis(void *base, const char *value)
-{
-    if (strlen(value) != 1 || !strchr("xyz", value[0]))
-        return tn_error(TN_ERR_INPUT, "--axis '%s' must be x, y or z", value);
-    ((deform_args *)base)->o.axis = value[0] - 'x';
-    return TN_OK;
-}
-
 static tn_status parse_sample_strain(void *base, const char *value)
 {
     double v;
@@ -62,7 +54,8 @@ static tn_status parse_fit(void *base, const char *value)
 static const cli_option deform_table[] = {
     {.name = "tension", .kind = CLI_FLAG, .offset = DA(tension), .help = "pull the clip layers apart"},
     {.name = "compression", .kind = CLI_FLAG, .offset = DA(compression), .help = "or push them together"},
-    {.name = "axis", .kind = CLI_CUSTOM, .parse = parse_axis, .arg = "x|y|z", .help = "loading axis (default x)"},
+    {.name = "axis", .kind = CLI_CHOICE, .choices = "x|y|z", .offset = DA(o.axis), .arg = "x|y|z",
+     .help = "loading axis (default x)"},
     {.name = "strain-rate", .kind = CLI_QUANTITY, .dim = TN_DIM_INV_TIME, .range = CLI_POSITIVE, .offset = DA(o.strain_rate),
      .arg = "R", .help = "(default 0.025/ns)"},
     {.name = "max-strain", .kind = CLI_QUANTITY, .dim = TN_DIM_NONE, .range = CLI_POSITIVE, .offset = DA(o.max_strain),

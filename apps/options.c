@@ -127,6 +127,7 @@ int cli_parse(const char *command, const char *usage, const cli_group *groups, i
             value = argv[++i];
         }
         if (set_value(o, group->base, value) != TN_OK) {
+            if (o->kind == CLI_CHOICE) return usage_error(command, tn_last_error()); /* not one of the choices */
             fprintf(stderr, "tubenet %s: error: %s\n", command, tn_last_error());
             return 1;
         }

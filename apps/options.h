@@ -40,6 +40,7 @@ typedef struct {
 /* Shared groups (apps/cli.c) */
 extern const cli_option cli_ff_group[];     /* --no-vdw --vdw-mode --no-buckling --pistons --piston-stiffness */
 extern const cli_option cli_sample_group[]; /* --chirality --segment-length --periodic --file-masses */
+extern const cli_option cli_cl_group[];     /* --preset --r0 --eps0 --a --gamma --gbm --r-star --r-cut */
 
 /* What a parse saw: positional arguments and which options were given. */
 enum { CLI_MAX_POSITIONAL = 4, CLI_MAX_OPTIONS = 128 };
@@ -52,7 +53,7 @@ typedef struct {
 
 /* Parses argv[1..] ("--name value", "--name=value", flags, positional arguments) into the groups (ended
  * by {NULL}). --help prints `usage` and the options, and exits 0. Returns 0, or the exit code: 2 for a
- * usage error (unknown option, missing value, too many positional arguments), 1 for a bad value (the
+ * usage error (unknown option, a value not among the choices, too many positional arguments), 1 for a bad value (the
  * message names the option and the value), both printed for `command`. */
 int cli_parse(const char *command, const char *usage, const cli_group *groups, int argc, char **argv, cli_parsed *out);
 /* Exactly one positional argument (`what`, e.g. "SAMPLE") into *value; else prints a usage error and
