@@ -4,6 +4,7 @@
 #include "core/constants.h"
 #include "analysis/surface.h"
 #include "cli.h"
+#include "options.h"
 #include "core/error.h"
 #include "io/lammps.h"
 #include "io/plot.h"
@@ -11,7 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const char *analyze_help =
+static const char *analyze_usage =
     "usage: tubenet analyze SAMPLE [options]\n\n"
     "Structure of a sample (native sample or LAMMPS data file with --chirality):\n"
     "  N_B   local bundle size of every segment: the tubes whose axes cross the plane through the\n"
@@ -24,22 +25,40 @@ static const char *analyze_help =
     "  rho   material density (box along periodic axes, tube extent + 2 R_T along the others)\n"
     "  strain PDF of the segment strain L / L0 - 1\n"
     "  h     films (z not periodic): thickness map on cells of --map-cell in x-y, h = highest z + R_T minus\n"
-    "        lowest z - R_T of the cell's nodes (cells with fewer than 3 nodes left out); mean and spread\n\n"
-    "  --axis x|y|z          orientation axis (default z)\n"
-    "  --gap L               equilibrium gap dh0 (default: the tubular potential's)\n"
-    "  --gap-threshold L     bundle neighbours (default dh0 + 1A)\n"
-    "  --parallel-angle A    bundle neighbours (default 20deg)\n"
-    "  --map-cell L          films: cell size of the thickness map (default 50nm)\n"
-    "  --out PREFIX          write PREFIX_bundle_pdf.csv, PREFIX_tilt_pdf.csv, PREFIX_strain_pdf.csv,\n"
-    "                        PREFIX_tortuosity.csv, PNG plots of them, PREFIX_top.png and PREFIX_side.png\n"
-    "                        (segments coloured by N_B), PREFIX.dump (columns N_B, strain, for OVITO) and,\n"
-    "                        for films, PREFIX_thickness.csv and .png (the thickness map)\n"
-    "  --json                mean_bundle_size, mean_bundle_diameter_nm, most_probable_bundle_diameter_nm,\n"
-    "                        max_bundle_diameter_nm, hof, mean_tilt_deg, mean_tortuosity, std_tortuosity,\n"
-    "                        density_g_cm3, segments, tubes; films: mean_thickness_nm, std_thickness_nm,\n"
-    "                        thickness_cells; cross-linked samples: cl_tube_pairs, cl_partners_per_tube,\n"
-    "                        cl_max_per_pair, cl_linked_fraction, cl_largest_cluster_fraction,\n"
-    "                        cl_spanning_fraction_x/y/z (see crosslink)\n";
+    "        lowest z - R_T of the cell's nodes (cells with fewer than 3 nodes left out); mean and spread\n\n";
+
+typedef struct {
+    int axis, json;
+    double gap, gap_threshold, parallel, map_cell;
+    const char *prefix;
+} analyze_args;
+
+#define AA(member) offsetof(analyze_args, member)
+static const cli_option analyze_table[] = {
+    {.name = "axis", .kind = CLI_CHOICE, .choices = "x|y|z", .offset = AA(axis), .arg = "x|y|z",
+     .help = "orientation axis (default z)"},
+    {.name = "gap", .kind = CLI_QUANTITY, .dim = TN_DIM_LENGTH, .range = CLI_POSITIVE, .offset = AA(gap), .arg = "L",
+     .help = "equilibrium gap dh0 (default: the tubular potential's)"},
+    {.name = "gap-threshold", .kind = CLI_QUANTITY, .dim = TN_DIM_LENGTH, .range = CLI_POSITIVE,
+     .offset = AA(gap_threshold), .arg = "L", .help = "bundle neighbours (default dh0 + 1A)"},
+    {.name = "parallel-angle", .kind = CLI_QUANTITY, .dim = TN_DIM_ANGLE, .range = CLI_POSITIVE, .offset = AA(parallel),
+     .arg = "A", .help = "bundle neighbours (default 20deg)"},
+    {.name = "map-cell", .kind = CLI_QUANTITY, .dim = TN_DIM_LENGTH, .range = CLI_POSITIVE, .offset = AA(map_cell),
+     .arg = "L", .help = "films: cell size of the thickness map (default 50nm)"},
+    {.name = "out", .kind = CLI_TEXT, .offset = AA(prefix), .arg = "PREFIX",
+     .help = "write PREFIX_bundle_pdf.csv, PREFIX_tilt_pdf.csv, PREFIX_strain_pdf.csv,\n"
+             "PREFIX_tortuosity.csv, PNG plots of them, PREFIX_top.png and PREFIX_side.png\n"
+             "(segments coloured by N_B), PREFIX.dump (columns N_B, strain, for OVITO) and,\n"
+             "for films, PREFIX_thickness.csv and .png (the thickness map)"},
+    {.name = "json", .kind = CLI_FLAG, .offset = AA(json),
+     .help = "mean_bundle_size, mean_bundle_diameter_nm, most_probable_bundle_diameter_nm,\n"
+             "max_bundle_diameter_nm, hof, mean_tilt_deg, mean_tortuosity, std_tortuosity,\n"
+             "density_g_cm3, segments, tubes; films: mean_thickness_nm, std_thickness_nm,\n"
+             "thickness_cells; cross-linked samples: cl_tube_pairs, cl_partners_per_tube,\n"
+             "cl_max_per_pair, cl_linked_fraction, cl_largest_cluster_fraction,\n"
+             "cl_spanning_fraction_x/y/z (see crosslink)"},
+    {0}};
+#undef AA
 
 typedef struct {
     int have;
@@ -151,178 +170,128 @@ static tn_status render(const tn_system *sys, const tn_structure *s, const char 
     return st;
 }
 
+/* The PDFs and tortuosities as CSV with plots, the dump with N_B and strain per node, the renderings. */
+static tn_status write_outputs(const char *prefix, tn_system *sys, const tn_structure *s, const double *count, int max_nb)
+{
+    char path[1024], png[1024];
+    tn_atomic_file out;
+    FILE *f = open_out(&out, prefix, "_bundle_pdf.csv", path, sizeof path);
+    if (!f) return TN_ERR_IO;
+    fprintf(f, "N_B,pdf,D_nm\n");
+    for (int k = 1; k <= max_nb; k++)
+        fprintf(f, "%d,%.6g,%.5g\n", k, count[k] / (s->n_segments ? s->n_segments : 1), tn_bundle_diameter(s, k) / 10);
+    TN_TRY(tn_atomic_commit(&out));
+    snprintf(png, sizeof png, "%s_bundle_pdf.png", prefix);
+    plot_pdf(path, png, "Local bundle size", "N_B (tubes in the bundle cross-section)");
+    snprintf(path, sizeof path, "%s_tilt_pdf.csv", prefix);
+    TN_TRY(write_pdf(path, "tilt_deg", s->tilt_deg, s->n_segments, 0.0, 90.0, 45));
+    snprintf(png, sizeof png, "%s_tilt_pdf.png", prefix);
+    plot_pdf(path, png, "Segment tilt to the axis", "tilt (deg)");
+    double lo = 0, hi = 0;
+    for (int q = 0; q < s->n_segments; q++) lo = fmin(lo, s->strain[q]), hi = fmax(hi, s->strain[q]);
+    if (hi - lo < 1e-6) lo -= 1e-3, hi += 1e-3;
+    snprintf(path, sizeof path, "%s_strain_pdf.csv", prefix);
+    TN_TRY(write_pdf(path, "strain", s->strain, s->n_segments, lo, hi, 50));
+    snprintf(png, sizeof png, "%s_strain_pdf.png", prefix);
+    plot_pdf(path, png, "Segment strain", "L / L0 - 1");
+    if (!(f = open_out(&out, prefix, "_tortuosity.csv", path, sizeof path))) return TN_ERR_IO;
+    fprintf(f, "tube,tortuosity\n");
+    for (int t = 0; t < s->n_tubes; t++) fprintf(f, "%d,%.8g\n", t + 1, s->tortuosity[t]);
+    TN_TRY(tn_atomic_commit(&out));
+    /* per node: N_B and strain of the segment starting there (the last node: its previous segment) */
+    double *nb = calloc((size_t)sys->n_nodes + 1, sizeof *nb), *strain = calloc((size_t)sys->n_nodes + 1, sizeof *strain);
+    tn_status st = nb && strain ? TN_OK : tn_error(TN_ERR_NOMEM, "dump columns");
+    for (int q = 0; st == TN_OK && q < s->n_segments; q++) {
+        int i = s->segment_node[q], j = sys->next[i];
+        nb[i] = s->bundle_size[q], strain[i] = s->strain[q];
+        if (j >= 0 && sys->next[j] < 0) nb[j] = s->bundle_size[q], strain[j] = s->strain[q];
+    }
+    if (st == TN_OK && !(f = open_out(&out, prefix, ".dump", path, sizeof path))) st = TN_ERR_IO;
+    if (st == TN_OK) {
+        const char *names[2] = {"N_B", "strain"};
+        const double *vals[2] = {nb, strain};
+        memset(sys->force, 0, (size_t)sys->n_nodes * sizeof *sys->force);
+        st = tn_lammps_dump_frame_ex(f, sys, 2, names, vals);
+        if (st == TN_OK) st = tn_atomic_commit(&out);
+        else tn_atomic_abort(&out);
+    }
+    free(nb), free(strain);
+    if (st == TN_OK && render(sys, s, prefix) != TN_OK)
+        fprintf(stderr, "tubenet analyze: warning: no rendering: %s\n", tn_last_error());
+    return st;
+}
+
+static tn_status report(const analyze_args *a, const tn_system *sys, const tn_structure *s, int max_nb, int mode,
+                        const thickness_stats *th)
+{
+    const double d0 = tn_bundle_diameter(s, mode), dmax = tn_bundle_diameter(s, max_nb);
+    if (!a->json) {
+        printf("segments %d, tubes %d, material density %.4g g/cm^3\n", s->n_segments, s->n_tubes, s->density_g_cm3);
+        printf("bundle size <N_B> %.3f (max %d); <D> %.3f nm, D_0 %.3f nm, D_max %.3f nm\n", s->mean_bundle_size, max_nb,
+               s->mean_bundle_diameter / 10, d0 / 10, dmax / 10);
+        printf("HOF about %c %.4f, mean tilt %.2f deg; tortuosity %.4f +- %.4f\n", 'x' + a->axis, s->hof,
+               s->mean_tilt_deg, s->mean_tortuosity, s->std_tortuosity);
+        if (th->have)
+            printf("film thickness %.4g +- %.3g nm over %d cells of %.3g nm\n", th->mean / 10, th->std / 10, th->cells,
+                   a->map_cell / 10);
+        return cli_report_cl_network(sys, NULL, "analyze");
+    }
+    cli_json j;
+    cli_json_begin(&j);
+    cli_json_number(&j, "mean_bundle_size", s->mean_bundle_size);
+    cli_json_number(&j, "mean_bundle_diameter_nm", s->mean_bundle_diameter / 10);
+    cli_json_number(&j, "most_probable_bundle_diameter_nm", d0 / 10);
+    cli_json_number(&j, "max_bundle_diameter_nm", dmax / 10);
+    cli_json_integer(&j, "max_bundle_size", max_nb);
+    cli_json_number(&j, "hof", s->hof);
+    cli_json_number(&j, "mean_tilt_deg", s->mean_tilt_deg);
+    cli_json_number(&j, "mean_tortuosity", s->mean_tortuosity);
+    cli_json_number(&j, "std_tortuosity", s->std_tortuosity);
+    cli_json_number(&j, "density_g_cm3", s->density_g_cm3);
+    cli_json_integer(&j, "segments", s->n_segments);
+    cli_json_integer(&j, "tubes", s->n_tubes);
+    if (th->have) {
+        cli_json_number(&j, "mean_thickness_nm", th->mean / 10);
+        cli_json_number(&j, "std_thickness_nm", th->std / 10);
+        cli_json_integer(&j, "thickness_cells", th->cells);
+    }
+    tn_status st = cli_report_cl_network(sys, &j, "analyze");
+    cli_json_end(&j);
+    return st;
+}
+
 int cmd_analyze(int argc, char **argv)
 {
-    static const char *const flags[] = {"json", "help", "file-masses", NULL};
-    static const char *const valued[] = {"axis", "gap", "gap-threshold", "parallel-angle", "out", "map-cell", CLI_SAMPLE_VALUED, NULL};
+    analyze_args a = {.axis = 2, .gap = -1, .gap_threshold = -1, .parallel = 20.0 * TN_PI / 180.0, .map_cell = 500.0};
     cli_sample_options so;
     cli_sample_options_default(&so);
-    const char *sample = NULL, *prefix = NULL;
-    double gap = -1, gap_threshold = -1, parallel = 20.0 * TN_PI / 180.0, map_cell = 500.0;
-    int axis = 2, json = 0;
-    cli_args args;
-    cli_args_init(&args, argc, argv, flags, valued);
-    const char *name, *value;
-    int got;
-    while ((got = cli_args_next(&args, &name, &value)) > 0) {
-        tn_status st = TN_OK;
-        if (!name) {
-            if (sample) return cli_usage_error("analyze", "more than one SAMPLE given ('%s')", value);
-            sample = value;
-        } else if (strcmp(name, "help") == 0) {
-            printf("%s\n%s", analyze_help, cli_sample_options_help);
-            return 0;
-        } else if (strcmp(name, "json") == 0) json = 1;
-        else if (strcmp(name, "axis") == 0) {
-            if (strlen(value) != 1 || !strchr("xyz", value[0]))
-                return cli_usage_error("analyze", "--axis '%s' must be x, y or z", value);
-            axis = value[0] - 'x';
-        } else if (strcmp(name, "gap") == 0) {
-            st = cli_quantity(name, value, TN_DIM_LENGTH, &gap);
-            if (st == TN_OK && !(gap > 0)) st = tn_error(TN_ERR_INPUT, "--gap: %s must be positive", value);
-        }
-        else if (strcmp(name, "gap-threshold") == 0) {
-            st = cli_quantity(name, value, TN_DIM_LENGTH, &gap_threshold);
-            if (st == TN_OK && !(gap_threshold > 0)) st = tn_error(TN_ERR_INPUT, "--gap-threshold: %s must be positive", value);
-        }
-        else if (strcmp(name, "parallel-angle") == 0) st = cli_quantity(name, value, TN_DIM_ANGLE, &parallel);
-        else if (strcmp(name, "out") == 0) prefix = value;
-        else if (strcmp(name, "map-cell") == 0) {
-            st = cli_quantity(name, value, TN_DIM_LENGTH, &map_cell);
-            if (st == TN_OK && !(map_cell > 0)) st = tn_error(TN_ERR_INPUT, "--map-cell: %s must be positive", value);
-        }
-        else if (!cli_sample_option(&so, name, value, &st)) return cli_usage_error("analyze", "unknown option --%s", name);
-        if (st != TN_OK) return cli_fail("analyze");
-    }
-    if (got < 0) return cli_fail("analyze");
-    if (!sample) return cli_usage_error("analyze", "missing SAMPLE");
+    const cli_group groups[] = {{analyze_table, &a}, {cli_sample_group, &so}, {0}};
+    cli_parsed p;
+    int rc = cli_parse("analyze", analyze_usage, groups, argc, argv, &p);
+    if (rc) return rc;
+    const char *sample;
+    if (cli_one_positional("analyze", &p, "SAMPLE", &sample)) return 2;
     tn_system sys;
     if (cli_load_system(sample, &so, &sys) != TN_OK) return cli_fail("analyze");
     tn_status st = TN_OK;
-    if (gap <= 0 && sys.n_types > 0) {
-        st = tn_sim_equilibrium_gap(sys.types[0].radius, cli_cache_dir(), &gap);
-    }
+    double gap = a.gap;
+    if (gap <= 0 && sys.n_types > 0) st = tn_sim_equilibrium_gap(sys.types[0].radius, cli_cache_dir(), &gap);
     tn_structure_options o;
     tn_structure_default_options(&o, gap);
     o.axis[0] = o.axis[1] = o.axis[2] = 0;
-    o.axis[axis] = 1;
-    if (gap_threshold > 0) o.gap_threshold = gap_threshold;
-    o.parallel_deg = parallel * 180.0 / TN_PI;
+    o.axis[a.axis] = 1;
+    if (a.gap_threshold > 0) o.gap_threshold = a.gap_threshold;
+    o.parallel_deg = a.parallel * 180.0 / TN_PI;
     tn_structure s;
     memset(&s, 0, sizeof s);
-    if (st == TN_OK) st = tn_structure_analyze(&sys, &o, &s);
-    if (st != TN_OK) {
-        tn_system_destroy(&sys);
-        return cli_fail("analyze");
-    }
-    int max_nb = 1;
-    for (int q = 0; q < s.n_segments; q++) max_nb = s.bundle_size[q] > max_nb ? s.bundle_size[q] : max_nb;
-    /* N_B PDF by integer value; its mode gives D_0 */
-    double *count = calloc((size_t)max_nb + 1, sizeof *count);
-    if (!count) {
-        tn_structure_free(&s);
-        tn_system_destroy(&sys);
-        tn_error(TN_ERR_NOMEM, "histogram");
-        return cli_fail("analyze");
-    }
-    for (int q = 0; q < s.n_segments; q++) count[s.bundle_size[q]]++;
-    int mode = 1;
-    for (int k = 1; k <= max_nb; k++)
-        if (count[k] > count[mode]) mode = k;
-    const double d0 = tn_bundle_diameter(&s, mode), dmax = tn_bundle_diameter(&s, max_nb);
-
-    if (prefix) {
-        char path[1024], png[1024];
-        tn_atomic_file out;
-        FILE *f = open_out(&out, prefix, "_bundle_pdf.csv", path, sizeof path);
-        if (!f) st = TN_ERR_IO;
-        else {
-            fprintf(f, "N_B,pdf,D_nm\n");
-            for (int k = 1; k <= max_nb; k++)
-                fprintf(f, "%d,%.6g,%.5g\n", k, count[k] / (s.n_segments ? s.n_segments : 1), tn_bundle_diameter(&s, k) / 10);
-            st = tn_atomic_commit(&out);
-            snprintf(png, sizeof png, "%s_bundle_pdf.png", prefix);
-            if (st == TN_OK) plot_pdf(path, png, "Local bundle size", "N_B (tubes in the bundle cross-section)");
-        }
-        if (st == TN_OK) {
-            snprintf(path, sizeof path, "%s_tilt_pdf.csv", prefix);
-            st = write_pdf(path, "tilt_deg", s.tilt_deg, s.n_segments, 0.0, 90.0, 45);
-            snprintf(png, sizeof png, "%s_tilt_pdf.png", prefix);
-            if (st == TN_OK) plot_pdf(path, png, "Segment tilt to the axis", "tilt (deg)");
-        }
-        if (st == TN_OK) {
-            double lo = 0, hi = 0;
-            for (int q = 0; q < s.n_segments; q++) lo = fmin(lo, s.strain[q]), hi = fmax(hi, s.strain[q]);
-            if (hi - lo < 1e-6) lo -= 1e-3, hi += 1e-3;
-            snprintf(path, sizeof path, "%s_strain_pdf.csv", prefix);
-            st = write_pdf(path, "strain", s.strain, s.n_segments, lo, hi, 50);
-            snprintf(png, sizeof png, "%s_strain_pdf.png", prefix);
-            if (st == TN_OK) plot_pdf(path, png, "Segment strain", "L / L0 - 1");
-        }
-        if (st == TN_OK && (f = open_out(&out, prefix, "_tortuosity.csv", path, sizeof path))) {
-            fprintf(f, "tube,tortuosity\n");
-            for (int t = 0; t < s.n_tubes; t++) fprintf(f, "%d,%.8g\n", t + 1, s.tortuosity[t]);
-            st = tn_atomic_commit(&out);
-        } else if (st == TN_OK) st = TN_ERR_IO;
-        if (st == TN_OK) {
-            /* per node: N_B and strain of the segment starting there (the last node: its previous segment) */
-            double *nb = calloc((size_t)sys.n_nodes, sizeof *nb), *strain = calloc((size_t)sys.n_nodes, sizeof *strain);
-            if (!nb || !strain) st = tn_error(TN_ERR_NOMEM, "dump columns");
-            for (int q = 0; st == TN_OK && q < s.n_segments; q++) {
-                int i = s.segment_node[q], j = sys.next[i];
-                nb[i] = s.bundle_size[q], strain[i] = s.strain[q];
-                if (j >= 0 && sys.next[j] < 0) nb[j] = s.bundle_size[q], strain[j] = s.strain[q];
-            }
-            if (st == TN_OK && (f = open_out(&out, prefix, ".dump", path, sizeof path))) {
-                const char *names[2] = {"N_B", "strain"};
-                const double *vals[2] = {nb, strain};
-                memset(sys.force, 0, (size_t)sys.n_nodes * sizeof *sys.force);
-                if (st == TN_OK) st = tn_lammps_dump_frame_ex(f, &sys, 2, names, vals);
-                if (st == TN_OK) st = tn_atomic_commit(&out);
-                else tn_atomic_abort(&out);
-            } else if (st == TN_OK) st = TN_ERR_IO;
-            free(nb);
-            free(strain);
-        }
-        if (st == TN_OK && render(&sys, &s, prefix) != TN_OK)
-            fprintf(stderr, "tubenet analyze: warning: no rendering: %s\n", tn_last_error());
-    }
+    double *count = NULL;
+    int max_nb = 1, mode = 1;
     thickness_stats th = {0};
-    if (st == TN_OK) st = thickness_map(&sys, map_cell, prefix, &th);
-    if (st == TN_OK) {
-        if (json) {
-            cli_json j;
-            cli_json_begin(&j);
-            cli_json_number(&j, "mean_bundle_size", s.mean_bundle_size);
-            cli_json_number(&j, "mean_bundle_diameter_nm", s.mean_bundle_diameter / 10);
-            cli_json_number(&j, "most_probable_bundle_diameter_nm", d0 / 10);
-            cli_json_number(&j, "max_bundle_diameter_nm", dmax / 10);
-            cli_json_integer(&j, "max_bundle_size", max_nb);
-            cli_json_number(&j, "hof", s.hof);
-            cli_json_number(&j, "mean_tilt_deg", s.mean_tilt_deg);
-            cli_json_number(&j, "mean_tortuosity", s.mean_tortuosity);
-            cli_json_number(&j, "std_tortuosity", s.std_tortuosity);
-            cli_json_number(&j, "density_g_cm3", s.density_g_cm3);
-            cli_json_integer(&j, "segments", s.n_segments);
-            cli_json_integer(&j, "tubes", s.n_tubes);
-            if (th.have) {
-                cli_json_number(&j, "mean_thickness_nm", th.mean / 10);
-                cli_json_number(&j, "std_thickness_nm", th.std / 10);
-                cli_json_integer(&j, "thickness_cells", th.cells);
-            }
-            st = cli_report_cl_network(&sys, &j, "analyze");
-            cli_json_end(&j);
-        } else {
-            printf("segments %d, tubes %d, material density %.4g g/cm^3\n", s.n_segments, s.n_tubes, s.density_g_cm3);
-            printf("bundle size <N_B> %.3f (max %d); <D> %.3f nm, D_0 %.3f nm, D_max %.3f nm\n", s.mean_bundle_size, max_nb,
-                   s.mean_bundle_diameter / 10, d0 / 10, dmax / 10);
-            printf("HOF about %c %.4f, mean tilt %.2f deg; tortuosity %.4f +- %.4f\n", 'x' + axis, s.hof, s.mean_tilt_deg,
-                   s.mean_tortuosity, s.std_tortuosity);
-            if (th.have)
-                printf("film thickness %.4g +- %.3g nm over %d cells of %.3g nm\n", th.mean / 10, th.std / 10, th.cells, map_cell / 10);
-            st = cli_report_cl_network(&sys, NULL, "analyze");
-        }
-    }
+    if (st == TN_OK) st = tn_structure_analyze(&sys, &o, &s);
+    if (st == TN_OK) st = tn_structure_bundle_histogram(&s, &count, &max_nb, &mode);
+    if (st == TN_OK && a.prefix) st = write_outputs(a.prefix, &sys, &s, count, max_nb);
+    if (st == TN_OK) st = thickness_map(&sys, a.map_cell, a.prefix, &th);
+    if (st == TN_OK) st = report(&a, &sys, &s, max_nb, mode, &th);
     free(count);
     tn_structure_free(&s);
     tn_system_destroy(&sys);

@@ -2,69 +2,61 @@
 #include "sample/crosslink_insert.h"
 #include "ff/crosslink.h"
 #include "cli.h"
+#include "options.h"
 #include "core/error.h"
 #include "ff/crosslink_bond.h"
 #include "io/sample.h"
 #include <math.h>
 #include <string.h>
 
-static const char *crosslink_help =
+static const char *crosslink_usage =
     "usage: tubenet crosslink SAMPLE --out FILE [options]\n\n"
     "Adds cross-links at random points of random segments, each to a segment of another tube whose CL\n"
     "length (of the preset's bond model) is within the tolerance of the equilibrium gap, until the\n"
-    "linear density n_CL (CL ends per tube length) is reached (Sections 3.2.1-3.2.2).\n\n"
-    "  (default preset PL_2; see the CL parameter options below)\n"
-    "  --density N        n_CL, e.g. 0.5/nm (required)\n"
-    "  --gap L            equilibrium gap (default: the tubular potential's, e.g. 3.15 A for (26,0))\n"
-    "  --tolerance L      accepted |r - gap| (default 0.5 A)\n"
-    "  --seed S           (default 1)\n"
-    "  --out FILE         the cross-linked sample\n"
-    "  --json             target, inserted, attempts, reached, n_CL_per_nm, n_V_per_nm3, f_CL, gap_A, and the\n"
-    "                     network the CLs make of the tubes: cl_tube_pairs, cl_partners_per_tube, cl_max_per_pair,\n"
-    "                     cl_linked_fraction, cl_largest_cluster_fraction, cl_spanning_fraction_x/y/z (a warning\n"
-    "                     when no CL-joined cluster spans a periodic axis); cl_excess_energy_eV: the mean CL\n"
-    "                     energy above the bonded state -eps0 (inserted at the vdW gap, not at r0)\n";
+    "linear density n_CL (CL ends per tube length) is reached (Sections 3.2.1-3.2.2). Default preset PL_2.\n\n";
+
+typedef struct {
+    double density, gap, tolerance;
+    long seed;
+    int json;
+    const char *out;
+} crosslink_args;
+
+#define CA(member) offsetof(crosslink_args, member)
+static const cli_option crosslink_table[] = {
+    {.name = "density", .kind = CLI_QUANTITY, .dim = TN_DIM_INV_LENGTH, .range = CLI_NONNEGATIVE, .offset = CA(density),
+     .arg = "N", .help = "n_CL, e.g. 0.5/nm (required)"},
+    {.name = "gap", .kind = CLI_QUANTITY, .dim = TN_DIM_LENGTH, .range = CLI_POSITIVE, .offset = CA(gap), .arg = "L",
+     .help = "equilibrium gap (default: the tubular potential's, e.g. 3.15 A for (26,0))"},
+    {.name = "tolerance", .kind = CLI_QUANTITY, .dim = TN_DIM_LENGTH, .range = CLI_POSITIVE, .offset = CA(tolerance),
+     .arg = "L", .help = "accepted |r - gap| (default 0.5 A)"},
+    {.name = "seed", .kind = CLI_INTEGER, .offset = CA(seed), .arg = "S", .help = "(default 1)"},
+    {.name = "out", .kind = CLI_TEXT, .offset = CA(out), .arg = "FILE", .help = "the cross-linked sample"},
+    {.name = "json", .kind = CLI_FLAG, .offset = CA(json),
+     .help = "target, inserted, attempts, reached, n_CL_per_nm, n_V_per_nm3, f_CL, gap_A, and the\n"
+             "network the CLs make of the tubes: cl_tube_pairs, cl_partners_per_tube, cl_max_per_pair,\n"
+             "cl_linked_fraction, cl_largest_cluster_fraction, cl_spanning_fraction_x/y/z (a warning\n"
+             "when no CL-joined cluster spans a periodic axis); cl_excess_energy_eV: the mean CL\n"
+             "energy above the bonded state -eps0 (inserted at the vdW gap, not at r0)"},
+    {0}};
+#undef CA
 
 int cmd_crosslink(int argc, char **argv)
 {
-    static const char *const flags[] = {"json", "help", "file-masses", NULL};
-    static const char *const valued[] = {CLI_CL_VALUED, "density", "gap", "tolerance", "seed",
-                                         "out", CLI_SAMPLE_VALUED, NULL};
-    cli_sample_options sample_opts;
-    cli_sample_options_default(&sample_opts);
-    const char *sample = NULL, *out = NULL;
-    double density = -1, gap = -1, tolerance = 0.5;
+    crosslink_args ca = {.density = -1, .gap = -1, .tolerance = 0.5, .seed = 1};
     cli_cl_options cl_opts;
     cli_cl_options_default(&cl_opts, "PL_2");
-    long seed = 1;
-    int json = 0;
-    cli_args args;
-    cli_args_init(&args, argc, argv, flags, valued);
-    const char *name, *value;
-    int got;
-    while ((got = cli_args_next(&args, &name, &value)) > 0) {
-        tn_status st = TN_OK;
-        if (!name) {
-            if (sample) return cli_usage_error("crosslink", "more than one SAMPLE given ('%s')", value);
-            sample = value;
-        } else if (strcmp(name, "help") == 0) {
-            printf("%s%s\n%s", crosslink_help, cli_cl_options_help, cli_sample_options_help);
-            return 0;
-        } else if (strcmp(name, "json") == 0) json = 1;
-        else if (cli_cl_option(&cl_opts, name, value, &st)) {
-        }
-        else if (strcmp(name, "density") == 0) st = cli_quantity(name, value, TN_DIM_INV_LENGTH, &density);
-        else if (strcmp(name, "gap") == 0) {
-            st = cli_quantity(name, value, TN_DIM_LENGTH, &gap);
-            if (st == TN_OK && !(gap > 0)) st = tn_error(TN_ERR_INPUT, "--gap: %s must be positive", value);
-        }
-        else if (strcmp(name, "tolerance") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &tolerance);
-        else if (strcmp(name, "seed") == 0) st = cli_long(name, value, 0, &seed);
-        else if (strcmp(name, "out") == 0) out = value;
-        else if (!cli_sample_option(&sample_opts, name, value, &st)) return cli_usage_error("crosslink", "unknown option --%s", name);
-        if (st != TN_OK) return cli_fail("crosslink");
-    }
-    if (got < 0) return cli_fail("crosslink");
+    cli_sample_options sample_opts;
+    cli_sample_options_default(&sample_opts);
+    const cli_group groups[] = {{crosslink_table, &ca}, {cli_cl_group, &cl_opts}, {cli_sample_group, &sample_opts}, {0}};
+    cli_parsed pa;
+    int rc = cli_parse("crosslink", crosslink_usage, groups, argc, argv, &pa);
+    if (rc) return rc;
+    const char *sample = pa.n_positional == 1 ? pa.positional[0] : NULL, *out = ca.out;
+    if (pa.n_positional > 1) return cli_usage_error("crosslink", "more than one SAMPLE given");
+    double density = ca.density, gap = ca.gap, tolerance = ca.tolerance;
+    const long seed = ca.seed;
+    const int json = ca.json;
     if (!sample || !out) return cli_usage_error("crosslink", "need SAMPLE and --out FILE");
     if (cli_check_output("crosslink", "--out", out, NULL)) return 1;
     if (!(density >= 0)) return cli_usage_error("crosslink", "missing --density, e.g. 0.5/nm");

@@ -222,3 +222,17 @@ tn_status tn_structure_analyze(tn_system *sys, const tn_structure_options *o, tn
     }
     return TN_OK;
 }
+
+tn_status tn_structure_bundle_histogram(const tn_structure *s, double **count_out, int *max_size, int *mode_out)
+{
+    int max_nb = 1;
+    for (int q = 0; q < s->n_segments; q++) max_nb = s->bundle_size[q] > max_nb ? s->bundle_size[q] : max_nb;
+    double *count = calloc((size_t)max_nb + 1, sizeof *count);
+    if (!count) return tn_error(TN_ERR_NOMEM, "bundle-size histogram up to %d", max_nb);
+    for (int q = 0; q < s->n_segments; q++) count[s->bundle_size[q]]++;
+    int mode = 1;
+    for (int k = 1; k <= max_nb; k++)
+        if (count[k] > count[mode]) mode = k;
+    *count_out = count, *max_size = max_nb, *mode_out = mode;
+    return TN_OK;
+}

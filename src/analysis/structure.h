@@ -37,4 +37,8 @@ void tn_structure_free(tn_structure *s);
 
 /* Equivalent bundle diameter of N_B tubes in a hexagonal cross-section (Section 3.1.2) [A]. */
 double tn_bundle_diameter(const tn_structure *s, double n_b);
+
+/* The distribution of N_B by integer value: count[k] segments of bundle size k, k = 1 .. *max_size
+ * (malloc'ed, the caller frees), and its mode (the most probable size: D_0 = tn_bundle_diameter(s, mode)). */
+tn_status tn_structure_bundle_histogram(const tn_structure *s, double **count, int *max_size, int *mode);
 #endif
