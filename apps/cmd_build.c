@@ -1,6 +1,7 @@
 /* tubenet build fiber|film: initial samples of straight dispersed tubes (Sections 3.1.1, 3.2). */
 #include "sample/dispersed.h"
 #include "cli.h"
+#include "options.h"
 #include "core/constants.h"
 #include "core/error.h"
 #include "io/lammps.h"
@@ -8,100 +9,108 @@
 #include <math.h>
 #include <string.h>
 
-static const char *build_help =
+static const char *build_usage =
     "usage: tubenet build fiber|film --out FILE [options]\n\n"
     "Straight, dispersed tubes placed by acceptance-rejection: random centres, a tube accepted only if\n"
     "its surface gap to every tube already placed exceeds --min-gap. fiber: periodic in x, y, z, axes\n"
     "uniform (in solid angle) within a cone of half-angle --theta-max about --axis; film: periodic in x\n"
-    "and y, axes uniform in the x-y plane, centres within the thickness (z in [0, H]).\n\n"
-    "  --chirality N,M       (default 10,10)\n"
-    "  --box LX,LY,LZ        box lengths, e.g. 1um,1um,1um (film: LZ is the thickness H)\n"
-    "  --density RHO         target material density, e.g. 0.01g/cm3   (or --tubes N)\n"
-    "  --length L            tube length (default 200nm)\n"
-    "  --weibull             lengths from Eq. 3.1 (b 2.08, a 430nm, truncated to 100nm..2000nm; change with\n"
-    "                        --weibull-shape, --weibull-scale, --length-min, --length-max)\n"
-    "  --theta-max A         fiber cone half-angle (default 15deg)   --axis x|y|z (default z)\n"
-    "  --segment-length L    (default 2nm)   --min-gap L (default 3A)   --seed S (default 1)\n"
-    "  --max-attempts N      placements tried per tube before the target is declared unreachable (20000)\n"
-    "  --out FILE            the sample (tubenet format)   --data FILE  also a LAMMPS data file\n"
-    "  --json                tubes, density_g_cm3, mean_length_nm, attempts, reached\n";
+    "and y, axes uniform in the x-y plane, centres within the thickness (z in [0, H]).\n\n";
 
-static tn_status parse_box(const char *text, double box[3])
+typedef struct {
+    tn_dispersed_options o;
+    long seed;
+    int json;
+    const char *out, *data;
+} build_args;
+
+static tn_status parse_chirality(void *base, const char *value)
 {
-    char buf[256];
+    build_args *a = base;
+    return tn_parse_chirality(value, &a->o.n1, &a->o.n2);
+}
+
+static tn_status parse_box(void *base, const char *text)
+{
+    double *box = ((build_args *)base)->o.box;
+    char buf[256], *part[4], *c = buf;
     snprintf(buf, sizeof buf, "%s", text);
-    char *save = NULL, *tok = strtok_r(buf, ",", &save);
-    for (int k = 0; k < 3; k++) {
-        if (!tok) return tn_error(TN_ERR_INPUT, "--box: '%s' needs three lengths LX,LY,LZ", text);
-        TN_TRY(cli_quantity("box", tok, TN_DIM_LENGTH, &box[k]));
-        tok = strtok_r(NULL, ",", &save);
+    int n = 0;
+    while (n < 4) {
+        part[n++] = c;
+        char *comma = strchr(c, ',');
+        if (!comma) break;
+        *comma = '\0';
+        c = comma + 1;
     }
-    if (tok) return tn_error(TN_ERR_INPUT, "--box: '%s' has more than three lengths", text);
+    if (n < 3) return tn_error(TN_ERR_INPUT, "--box: '%s' needs three lengths LX,LY,LZ", text);
+    if (n > 3) return tn_error(TN_ERR_INPUT, "--box: '%s' has more than three lengths", text);
+    for (int k = 0; k < 3; k++) TN_TRY(tn_parse_quantity(part[k], TN_DIM_LENGTH, "--box", &box[k]));
     return TN_OK;
 }
 
+static tn_status parse_theta(void *base, const char *value)
+{
+    double v;
+    TN_TRY(tn_parse_quantity(value, TN_DIM_ANGLE, "--theta-max", &v));
+    if (!(v >= 0 && v <= 0.5 * TN_PI + 1e-12))
+        return tn_error(TN_ERR_INPUT, "--theta-max: %s must lie in 0..90 deg (a cone half-angle)", value);
+    ((build_args *)base)->o.theta_max = v;
+    return TN_OK;
+}
+
+#define BA(member) offsetof(build_args, member)
+static const cli_option build_table[] = {
+    {.name = "chirality", .kind = CLI_CUSTOM, .parse = parse_chirality, .arg = "N,M", .help = "(default 10,10)"},
+    {.name = "box", .kind = CLI_CUSTOM, .parse = parse_box, .arg = "LX,LY,LZ",
+     .help = "box lengths, e.g. 1um,1um,1um (film: LZ is the thickness H; required)"},
+    {.name = "density", .kind = CLI_QUANTITY, .dim = TN_DIM_DENSITY, .range = CLI_POSITIVE, .offset = BA(o.density),
+     .arg = "RHO", .help = "target material density, e.g. 0.01g/cm3"},
+    {.name = "tubes", .kind = CLI_INTEGER, .min = 1, .offset = BA(o.n_tubes), .arg = "N", .help = "or the number of tubes"},
+    {.name = "length", .kind = CLI_QUANTITY, .dim = TN_DIM_LENGTH, .range = CLI_POSITIVE, .offset = BA(o.length),
+     .arg = "L", .help = "tube length (default 200nm)"},
+    {.name = "weibull", .kind = CLI_FLAG, .offset = BA(o.weibull),
+     .help = "lengths from Eq. 3.1 (b 2.08, a 430nm, truncated to 100nm..2000nm)"},
+    {.name = "weibull-shape", .kind = CLI_QUANTITY, .dim = TN_DIM_NONE, .range = CLI_POSITIVE, .offset = BA(o.weibull_shape),
+     .arg = "B", .help = "Eq. 3.1 shape b"},
+    {.name = "weibull-scale", .kind = CLI_QUANTITY, .dim = TN_DIM_LENGTH, .range = CLI_POSITIVE,
+     .offset = BA(o.weibull_scale), .arg = "L", .help = "Eq. 3.1 scale a"},
+    {.name = "length-min", .kind = CLI_QUANTITY, .dim = TN_DIM_LENGTH, .range = CLI_POSITIVE, .offset = BA(o.l_min),
+     .arg = "L", .help = "truncation of the Weibull lengths"},
+    {.name = "length-max", .kind = CLI_QUANTITY, .dim = TN_DIM_LENGTH, .range = CLI_POSITIVE, .offset = BA(o.l_max),
+     .arg = "L", .help = "truncation of the Weibull lengths"},
+    {.name = "theta-max", .kind = CLI_CUSTOM, .parse = parse_theta, .arg = "A", .help = "fiber cone half-angle (default 15deg)"},
+    {.name = "axis", .kind = CLI_CHOICE, .choices = "x|y|z", .offset = BA(o.axis), .arg = "x|y|z", .help = "fiber axis (default z)"},
+    {.name = "segment-length", .kind = CLI_QUANTITY, .dim = TN_DIM_LENGTH, .range = CLI_POSITIVE,
+     .offset = BA(o.segment_length), .arg = "L", .help = "(default 2nm)"},
+    {.name = "min-gap", .kind = CLI_QUANTITY, .dim = TN_DIM_LENGTH, .offset = BA(o.min_gap), .arg = "L",
+     .help = "smallest surface gap between placed tubes (default 3A)"},
+    {.name = "seed", .kind = CLI_INTEGER, .offset = BA(seed), .arg = "S", .help = "(default 1)"},
+    {.name = "max-attempts", .kind = CLI_INTEGER, .min = 1, .offset = BA(o.max_attempts), .arg = "N",
+     .help = "placements tried per tube before the target is declared unreachable (20000)"},
+    {.name = "out", .kind = CLI_TEXT, .offset = BA(out), .arg = "FILE", .help = "the sample (tubenet format)"},
+    {.name = "data", .kind = CLI_TEXT, .offset = BA(data), .arg = "FILE", .help = "also a LAMMPS data file"},
+    {.name = "json", .kind = CLI_FLAG, .offset = BA(json), .help = "tubes, density_g_cm3, mean_length_nm, attempts, reached"},
+    {0}};
+#undef BA
+
 int cmd_build(int argc, char **argv)
 {
-    static const char *const flags[] = {"json", "help", "weibull", NULL};
-    static const char *const valued[] = {"chirality", "box", "density", "tubes", "length", "weibull-shape",
-                                         "weibull-scale", "length-min", "length-max", "theta-max", "axis",
-                                         "segment-length", "min-gap", "seed", "max-attempts", "out", "data", NULL};
-    tn_dispersed_options o;
-    tn_dispersed_default_options(&o);
-    const char *kind = NULL, *out = NULL, *data = NULL;
-    int json = 0, have_box = 0;
-    long v;
-    cli_args args;
-    cli_args_init(&args, argc, argv, flags, valued);
-    const char *name, *value;
-    int got;
-    while ((got = cli_args_next(&args, &name, &value)) > 0) {
-        tn_status st = TN_OK;
-        if (!name) {
-            if (kind) return cli_usage_error("build", "more than one kind given ('%s')", value);
-            kind = value;
-        } else if (strcmp(name, "help") == 0) {
-            printf("%s", build_help);
-            return 0;
-        } else if (strcmp(name, "json") == 0) json = 1;
-        else if (strcmp(name, "weibull") == 0) o.weibull = 1;
-        else if (strcmp(name, "chirality") == 0) st = tn_parse_chirality(value, &o.n1, &o.n2);
-        else if (strcmp(name, "box") == 0) {
-            st = parse_box(value, o.box);
-            have_box = 1;
-        } else if (strcmp(name, "density") == 0) {
-            st = cli_quantity(name, value, TN_DIM_DENSITY, &o.density);
-            if (st == TN_OK && o.n_tubes > 0) st = tn_error(TN_ERR_INPUT, "give one of --density or --tubes");
-        } else if (strcmp(name, "tubes") == 0) {
-            st = cli_long(name, value, 1, &o.n_tubes);
-            if (st == TN_OK && o.density > 0) st = tn_error(TN_ERR_INPUT, "give one of --density or --tubes");
-        }
-        else if (strcmp(name, "length") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &o.length);
-        else if (strcmp(name, "weibull-shape") == 0) st = cli_quantity(name, value, TN_DIM_NONE, &o.weibull_shape);
-        else if (strcmp(name, "weibull-scale") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &o.weibull_scale);
-        else if (strcmp(name, "length-min") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &o.l_min);
-        else if (strcmp(name, "length-max") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &o.l_max);
-        else if (strcmp(name, "theta-max") == 0) {
-            st = cli_quantity(name, value, TN_DIM_ANGLE, &o.theta_max);
-            if (st == TN_OK && !(o.theta_max >= 0 && o.theta_max <= 0.5 * TN_PI + 1e-12))
-                st = tn_error(TN_ERR_INPUT, "--theta-max: %s must lie in 0..90 deg (a cone half-angle)", value);
-        }
-        else if (strcmp(name, "axis") == 0) {
-            if (strlen(value) != 1 || !strchr("xyz", value[0]))
-                return cli_usage_error("build", "--axis '%s' must be x, y or z", value);
-            o.axis = value[0] - 'x';
-        } else if (strcmp(name, "segment-length") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &o.segment_length);
-        else if (strcmp(name, "min-gap") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &o.min_gap);
-        else if (strcmp(name, "seed") == 0) {
-            st = cli_long(name, value, 0, &v);
-            o.seed = (uint64_t)v;
-        } else if (strcmp(name, "max-attempts") == 0) st = cli_long(name, value, 1, &o.max_attempts);
-        else if (strcmp(name, "out") == 0) out = value;
-        else if (strcmp(name, "data") == 0) data = value;
-        else return cli_usage_error("build", "unknown option --%s", name);
-        if (st != TN_OK) return cli_fail("build");
+    build_args a = {.seed = 1};
+    tn_dispersed_default_options(&a.o);
+    a.seed = (long)a.o.seed;
+    const cli_group groups[] = {{build_table, &a}, {0}};
+    cli_parsed p;
+    int rc = cli_parse("build", build_usage, groups, argc, argv, &p);
+    if (rc) return rc;
+    if (p.n_positional > 1) return cli_usage_error("build", "more than one kind given ('%s')", p.positional[1]);
+    if (cli_given(&p, "density") && cli_given(&p, "tubes")) {
+        tn_error(TN_ERR_INPUT, "give one of --density or --tubes");
+        return cli_fail("build");
     }
-    if (got < 0) return cli_fail("build");
+    tn_dispersed_options o = a.o;
+    o.seed = (uint64_t)a.seed;
+    const char *kind = p.n_positional ? p.positional[0] : NULL, *out = a.out, *data = a.data;
+    const int json = a.json, have_box = cli_given(&p, "box");
     if (!kind || (strcmp(kind, "fiber") != 0 && strcmp(kind, "film") != 0))
         return cli_usage_error("build", "give the kind: fiber or film");
     o.kind = strcmp(kind, "fiber") == 0 ? TN_SAMPLE_FIBER : TN_SAMPLE_FILM;
