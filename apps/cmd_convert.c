@@ -1,14 +1,25 @@
 /* tubenet convert IN OUT: tubenet sample <-> LAMMPS data file (MESOCNT layout). */
 #include "cli.h"
+#include "options.h"
 #include "core/error.h"
 #include "io/lammps.h"
 #include "io/sample.h"
 #include <string.h>
 
-static const char *convert_help =
+static const char *convert_usage =
     "usage: tubenet convert IN OUT [--to sample|lammps-data] [--json] [data-file options]\n\n"
     "Reads IN (a tubenet sample or a LAMMPS data file) and writes OUT. The output format is\n"
-    "--to, or else guessed from OUT: *.data, *.lmp, *.lammps -> LAMMPS data file, anything else -> sample.\n";
+    "--to, or else guessed from OUT: *.data, *.lmp, *.lammps -> LAMMPS data file, anything else -> sample.\n\n";
+
+typedef struct {
+    int to, json; /* to: 0 guessed from OUT, 1 sample, 2 lammps-data */
+} convert_args;
+
+static const cli_option convert_table[] = {
+    {.name = "to", .kind = CLI_CHOICE, .choices = "guess|sample|lammps-data", .offset = offsetof(convert_args, to),
+     .arg = "FORMAT", .help = "sample or lammps-data (default: from the name of OUT)"},
+    {.name = "json", .kind = CLI_FLAG, .offset = offsetof(convert_args, json), .help = "a JSON summary on stdout"},
+    {0}};
 
 static int ends_with(const char *s, const char *suffix)
 {
@@ -18,40 +29,17 @@ static int ends_with(const char *s, const char *suffix)
 
 int cmd_convert(int argc, char **argv)
 {
-    static const char *const flags[] = {"help", "file-masses", "json", NULL};
+    convert_args ca = {0};
     cli_sample_options sample_opts;
     cli_sample_options_default(&sample_opts);
-    const char *in = NULL, *out = NULL, *to = NULL;
-    int json = 0;
-    cli_args args;
-    static const char *const valued[] = {"to", CLI_SAMPLE_VALUED, NULL};
-    cli_args_init(&args, argc, argv, flags, valued);
-    const char *name, *value;
-    int got;
-    while ((got = cli_args_next(&args, &name, &value)) > 0) {
-        tn_status st = TN_OK;
-        if (!name) {
-            if (!in) in = value;
-            else if (!out) out = value;
-            else return cli_usage_error("convert", "unexpected argument '%s'", value);
-        } else if (strcmp(name, "help") == 0) {
-            printf("%s\n%s", convert_help, cli_sample_options_help);
-            return 0;
-        } else if (strcmp(name, "json") == 0) {
-            json = 1;
-        } else if (strcmp(name, "to") == 0) {
-            if (strcmp(value, "sample") != 0 && strcmp(value, "lammps-data") != 0)
-                return cli_usage_error("convert", "--to '%s' must be sample or lammps-data", value);
-            to = value;
-        } else if (!cli_sample_option(&sample_opts, name, value, &st)) {
-            return cli_usage_error("convert", "unknown option --%s", name);
-        }
-        if (st != TN_OK) return cli_fail("convert");
-    }
-    if (got < 0) return cli_fail("convert");
-    if (!in || !out) return cli_usage_error("convert", "need IN and OUT");
-    int to_data = to ? strcmp(to, "lammps-data") == 0
-                     : ends_with(out, ".data") || ends_with(out, ".lmp") || ends_with(out, ".lammps");
+    const cli_group groups[] = {{convert_table, &ca}, {cli_sample_group, &sample_opts}, {0}};
+    cli_parsed p;
+    int rc = cli_parse("convert", convert_usage, groups, argc, argv, &p);
+    if (rc) return rc;
+    if (p.n_positional != 2) return cli_usage_error("convert", "need IN and OUT");
+    const char *in = p.positional[0], *out = p.positional[1];
+    const int json = ca.json;
+    int to_data = ca.to ? ca.to == 2 : ends_with(out, ".data") || ends_with(out, ".lmp") || ends_with(out, ".lammps");
     tn_system sys;
     if (cli_load_system(in, &sample_opts, &sys) != TN_OK) return cli_fail("convert");
     tn_status st = to_data ? tn_lammps_data_write(out, &sys) : tn_sample_write(out, &sys);

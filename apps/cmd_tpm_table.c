@@ -1,47 +1,51 @@
 /* tubenet tpm-table: tubular-potential tables for a chirality and their characteristic numbers. */
 #include "io/tpm_cache.h"
 #include "cli.h"
+#include "options.h"
 #include "core/error.h"
 #include "core/util.h"
 #include "ff/tpm_table.h"
 #include "io/atomic_file.h"
 #include <string.h>
 
-static const char *tpm_table_help =
+static const char *tpm_table_usage =
     "usage: tubenet tpm-table --chirality N,M [options]\n\n"
     "Computes (or loads from the cache) the parallel densities u_inf(h) and u_s(h, x) of the tubular\n"
     "potential for one chirality (surface quadrature of the carbon LJ potential with smooth cutoff,\n"
-    "Eqs. 2.12-2.14) and prints the equilibrium gap, well depth, zero-energy gap and stiffness.\n\n"
-    "  --chirality N,M     (required)\n"
-    "  --cache-dir DIR     table cache (default $TUBENET_CACHE_DIR or ~/.cache/tubenet)\n"
-    "  --csv FILE          write u_inf against the gap: gap_A,h_A,u_inf_eV_per_A,du_dh_eV_per_A2\n"
-    "  --json              well_depth_eV_per_A, equilibrium_gap_A, zero_energy_gap_A, stiffness_eV_per_A3,\n"
-    "                      radius_A, table_file, from_cache, seconds\n";
+    "Eqs. 2.12-2.14) and prints the equilibrium gap, well depth, zero-energy gap and stiffness.\n\n";
+
+typedef struct {
+    int n1, n2, json;
+    const char *cache_dir, *csv;
+} tpm_args;
+
+static tn_status parse_chirality(void *base, const char *value)
+{
+    tpm_args *a = base;
+    return tn_parse_chirality(value, &a->n1, &a->n2);
+}
+
+static const cli_option tpm_table[] = {
+    {.name = "chirality", .kind = CLI_CUSTOM, .parse = parse_chirality, .arg = "N,M", .help = "(required)"},
+    {.name = "cache-dir", .kind = CLI_TEXT, .offset = offsetof(tpm_args, cache_dir), .arg = "DIR",
+     .help = "table cache (default $TUBENET_CACHE_DIR or ~/.cache/tubenet)"},
+    {.name = "csv", .kind = CLI_TEXT, .offset = offsetof(tpm_args, csv), .arg = "FILE",
+     .help = "write u_inf against the gap: gap_A,h_A,u_inf_eV_per_A,du_dh_eV_per_A2"},
+    {.name = "json", .kind = CLI_FLAG, .offset = offsetof(tpm_args, json),
+     .help = "well_depth_eV_per_A, equilibrium_gap_A, zero_energy_gap_A, stiffness_eV_per_A3,\n"
+             "radius_A, table_file, from_cache, seconds"},
+    {0}};
 
 int cmd_tpm_table(int argc, char **argv)
 {
-    static const char *const flags[] = {"json", "help", NULL};
-    static const char *const valued[] = {"chirality", "cache-dir", "csv", NULL};
-    int n1 = 0, n2 = 0, have_chirality = 0, json = 0;
-    const char *cache_dir = NULL, *csv = NULL;
-    cli_args args;
-    cli_args_init(&args, argc, argv, flags, valued);
-    const char *name, *value;
-    int got;
-    while ((got = cli_args_next(&args, &name, &value)) > 0) {
-        if (!name) return cli_usage_error("tpm-table", "unexpected argument '%s'", value);
-        if (strcmp(name, "help") == 0) {
-            fputs(tpm_table_help, stdout);
-            return 0;
-        } else if (strcmp(name, "json") == 0) json = 1;
-        else if (strcmp(name, "chirality") == 0) {
-            if (tn_parse_chirality(value, &n1, &n2) != TN_OK) return cli_fail("tpm-table");
-            have_chirality = 1;
-        } else if (strcmp(name, "cache-dir") == 0) cache_dir = value;
-        else if (strcmp(name, "csv") == 0) csv = value;
-        else return cli_usage_error("tpm-table", "unknown option --%s", name);
-    }
-    if (got < 0) return cli_fail("tpm-table");
+    tpm_args ta = {0};
+    const cli_group groups[] = {{tpm_table, &ta}, {0}};
+    cli_parsed parsed;
+    int rc = cli_parse("tpm-table", tpm_table_usage, groups, argc, argv, &parsed);
+    if (rc) return rc;
+    if (parsed.n_positional) return cli_usage_error("tpm-table", "unexpected argument '%s'", parsed.positional[0]);
+    const int n1 = ta.n1, n2 = ta.n2, have_chirality = cli_given(&parsed, "chirality"), json = ta.json;
+    const char *cache_dir = ta.cache_dir, *csv = ta.csv;
     if (!have_chirality) return cli_usage_error("tpm-table", "missing --chirality N,M");
     tn_tube_type type;
     if (tn_tube_type_init(&type, n1, n2) != TN_OK) return cli_fail("tpm-table");
