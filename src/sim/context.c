@@ -103,3 +103,21 @@ void tn_sim_destroy(tn_sim *s)
     tn_system_destroy(&s->sys);
     memset(s, 0, sizeof *s);
 }
+
+tn_status tn_sim_bundle_vdw(int n1, int n2, const char *mode, const char *cache_dir, tn_vdw_density *v)
+{
+    int paper = mode ? strcmp(mode, "paper") == 0 : (n1 == 26 && n2 == 0);
+    if (paper) {
+        if (!(n1 == 26 && n2 == 0))
+            return tn_error(TN_ERR_INPUT, "--vdw paper: the dissertation prints Eq. 2.25 constants for (26,0) only");
+        *v = tn_vdw_density_26_0();
+        return TN_OK;
+    }
+    tn_tube_type t;
+    TN_TRY(tn_tube_type_init(&t, n1, n2));
+    tn_tpm_table table;
+    TN_TRY(tn_sim_tables(t.radius, cache_dir, &table, NULL));
+    tn_status st = tn_vdw_density_fit(table.well_depth, table.h_eq - 2 * t.radius, table.zero_gap, table.stiffness, v);
+    tn_tpm_table_free(&table);
+    return st;
+}

@@ -55,4 +55,10 @@ tn_status tn_sim_tables(double radius, const char *cache_dir, tn_tpm_table *tabl
 /* delta_h0: the equilibrium surface gap of two parallel tubes of this radius [A] (tubular potential). */
 tn_status tn_sim_equilibrium_gap(double radius, const char *cache_dir, double *gap);
 
+
+/* The vdW density of the bundle model (Eq. 2.25) for (n1, n2): the constants printed for (26,0)
+ * (mode "paper"), or fitted to this project's tubular potential (mode "tpm": its well depth, gap,
+ * zero-energy gap and stiffness; tables from the cache). mode NULL: paper for (26,0), tpm otherwise. */
+#include "bundle/bundle_model.h"
+tn_status tn_sim_bundle_vdw(int n1, int n2, const char *mode, const char *cache_dir, tn_vdw_density *v);
 #endif
