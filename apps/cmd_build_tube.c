@@ -1,5 +1,6 @@
 /* tubenet build-tube: one straight or uniformly bent nanotube (a test and demo sample). */
 #include "cli.h"
+#include "options.h"
 #include "core/constants.h"
 #include "core/error.h"
 #include "io/sample.h"
@@ -8,55 +9,55 @@
 #include <stdlib.h>
 #include <string.h>
 
-static const char *build_tube_help =
+static const char *build_tube_usage =
     "usage: tubenet build-tube --out FILE [options]\n\n"
     "Writes a sample with one nanotube: a chain of equal segments bent uniformly in the x-y plane\n"
-    "(every internal node turns by bend-angle / segments), centred at the origin, at rest.\n\n"
-    "  --chirality N,M        (default 10,10)\n"
-    "  --length L             tube length (default 100nm)\n"
-    "  --segment-length L     equilibrium segment length (default 2nm; the tube length is rounded to a\n"
-    "                         whole number of segments)\n"
-    "  --bend-angle A         total bending angle, e.g. 180deg (default 0: straight)\n"
-    "  --box L                cubic box edge (default: the tube's extent + 100 A), not periodic\n"
-    "  --out FILE             the sample to write\n"
-    "  --json                 report nodes, segments, segment_length_A, bend_per_node_rad as JSON\n";
+    "(every internal node turns by bend-angle / segments), centred at the origin, at rest.\n\n";
+
+typedef struct {
+    tn_tube_options t;
+    int json;
+    const char *out;
+} build_tube_args;
+
+static tn_status parse_chirality(void *base, const char *value)
+{
+    build_tube_args *a = base;
+    return tn_parse_chirality(value, &a->t.n1, &a->t.n2);
+}
+
+#define BT(member) offsetof(build_tube_args, member)
+static const cli_option build_tube_table[] = {
+    {.name = "chirality", .kind = CLI_CUSTOM, .parse = parse_chirality, .arg = "N,M", .help = "(default 10,10)"},
+    {.name = "length", .kind = CLI_QUANTITY, .dim = TN_DIM_LENGTH, .range = CLI_POSITIVE, .offset = BT(t.length),
+     .arg = "L", .help = "tube length (default 100nm)"},
+    {.name = "segment-length", .kind = CLI_QUANTITY, .dim = TN_DIM_LENGTH, .range = CLI_POSITIVE,
+     .offset = BT(t.segment_length), .arg = "L",
+     .help = "equilibrium segment length (default 2nm; the tube length is rounded to a\nwhole number of segments)"},
+    {.name = "bend-angle", .kind = CLI_QUANTITY, .dim = TN_DIM_ANGLE, .offset = BT(t.bend_angle), .arg = "A",
+     .help = "total bending angle, e.g. 180deg (default 0: straight)"},
+    {.name = "box", .kind = CLI_QUANTITY, .dim = TN_DIM_LENGTH, .range = CLI_POSITIVE, .offset = BT(t.box_edge), .arg = "L",
+     .help = "cubic box edge (default: the tube's extent + 100 A), not periodic"},
+    {.name = "out", .kind = CLI_TEXT, .offset = BT(out), .arg = "FILE", .help = "the sample to write"},
+    {.name = "json", .kind = CLI_FLAG, .offset = BT(json),
+     .help = "report nodes, segments, segment_length_A, bend_per_node_rad as JSON"},
+    {0}};
+#undef BT
 
 int cmd_build_tube(int argc, char **argv)
 {
-    static const char *const flags[] = {"json", "help", NULL};
-    int n1 = 10, n2 = 10, json = 0;
-    double length = 1000.0, segment_length = 20.0, bend_angle = 0.0, box_edge = -1.0; /* -1: from the extent */
-    const char *out = NULL;
-    cli_args args;
-    static const char *const valued[] = {"chirality", "length", "segment-length", "bend-angle", "box", "out", NULL};
-    cli_args_init(&args, argc, argv, flags, valued);
-    const char *name, *value;
-    int got;
-    while ((got = cli_args_next(&args, &name, &value)) > 0) {
-        tn_status st = TN_OK;
-        if (!name) return cli_usage_error("build-tube", "unexpected argument '%s'", value);
-        if (strcmp(name, "help") == 0) {
-            fputs(build_tube_help, stdout);
-            return 0;
-        } else if (strcmp(name, "json") == 0) json = 1;
-        else if (strcmp(name, "chirality") == 0) st = tn_parse_chirality(value, &n1, &n2);
-        else if (strcmp(name, "length") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &length);
-        else if (strcmp(name, "segment-length") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &segment_length);
-        else if (strcmp(name, "bend-angle") == 0) st = cli_quantity(name, value, TN_DIM_ANGLE, &bend_angle);
-        else if (strcmp(name, "box") == 0) st = cli_quantity(name, value, TN_DIM_LENGTH, &box_edge);
-        else if (strcmp(name, "out") == 0) out = value;
-        else return cli_usage_error("build-tube", "unknown option --%s", name);
-        if (st != TN_OK) return cli_fail("build-tube");
-    }
-    if (got < 0) return cli_fail("build-tube");
+    build_tube_args a = {.t = {.n1 = 10, .n2 = 10, .length = 1000.0, .segment_length = 20.0, .box_edge = -1.0}};
+    const cli_group groups[] = {{build_tube_table, &a}, {0}};
+    cli_parsed parsed;
+    int rc = cli_parse("build-tube", build_tube_usage, groups, argc, argv, &parsed);
+    if (rc) return rc;
+    if (parsed.n_positional) return cli_usage_error("build-tube", "unexpected argument '%s'", parsed.positional[0]);
+    const char *out = a.out;
+    const int json = a.json, n1 = a.t.n1, n2 = a.t.n2;
+    const double segment_length = a.t.segment_length;
     if (!out) return cli_usage_error("build-tube", "missing --out FILE");
     if (cli_check_output("build-tube", "--out", out, NULL)) return 1;
-    if (box_edge != -1.0 && !(box_edge > 0.0)) {
-        tn_error(TN_ERR_INPUT, "--box %g A must be positive", box_edge);
-        return cli_fail("build-tube");
-    }
-    tn_tube_options to = {.n1 = n1, .n2 = n2, .length = length, .segment_length = segment_length,
-                          .bend_angle = bend_angle, .box_edge = box_edge};
+    tn_tube_options to = a.t;
     tn_tube_report rep;
     tn_system sys;
     if (tn_tube_build(&to, &sys, &rep) != TN_OK) return cli_fail("build-tube");

@@ -1,13 +1,14 @@
 /* tubenet fit-scaling RESULTS.csv: the scaling laws of the modulus and strength, Eqs. 4.1-4.4 (Section 4.3). */
 #include "analysis/scaling.h"
 #include "cli.h"
+#include "options.h"
 #include "core/error.h"
 #include "io/plot.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-static const char *fit_scaling_help =
+static const char *fit_scaling_usage =
     "usage: tubenet fit-scaling RESULTS.csv [--out PREFIX] [--json]\n\n"
     "Least-squares fits of the scaling laws of Section 4.3 to a set of tension results, with N = L_T n_CL\n"
     "the mean number of CLs per tube:\n"
@@ -18,15 +19,25 @@ static const char *fit_scaling_help =
     "fitted, then all are refined together.\n\n"
     "  RESULTS.csv   a header naming the columns L_T_nm, n_CL_per_nm, E_GPa, S_max_MPa (any order; other\n"
     "                columns ignored: examples/chapter4/acceptance_small.sh writes such a file); rows with\n"
-    "                n_CL = 0 (pristine) are skipped\n"
-    "  --out PREFIX  PREFIX_points.csv (data, N, the scaling variables and every law's value), PREFIX_curves.csv,\n"
-    "                PNG plots PREFIX_E_N.png, PREFIX_S_N.png (Figure 4.10), PREFIX_E_xi.png, PREFIX_S_xi.png\n"
-    "                (Figure 4.13)\n"
-    "  --json        eq41_A_GPa, eq41_N_star, eq41_alpha, eq41_rms_GPa, eq42_B_MPa, eq42_beta, eq42_rms_MPa,\n"
-    "                eq43_C_GPa, eq43_A, eq43_gamma, eq43_alpha, eq43_rms_GPa, eq44_D_MPa, eq44_B, eq44_delta,\n"
-    "                eq44_beta, eq44_rms_MPa, eqNN_determined (0 when a fit has no more results than\n"
-    "                parameters or leaves the law's domain: power outside (0, 5), N* < 0, prefactor <= 0,\n"
-    "                gamma/delta at the scan bound; the text output and a warning say why), points, skipped\n";
+    "                n_CL = 0 (pristine) are skipped\n\n";
+
+typedef struct {
+    const char *prefix;
+    int json;
+} scaling_args;
+
+static const cli_option scaling_table[] = {
+    {.name = "out", .kind = CLI_TEXT, .offset = offsetof(scaling_args, prefix), .arg = "PREFIX",
+     .help = "PREFIX_points.csv (data, N, the scaling variables and every law's value), PREFIX_curves.csv,\n"
+             "PNG plots PREFIX_E_N.png, PREFIX_S_N.png (Figure 4.10), PREFIX_E_xi.png, PREFIX_S_xi.png\n"
+             "(Figure 4.13)"},
+    {.name = "json", .kind = CLI_FLAG, .offset = offsetof(scaling_args, json),
+     .help = "eq41_A_GPa, eq41_N_star, eq41_alpha, eq41_rms_GPa, eq42_B_MPa, eq42_beta, eq42_rms_MPa,\n"
+             "eq43_C_GPa, eq43_A, eq43_gamma, eq43_alpha, eq43_rms_GPa, eq44_D_MPa, eq44_B, eq44_delta,\n"
+             "eq44_beta, eq44_rms_MPa, eqNN_determined (0 when a fit has no more results than\n"
+             "parameters or leaves the law's domain: power outside (0, 5), N* < 0, prefactor <= 0,\n"
+             "gamma/delta at the scan bound; the text output and a warning say why), points, skipped"},
+    {0}};
 
 static const char *law_names[TN_LAW_COUNT] = {"4.1", "4.2", "4.3", "4.4"};
 
@@ -85,26 +96,14 @@ static tn_status write_outputs(const char *prefix, const tn_scaling_point *p, in
 
 int cmd_fit_scaling(int argc, char **argv)
 {
-    static const char *const flags[] = {"json", "help", NULL};
-    static const char *const valued[] = {"out", NULL};
-    const char *input = NULL, *prefix = NULL;
-    int json = 0;
-    cli_args args;
-    cli_args_init(&args, argc, argv, flags, valued);
-    const char *name, *value;
-    int got;
-    while ((got = cli_args_next(&args, &name, &value)) > 0) {
-        if (!name) {
-            if (input) return cli_usage_error("fit-scaling", "more than one RESULTS file given ('%s')", value);
-            input = value;
-        } else if (strcmp(name, "help") == 0) {
-            printf("%s", fit_scaling_help);
-            return 0;
-        } else if (strcmp(name, "json") == 0) json = 1;
-        else if (strcmp(name, "out") == 0) prefix = value;
-        else return cli_usage_error("fit-scaling", "unknown option --%s", name);
-    }
-    if (got < 0) return cli_fail("fit-scaling");
+    scaling_args sa = {0};
+    const cli_group groups[] = {{scaling_table, &sa}, {0}};
+    cli_parsed parsed;
+    int rc = cli_parse("fit-scaling", fit_scaling_usage, groups, argc, argv, &parsed);
+    if (rc) return rc;
+    if (parsed.n_positional > 1) return cli_usage_error("fit-scaling", "more than one RESULTS file given");
+    const char *input = parsed.n_positional ? parsed.positional[0] : NULL, *prefix = sa.prefix;
+    const int json = sa.json;
     if (!input) return cli_usage_error("fit-scaling", "missing RESULTS.csv");
     tn_scaling_point *p;
     int n, skipped;

@@ -107,7 +107,7 @@ hostile)
     expect "box length 1e+31 A" "$TN" build film --box 1e30nm,1e30nm,4nm --tubes 2 --length 5nm --out "$W/x.sample"
     expect "1e+31 A" "$TN" build-tube --length 1e30nm --out "$W/x.sample"
     expect "chiral indices above 1000" "$TN" build-tube --chirality 2000000000,2000000000 --out "$W/x.sample"
-    expect "box -50 A must be positive" "$TN" build-tube --box -5nm --out "$W/x.sample"
+    expect "box: -5nm must be positive" "$TN" build-tube --box -5nm --out "$W/x.sample"
     expect "1e+06 /nm is beyond 20 /nm" "$TN" crosslink "$D/small.sample" --density 1e6/nm --preset SS_10_10 --out "$W/c.sample"
     expect "piston-stiffness" "$TN" md "$D/tube.sample" --steps 1 --pistons 0,10nm --piston-stiffness -5
     # D11: a run's checkpoint (and a finished recipe) is not replaced without --resume or --force
