@@ -73,68 +73,10 @@ int cli_usage_error(const char *command, const char *fmt, ...)
     return 2;
 }
 
-tn_status cli_quantity(const char *option, const char *text, tn_dim dim, double *value)
-{
-    char what[64];
-    snprintf(what, sizeof what, "--%s", option);
-    return tn_parse_quantity(text, dim, what, value);
-}
-
-tn_status cli_long(const char *option, const char *text, long min, long *value)
-{
-    char *end;
-    errno = 0;
-    long v = strtol(text, &end, 10);
-    if (end == text || *end != '\0' || errno)
-        return tn_error(TN_ERR_INPUT, "--%s: '%s' is not an integer", option, text);
-    if (v < min) return tn_error(TN_ERR_INPUT, "--%s: %ld must be >= %ld", option, v, min);
-    *value = v;
-    return TN_OK;
-}
-
-const char *cli_sample_options_help =
-    "  SAMPLE is a tubenet sample file or a LAMMPS data file (MESOCNT layout: atom_style full,\n"
-    "  one molecule per tube, consecutive ids along a tube, bonds = segments). For data files:\n"
-    "    --chirality N,M         chirality of the tubes (required for data files)\n"
-    "    --segment-length L      rest length of every segment (default: from the geometry), e.g. 2nm\n"
-    "    --periodic AXES         periodic axes of the data file, e.g. xy, xyz (default), none\n"
-    "    --file-masses           take node masses from the Masses section (default: from chirality)\n";
-
 void cli_sample_options_default(cli_sample_options *o)
 {
     memset(o, 0, sizeof *o);
     o->periodic[0] = o->periodic[1] = o->periodic[2] = 1;
-}
-
-int cli_sample_option(cli_sample_options *o, const char *name, const char *value, tn_status *status)
-{
-    *status = TN_OK;
-    if (strcmp(name, "chirality") == 0 || strcmp(name, "segment-length") == 0 || strcmp(name, "periodic") == 0 ||
-        strcmp(name, "file-masses") == 0)
-        o->have_data_options = 1;
-    if (strcmp(name, "chirality") == 0) {
-        *status = tn_parse_chirality(value, &o->n1, &o->n2);
-        o->have_chirality = *status == TN_OK;
-    } else if (strcmp(name, "segment-length") == 0) {
-        *status = cli_quantity(name, value, TN_DIM_LENGTH, &o->segment_length0);
-        if (*status == TN_OK && !(o->segment_length0 > 0.0))
-            *status = tn_error(TN_ERR_INPUT, "--segment-length: %s must be positive", value);
-    } else if (strcmp(name, "periodic") == 0) {
-        o->periodic[0] = o->periodic[1] = o->periodic[2] = 0;
-        if (strcmp(value, "none") != 0)
-            for (const char *c = value; *c; c++) {
-                if (*c < 'x' || *c > 'z') {
-                    *status = tn_error(TN_ERR_INPUT, "--periodic: '%s' must list axes from x, y, z or be 'none'", value);
-                    break;
-                }
-                o->periodic[*c - 'x'] = 1;
-            }
-    } else if (strcmp(name, "file-masses") == 0) {
-        o->use_file_masses = 1;
-    } else {
-        return 0;
-    }
-    return 1;
 }
 
 tn_status cli_load_system(const char *path, const cli_sample_options *o, tn_system *sys)
@@ -203,54 +145,6 @@ void cli_json_raw(cli_json *j, const char *key, const char *raw_json)
 
 void cli_json_end(cli_json *j) { fputs("}\n", j->out); }
 
-void cli_args_init(cli_args *a, int argc, char **argv, const char *const *flags, const char *const *valued)
-{
-    a->valued = valued;
-    a->argc = argc;
-    a->argv = argv;
-    a->index = 1;
-    a->flags = flags;
-}
-
-int cli_args_next(cli_args *a, const char **name, const char **value)
-{
-    if (a->index >= a->argc) return 0;
-    const char *arg = a->argv[a->index++];
-    *value = NULL;
-    if (strncmp(arg, "--", 2) != 0 || arg[2] == '\0') {
-        *name = NULL;
-        *value = arg;
-        return 1;
-    }
-    const char *eq = strchr(arg, '=');
-    if (eq) {
-        size_t n = (size_t)(eq - arg - 2);
-        if (n >= sizeof a->buffer) n = sizeof a->buffer - 1;
-        memcpy(a->buffer, arg + 2, n);
-        a->buffer[n] = '\0';
-        *name = a->buffer;
-        *value = eq + 1;
-        for (const char *const *f = a->flags; f && *f; f++)
-            if (strcmp(*f, *name) == 0) {
-                tn_error(TN_ERR_INPUT, "option --%s takes no value (given '%s')", *name, *value);
-                return -1;
-            }
-        return 1;
-    }
-    *name = arg + 2;
-    for (const char *const *f = a->flags; f && *f; f++)
-        if (strcmp(*f, *name) == 0) return 1;
-    int known = 0;
-    for (const char *const *v = a->valued; v && *v; v++) known |= strcmp(*v, *name) == 0;
-    if (!known) return 1; /* unknown option: the command reports it */
-    if (a->index >= a->argc) {
-        tn_error(TN_ERR_INPUT, "option --%s needs a value", *name);
-        return -1;
-    }
-    *value = a->argv[a->index++];
-    return 1;
-}
-
 const char *cli_cache_dir(void)
 {
     static char buffer[1024];
@@ -275,36 +169,9 @@ tn_status cli_sim_init(tn_sim *sim, const tn_sim_config *config, tn_system *sys,
     return TN_OK;
 }
 
-const char *cli_cl_options_help =
-    "  --preset NAME      CL parameters: PL_1, PL_2, PH_1, PH_2 ((26,0), Table 2.2) or SS_10_10\n"
-    "  --r0 L --eps0 E --a K --gamma G --gbm cc|ss   override preset parameters\n"
-    "  --r-star L --r-cut L   start and end of the CL cutoff, Eq. 2.34 (default 3.2A, 4.4A; a CL breaks at r_c)\n";
-
 void cli_cl_options_default(cli_cl_options *o, const char *preset)
 {
     *o = (cli_cl_options){.preset = preset, .r0 = -1, .eps0 = -1, .a = -1, .gamma = -1, .r_star = -1, .r_cut = -1, .gbm = NULL};
-}
-
-int cli_cl_option(cli_cl_options *o, const char *name, const char *value, tn_status *st)
-{
-    if (strcmp(name, "preset") == 0) o->preset = value;
-    else if (strcmp(name, "r0") == 0) *st = cli_quantity(name, value, TN_DIM_LENGTH, &o->r0);
-    else if (strcmp(name, "eps0") == 0) *st = cli_quantity(name, value, TN_DIM_ENERGY, &o->eps0);
-    else if (strcmp(name, "a") == 0) *st = cli_quantity(name, value, TN_DIM_INV_LENGTH, &o->a);
-    else if (strcmp(name, "gamma") == 0) *st = cli_quantity(name, value, TN_DIM_NONE, &o->gamma);
-    else if (strcmp(name, "r-star") == 0) *st = cli_quantity(name, value, TN_DIM_LENGTH, &o->r_star);
-    else if (strcmp(name, "r-cut") == 0) *st = cli_quantity(name, value, TN_DIM_LENGTH, &o->r_cut);
-    else if (strcmp(name, "gbm") == 0) {
-        o->gbm = value;
-        if (strcmp(value, "cc") != 0 && strcmp(value, "ss") != 0)
-            *st = tn_error(TN_ERR_INPUT, "--gbm: '%s' must be cc (centre-to-centre) or ss (surface-to-surface)", value);
-    } else return 0;
-    if (*st == TN_OK && strcmp(name, "preset") != 0 && strcmp(name, "gbm") != 0) {
-        const double v = strcmp(name, "r0") == 0 ? o->r0 : strcmp(name, "eps0") == 0 ? o->eps0 : strcmp(name, "a") == 0 ? o->a
-                       : strcmp(name, "gamma") == 0 ? o->gamma : strcmp(name, "r-star") == 0 ? o->r_star : o->r_cut;
-        if (!(v > 0)) *st = tn_error(TN_ERR_INPUT, "--%s: %s must be positive", name, value);
-    }
-    return 1;
 }
 
 tn_status cli_cl_params(const cli_cl_options *o, tn_cl_params *p, char *name, size_t name_size)
@@ -438,17 +305,45 @@ tn_sim_config cli_sim_config_of(const cli_ff_args *a)
     return cli_sim_config(ff, a->no_vdw);
 }
 
-static tn_status sample_option(void *base, const char *name, const char *value)
+static tn_status parse_chirality(void *base, const char *value)
 {
     cli_sample_options *o = base;
-    tn_status st = TN_OK;
-    if (!cli_sample_option(o, name, value, &st)) return tn_error(TN_ERR_STATE, "--%s: not a sample option", name);
-    return st;
+    o->have_data_options = 1;
+    TN_TRY(tn_parse_chirality(value, &o->n1, &o->n2));
+    o->have_chirality = 1;
+    return TN_OK;
 }
-static tn_status parse_chirality(void *base, const char *value) { return sample_option(base, "chirality", value); }
-static tn_status parse_segment_length(void *base, const char *value) { return sample_option(base, "segment-length", value); }
-static tn_status parse_periodic(void *base, const char *value) { return sample_option(base, "periodic", value); }
-static tn_status parse_file_masses(void *base, const char *value) { return sample_option(base, "file-masses", value); }
+
+static tn_status parse_segment_length(void *base, const char *value)
+{
+    cli_sample_options *o = base;
+    o->have_data_options = 1;
+    TN_TRY(tn_parse_quantity(value, TN_DIM_LENGTH, "--segment-length", &o->segment_length0));
+    if (!(o->segment_length0 > 0.0)) return tn_error(TN_ERR_INPUT, "--segment-length: %s must be positive", value);
+    return TN_OK;
+}
+
+static tn_status parse_periodic(void *base, const char *value)
+{
+    cli_sample_options *o = base;
+    o->have_data_options = 1;
+    o->periodic[0] = o->periodic[1] = o->periodic[2] = 0;
+    if (strcmp(value, "none") == 0) return TN_OK;
+    for (const char *c = value; *c; c++) {
+        if (*c < 'x' || *c > 'z')
+            return tn_error(TN_ERR_INPUT, "--periodic: '%s' must list axes from x, y, z or be 'none'", value);
+        o->periodic[*c - 'x'] = 1;
+    }
+    return TN_OK;
+}
+
+static tn_status parse_file_masses(void *base, const char *value)
+{
+    cli_sample_options *o = base;
+    o->have_data_options = 1;
+    o->use_file_masses = 1;
+    return TN_OK;
+}
 
 const cli_option cli_sample_group[] = {
     {.name = "chirality", .kind = CLI_CUSTOM, .parse = parse_chirality, .arg = "N,M",

@@ -28,10 +28,6 @@ int cli_check_output(const char *command, const char *option, const char *path, 
  * --force given, prints an error and returns 1 (0 otherwise). */
 int cli_guard_checkpoint(const char *command, const char *checkpoint, int resume, int force);
 
-/* Parses an option value with units; on failure records "--option: ..." */
-tn_status cli_quantity(const char *option, const char *text, tn_dim dim, double *value);
-tn_status cli_long(const char *option, const char *text, long min, long *value);
-
 /* How to read SAMPLE: native sample files are recognised by content; anything else is read as a
  * LAMMPS data file, which needs the chirality. */
 typedef struct {
@@ -44,24 +40,18 @@ typedef struct {
 } cli_sample_options;
 
 void cli_sample_options_default(cli_sample_options *o);
-/* Handles --chirality, --segment-length, --periodic, --file-masses; returns 1 if the option was one of them. */
-int cli_sample_option(cli_sample_options *o, const char *name, const char *value, tn_status *status);
 tn_status cli_load_system(const char *path, const cli_sample_options *o, tn_system *sys);
-extern const char *cli_sample_options_help;
 
-/* Cross-link parameters: --preset NAME with overrides --r0 --eps0 --a --gamma --gbm cc|ss. */
+/* Cross-link parameters: --preset NAME with overrides --r0 --eps0 --a --gamma --gbm cc|ss --r-star --r-cut
+ * (the group cli_cl_group of apps/options.h). */
 typedef struct {
     const char *preset;
     double r0, eps0, a, gamma, r_star, r_cut; /* <= 0: from the preset */
     const char *gbm;
 } cli_cl_options;
-#define CLI_CL_VALUED "preset", "r0", "eps0", "a", "gamma", "gbm", "r-star", "r-cut"
 void cli_cl_options_default(cli_cl_options *o, const char *preset);
-/* Handles the options above; returns 1 if the option was one of them. */
-int cli_cl_option(cli_cl_options *o, const char *name, const char *value, tn_status *status);
 /* The parameters and the set's name (the preset's, with "_custom" when overridden). */
 tn_status cli_cl_params(const cli_cl_options *o, tn_cl_params *p, char *name, size_t name_size);
-extern const char *cli_cl_options_help;
 
 /* The force-field options of the commands (the group cli_ff_group of apps/options.h). */
 typedef struct {
@@ -127,26 +117,27 @@ int cmd_fit_scaling(int argc, char **argv);
 typedef int (*cli_command_fn)(int argc, char **argv);
 /* The subcommand called name, NULL if none. */
 cli_command_fn cli_find_command(const char *name);
+/* The option tables of each command (apps/options.h), NULL-ended; and those of the command called name
+ * (NULL if none). */
+struct cli_option;
+extern const struct cli_option *const cmd_analyze_options[];
+extern const struct cli_option *const cmd_build_options[];
+extern const struct cli_option *const cmd_build_tube_options[];
+extern const struct cli_option *const cmd_bundle_pullout_options[];
+extern const struct cli_option *const cmd_convert_options[];
+extern const struct cli_option *const cmd_crosslink_options[];
+extern const struct cli_option *const cmd_deform_options[];
+extern const struct cli_option *const cmd_energy_options[];
+extern const struct cli_option *const cmd_fit_cl_options[];
+extern const struct cli_option *const cmd_fit_scaling_options[];
+extern const struct cli_option *const cmd_md_options[];
+extern const struct cli_option *const cmd_pullout_options[];
+extern const struct cli_option *const cmd_tpm_table_options[];
+const struct cli_option *const *cli_find_command_options(const char *name);
 /* The vdW density of Eq. 2.25: "paper" constants for (26,0) or fitted to the tubular potential ("tpm");
  * mode NULL: paper for (26,0), tpm otherwise. */
 #include "bundle/bundle_model.h"
 tn_status cli_bundle_vdw(int n1, int n2, const char *mode, tn_vdw_density *v);
 
 
-/* Argument iterator: "--name value", "--name=value", flags (names listed in `flags`, NULL-ended),
- * options with a value (listed in `valued`) and positional arguments (*name == NULL). An unknown
- * option is returned with *value == NULL for the command to report. Returns 1 per item, 0 at the
- * end, -1 when a valued option has no value. */
-typedef struct {
-    int argc;
-    char **argv;
-    int index;
-    const char *const *flags;
-    const char *const *valued;
-    char buffer[256];
-} cli_args;
-void cli_args_init(cli_args *a, int argc, char **argv, const char *const *flags, const char *const *valued);
-/* The valued options of cli_sample_option(). */
-#define CLI_SAMPLE_VALUED "chirality", "segment-length", "periodic"
-int cli_args_next(cli_args *a, const char **name, const char **value);
 #endif

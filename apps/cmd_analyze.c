@@ -60,6 +60,9 @@ static const cli_option analyze_table[] = {
     {0}};
 #undef AA
 
+/* The option tables of the command (recipe keys are checked against them). */
+const cli_option *const cmd_analyze_options[] = {analyze_table, cli_sample_group, NULL};
+
 typedef struct {
     int have;
     double mean, std;

@@ -93,6 +93,9 @@ static const cli_option build_table[] = {
     {0}};
 #undef BA
 
+/* The option tables of the command (recipe keys are checked against them). */
+const cli_option *const cmd_build_options[] = {build_table, NULL};
+
 int cmd_build(int argc, char **argv)
 {
     build_args a = {.seed = 1};

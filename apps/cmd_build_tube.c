@@ -44,6 +44,9 @@ static const cli_option build_tube_table[] = {
     {0}};
 #undef BT
 
+/* The option tables of the command (recipe keys are checked against them). */
+const cli_option *const cmd_build_tube_options[] = {build_tube_table, NULL};
+
 int cmd_build_tube(int argc, char **argv)
 {
     build_tube_args a = {.t = {.n1 = 10, .n2 = 10, .length = 1000.0, .segment_length = 20.0, .box_edge = -1.0}};

@@ -70,6 +70,9 @@ static const cli_option bundle_table[] = {
     {0}};
 #undef BP
 
+/* The option tables of the command (recipe keys are checked against them). */
+const cli_option *const cmd_bundle_pullout_options[] = {bundle_table, cli_cl_group, NULL};
+
 static const char *const vdw_modes[] = {NULL, "paper", "tpm"};
 
 tn_status cli_bundle_vdw(int n1, int n2, const char *mode, tn_vdw_density *v)

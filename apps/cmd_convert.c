@@ -21,6 +21,9 @@ static const cli_option convert_table[] = {
     {.name = "json", .kind = CLI_FLAG, .offset = offsetof(convert_args, json), .help = "a JSON summary on stdout"},
     {0}};
 
+/* The option tables of the command (recipe keys are checked against them). */
+const cli_option *const cmd_convert_options[] = {convert_table, cli_sample_group, NULL};
+
 static int ends_with(const char *s, const char *suffix)
 {
     size_t n = strlen(s), m = strlen(suffix);

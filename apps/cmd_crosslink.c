@@ -41,6 +41,9 @@ static const cli_option crosslink_table[] = {
     {0}};
 #undef CA
 
+/* The option tables of the command (recipe keys are checked against them). */
+const cli_option *const cmd_crosslink_options[] = {crosslink_table, cli_cl_group, cli_sample_group, NULL};
+
 int cmd_crosslink(int argc, char **argv)
 {
     crosslink_args ca = {.density = -1, .gap = -1, .tolerance = 0.5, .seed = 1};

@@ -124,6 +124,9 @@ static const cli_option deform_table[] = {
     {0}};
 #undef DA
 
+/* The option tables of the command (recipe keys are checked against them). */
+const cli_option *const cmd_deform_options[] = {deform_table, cli_ff_group, cli_sample_group, NULL};
+
 typedef struct {
     const char *sample;
     deform_args a;

@@ -23,6 +23,9 @@ static const cli_option energy_table[] = {
              "missing_terms, nodes, tubes, buckled_nodes"},
     {0}};
 
+/* The option tables of the command (recipe keys are checked against them). */
+const cli_option *const cmd_energy_options[] = {energy_table, cli_ff_group, cli_sample_group, NULL};
+
 static tn_status write_forces(const char *path, const tn_system *sys)
 {
     tn_atomic_file f;

@@ -77,6 +77,9 @@ static const cli_option fit_table[] = {
     {0}};
 #undef FA
 
+/* The option tables of the command (recipe keys are checked against them). */
+const cli_option *const cmd_fit_cl_options[] = {fit_table, NULL};
+
 static int parse_sweep(const char *text, double *a1, double *a2, int *n)
 {
     char tail;

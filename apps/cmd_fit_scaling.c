@@ -39,6 +39,9 @@ static const cli_option scaling_table[] = {
              "gamma/delta at the scan bound; the text output and a warning say why), points, skipped"},
     {0}};
 
+/* The option tables of the command (recipe keys are checked against them). */
+const cli_option *const cmd_fit_scaling_options[] = {scaling_table, NULL};
+
 static const char *law_names[TN_LAW_COUNT] = {"4.1", "4.2", "4.3", "4.4"};
 
 static tn_status write_outputs(const char *prefix, const tn_scaling_point *p, int n, const tn_scaling_result *r)

@@ -120,6 +120,9 @@ static const cli_option md_table[] = {
     {0}};
 #undef MD
 
+/* The option tables of the command (recipe keys are checked against them). */
+const cli_option *const cmd_md_options[] = {md_table, cli_ff_group, cli_sample_group, NULL};
+
 static int parse(int argc, char **argv, md_options *o)
 {
     memset(o, 0, sizeof *o);

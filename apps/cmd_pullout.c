@@ -106,6 +106,9 @@ static const cli_option pullout_table[] = {
     {0}};
 #undef PA
 
+/* The option tables of the command (recipe keys are checked against them). */
+const cli_option *const cmd_pullout_options[] = {pullout_table, cli_cl_group, cli_ff_group, NULL};
+
 typedef struct {
     FILE *dump;
     long dump_stride, count;

@@ -1,6 +1,7 @@
 /* tubenet run RECIPE.ini: a protocol as a sequence of commands (Sections 3.1-3.2, 4.6), one per INI
  * section "[command label]", keys = the command's options. Reproducible from one seed, resumable. */
 #include "cli.h"
+#include "options.h"
 #include "core/error.h"
 #include <ini.h>
 #include <stdlib.h>
@@ -16,7 +17,7 @@ static const char *run_help =
     "Each finished stage leaves RECIPE.stageN.done; with --resume finished stages are skipped and an md or\n"
     "deform stage with a checkpoint continues from it (--resume is passed on), so a killed protocol resumes\n"
     "where it stopped. Without --resume a recipe with finished stages is refused; --force starts it over\n"
-    "(replacing the stages' checkpoints). --dry-run prints the commands. Examples: examples/recipes/*.ini.\n";
+    "(replacing the stages' checkpoints). --dry-run prints the commands. Examples: examples/recipes/*.ini.\n\n";
 
 enum { MAX_STAGES = 64, MAX_ARGS = 96 };
 
@@ -35,8 +36,6 @@ typedef struct {
     int in_recipe;
     char error[512];
 } recipe;
-
-static const char *const seeded[] = {"md", "build", "crosslink", "pullout", NULL};
 
 static int add_arg(stage *s, const char *text)
 {
@@ -88,15 +87,32 @@ static int handler(void *user, const char *section, const char *name, const char
         if (!add_arg(s, value)) goto full;
         return 1;
     }
+    /* the key must be an option of the stage's command (its option table), a flag given true or false */
+    const cli_option *o = cli_find_option_in(cli_find_command_options(s->command), name);
+    const int boolean = strcmp(value, "true") == 0 || strcmp(value, "yes") == 0 || strcmp(value, "false") == 0 ||
+                        strcmp(value, "no") == 0;
+    if (!o) {
+        snprintf(r->error, sizeof r->error, "section [%s]: '%s' is not an option of tubenet %s (tubenet %s --help lists them)",
+                 section, name, s->command, s->command);
+        return 0;
+    }
+    if (o->kind == CLI_FLAG && !boolean) {
+        snprintf(r->error, sizeof r->error, "section [%s]: '%s = %s': --%s is a flag (true or false)", section, name, value,
+                 name);
+        return 0;
+    }
+    if (o->kind != CLI_FLAG && boolean && o->kind != CLI_TEXT) {
+        snprintf(r->error, sizeof r->error, "section [%s]: '%s = %s': --%s needs a value", section, name, value, name);
+        return 0;
+    }
     snprintf(opt, sizeof opt, "--%s", name);
     if (strcmp(name, "seed") == 0) s->has_seed = 1;
     if (strcmp(name, "checkpoint") == 0) s->has_checkpoint = 1;
     if (strcmp(name, "resume") == 0) s->has_resume = 1;
-    if (strcmp(value, "true") == 0 || strcmp(value, "yes") == 0) {
-        if (!add_arg(s, opt)) goto full;
+    if (o->kind == CLI_FLAG) {
+        if ((strcmp(value, "true") == 0 || strcmp(value, "yes") == 0) && !add_arg(s, opt)) goto full;
         return 1;
     }
-    if (strcmp(value, "false") == 0 || strcmp(value, "no") == 0) return 1;
     if (!add_arg(s, opt) || !add_arg(s, value)) goto full;
     return 1;
 full:
@@ -167,106 +183,107 @@ static void free_recipe(recipe *r)
         for (int a = 0; a < r->stages[i].argc; a++) free(r->stages[i].argv[a]);
 }
 
-int cmd_run(int argc, char **argv)
+typedef struct {
+    int resume, force, dry;
+} run_args;
+
+static const cli_option run_table[] = {
+    {.name = "resume", .kind = CLI_FLAG, .offset = offsetof(run_args, resume),
+     .help = "skip the finished stages, continue a checkpointed md or deform stage"},
+    {.name = "force", .kind = CLI_FLAG, .offset = offsetof(run_args, force),
+     .help = "start over (replacing the stages' checkpoints)"},
+    {.name = "dry-run", .kind = CLI_FLAG, .offset = offsetof(run_args, dry), .help = "print the commands only"},
+    {0}};
+
+/* The recipe: prescanned for what inih would misread, then parsed into stages (keys checked against the
+ * stage commands' option tables). */
+static tn_status load_recipe(const char *path, recipe *r)
 {
-    const char *path = NULL;
-    int resume = 0, dry = 0, force = 0;
-    for (int i = 1; i < argc; i++) {
-        if (strcmp(argv[i], "--help") == 0) {
-            printf("%s", run_help);
-            return 0;
-        } else if (strcmp(argv[i], "--resume") == 0) resume = 1;
-        else if (strcmp(argv[i], "--force") == 0) force = 1;
-        else if (strcmp(argv[i], "--dry-run") == 0) dry = 1;
-        else if (argv[i][0] == '-') return cli_usage_error("run", "unknown option %s", argv[i]);
-        else if (path) return cli_usage_error("run", "more than one recipe given ('%s')", argv[i]);
-        else path = argv[i];
-    }
-    if (!path) return cli_usage_error("run", "missing RECIPE.ini");
-    if (resume && force) return cli_usage_error("run", "--resume and --force exclude each other");
-    recipe *r = calloc(1, sizeof *r);
-    if (!r) {
-        tn_error(TN_ERR_NOMEM, "recipe");
-        return cli_fail("run");
-    }
     FILE *scan = fopen(path, "r");
-    if (!scan) {
-        tn_error(TN_ERR_IO, "%s: cannot read the recipe", path);
-        free(r);
-        return cli_fail("run");
-    }
+    if (!scan) return tn_error(TN_ERR_IO, "%s: cannot read the recipe", path);
     int n_sections = 0, bad_line = prescan(scan, r->error, sizeof r->error, &n_sections);
     fclose(scan);
-    if (bad_line || n_sections == 0) {
-        if (bad_line) tn_error(TN_ERR_INPUT, "%s:%d: %s", path, bad_line, r->error);
-        else tn_error(TN_ERR_INPUT, "%s: no stage: a recipe needs at least one [COMMAND LABEL] section", path);
-        free(r);
-        return cli_fail("run");
-    }
+    if (bad_line) return tn_error(TN_ERR_INPUT, "%s:%d: %s", path, bad_line, r->error);
+    if (n_sections == 0) return tn_error(TN_ERR_INPUT, "%s: no stage: a recipe needs at least one [COMMAND LABEL] section", path);
     int line = ini_parse(path, handler, r);
-    if (line != 0 || r->error[0]) {
-        if (line < 0) tn_error(TN_ERR_IO, "%s: cannot read the recipe", path);
-        else if (r->error[0] && line > 0) tn_error(TN_ERR_INPUT, "%s:%d: %s", path, line, r->error);
-        else if (r->error[0]) tn_error(TN_ERR_INPUT, "%s: %s", path, r->error);
-        else tn_error(TN_ERR_INPUT, "%s:%d: not INI syntax", path, line);
-        free_recipe(r);
-        free(r);
-        return cli_fail("run");
-    }
-    if (!resume && !force && !dry) /* a finished or interrupted protocol is not started over by accident */
-        for (int i = 0; i < r->n; i++) {
-            char marker[1100];
-            struct stat sb;
-            snprintf(marker, sizeof marker, "%s.stage%d.done", path, i + 1);
-            if (stat(marker, &sb) == 0) {
-                tn_error(TN_ERR_INPUT, "%s: stage %d finished in an earlier run (%s): continue with --resume, or start "
-                                       "over with --force",
-                         path, i + 1, marker);
-                free_recipe(r);
-                free(r);
-                return cli_fail("run");
-            }
-        }
-    int rc = 0;
-    for (int i = 0; i < r->n && rc == 0; i++) {
-        stage *s = &r->stages[i];
-        int is_seeded = 0;
-        for (const char *const *c = seeded; *c; c++) is_seeded |= strcmp(*c, s->command) == 0;
-        if (is_seeded && r->seed[0] && !s->has_seed) add_arg(s, "--seed"), add_arg(s, r->seed);
+    if (line < 0) return tn_error(TN_ERR_IO, "%s: cannot read the recipe", path);
+    if (r->error[0] && line > 0) return tn_error(TN_ERR_INPUT, "%s:%d: %s", path, line, r->error);
+    if (r->error[0]) return tn_error(TN_ERR_INPUT, "%s: %s", path, r->error);
+    if (line) return tn_error(TN_ERR_INPUT, "%s:%d: not INI syntax", path, line);
+    return TN_OK;
+}
+
+/* A finished or interrupted protocol is not started over by accident. */
+static tn_status check_markers(const char *path, const recipe *r)
+{
+    for (int i = 0; i < r->n; i++) {
         char marker[1100];
-        snprintf(marker, sizeof marker, "%s.stage%d.done", path, i + 1);
         struct stat sb;
-        if (resume && stat(marker, &sb) == 0) {
-            fprintf(stderr, "tubenet run: stage %d [%s%s%s] finished before, skipped\n", i + 1, s->command,
-                    s->label[0] ? " " : "", s->label);
-            continue;
-        }
-        const int checkpointed = (strcmp(s->command, "md") == 0 || strcmp(s->command, "deform") == 0) && s->has_checkpoint;
-        if (resume && checkpointed && !s->has_resume) add_arg(s, "--resume");
-        if (force && checkpointed) add_arg(s, "--force");
-        s->argv[s->argc] = NULL;
-        fprintf(stderr, "tubenet run: stage %d/%d [%s%s%s]: tubenet", i + 1, r->n, s->command, s->label[0] ? " " : "",
-                s->label);
-        for (int a = 0; a < s->argc; a++) fprintf(stderr, " %s", s->argv[a]);
-        fputc('\n', stderr);
-        if (dry) continue;
-        remove(marker);
-        fflush(stdout);
-        rc = cli_find_command(s->command)(s->argc, s->argv);
-        fflush(stdout);
-        if (rc != 0) {
-            fprintf(stderr, "tubenet run: %s: stage %d [%s%s%s] failed (exit %d); fix it and rerun with --resume\n", path,
-                    i + 1, s->command, s->label[0] ? " " : "", s->label, rc);
-            break;
-        }
-        FILE *f = fopen(marker, "w");
-        if (f) {
-            for (int a = 0; a < s->argc; a++) fprintf(f, "%s%s", a ? " " : "", s->argv[a]);
-            fputc('\n', f);
-            fclose(f);
-        }
+        snprintf(marker, sizeof marker, "%s.stage%d.done", path, i + 1);
+        if (stat(marker, &sb) == 0)
+            return tn_error(TN_ERR_INPUT, "%s: stage %d finished in an earlier run (%s): continue with --resume, or start "
+                                          "over with --force", path, i + 1, marker);
     }
+    return TN_OK;
+}
+
+/* Stage i: its arguments completed (the recipe's seed, --resume/--force of a checkpointed stage), run. */
+static int run_stage(const char *path, const run_args *a, recipe *r, int i)
+{
+    stage *s = &r->stages[i];
+    const cli_option *const *options = cli_find_command_options(s->command);
+    if (cli_find_option_in(options, "seed") && r->seed[0] && !s->has_seed) add_arg(s, "--seed"), add_arg(s, r->seed);
+    char marker[1100];
+    snprintf(marker, sizeof marker, "%s.stage%d.done", path, i + 1);
+    struct stat sb;
+    if (a->resume && stat(marker, &sb) == 0) {
+        fprintf(stderr, "tubenet run: stage %d [%s%s%s] finished before, skipped\n", i + 1, s->command,
+                s->label[0] ? " " : "", s->label);
+        return 0;
+    }
+    const int checkpointed = cli_find_option_in(options, "resume") && s->has_checkpoint;
+    if (a->resume && checkpointed && !s->has_resume) add_arg(s, "--resume");
+    if (a->force && checkpointed) add_arg(s, "--force");
+    s->argv[s->argc] = NULL;
+    fprintf(stderr, "tubenet run: stage %d/%d [%s%s%s]: tubenet", i + 1, r->n, s->command, s->label[0] ? " " : "", s->label);
+    for (int k = 0; k < s->argc; k++) fprintf(stderr, " %s", s->argv[k]);
+    fputc('\n', stderr);
+    if (a->dry) return 0;
+    remove(marker);
+    fflush(stdout);
+    int rc = cli_find_command(s->command)(s->argc, s->argv);
+    fflush(stdout);
+    if (rc != 0) {
+        fprintf(stderr, "tubenet run: %s: stage %d [%s%s%s] failed (exit %d); fix it and rerun with --resume\n", path, i + 1,
+                s->command, s->label[0] ? " " : "", s->label, rc);
+        return rc;
+    }
+    FILE *f = fopen(marker, "w");
+    if (f) {
+        for (int k = 0; k < s->argc; k++) fprintf(f, "%s%s", k ? " " : "", s->argv[k]);
+        fputc('\n', f);
+        fclose(f);
+    }
+    return 0;
+}
+
+int cmd_run(int argc, char **argv)
+{
+    run_args a = {0};
+    const cli_group groups[] = {{run_table, &a}, {0}};
+    cli_parsed p;
+    int rc = cli_parse("run", run_help, groups, argc, argv, &p);
+    if (rc) return rc;
+    if (p.n_positional > 1) return cli_usage_error("run", "more than one recipe given ('%s')", p.positional[1]);
+    if (!p.n_positional) return cli_usage_error("run", "missing RECIPE.ini");
+    if (a.resume && a.force) return cli_usage_error("run", "--resume and --force exclude each other");
+    const char *path = p.positional[0];
+    recipe *r = calloc(1, sizeof *r);
+    if (!r) return tn_error(TN_ERR_NOMEM, "recipe"), cli_fail("run");
+    tn_status st = load_recipe(path, r);
+    if (st == TN_OK && !a.resume && !a.force && !a.dry) st = check_markers(path, r);
+    for (int i = 0; st == TN_OK && i < r->n && rc == 0; i++) rc = run_stage(path, &a, r, i);
     free_recipe(r);
     free(r);
-    return rc;
+    return st != TN_OK ? cli_fail("run") : rc;
 }

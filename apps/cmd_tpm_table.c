@@ -36,6 +36,9 @@ static const cli_option tpm_table[] = {
              "radius_A, table_file, from_cache, seconds"},
     {0}};
 
+/* The option tables of the command (recipe keys are checked against them). */
+const cli_option *const cmd_tpm_table_options[] = {tpm_table, NULL};
+
 int cmd_tpm_table(int argc, char **argv)
 {
     tpm_args ta = {0};

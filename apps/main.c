@@ -10,29 +10,37 @@ typedef struct {
     const char *name;
     int (*run)(int argc, char **argv);
     const char *summary;
+    const struct cli_option *const *options; /* NULL: run, which takes a recipe */
 } command;
 
 static const command commands[] = {
-    {"energy", cmd_energy, "energy terms of a sample and per-node forces"},
-    {"md", cmd_md, "molecular dynamics (velocity Verlet, NVE or Berendsen thermostat)"},
-    {"build-tube", cmd_build_tube, "a single straight or uniformly bent nanotube"},
-    {"convert", cmd_convert, "convert between tubenet samples and LAMMPS data files"},
-    {"crosslink", cmd_crosslink, "insert cross-links at a linear density (acceptance-rejection)"},
-    {"pullout", cmd_pullout, "pullout test of the central tube of a cross-linked seven-tube bundle"},
-    {"bundle-pullout", cmd_bundle_pullout, "the 1-D bundle model of the pullout test (Eqs. 2.23-2.33)"},
-    {"build", cmd_build, "initial fiber or film of straight dispersed tubes (acceptance-rejection, Weibull lengths)"},
-    {"analyze", cmd_analyze, "structure: bundle size, HOF, tilt, tortuosity, density, strain (Chapter 3)"},
-    {"fit-cl", cmd_fit_cl, "fit CL parameters to atomistic pullout targets through the bundle model"},
-    {"deform", cmd_deform, "quasi-static tension or compression with clip layers (Section 4.1)"},
-    {"fit-scaling", cmd_fit_scaling, "scaling laws of modulus and strength vs CLs per tube (Eqs. 4.1-4.4)"},
-    {"run", cmd_run, "run a recipe file: a protocol of commands from one seed, resumable"},
-    {"tpm-table", cmd_tpm_table, "tubular-potential tables of a chirality: depth, gap, stiffness"},
+    {"energy", cmd_energy, "energy terms of a sample and per-node forces", cmd_energy_options},
+    {"md", cmd_md, "molecular dynamics (velocity Verlet, NVE or Berendsen thermostat)", cmd_md_options},
+    {"build-tube", cmd_build_tube, "a single straight or uniformly bent nanotube", cmd_build_tube_options},
+    {"convert", cmd_convert, "convert between tubenet samples and LAMMPS data files", cmd_convert_options},
+    {"crosslink", cmd_crosslink, "insert cross-links at a linear density (acceptance-rejection)", cmd_crosslink_options},
+    {"pullout", cmd_pullout, "pullout test of the central tube of a cross-linked seven-tube bundle", cmd_pullout_options},
+    {"bundle-pullout", cmd_bundle_pullout, "the 1-D bundle model of the pullout test (Eqs. 2.23-2.33)", cmd_bundle_pullout_options},
+    {"build", cmd_build, "initial fiber or film of straight dispersed tubes (acceptance-rejection, Weibull lengths)", cmd_build_options},
+    {"analyze", cmd_analyze, "structure: bundle size, HOF, tilt, tortuosity, density, strain (Chapter 3)", cmd_analyze_options},
+    {"fit-cl", cmd_fit_cl, "fit CL parameters to atomistic pullout targets through the bundle model", cmd_fit_cl_options},
+    {"deform", cmd_deform, "quasi-static tension or compression with clip layers (Section 4.1)", cmd_deform_options},
+    {"fit-scaling", cmd_fit_scaling, "scaling laws of modulus and strength vs CLs per tube (Eqs. 4.1-4.4)", cmd_fit_scaling_options},
+    {"run", cmd_run, "run a recipe file: a protocol of commands from one seed, resumable", NULL},
+    {"tpm-table", cmd_tpm_table, "tubular-potential tables of a chirality: depth, gap, stiffness", cmd_tpm_table_options},
 };
 
 cli_command_fn cli_find_command(const char *name)
 {
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
         if (strcmp(commands[i].name, name) == 0) return commands[i].run;
+    return NULL;
+}
+
+const struct cli_option *const *cli_find_command_options(const char *name)
+{
+    for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
+        if (strcmp(commands[i].name, name) == 0) return commands[i].options;
     return NULL;
 }
 

@@ -170,3 +170,11 @@ int cli_one_positional(const char *command, const cli_parsed *p, const char *wha
     usage_error(command, message);
     return 1;
 }
+
+const cli_option *cli_find_option_in(const cli_option *const *tables, const char *name)
+{
+    for (; tables && *tables; tables++)
+        for (const cli_option *o = *tables; o->name; o++)
+            if (strcmp(o->name, name) == 0) return o;
+    return NULL;
+}

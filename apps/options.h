@@ -64,4 +64,6 @@ int cli_given(const cli_parsed *p, const char *name);
 /* The option `name` of the groups, NULL if none (recipe keys). */
 const cli_option *cli_find_option(const cli_group *groups, const char *name);
 void cli_print_help(const char *usage, const cli_group *groups);
+/* The option `name` in a NULL-ended list of tables (a command's, cli_find_command_options), NULL if none. */
+const cli_option *cli_find_option_in(const cli_option *const *tables, const char *name);
 #endif

@@ -187,6 +187,14 @@ hostile)
     expect "r5.ini:2: .*'help' is not a recipe key" "$TN" run "$W/r5.ini"
     printf '; nothing\n' > "$W/r6.ini"
     expect "r6.ini: no stage" "$TN" run "$W/r6.ini"
+    # keys are checked against the stage command's option table before anything runs
+    printf '[build-tube t]\nout = %s\n[md relax]\nsample = %s\nstepz = 10\n' "$W/r7.sample" "$W/r7.sample" > "$W/r7.ini"
+    expect "r7.ini:5: section \[md relax\]: 'stepz' is not an option of tubenet md" "$TN" run "$W/r7.ini"
+    [ -f "$W/r7.sample" ] && fail "a recipe with a bad key ran its first stage"
+    printf '[md]\nsample = a.sample\nsteps = 10\njson = 3\n' > "$W/r8.ini"
+    expect "r8.ini:4: .*--json is a flag" "$TN" run "$W/r8.ini"
+    printf '[md]\nsample = a.sample\nsteps = true\n' > "$W/r9.ini"
+    expect "r9.ini:3: .*--steps needs a value" "$TN" run "$W/r9.ini"
     ;;
 resume)
     # A run killed at step 200 and resumed matches a straight run bit for bit (sample, log, dump).
