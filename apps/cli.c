@@ -79,8 +79,111 @@ void cli_sample_options_default(cli_sample_options *o)
     o->periodic[0] = o->periodic[1] = o->periodic[2] = 1;
 }
 
+/* ---- the in-memory hand-over between the stages of a recipe ---- */
+
+enum { STORE_SAMPLES = 4, STORE_TABLES = 4 };
+static struct {
+    int samples_on;
+    long clock;
+    struct {
+        int used;
+        long age;
+        char path[1024];
+        struct stat file;
+        tn_system sys;
+    } samples[STORE_SAMPLES];
+    struct {
+        int used;
+        tn_tpm_table t;
+    } tables[STORE_TABLES];
+} store;
+
+void cli_sample_store_enable(void) { store.samples_on = 1; }
+
+void cli_store_clear(void)
+{
+    for (int k = 0; k < STORE_SAMPLES; k++)
+        if (store.samples[k].used) tn_system_destroy(&store.samples[k].sys);
+    for (int k = 0; k < STORE_TABLES; k++)
+        if (store.tables[k].used) tn_tpm_table_free(&store.tables[k].t);
+    memset(&store, 0, sizeof store);
+}
+
+static int same_file(const struct stat *a, const struct stat *b)
+{
+    return a->st_dev == b->st_dev && a->st_ino == b->st_ino && a->st_size == b->st_size &&
+           a->st_mtim.tv_sec == b->st_mtim.tv_sec && a->st_mtim.tv_nsec == b->st_mtim.tv_nsec;
+}
+
+tn_status cli_write_sample(const char *path, const tn_system *sys)
+{
+    TN_TRY(tn_sample_write(path, sys));
+    struct stat sb;
+    if (!store.samples_on || stat(path, &sb) != 0 || strlen(path) >= sizeof store.samples[0].path) return TN_OK;
+    int slot = 0; /* the same path, else a free slot, else the oldest */
+    for (int k = 0; k < STORE_SAMPLES; k++) {
+        if (store.samples[k].used && strcmp(store.samples[k].path, path) == 0) {
+            slot = k;
+            break;
+        }
+        if (!store.samples[k].used || store.samples[k].age < store.samples[slot].age) slot = k;
+        if (!store.samples[slot].used) break;
+    }
+    if (store.samples[slot].used) tn_system_destroy(&store.samples[slot].sys);
+    store.samples[slot].used = tn_sample_copy(sys, &store.samples[slot].sys) == TN_OK; /* else: read from the file */
+    store.samples[slot].age = ++store.clock;
+    store.samples[slot].file = sb;
+    snprintf(store.samples[slot].path, sizeof store.samples[slot].path, "%s", path);
+    return TN_OK;
+}
+
+/* The stored copy of the sample at path if the file is the one that was written, else 0. */
+static int stored_sample(const char *path, tn_system *sys)
+{
+    struct stat sb;
+    if (!store.samples_on || stat(path, &sb) != 0) return 0;
+    for (int k = 0; k < STORE_SAMPLES; k++)
+        if (store.samples[k].used && strcmp(store.samples[k].path, path) == 0 && same_file(&store.samples[k].file, &sb))
+            return tn_sample_copy(&store.samples[k].sys, sys) == TN_OK;
+    return 0;
+}
+
+const tn_tpm_table *cli_shared_tables(double radius, int quiet)
+{
+    int free_slot = -1;
+    for (int k = 0; k < STORE_TABLES; k++) {
+        if (store.tables[k].used && fabs(store.tables[k].t.params.radius - radius) < 1e-9) return &store.tables[k].t;
+        if (!store.tables[k].used && free_slot < 0) free_slot = k;
+    }
+    if (free_slot < 0) { /* more radii than slots (not in one sample): the first slot is reused */
+        tn_tpm_table_free(&store.tables[0].t);
+        store.tables[0].used = 0;
+        free_slot = 0;
+    }
+    tn_tpm_params p = tn_tpm_default_params(radius);
+    int from_cache = 0;
+    char path[1024];
+    double t0 = tn_wall_time();
+    if (tn_tpm_cache_load_or_build(&p, cli_cache_dir(), &store.tables[free_slot].t, &from_cache, path, sizeof path) != TN_OK)
+        return NULL;
+    store.tables[free_slot].used = 1;
+    if (!quiet && !from_cache)
+        fprintf(stderr, "tubenet: computed tubular-potential tables for R = %.4f A in %.1f s%s%s\n", radius,
+                tn_wall_time() - t0, path[0] ? ", cached in " : "", path);
+    return &store.tables[free_slot].t;
+}
+
+tn_status cli_equilibrium_gap(double radius, double *gap)
+{
+    const tn_tpm_table *t = cli_shared_tables(radius, 0);
+    if (!t) return TN_ERR_IO; /* the message is the table loader's */
+    *gap = t->h_eq - 2.0 * radius;
+    return TN_OK;
+}
+
 tn_status cli_load_system(const char *path, const cli_sample_options *o, tn_system *sys)
 {
+    if (!o->have_data_options && stored_sample(path, sys)) return TN_OK;
     if (tn_sample_detect(path)) {
         if (o->have_data_options)
             return tn_error(TN_ERR_INPUT, "%s is a tubenet sample: it carries its chirality, rest lengths, periodicity and "
@@ -162,6 +265,15 @@ tn_sim_config cli_sim_config(tn_ff_options ff, int no_vdw)
 
 tn_status cli_sim_init(tn_sim *sim, const tn_sim_config *config, tn_system *sys, int quiet)
 {
+    tn_sim_config c = *config;
+    if (c.vdw && !c.tables && !c.shared_tables && sys->n_types > 0) {
+        c.shared_tables = cli_shared_tables(sys->types[0].radius, quiet);
+        if (!c.shared_tables) {
+            tn_system_destroy(sys);
+            return TN_ERR_IO;
+        }
+    }
+    config = &c;
     TN_TRY(tn_sim_init(sim, config, sys));
     if (!quiet && sim->table_computed)
         fprintf(stderr, "tubenet: computed tubular-potential tables for (%d,%d) in %.1f s%s%s\n", sim->sys.types[0].n1,

@@ -66,6 +66,21 @@ void cli_ff_args_default(cli_ff_args *a);
 /* The simulation context of a command (sim/context.h): the force field of `ff` (+ the tubular vdW term
  * unless no_vdw) with the program's table cache. */
 #include "sim/context.h"
+
+/* What the stages of a recipe hand on in memory (tubenet run): the tubular-potential tables, loaded once
+ * per process and shared by every context, and, with the sample store on (cmd_run), the samples the
+ * stages wrote: a stage reading a sample a previous one wrote (the file unchanged since) takes it from
+ * memory (tn_sample_copy: what reading the file gives) instead of parsing the file. The files are
+ * written all the same: a recipe resumes from them. */
+void cli_sample_store_enable(void);
+void cli_store_clear(void);
+/* The tables for tubes of this radius, shared (owned by the store); NULL on failure (error recorded).
+ * A note on stderr when they were computed, unless quiet. */
+const tn_tpm_table *cli_shared_tables(double radius, int quiet);
+/* delta_h0 of tubes of this radius from the shared tables. */
+tn_status cli_equilibrium_gap(double radius, double *gap);
+/* tn_sample_write, keeping a copy in the sample store when it is on. */
+tn_status cli_write_sample(const char *path, const tn_system *sys);
 tn_sim_config cli_sim_config_of(const cli_ff_args *ff);
 /* The tubular-potential table cache of the program (io/tpm_cache.h): $TUBENET_CACHE_DIR, else
  * ~/.cache/tubenet; NULL: none. */

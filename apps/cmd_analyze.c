@@ -278,7 +278,7 @@ int cmd_analyze(int argc, char **argv)
     if (cli_load_system(sample, &so, &sys) != TN_OK) return cli_fail("analyze");
     tn_status st = TN_OK;
     double gap = a.gap;
-    if (gap <= 0 && sys.n_types > 0) st = tn_sim_equilibrium_gap(sys.types[0].radius, cli_cache_dir(), &gap);
+    if (gap <= 0 && sys.n_types > 0) st = cli_equilibrium_gap(sys.types[0].radius, &gap);
     tn_structure_options o;
     tn_structure_default_options(&o, gap);
     o.axis[0] = o.axis[1] = o.axis[2] = 0;

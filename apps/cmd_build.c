@@ -126,7 +126,7 @@ int cmd_build(int argc, char **argv)
     tn_system_init(&sys, &empty);
     tn_dispersed_report r;
     tn_status st = tn_build_dispersed(&sys, &o, &r);
-    if (st == TN_OK) st = tn_sample_write(out, &sys);
+    if (st == TN_OK) st = cli_write_sample(out, &sys);
     if (st == TN_OK && data) st = tn_lammps_data_write(data, &sys);
     if (st == TN_OK) {
         if (json) {

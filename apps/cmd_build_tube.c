@@ -64,7 +64,7 @@ int cmd_build_tube(int argc, char **argv)
     tn_tube_report rep;
     tn_system sys;
     if (tn_tube_build(&to, &sys, &rep) != TN_OK) return cli_fail("build-tube");
-    tn_status st = tn_sample_write(out, &sys);
+    tn_status st = cli_write_sample(out, &sys);
     if (st == TN_OK) {
         if (json) {
             cli_json j;

@@ -45,7 +45,7 @@ int cmd_convert(int argc, char **argv)
     int to_data = ca.to ? ca.to == 2 : ends_with(out, ".data") || ends_with(out, ".lmp") || ends_with(out, ".lammps");
     tn_system sys;
     if (cli_load_system(in, &sample_opts, &sys) != TN_OK) return cli_fail("convert");
-    tn_status st = to_data ? tn_lammps_data_write(out, &sys) : tn_sample_write(out, &sys);
+    tn_status st = to_data ? tn_lammps_data_write(out, &sys) : cli_write_sample(out, &sys);
     if (st == TN_OK && json) {
         cli_json j;
         cli_json_begin(&j);

@@ -70,7 +70,7 @@ int cmd_crosslink(int argc, char **argv)
     if (cli_load_system(sample, &sample_opts, &sys) != TN_OK) return cli_fail("crosslink");
     tn_status st = TN_OK;
     if (gap <= 0 && sys.n_types > 0) { /* the equilibrium gap of the tubular potential */
-        st = tn_sim_equilibrium_gap(sys.types[0].radius, cli_cache_dir(), &gap);
+        st = cli_equilibrium_gap(sys.types[0].radius, &gap);
     }
     int param = -1;
     if (st == TN_OK) st = tn_crosslinks_add_params(&sys.crosslinks, pname, &p, &param);
@@ -78,7 +78,7 @@ int cmd_crosslink(int argc, char **argv)
     tn_cl_insert_options o = {.param = param, .linear_density = density, .gap = gap, .tolerance = tolerance,
                               .seed = (uint64_t)seed};
     if (st == TN_OK) st = tn_crosslinks_insert_all(&sys, &o, &rep);
-    if (st == TN_OK) st = tn_sample_write(out, &sys);
+    if (st == TN_OK) st = cli_write_sample(out, &sys);
     const double excess = rep.excess_energy;
     if (st == TN_OK) {
         if (json) {

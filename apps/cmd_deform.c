@@ -232,10 +232,10 @@ static tn_status setup(deform_options *d, deform_run *r)
     } else {
         sys = loaded;
     }
-    tn_tpm_table tables = {0};
+    const tn_tpm_table *tables = NULL; /* shared: the <N_B> gap here, the vdW term of the run */
     tn_status st = TN_OK;
-    if (sys.n_types > 0 && (st = tn_sim_tables(sys.types[0].radius, cli_cache_dir(), &tables, NULL)) == TN_OK)
-        a->o.structure_gap = tables.h_eq - 2.0 * sys.types[0].radius;
+    if (sys.n_types > 0 && !(tables = cli_shared_tables(sys.types[0].radius, a->quiet))) st = TN_ERR_IO;
+    if (tables) a->o.structure_gap = tables->h_eq - 2.0 * sys.types[0].radius;
     struct stat st_buf; /* resume: the stored system and loop state (the setup is redone from SAMPLE) */
     r->resumed = a->resume && stat(a->checkpoint, &st_buf) == 0;
     if (st == TN_OK && r->resumed) {
@@ -253,10 +253,9 @@ static tn_status setup(deform_options *d, deform_run *r)
     }
     tn_sim_config config = cli_sim_config_of(&d->ff);
     config.md = a->md;
-    if (sys.n_types > 0) config.tables = &tables;
+    config.shared_tables = tables;
     if (st == TN_OK) st = cli_sim_init(&r->sim, &config, &sys, a->quiet);
-    tn_system_destroy(&sys);     /* when the context was not set up (else it is the context's, and empty) */
-    tn_tpm_table_free(&tables);  /* likewise */
+    tn_system_destroy(&sys); /* when the context was not set up (else it is the context's, and empty) */
     return st;
 }
 
@@ -269,7 +268,7 @@ static tn_status write_outputs(const deform_args *a, deform_run *r)
     if (!f) return TN_ERR_IO;
     tn_deform_csv(f, &r->curve);
     TN_TRY(tn_atomic_commit(&curve_file));
-    if (a->out) TN_TRY(tn_sample_write(a->out, sys));
+    if (a->out) TN_TRY(cli_write_sample(a->out, sys));
     cli_png_path(NULL, a->csv, r->png, sizeof r->png);
     tn_plot_series ser[2] = {{1, 2, "stress (MPa)", 0, 0, NULL}, {1, 7, "broken CL fraction", 1, 0, NULL}};
     if (tn_plot_csv_png(r->png, a->csv, a->compression ? "Compression" : "Tension", "engineering strain", "stress (MPa)",

@@ -286,7 +286,7 @@ int cmd_md(int argc, char **argv)
     if (st == TN_OK) st = tn_run_steps(&sim.md, &sim.sys, &ro, obs, n_obs, &run);
     if (!o.a.quiet) fputc('\n', stderr);
     const double wall = tn_wall_time() - run.wall_start; /* the steps, not the setup */
-    if (st == TN_OK && o.a.out) st = tn_sample_write(o.a.out, &sim.sys);
+    if (st == TN_OK && o.a.out) st = cli_write_sample(o.a.out, &sim.sys);
     st = tn_log_file_close(&thermo.log, st);
     st = tn_log_file_close(&dump.log, st);
     if (st == TN_OK) report(&o, &sim, &run, wall);

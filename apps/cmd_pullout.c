@@ -174,21 +174,20 @@ static tn_status setup(pullout_args *a, const cli_cl_options *cl, const cli_ff_a
     a->b.cl_name = r->cl_name;
     tn_tube_type type;
     TN_TRY(tn_tube_type_init(&type, a->b.n1, a->b.n2));
-    tn_tpm_table tables;
-    TN_TRY(tn_sim_tables(type.radius, cli_cache_dir(), &tables, NULL));
-    r->gap0 = tables.h_eq - 2.0 * type.radius; /* delta_h0: two parallel tubes without CLs */
+    const tn_tpm_table *tables = cli_shared_tables(type.radius, a->quiet); /* delta_h0 here, the vdW term of the run */
+    if (!tables) return TN_ERR_IO;
+    r->gap0 = tables->h_eq - 2.0 * type.radius; /* delta_h0: two parallel tubes without CLs */
     a->b.gap = r->gap0;
     tn_system sys;
     tn_box empty = {0};
     tn_system_init(&sys, &empty);
     tn_status st = tn_bundle_build(&sys, &a->b, &r->rep);
-    if (st == TN_OK && a->sample_out) st = tn_sample_write(a->sample_out, &sys);
+    if (st == TN_OK && a->sample_out) st = cli_write_sample(a->sample_out, &sys);
     tn_sim_config config = cli_sim_config_of(ff);
     config.md = a->md;
-    config.tables = &tables;
+    config.shared_tables = tables;
     if (st == TN_OK) st = cli_sim_init(&r->sim, &config, &sys, a->quiet);
-    tn_system_destroy(&sys);    /* a failed build (else it is the context's, and empty here) */
-    tn_tpm_table_free(&tables); /* not taken over when the context was not set up */
+    tn_system_destroy(&sys); /* a failed build (else it is the context's, and empty here) */
     return st;
 }
 
@@ -224,7 +223,7 @@ static tn_status write_outputs(const pullout_args *a, pullout_run *r)
     if (!f) return TN_ERR_IO;
     tn_pullout_csv(f, &r->curve);
     TN_TRY(tn_atomic_commit(&out));
-    if (a->final_out) TN_TRY(tn_sample_write(a->final_out, &r->sim.sys));
+    if (a->final_out) TN_TRY(cli_write_sample(a->final_out, &r->sim.sys));
     TN_TRY(tn_pullout_analyze(&r->curve, r->gap0, a->fit_range, a->secant, &r->sum));
     r->png[0] = 0;
     if (a->no_plot) return TN_OK;

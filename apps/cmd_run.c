@@ -278,6 +278,7 @@ int cmd_run(int argc, char **argv)
     if (!p.n_positional) return cli_usage_error("run", "missing RECIPE.ini");
     if (a.resume && a.force) return cli_usage_error("run", "--resume and --force exclude each other");
     const char *path = p.positional[0];
+    cli_sample_store_enable(); /* the stages hand their samples on in memory (their files are written too) */
     recipe *r = calloc(1, sizeof *r);
     if (!r) return tn_error(TN_ERR_NOMEM, "recipe"), cli_fail("run");
     tn_status st = load_recipe(path, r);

@@ -66,7 +66,11 @@ int main(int argc, char **argv)
         return 0;
     }
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
-        if (strcmp(argv[1], commands[i].name) == 0) return commands[i].run(argc - 1, argv + 1);
+        if (strcmp(argv[1], commands[i].name) == 0) {
+            int rc = commands[i].run(argc - 1, argv + 1);
+            cli_store_clear();
+            return rc;
+        }
     fprintf(stderr, "tubenet: unknown command '%s'\n\n", argv[1]);
     usage(stderr);
     return 2;

@@ -187,6 +187,13 @@ hostile)
     expect "r5.ini:2: .*'help' is not a recipe key" "$TN" run "$W/r5.ini"
     printf '; nothing\n' > "$W/r6.ini"
     expect "r6.ini: no stage" "$TN" run "$W/r6.ini"
+    # stages hand their samples on in memory: the result equals the same commands run one by one
+    printf '[build-tube t]\nout = %s/h0.sample\nbend-angle = 60deg\nlength = 20nm\n[md a]\nsample = %s/h0.sample\ninit-temp = 300K\nrun = 50\nout = %s/h1.sample\nquiet = true\n[md b]\nsample = %s/h1.sample\nrun = 50\nout = %s/h2.sample\nquiet = true\n' "$W" "$W" "$W" "$W" "$W" > "$W/h.ini"
+    "$TN" run "$W/h.ini" > /dev/null 2>&1 || fail "in-memory recipe"
+    "$TN" build-tube --out "$W/m0.sample" --bend-angle 60deg --length 20nm > /dev/null || fail "build-tube"
+    "$TN" md "$W/m0.sample" --init-temp 300K --run 50 --out "$W/m1.sample" --quiet --seed 1 > /dev/null || fail "md a"
+    "$TN" md "$W/m1.sample" --run 50 --out "$W/m2.sample" --quiet --seed 1 > /dev/null || fail "md b"
+    cmp -s "$W/h2.sample" "$W/m2.sample" || fail "a recipe's in-memory hand-over differs from the commands run one by one"
     # keys are checked against the stage command's option table before anything runs
     printf '[build-tube t]\nout = %s\n[md relax]\nsample = %s\nstepz = 10\n' "$W/r7.sample" "$W/r7.sample" > "$W/r7.ini"
     expect "r7.ini:5: section \[md relax\]: 'stepz' is not an option of tubenet md" "$TN" run "$W/r7.ini"

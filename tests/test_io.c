@@ -67,6 +67,39 @@ static void test_sample_round_trip(void)
     tn_system_destroy(&a);
 }
 
+/* The in-memory hand-over of a recipe's stages equals a write and a read of the sample file. */
+static void test_sample_copy(void)
+{
+    tn_system a, b, c;
+    make_test_system(&a);
+    tn_cl_params p;
+    REQUIRE_OK(tn_cl_preset("PL_2", &p));
+    int param;
+    REQUIRE_OK(tn_crosslinks_add_params(&a.crosslinks, "PL_2", &p, &param));
+    tn_crosslink cl1 = {.seg1_gid = a.gid[0], .t1 = 0.25, .seg2_gid = a.gid[a.tubes[1].first_node + 2], .t2 = 0.5,
+                        .param = param, .broken = 0, .break_step = -1};
+    tn_crosslink cl2 = {.seg1_gid = a.gid[a.tubes[2].first_node], .t1 = 0.75, .seg2_gid = a.gid[a.tubes[3].first_node + 1],
+                        .t2 = 0.125, .param = param, .broken = 1, .break_step = 77, .break_pos = {1.5, 2.5, 3.5}};
+    REQUIRE_OK(tn_crosslinks_add(&a.crosslinks, &cl1));
+    REQUIRE_OK(tn_crosslinks_add(&a.crosslinks, &cl2));
+    for (int i = 0; i < a.n_nodes; i++) a.buckled[i] = (unsigned char)(i % 2), a.force[i][0] = 1.0 + i; /* not in a file */
+    REQUIRE_OK(tn_sample_write(path_in_dir("copy.sample"), &a));
+    REQUIRE_OK(tn_sample_read(path_in_dir("copy.sample"), &b));
+    REQUIRE_OK(tn_sample_copy(&a, &c));
+    const size_t n = (size_t)b.n_nodes;
+    CHECK(same_state(&b, &c), "copy differs from the file round trip (positions, velocities, images, rest lengths, masses)");
+    CHECK(c.n_nodes == b.n_nodes && memcmp(b.gid, c.gid, n * sizeof *b.gid) == 0 &&
+              memcmp(b.prev, c.prev, n * sizeof *b.prev) == 0 && memcmp(b.next, c.next, n * sizeof *b.next) == 0 &&
+              memcmp(b.buckled, c.buckled, n * sizeof *b.buckled) == 0 && memcmp(b.force, c.force, n * sizeof *b.force) == 0,
+          "copy differs from the file round trip (ids, bonds, buckling flags, forces)");
+    CHECK(b.crosslinks.n == 2 && c.crosslinks.n == 2 && b.crosslinks.n_params == c.crosslinks.n_params &&
+              memcmp(b.crosslinks.items, c.crosslinks.items, 2 * sizeof *b.crosslinks.items) == 0 &&
+              memcmp(b.crosslinks.params, c.crosslinks.params, sizeof b.crosslinks.params[0]) == 0 &&
+              strcmp(b.crosslinks.names[0], c.crosslinks.names[0]) == 0 && b.crosslinks.n_broken == c.crosslinks.n_broken,
+          "copy differs from the file round trip (cross-links)");
+    tn_system_destroy(&a), tn_system_destroy(&b), tn_system_destroy(&c);
+}
+
 static void test_checkpoint(void)
 {
     tn_system a, b;
@@ -327,6 +360,7 @@ int main(void)
     snprintf(cmd, sizeof cmd, "mkdir -p %s", dir);
     if (system(cmd) != 0) return 1;
     test_sample_round_trip();
+    test_sample_copy();
     test_checkpoint();
     test_bad_samples();
     test_lammps();

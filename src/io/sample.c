@@ -286,3 +286,46 @@ tn_status tn_sample_write(const char *path, const tn_system *sys)
     fprintf(out, "end\n");
     return tn_atomic_commit(&f);
 }
+
+tn_status tn_sample_copy(const tn_system *in, tn_system *out)
+{
+    tn_box empty = {0};
+    tn_system_init(out, &empty);
+    out->box = in->box;
+    int max_nodes = 1;
+    for (int t = 0; t < in->n_tubes; t++) max_nodes = in->tubes[t].n_nodes > max_nodes ? in->tubes[t].n_nodes : max_nodes;
+    double(*pos)[3] = malloc((size_t)max_nodes * sizeof *pos), (*vel)[3] = malloc((size_t)max_nodes * sizeof *vel);
+    int(*image)[3] = malloc((size_t)max_nodes * sizeof *image);
+    double *length0 = malloc((size_t)max_nodes * sizeof *length0);
+    tn_status st = pos && vel && image && length0 ? TN_OK : tn_error(TN_ERR_NOMEM, "sample copy");
+    for (int t = 0; st == TN_OK && t < in->n_tubes; t++) { /* tube by tube, nodes in order k, as the file holds them */
+        const tn_tube *tube = &in->tubes[t];
+        const tn_tube_type *tt = &in->types[tube->type];
+        int type;
+        st = tn_system_add_type(out, tt->n1, tt->n2, &type);
+        for (int j = 0; st == TN_OK && j < tube->n_nodes; j++) {
+            const int i = tube->first_node + j;
+            memcpy(pos[j], in->pos[i], sizeof pos[j]), memcpy(vel[j], in->vel[i], sizeof vel[j]);
+            memcpy(image[j], in->image[i], sizeof image[j]);
+            length0[j] = in->length0[i];
+        }
+        if (st == TN_OK)
+            st = tn_system_add_tube_ex(out, type, tube->n_nodes, (const double(*)[3])pos, (const int(*)[3])image,
+                                       (const double(*)[3])vel, length0, tube->closed);
+    }
+    free(pos), free(vel), free(image), free(length0);
+    const tn_crosslink_set *cls = &in->crosslinks;
+    for (int p = 0; st == TN_OK && p < cls->n_params; p++) {
+        int index;
+        st = tn_crosslinks_add_params(&out->crosslinks, cls->names[p], &cls->params[p], &index);
+    }
+    for (int m = 0; st == TN_OK && m < cls->n; m++) { /* segments named by the global id of the same local node */
+        tn_crosslink cl = cls->items[m];
+        int a = tn_system_local_index(in, cl.seg1_gid), b = tn_system_local_index(in, cl.seg2_gid);
+        if (a < 0 || b < 0) st = tn_error(TN_ERR_STATE, "sample copy: cross-link %d names a node not in the system", m);
+        else cl.seg1_gid = out->gid[a], cl.seg2_gid = out->gid[b], st = tn_crosslinks_add(&out->crosslinks, &cl);
+    }
+    out->step = in->step, out->time = in->time;
+    if (st != TN_OK) tn_system_destroy(out);
+    return st;
+}

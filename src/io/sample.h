@@ -20,6 +20,11 @@ enum { TN_SAMPLE_VERSION = 1 };
 
 /* Reads a sample into an uninitialised *sys. Errors name file, line and value. */
 tn_status tn_sample_read(const char *path, tn_system *sys);
+/* Into an uninitialised *out, the system that writing `in` as a sample and reading it back gives (the
+ * owned nodes with their positions, images, velocities and rest lengths; CLs; step and time; no forces,
+ * buckling flags or per-node energies), built the way the reader builds it but without the file: the
+ * in-memory hand-over between the stages of a recipe. */
+tn_status tn_sample_copy(const tn_system *in, tn_system *out);
 /* Writes owned nodes of sys atomically, with full double precision (exact round trip). */
 tn_status tn_sample_write(const char *path, const tn_system *sys);
 

@@ -48,7 +48,12 @@ static tn_status setup_vdw(tn_sim *s)
                             type->n1, type->n2, sys->types[t].n1, sys->types[t].n2);
     if (!(s->config.neigh_skin >= 0.0))
         return tn_error(TN_ERR_INPUT, "neighbour-list skin %g A must be >= 0", s->config.neigh_skin);
-    if (s->config.tables) { /* loaded by the caller */
+    if (s->config.shared_tables) { /* borrowed */
+        s->tables = s->config.shared_tables;
+        if (fabs(s->tables->params.radius - type->radius) > 1e-9)
+            return tn_error(TN_ERR_INPUT, "the tubular-potential tables given are for R = %g A, the sample's tubes have R = %g A",
+                            s->tables->params.radius, type->radius);
+    } else if (s->config.tables) { /* loaded by the caller */
         s->table = *s->config.tables;
         memset(s->config.tables, 0, sizeof *s->config.tables);
         s->config.tables = NULL;
@@ -66,8 +71,9 @@ static tn_status setup_vdw(tn_sim *s)
         s->table_computed = !from_cache;
         s->table_seconds = tn_wall_time() - t0;
     }
-    s->config.ff.tpm_table = &s->table;
-    TN_TRY(tn_neigh_init(&s->neigh, tn_vdw_tpm_list_cutoff(&s->table, sys), s->config.neigh_skin,
+    if (s->have_table) s->tables = &s->table;
+    s->config.ff.tpm_table = s->tables;
+    TN_TRY(tn_neigh_init(&s->neigh, tn_vdw_tpm_list_cutoff(s->tables, sys), s->config.neigh_skin,
                          TN_TPM_OWN_TUBE_EXCLUSION));
     s->have_neigh = 1;
     return TN_OK;

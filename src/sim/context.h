@@ -21,6 +21,8 @@ typedef struct {
     const char *table_cache_dir;  /* tubular-potential table cache (io/tpm_cache.h); NULL: not cached */
     tn_tpm_table *tables;         /* tables already loaded (tn_sim_tables), taken over by the context and left
                                    * empty; NULL: loaded from the cache */
+    const tn_tpm_table *shared_tables; /* or tables shared by several contexts (recipe stages), borrowed: they
+                                   * must outlive the context */
     double neigh_skin;            /* Verlet skin of the segment list [A] */
     tn_md_params md;              /* dt <= 0: tn_md_recommended_dt of the system */
 } tn_sim_config;
@@ -32,8 +34,9 @@ typedef struct {
     tn_system sys;
     tn_sim_config config;
     tn_forcefield ff;
+    const tn_tpm_table *tables;   /* of the vdW term: &table, or the config's shared tables; NULL without vdW */
     tn_tpm_table table;
-    int have_table;
+    int have_table;               /* table is the context's own */
     tn_neigh neigh;
     int have_neigh;
     tn_md md;
