@@ -25,6 +25,8 @@ pkg_check_modules(INIH REQUIRED IMPORTED_TARGET inih)
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 if(TUBENET_OPENMP)
   find_package(OpenMP REQUIRED COMPONENTS C)
+else()
+  add_compile_options(-Wno-unknown-pragmas)  # the OpenMP pragmas of a serial build
 endif()
 
 file(GLOB_RECURSE TUBENET_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)

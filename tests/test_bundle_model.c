@@ -3,6 +3,7 @@
  * and the pullout velocity, the work-energy balance of the pull, the constant-gap variant, and the fit
  * recovering the presets from the Table 2.1 targets. "full" adds the fits of the other three presets. */
 #include "bundle/fit.h"
+#include "model/crosslinks.h"
 #include "core/constants.h"
 #include "core/error.h"
 #include "tn_test.h"

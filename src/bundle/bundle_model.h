@@ -7,7 +7,7 @@
  * Eqs. 2.31-2.33 (periodic: node 0 is the point Z = 0 = L_T). */
 #ifndef TN_BUNDLE_BUNDLE_MODEL_H
 #define TN_BUNDLE_BUNDLE_MODEL_H
-#include "experiments/pullout.h"
+#include "analysis/pullout_curve.h"
 #include "ff/crosslink_bond.h"
 
 /* u_vdW(dh) = eps/(n - m) [m (h0/dh)^n - n (h0/dh)^m] (Eq. 2.25), per unit length [eV/A]. */

@@ -5,6 +5,7 @@
  * the boundary conditions 2.32-2.33 of the bundle model); every other degree of freedom is free. */
 #ifndef TN_EXPERIMENTS_PULLOUT_H
 #define TN_EXPERIMENTS_PULLOUT_H
+#include "analysis/pullout_curve.h"
 #include "md/md.h"
 #include <stdint.h>
 #include <stdio.h>
@@ -24,27 +25,6 @@ typedef struct {
 
 tn_pullout_options tn_pullout_default_options(void);
 
-typedef struct {
-    double dz;              /* pullout displacement [A] */
-    double stress;          /* S_p [GPa], averaged over the interval */
-    double force;           /* F_p: axial force of the other tubes on the pulled tube [eV/A] */
-    double broken_fraction; /* broken fraction of the CLs of the pulled tube */
-    double gap;             /* mean surface gap between the pulled tube and its neighbours [A] */
-    double time;            /* [ps] */
-    double temperature;     /* [K] */
-    double potential;       /* potential energy [eV] */
-} tn_pullout_point;
-
-typedef struct {
-    int n;
-    size_t cap;
-    tn_pullout_point *points;
-    double area;           /* A_p [A^2] */
-    double relaxed_gap;    /* mean gap after the relaxation [A] */
-    long crosslinks;       /* CLs of the pulled tube at the start */
-} tn_pullout_curve;
-
-void tn_pullout_curve_destroy(tn_pullout_curve *c);
 
 /* Called after each curve point; `fraction` of the pull done. */
 typedef void (*tn_pullout_progress)(void *ctx, const tn_system *sys, const tn_pullout_point *point, double fraction);
@@ -54,19 +34,4 @@ typedef void (*tn_pullout_progress)(void *ctx, const tn_system *sys, const tn_pu
 tn_status tn_pullout_run(tn_system *sys, tn_md *md, const tn_pullout_options *o, tn_pullout_curve *curve,
                          tn_pullout_progress progress, void *ctx);
 
-typedef struct {
-    double stiffness;          /* E_p = delta_h0 (S_p(secant_dz) - S_p(0)) / secant_dz [GPa]: the secant over the
-                                * first 0.1 A, the reading under which the bundle model reproduces Table 2.1 */
-    double stiffness_at_zero;  /* delta_h0 dS_p/d(Delta z) at 0, from a quadratic fit over [0, fit_dz] [GPa] */
-    double max_stress;         /* S_p,max [GPa] (vertex of the parabola through the highest sample and its neighbours) */
-    double dz_at_max;          /* Delta z_max [A] (same) */
-    double final_broken_fraction;
-} tn_pullout_summary;
-
-/* gap0 = delta_h0, the equilibrium gap without CLs [A]. fit_dz, secant_dz: ranges [A] (0.2, 0.1). */
-tn_status tn_pullout_analyze(const tn_pullout_curve *c, double gap0, double fit_dz, double secant_dz,
-                             tn_pullout_summary *s);
-
-/* CSV: dz_A,stress_GPa,force_eV_per_A,broken_fraction,gap_A,time_ps,temperature_K,potential_eV */
-void tn_pullout_csv(FILE *out, const tn_pullout_curve *c);
 #endif
