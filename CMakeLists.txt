@@ -32,13 +32,24 @@ endif()
 file(GLOB_RECURSE TUBENET_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
 add_library(tubenet_lib STATIC ${TUBENET_SOURCES})
 set_target_properties(tubenet_lib PROPERTIES OUTPUT_NAME tubenet)
-# The module headers are the library's API: in the build from src/, installed under include/tubenet/
-# (a program includes "tubenet/tubenet.h" and module headers such as "sim/context.h"; pkg-config tubenet
-# gives both directories). Random123 stays private (core/rng.c only).
+# The public API: include/tubenet/tubenet.h and the module headers of src/ except the internal ones
+# below. A program includes "tubenet/tubenet.h" and module headers such as "sim/context.h"
+# (pkg-config tubenet gives both directories). In the build they are copied to build/include/tubenet/,
+# the only include path the library exports: the command (apps/) sees the public headers only, so a
+# public header that includes an internal one breaks its build. Tests and benchmarks also see src/.
+set(TUBENET_INTERNAL_HEADERS analysis/percolation.h core/rng.h core/union_find.h core/vec3.h ff/stretch.h
+    ff/term_scratch.h ff/tpm_segment.h io/text_reader.h io/thermo.h)
+file(GLOB_RECURSE TUBENET_ALL_HEADERS CONFIGURE_DEPENDS RELATIVE ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/src/*.h)
+set(TUBENET_PUBLIC_HEADERS ${TUBENET_ALL_HEADERS})
+list(REMOVE_ITEM TUBENET_PUBLIC_HEADERS ${TUBENET_INTERNAL_HEADERS})
+foreach(h ${TUBENET_PUBLIC_HEADERS})
+  configure_file(${CMAKE_SOURCE_DIR}/src/${h} ${CMAKE_BINARY_DIR}/include/tubenet/${h} COPYONLY)
+endforeach()
+configure_file(${CMAKE_SOURCE_DIR}/include/tubenet/tubenet.h ${CMAKE_BINARY_DIR}/include/tubenet/tubenet/tubenet.h COPYONLY)
 target_include_directories(tubenet_lib PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
-                           $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/src> $<INSTALL_INTERFACE:include>
+                           $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/include/tubenet> $<INSTALL_INTERFACE:include>
                            $<INSTALL_INTERFACE:include/tubenet>)
-target_include_directories(tubenet_lib PRIVATE ${RANDOM123_INCLUDE_DIR})
+target_include_directories(tubenet_lib PRIVATE ${CMAKE_SOURCE_DIR}/src ${RANDOM123_INCLUDE_DIR})
 target_link_libraries(tubenet_lib PUBLIC GSL::gsl m)
 if(TUBENET_OPENMP)
   target_link_libraries(tubenet_lib PUBLIC OpenMP::OpenMP_C)
@@ -52,7 +63,10 @@ include(GNUInstallDirs)
 install(TARGETS tubenet RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS tubenet_lib ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(FILES ${CMAKE_SOURCE_DIR}/include/tubenet/tubenet.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tubenet)
-install(DIRECTORY ${CMAKE_SOURCE_DIR}/src/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tubenet FILES_MATCHING PATTERN "*.h")
+foreach(h ${TUBENET_PUBLIC_HEADERS})
+  get_filename_component(dir ${h} DIRECTORY)
+  install(FILES ${CMAKE_SOURCE_DIR}/src/${h} DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tubenet/${dir})
+endforeach()
 set(TUBENET_PC_OPENMP "")
 if(TUBENET_OPENMP)
   set(TUBENET_PC_OPENMP "-fopenmp")
