@@ -13,7 +13,7 @@ option(TUBENET_OPENMP "Build with OpenMP threads" ON)
 option(TUBENET_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 
 add_compile_definitions(_POSIX_C_SOURCE=200809L)
-add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter)
+add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter -Werror=implicit-function-declaration)
 if(TUBENET_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

@@ -23,12 +23,6 @@ typedef struct {
     const char *out, *data;
 } build_args;
 
-static tn_status parse_chirality(void *base, const char *value)
-{
-    build_args *a = base;
-    return tn_parse_chirality(value, &a->o.n1, &a->o.n2);
-}
-
 static tn_status parse_box(void *base, const char *text)
 {
     double *box = ((build_args *)base)->o.box;
@@ -60,7 +54,7 @@ static tn_status parse_theta(void *base, const char *value)
 
 #define BA(member) offsetof(build_args, member)
 static const cli_option build_table[] = {
-    {.name = "chirality", .kind = CLI_CUSTOM, .parse = parse_chirality, .arg = "N,M", .help = "(default 10,10)"},
+    {.name = "chirality", .kind = CLI_CHIRALITY, .offset = BA(o.n1), .offset2 = BA(o.n2), .arg = "N,M", .help = "(default 10,10)"},
     {.name = "box", .kind = CLI_CUSTOM, .parse = parse_box, .arg = "LX,LY,LZ",
      .help = "box lengths, e.g. 1um,1um,1um (film: LZ is the thickness H; required)"},
     {.name = "density", .kind = CLI_QUANTITY, .dim = TN_DIM_DENSITY, .range = CLI_POSITIVE, .offset = BA(o.density),

@@ -20,15 +20,9 @@ typedef struct {
     const char *out;
 } build_tube_args;
 
-static tn_status parse_chirality(void *base, const char *value)
-{
-    build_tube_args *a = base;
-    return tn_parse_chirality(value, &a->t.n1, &a->t.n2);
-}
-
 #define BT(member) offsetof(build_tube_args, member)
 static const cli_option build_tube_table[] = {
-    {.name = "chirality", .kind = CLI_CUSTOM, .parse = parse_chirality, .arg = "N,M", .help = "(default 10,10)"},
+    {.name = "chirality", .kind = CLI_CHIRALITY, .offset = BT(t.n1), .offset2 = BT(t.n2), .arg = "N,M", .help = "(default 10,10)"},
     {.name = "length", .kind = CLI_QUANTITY, .dim = TN_DIM_LENGTH, .range = CLI_POSITIVE, .offset = BT(t.length),
      .arg = "L", .help = "tube length (default 100nm)"},
     {.name = "segment-length", .kind = CLI_QUANTITY, .dim = TN_DIM_LENGTH, .range = CLI_POSITIVE,

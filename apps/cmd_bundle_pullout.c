@@ -23,15 +23,9 @@ typedef struct {
     const char *csv, *plot;
 } bundle_args;
 
-static tn_status parse_chirality(void *base, const char *value)
-{
-    bundle_args *a = base;
-    return tn_parse_chirality(value, &a->n1, &a->n2);
-}
-
 #define BP(member) offsetof(bundle_args, member)
 static const cli_option bundle_table[] = {
-    {.name = "chirality", .kind = CLI_CUSTOM, .parse = parse_chirality, .arg = "N,M", .help = "tube type (default 26,0)"},
+    {.name = "chirality", .kind = CLI_CHIRALITY, .offset = BP(n1), .offset2 = BP(n2), .arg = "N,M", .help = "tube type (default 26,0)"},
     {.name = "length", .kind = CLI_QUANTITY, .dim = TN_DIM_LENGTH, .range = CLI_POSITIVE, .offset = BP(length), .arg = "L",
      .help = "bundle length L_T (default 59.6A)"},
     {.name = "dZ", .kind = CLI_QUANTITY, .dim = TN_DIM_LENGTH, .range = CLI_POSITIVE, .offset = BP(dZ), .arg = "L",

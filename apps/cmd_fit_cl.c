@@ -27,12 +27,6 @@ typedef struct {
     const char *sweep, *csv, *plot;
 } fit_args;
 
-static tn_status parse_chirality(void *base, const char *value)
-{
-    fit_args *a = base;
-    return tn_parse_chirality(value, &a->n1, &a->n2);
-}
-
 #define FA(member) offsetof(fit_args, member)
 static const cli_option fit_table[] = {
     {.name = "E-p", .kind = CLI_QUANTITY, .dim = TN_DIM_PRESSURE, .range = CLI_POSITIVE, .offset = FA(t.E_p), .arg = "G",
@@ -50,7 +44,7 @@ static const cli_option fit_table[] = {
      .help = "CL density between the surrounding tubes (default 0.8/A)"},
     {.name = "length", .kind = CLI_QUANTITY, .dim = TN_DIM_LENGTH, .range = CLI_POSITIVE, .offset = FA(length), .arg = "L",
      .help = "bundle length (default 59.6A)"},
-    {.name = "chirality", .kind = CLI_CUSTOM, .parse = parse_chirality, .arg = "N,M", .help = "(default 26,0)"},
+    {.name = "chirality", .kind = CLI_CHIRALITY, .offset = FA(n1), .offset2 = FA(n2), .arg = "N,M", .help = "(default 26,0)"},
     {.name = "r0", .kind = CLI_QUANTITY, .dim = TN_DIM_LENGTH, .range = CLI_POSITIVE, .offset = FA(r0), .arg = "L",
      .help = "the first start (default: the PH_2 or PL_2 preset by density)"},
     {.name = "eps0", .kind = CLI_QUANTITY, .dim = TN_DIM_ENERGY, .range = CLI_POSITIVE, .offset = FA(eps0), .arg = "E",

@@ -33,12 +33,6 @@ typedef struct {
     const char *csv, *plot, *sample_out, *final_out, *dump;
 } pullout_args;
 
-static tn_status parse_chirality(void *base, const char *value)
-{
-    pullout_args *a = base;
-    return tn_parse_chirality(value, &a->b.n1, &a->b.n2);
-}
-
 static tn_status parse_sample_dz(void *base, const char *value)
 {
     double v;
@@ -50,7 +44,7 @@ static tn_status parse_sample_dz(void *base, const char *value)
 
 #define PA(member) offsetof(pullout_args, member)
 static const cli_option pullout_table[] = {
-    {.name = "chirality", .kind = CLI_CUSTOM, .parse = parse_chirality, .arg = "N,M", .help = "tube type (default 26,0)"},
+    {.name = "chirality", .kind = CLI_CHIRALITY, .offset = PA(b.n1), .offset2 = PA(b.n2), .arg = "N,M", .help = "tube type (default 26,0)"},
     {.name = "length", .kind = CLI_QUANTITY, .dim = TN_DIM_LENGTH, .range = CLI_POSITIVE, .offset = PA(b.length),
      .arg = "L", .help = "bundle length L_T = box length (default 12nm)"},
     {.name = "segment-length", .kind = CLI_QUANTITY, .dim = TN_DIM_LENGTH, .range = CLI_POSITIVE,

@@ -19,14 +19,8 @@ typedef struct {
     const char *cache_dir, *csv;
 } tpm_args;
 
-static tn_status parse_chirality(void *base, const char *value)
-{
-    tpm_args *a = base;
-    return tn_parse_chirality(value, &a->n1, &a->n2);
-}
-
 static const cli_option tpm_table[] = {
-    {.name = "chirality", .kind = CLI_CUSTOM, .parse = parse_chirality, .arg = "N,M", .help = "(required)"},
+    {.name = "chirality", .kind = CLI_CHIRALITY, .offset = offsetof(tpm_args, n1), .offset2 = offsetof(tpm_args, n2), .arg = "N,M", .help = "(required)"},
     {.name = "cache-dir", .kind = CLI_TEXT, .offset = offsetof(tpm_args, cache_dir), .arg = "DIR",
      .help = "table cache (default $TUBENET_CACHE_DIR or ~/.cache/tubenet)"},
     {.name = "csv", .kind = CLI_TEXT, .offset = offsetof(tpm_args, csv), .arg = "FILE",

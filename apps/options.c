@@ -1,5 +1,6 @@
 #include "options.h"
 #include "core/error.h"
+#include "model/tube_type.h"
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -48,6 +49,7 @@ static tn_status set_value(const cli_option *o, void *base, const char *value)
         *(int *)dest = 1;
         return TN_OK;
     case CLI_TEXT: *(const char **)dest = value; return TN_OK;
+    case CLI_CHIRALITY: return tn_parse_chirality(value, (int *)dest, (int *)((char *)base + o->offset2));
     case CLI_CUSTOM: return o->parse(base, value);
     case CLI_CHOICE: {
         int k = choice_index(o->choices, value);

@@ -13,6 +13,7 @@ typedef enum {
     CLI_INTEGER,   /* a long, at least `min` */
     CLI_TEXT,      /* a string (const char *), e.g. a file name */
     CLI_CHOICE,    /* one of `choices` ("chain|segment"): its index into an int */
+    CLI_CHIRALITY, /* "N,M" into the ints at `offset` (n1) and `offset2` (n2) */
     CLI_CUSTOM     /* parsed by `parse` */
 } cli_kind;
 
@@ -23,6 +24,7 @@ typedef struct cli_option {
     cli_kind kind;
     tn_dim dim;             /* CLI_QUANTITY */
     size_t offset;          /* offsetof the destination in the group's struct */
+    size_t offset2;         /* CLI_CHIRALITY: of the second chiral index */
     cli_range range;        /* CLI_QUANTITY: the value check */
     long min;               /* CLI_INTEGER: the smallest value */
     const char *choices;    /* CLI_CHOICE */
