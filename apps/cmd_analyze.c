@@ -63,37 +63,13 @@ static const cli_option analyze_table[] = {
 /* The option tables of the command (recipe keys are checked against them). */
 const cli_option *const cmd_analyze_options[] = {analyze_table, cli_sample_group, NULL};
 
-typedef struct {
-    int have;
-    double mean, std;
-    int cells;
-} thickness_stats;
-
-/* Film thickness map (z not periodic): over the box along periodic axes, the node extent otherwise. */
-static tn_status thickness_map(const tn_system *sys, double cell, const char *prefix, thickness_stats *t)
+/* Films: the thickness map (analysis/surface.h) as CSV and PNG under prefix (if given). */
+static tn_status thickness_map(const tn_system *sys, double cell, const char *prefix, tn_film_thickness *t)
 {
-    memset(t, 0, sizeof *t);
-    if (sys->box.periodic[2] || sys->n_nodes == 0 || !(cell > 0)) return TN_OK;
-    double lo[2], hi[2];
-    for (int a = 0; a < 2; a++) {
-        if (sys->box.periodic[a]) {
-            lo[a] = sys->box.lo[a], hi[a] = sys->box.hi[a];
-            continue;
-        }
-        lo[a] = INFINITY, hi[a] = -INFINITY;
-        for (int i = 0; i < sys->n_nodes; i++) lo[a] = fmin(lo[a], sys->pos[i][a]), hi[a] = fmax(hi[a], sys->pos[i][a] + 1e-9);
-    }
     tn_surface_map m;
-    TN_TRY(tn_surface_map_assign(sys, 2, lo, hi, cell, &m));
-    const int cells = m.n[0] * m.n[1];
-    double s = 0, s2 = 0;
-    for (int c = 0; c < cells; c++) {
-        double h = tn_surface_thickness(&m, c, 3);
-        if (!isfinite(h)) continue;
-        s += h, s2 += h * h, t->cells++;
-    }
+    TN_TRY(tn_film_thickness_map(sys, cell, 3, &m, t));
+    if (!t->have) return TN_OK;
     t->have = t->cells > 0;
-    if (t->have) t->mean = s / t->cells, t->std = sqrt(fmax(0.0, s2 / t->cells - t->mean * t->mean));
     tn_status st = TN_OK;
     if (prefix) {
         char path[1024], png[1024];
@@ -102,15 +78,7 @@ static tn_status thickness_map(const tn_system *sys, double cell, const char *pr
         FILE *f = cli_output_open(&out, path);
         if (!f) st = TN_ERR_IO;
         if (f) {
-            fprintf(f, "x_nm,y_nm,thickness_nm,top_nm,bottom_nm,nodes\n");
-            for (int iy = 0; iy < m.n[1]; iy++)
-                for (int ix = 0; ix < m.n[0]; ix++) {
-                    int c = ix + m.n[0] * iy;
-                    double h = tn_surface_thickness(&m, c, 3);
-                    fprintf(f, "%.6g,%.6g,%.6g,%.6g,%.6g,%d\n", (m.lo[0] + (ix + 0.5) * m.cell[0]) / 10,
-                            (m.lo[1] + (iy + 0.5) * m.cell[1]) / 10, h / 10, isfinite(h) ? m.top[c] / 10 : NAN,
-                            isfinite(h) ? m.bottom[c] / 10 : NAN, m.count[c]);
-                }
+            tn_surface_thickness_csv(f, &m, 3);
             st = tn_atomic_commit(&out);
             snprintf(png, sizeof png, "%s_thickness.png", prefix);
             if (st == TN_OK && tn_plot_map_png(png, path, 1, 2, 3, "Film thickness", "x (nm)", "y (nm)", "h (nm)") != TN_OK)
@@ -225,7 +193,7 @@ static tn_status write_outputs(const char *prefix, tn_system *sys, const tn_stru
 }
 
 static tn_status report(const analyze_args *a, const tn_system *sys, const tn_structure *s, int max_nb, int mode,
-                        const thickness_stats *th)
+                        const tn_film_thickness *th)
 {
     const double d0 = tn_bundle_diameter(s, mode), dmax = tn_bundle_diameter(s, max_nb);
     if (!a->json) {
@@ -289,7 +257,7 @@ int cmd_analyze(int argc, char **argv)
     memset(&s, 0, sizeof s);
     double *count = NULL;
     int max_nb = 1, mode = 1;
-    thickness_stats th = {0};
+    tn_film_thickness th = {0};
     if (st == TN_OK) st = tn_structure_analyze(&sys, &o, &s);
     if (st == TN_OK) st = tn_structure_bundle_histogram(&s, &count, &max_nb, &mode);
     if (st == TN_OK && a.prefix) st = write_outputs(a.prefix, &sys, &s, count, max_nb);

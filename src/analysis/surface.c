@@ -201,3 +201,42 @@ tn_status tn_surface_relief(const tn_surface_map *m, int min_count, tn_relief *r
     free(top), free(col);
     return st;
 }
+
+tn_status tn_film_thickness_map(const tn_system *sys, double cell, int min_count, tn_surface_map *m, tn_film_thickness *t)
+{
+    memset(t, 0, sizeof *t);
+    if (sys->box.periodic[2] || sys->n_nodes == 0 || !(cell > 0)) return TN_OK;
+    double lo[2], hi[2];
+    for (int a = 0; a < 2; a++) {
+        if (sys->box.periodic[a]) {
+            lo[a] = sys->box.lo[a], hi[a] = sys->box.hi[a];
+            continue;
+        }
+        lo[a] = INFINITY, hi[a] = -INFINITY;
+        for (int i = 0; i < sys->n_nodes; i++) lo[a] = fmin(lo[a], sys->pos[i][a]), hi[a] = fmax(hi[a], sys->pos[i][a] + 1e-9);
+    }
+    TN_TRY(tn_surface_map_assign(sys, 2, lo, hi, cell, m));
+    const int cells = m->n[0] * m->n[1];
+    double s = 0, s2 = 0;
+    for (int c = 0; c < cells; c++) {
+        double h = tn_surface_thickness(m, c, min_count);
+        if (!isfinite(h)) continue;
+        s += h, s2 += h * h, t->cells++;
+    }
+    t->have = 1;
+    if (t->cells > 0) t->mean = s / t->cells, t->std = sqrt(fmax(0.0, s2 / t->cells - t->mean * t->mean));
+    return TN_OK;
+}
+
+void tn_surface_thickness_csv(FILE *f, const tn_surface_map *m, int min_count)
+{
+    fprintf(f, "x_nm,y_nm,thickness_nm,top_nm,bottom_nm,nodes\n");
+    for (int iy = 0; iy < m->n[1]; iy++)
+        for (int ix = 0; ix < m->n[0]; ix++) {
+            int c = ix + m->n[0] * iy;
+            double h = tn_surface_thickness(m, c, min_count);
+            fprintf(f, "%.6g,%.6g,%.6g,%.6g,%.6g,%d\n", (m->lo[0] + (ix + 0.5) * m->cell[0]) / 10,
+                    (m->lo[1] + (iy + 0.5) * m->cell[1]) / 10, h / 10, isfinite(h) ? m->top[c] / 10 : NAN,
+                    isfinite(h) ? m->bottom[c] / 10 : NAN, m->count[c]);
+        }
+}

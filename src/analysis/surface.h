@@ -6,6 +6,7 @@
  * films (maximum relief height, dominant wavelengths from the power spectrum of the top surface). */
 #ifndef TN_ANALYSIS_SURFACE_H
 #define TN_ANALYSIS_SURFACE_H
+#include <stdio.h>
 #include "model/system.h"
 
 typedef struct {
@@ -54,4 +55,15 @@ typedef struct {
  * of their row for the spectrum). Dominant wavelength: the peak of the mean power spectrum (GSL real
  * FFT) of the rows (axis[0]) or columns (axis[1]), linearly detrended along non-periodic axes, refined by a parabola through the peak. */
 tn_status tn_surface_relief(const tn_surface_map *m, int min_count, tn_relief *r);
+
+/* The thickness map of a film (z not periodic): cells of about `cell` A in x-y over the box along
+ * periodic axes and the node extent otherwise; the mean and spread of the thickness of the cells with at
+ * least min_count nodes. *have = 0 (and m untouched) for a sample that is not a film or has no nodes. */
+typedef struct {
+    int have, cells;
+    double mean, std;     /* [A] */
+} tn_film_thickness;
+tn_status tn_film_thickness_map(const tn_system *sys, double cell, int min_count, tn_surface_map *m, tn_film_thickness *t);
+/* The map as CSV: x_nm,y_nm,thickness_nm,top_nm,bottom_nm,nodes. */
+void tn_surface_thickness_csv(FILE *out, const tn_surface_map *m, int min_count);
 #endif
