@@ -116,7 +116,9 @@ static const cli_option md_table[] = {
              "stretch_eV, bend_eV, vdw_eV, crosslink_eV, potential_eV, kinetic_eV, total_eV,\n"
              "temperature_K, initial_total_eV, buckled_nodes, crosslinks, broken_crosslinks,\n"
              "vdw_chain_visits, vdw_chain_blended_fraction, vdw_chain_pairwise_fraction (chain\n"
-             "visits of the run blended into / in the segment-segment form: kinked chains)"},
+             "visits of the run blended into / in the segment-segment form: kinked chains),\n"
+             "seconds_stretch, seconds_bend, seconds_vdw, seconds_crosslink, seconds_wall (the piston\n"
+             "term), seconds_neighbour, seconds_integrator: where the wall time of the steps went"},
     {0}};
 #undef MD
 
@@ -205,6 +207,12 @@ static void report(const md_options *o, const tn_sim *sim, const tn_run *run, do
                "%d buckled nodes\n",
                row->energy[TN_TERM_STRETCH], row->energy[TN_TERM_BEND], row->kinetic, row->total, run->initial_total,
                row->temperature, row->buckled_nodes);
+        const tn_run_time_split ts = tn_run_times(run);
+        const double total = ts.total > 0 ? ts.total : 1e-30;
+        printf("time split: stretch %.1f %%, bend %.1f %%, vdW %.1f %%, CLs %.1f %%, walls %.1f %%, neighbour list %.1f %%, "
+               "integrator %.1f %%\n", 100 * ts.term[TN_TERM_STRETCH] / total, 100 * ts.term[TN_TERM_BEND] / total,
+               100 * ts.term[TN_TERM_VDW] / total, 100 * ts.term[TN_TERM_CROSSLINK] / total,
+               100 * ts.term[TN_TERM_WALL] / total, 100 * ts.neighbour / total, 100 * ts.integrator / total);
         return;
     }
     cli_json j;
@@ -236,6 +244,14 @@ static void report(const md_options *o, const tn_sim *sim, const tn_run *run, do
             cli_json_number(&j, "vdw_chain_blended_fraction", cs.chain_visits ? (double)cs.chain_blended / cs.chain_visits : 0.0);
             cli_json_number(&j, "vdw_chain_pairwise_fraction", cs.chain_visits ? (double)cs.chain_fallback / cs.chain_visits : 0.0);
         }
+    const tn_run_time_split ts = tn_run_times(run); /* where the steps' time went */
+    for (int k = 0; k < TN_TERM_KIND_COUNT; k++) {
+        char key[48];
+        snprintf(key, sizeof key, "seconds_%s", tn_term_kind_name((tn_term_kind)k));
+        cli_json_number(&j, key, ts.term[k]);
+    }
+    cli_json_number(&j, "seconds_neighbour", ts.neighbour);
+    cli_json_number(&j, "seconds_integrator", ts.integrator);
     cli_json_end(&j);
 }
 

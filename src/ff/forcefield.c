@@ -1,4 +1,5 @@
 #include "ff/forcefield.h"
+#include "core/util.h"
 #include "core/error.h"
 #include <string.h>
 
@@ -57,7 +58,9 @@ tn_status tn_forcefield_compute(tn_forcefield *ff, tn_system *sys, const struct 
     for (int t = 0; t < ff->n_terms; t++) {
         tn_term_result *r = &ff->results[t];
         memset(r, 0, sizeof *r);
+        const double t0 = tn_wall_time();
         TN_TRY(ff->terms[t]->compute(ff->terms[t], sys, neigh, &req, r));
+        ff->seconds[ff->terms[t]->kind] += tn_wall_time() - t0;
         if (mask) {
             double sum = 0.0;
             for (int i = 0; i < sys->n_nodes; i++)

@@ -56,6 +56,8 @@ typedef struct {
     double masked_energy[TN_TERM_KIND_COUNT]; /* by kind, of the masked nodes (request.energy_mask) [eV] */
     double potential_energy;                  /* sum [eV] */
     double virial[3][3];                      /* sum [eV] */
+    double seconds[TN_TERM_KIND_COUNT];       /* wall time spent in the terms of each kind, summed over every
+                                               * compute since init [s] (the benchmarks' time split) */
 } tn_forcefield;
 
 void tn_forcefield_init(tn_forcefield *ff);

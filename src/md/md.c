@@ -44,12 +44,18 @@ tn_status tn_md_init(tn_md *md, const tn_md_params *params, tn_forcefield *ff, t
     md->request = (tn_ff_request){.energy = 1, .virial = 1, .node_energy = 0};
     md->drive = NULL;
     md->forces_valid = 0;
+    md->neigh_seconds = md->step_seconds = 0.0;
     return TN_OK;
 }
 
 tn_status tn_md_compute_forces(tn_md *md, tn_system *sys)
 {
-    if (md->neigh) TN_TRY(tn_neigh_update(md->neigh, sys, NULL));
+    if (md->neigh) {
+        const double t0 = tn_wall_time();
+        tn_status st = tn_neigh_update(md->neigh, sys, NULL);
+        md->neigh_seconds += tn_wall_time() - t0;
+        TN_TRY(st);
+    }
     TN_TRY(tn_forcefield_compute(md->ff, sys, md->neigh, &md->request));
     md->forces_valid = 1;
     return TN_OK;
@@ -113,7 +119,17 @@ static double temperature_and_drift(const tn_md *md, const tn_system *sys, doubl
     return dof > 0 ? 2.0 * fmax(ke - driven, 0.0) / (dof * TN_BOLTZMANN) : 0.0;
 }
 
+static tn_status md_step(tn_md *md, tn_system *sys);
+
 tn_status tn_md_step(tn_md *md, tn_system *sys)
+{
+    const double t0 = tn_wall_time();
+    tn_status st = md_step(md, sys);
+    md->step_seconds += tn_wall_time() - t0;
+    return st;
+}
+
+static tn_status md_step(tn_md *md, tn_system *sys)
 {
     if (md->params.barostat_axes) md->request.virial = 1; /* the barostat reads the pressure every step */
     if (!md->forces_valid) {

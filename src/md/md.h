@@ -48,6 +48,8 @@ typedef struct {
     tn_ff_request request;  /* what the next force call computes (energies on logging steps) */
     int forces_valid;       /* sys->force belongs to the current positions */
     const tn_md_drive *drive; /* prescribed-velocity nodes (NULL: none); set after tn_md_init */
+    double neigh_seconds;   /* wall time in neighbour-list updates since init [s] */
+    double step_seconds;    /* wall time in tn_md_step since init, forces and neighbours included [s] */
 } tn_md;
 
 /* Checks parameters; neigh may be NULL only if ff needs none. */

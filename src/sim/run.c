@@ -71,6 +71,8 @@ tn_status tn_run_steps(tn_md *md, tn_system *sys, const tn_run_options *o, tn_ob
     tn_status st = TN_OK;
     if (o->start_energies) st = start_energies(&r, begin_needs);
     r.wall_start = tn_wall_time();
+    memcpy(r.term_seconds0, md->ff->seconds, sizeof r.term_seconds0);
+    r.neigh_seconds0 = md->neigh_seconds, r.step_seconds0 = md->step_seconds;
     for (int k = 0; k < n; k++) obs[k]->last_call = r.wall_start;
     for (int k = 0; k < n && st == TN_OK; k++)
         if (obs[k]->begin) st = obs[k]->begin(obs[k], &r);
@@ -110,4 +112,19 @@ tn_status tn_run_steps(tn_md *md, tn_system *sys, const tn_run_options *o, tn_ob
         if (obs[k]->end) st = obs[k]->end(obs[k], &r);
     if (report) *report = r;
     return st;
+}
+
+tn_run_time_split tn_run_times(const tn_run *run)
+{
+    tn_run_time_split t;
+    double forces = 0.0;
+    for (int k = 0; k < TN_TERM_KIND_COUNT; k++) {
+        t.term[k] = run->md->ff->seconds[k] - run->term_seconds0[k];
+        forces += t.term[k];
+    }
+    t.neighbour = run->md->neigh_seconds - run->neigh_seconds0;
+    t.total = run->md->step_seconds - run->step_seconds0;
+    t.integrator = t.total - forces - t.neighbour;
+    if (t.integrator < 0) t.integrator = 0; /* clock granularity */
+    return t;
 }

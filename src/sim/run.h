@@ -36,7 +36,17 @@ struct tn_run {
     tn_thermo_row row;        /* of the current step, valid when row_step == sys->step */
     long row_step;
     double initial_total;     /* total energy of the starting state [eV] (NAN unless evaluated) */
+    /* the cost counters when the steps began (ff->seconds, md->neigh_seconds, md->step_seconds): their
+     * growth is the run's time split (tn_run_time_split) */
+    double term_seconds0[TN_TERM_KIND_COUNT], neigh_seconds0, step_seconds0;
 };
+
+/* Where the wall time of a run's steps went [s]: each force-term kind, the neighbour list, and the rest
+ * of the step (integration, thermostat, barostat, drive, the observers' energy requests excluded). */
+typedef struct {
+    double term[TN_TERM_KIND_COUNT], neighbour, integrator, total;
+} tn_run_time_split;
+tn_run_time_split tn_run_times(const tn_run *run);
 
 typedef struct {
     long last_step;           /* run until sys->step == last_step (none when the system is there already) */
