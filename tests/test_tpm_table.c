@@ -94,16 +94,16 @@ static void test_coarse_tables_and_cache(void)
     CHECK_CLOSE(built.h_eq - 2 * p.radius, 3.144, 0, 0.005);
     REQUIRE_OK(tn_tpm_cache_load_or_build(&p, dir, &cached, &from_cache, path, sizeof path));
     CHECK(from_cache == 1, "second call must read the cache");
-    CHECK(memcmp(built.u_semi.f, cached.u_semi.f, (size_t)built.u_semi.nx * built.u_semi.ny * sizeof(double)) == 0,
+    CHECK(memcmp(built.u_semi.node, cached.u_semi.node, (size_t)built.u_semi.nx * built.u_semi.ny * sizeof *built.u_semi.node) == 0,
           "cached table differs");
-    CHECK(memcmp(built.u_semi.fxy, cached.u_semi.fxy, (size_t)built.u_semi.nx * built.u_semi.ny * sizeof(double)) == 0,
+    CHECK(memcmp(built.u_semi.node, cached.u_semi.node, (size_t)built.u_semi.nx * built.u_semi.ny * sizeof *built.u_semi.node) == 0,
           "cached table derivatives differ");
     CHECK(built.stiffness == cached.stiffness && built.h_eq == cached.h_eq, "cached characteristic numbers differ");
     CHECK(built.n_a_knots == cached.n_a_knots &&
               memcmp(built.a_knot_value, cached.a_knot_value, (size_t)built.n_a_knots * sizeof(double)) == 0 &&
               memcmp(built.a_knot_slope, cached.a_knot_slope, (size_t)built.n_a_knots * sizeof(double)) == 0,
           "cached correction A(h) knots differ");
-    CHECK(memcmp(built.g_table.f, cached.g_table.f, (size_t)built.g_table.nx * built.g_table.ny * sizeof(double)) == 0,
+    CHECK(memcmp(built.g_table.node, cached.g_table.node, (size_t)built.g_table.nx * built.g_table.ny * sizeof *built.g_table.node) == 0,
           "cached G table differs");
     tn_tpm_table_free(&cached);
     /* Corrupt the file: detected and rebuilt, never trusted. */
@@ -115,7 +115,7 @@ static void test_coarse_tables_and_cache(void)
     fclose(f);
     REQUIRE_OK(tn_tpm_cache_load_or_build(&p, dir, &cached, &from_cache, path, sizeof path));
     CHECK(from_cache == 0, "a corrupt cache must be rebuilt");
-    CHECK(memcmp(built.u_semi.f, cached.u_semi.f, (size_t)built.u_semi.nx * built.u_semi.ny * sizeof(double)) == 0,
+    CHECK(memcmp(built.u_semi.node, cached.u_semi.node, (size_t)built.u_semi.nx * built.u_semi.ny * sizeof *built.u_semi.node) == 0,
           "rebuilt table differs");
     tn_tpm_table_free(&cached);
     /* Other parameters: another file (never the wrong table). */

@@ -99,11 +99,9 @@ tn_status tn_bicubic_build(tn_bicubic *s, int nx, int ny, double x0, double dx, 
     memset(s, 0, sizeof *s);
     if (nx < 2 || ny < 2 || !(dx > 0) || !(dy > 0)) return tn_error(TN_ERR_STATE, "bicubic: bad grid");
     size_t n = (size_t)nx * (size_t)ny;
-    s->f = malloc(n * sizeof(double));
-    s->fx = malloc(n * sizeof(double));
-    s->fy = malloc(n * sizeof(double));
-    s->fxy = malloc(n * sizeof(double));
-    if (!s->f || !s->fx || !s->fy || !s->fxy) {
+    /* 64-byte aligned: a node's four numbers never straddle a cache line */
+    s->node = aligned_alloc(64, ((n * sizeof *s->node + 63) / 64) * 64);
+    if (!s->node) {
         tn_bicubic_free(s);
         return tn_error(TN_ERR_NOMEM, "bicubic table of %d x %d nodes", nx, ny);
     }
@@ -113,12 +111,11 @@ tn_status tn_bicubic_build(tn_bicubic *s, int nx, int ny, double x0, double dx, 
     s->dx = dx;
     s->y0 = y0;
     s->dy = dy;
-    memcpy(s->f, values, n * sizeof(double));
     tn_status st = TN_OK;
     /* d/dy along rows, d/dx along columns, d2/dxdy as d/dx of d/dy (tensor-product spline derivatives). */
 #pragma omp parallel for schedule(static)
     for (int i = 0; i < nx; i++) {
-        tn_status row = spline_node_derivatives(ny, dy, s->f + (size_t)i * ny, 1, s->fy + (size_t)i * ny, 1);
+        tn_status row = spline_node_derivatives(ny, dy, values + (size_t)i * ny, 1, &s->node[(size_t)i * ny][2], 4);
         if (row != TN_OK) {
 #pragma omp atomic write
             st = row;
@@ -126,24 +123,28 @@ tn_status tn_bicubic_build(tn_bicubic *s, int nx, int ny, double x0, double dx, 
     }
 #pragma omp parallel for schedule(static)
     for (int j = 0; j < ny; j++) {
-        tn_status col = spline_node_derivatives(nx, dx, s->f + j, ny, s->fx + j, ny);
-        if (col == TN_OK) col = spline_node_derivatives(nx, dx, s->fy + j, ny, s->fxy + j, ny);
+        tn_status col = spline_node_derivatives(nx, dx, values + j, ny, &s->node[j][1], 4 * ny);
+        if (col == TN_OK) col = spline_node_derivatives(nx, dx, &s->node[j][2], 4 * ny, &s->node[j][3], 4 * ny);
         if (col != TN_OK) {
 #pragma omp atomic write
             st = col;
         }
     }
+    for (size_t k = 0; st == TN_OK && k < n; k++) s->node[k][0] = values[k];
     if (st != TN_OK) tn_bicubic_free(s);
     return st;
 }
 
 void tn_bicubic_free(tn_bicubic *s)
 {
-    free(s->f);
-    free(s->fx);
-    free(s->fy);
-    free(s->fxy);
+    free(s->node);
     memset(s, 0, sizeof *s);
+}
+
+void tn_bicubic_values(const tn_bicubic *s, double *out)
+{
+    const size_t n = (size_t)s->nx * (size_t)s->ny;
+    for (size_t k = 0; k < n; k++) out[k] = s->node[k][0];
 }
 
 double tn_bicubic_eval(const tn_bicubic *s, double x, double y, double *dfdx, double *dfdy)
@@ -158,13 +159,14 @@ double tn_bicubic_eval(const tn_bicubic *s, double x, double y, double *dfdx, do
     double b[4] = {2 * u3 - 3 * u2 + 1, (u3 - 2 * u2 + u) * s->dy, -2 * u3 + 3 * u2, (u3 - u2) * s->dy};
     double da[4] = {(6 * t2 - 6 * t) / s->dx, 3 * t2 - 4 * t + 1, (-6 * t2 + 6 * t) / s->dx, 3 * t2 - 2 * t};
     double db[4] = {(6 * u2 - 6 * u) / s->dy, 3 * u2 - 4 * u + 1, (-6 * u2 + 6 * u) / s->dy, 3 * u2 - 2 * u};
-    size_t k00 = (size_t)i * s->ny + j, k01 = k00 + 1, k10 = k00 + s->ny, k11 = k10 + 1;
+    const size_t k00 = (size_t)i * s->ny + j, k10 = k00 + s->ny;
+    const double *n00 = s->node[k00], *n01 = s->node[k00 + 1], *n10 = s->node[k10], *n11 = s->node[k10 + 1];
     /* value/derivative matrix: rows = x basis (f@i, fx@i, f@i+1, fx@i+1), cols = y basis */
     double m[4][4] = {
-        {s->f[k00], s->fy[k00], s->f[k01], s->fy[k01]},
-        {s->fx[k00], s->fxy[k00], s->fx[k01], s->fxy[k01]},
-        {s->f[k10], s->fy[k10], s->f[k11], s->fy[k11]},
-        {s->fx[k10], s->fxy[k10], s->fx[k11], s->fxy[k11]},
+        {n00[0], n00[2], n01[0], n01[2]},
+        {n00[1], n00[3], n01[1], n01[3]},
+        {n10[0], n10[2], n11[0], n11[2]},
+        {n10[1], n10[3], n11[1], n11[3]},
     };
     double value = 0.0, gx = 0.0, gy = 0.0;
     for (int p = 0; p < 4; p++) {

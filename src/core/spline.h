@@ -15,7 +15,9 @@ typedef struct {
 typedef struct {
     int nx, ny;                 /* nodes along x (slow index) and y (fast index) */
     double x0, dx, y0, dy;
-    double *f, *fx, *fy, *fxy;  /* (nx * ny), index i * ny + j */
+    double (*node)[4];          /* (nx * ny), index i * ny + j: {f, df/dx, df/dy, d2f/dxdy} of each node, interleaved so that an
+                                 * evaluation reads two neighbouring nodes of a row from one or two cache
+                                 * lines (the tables are tens of MB: the evaluation is memory-bound) */
 } tn_bicubic;
 
 /* Builds from node values (copied). Natural end conditions. */
@@ -28,6 +30,8 @@ double tn_cubic1d_eval(const tn_cubic1d *s, double x, double *dfdx);
 tn_status tn_bicubic_build(tn_bicubic *s, int nx, int ny, double x0, double dx, double y0, double dy,
                            const double *values);
 void tn_bicubic_free(tn_bicubic *s);
+/* The node values f (nx * ny, row-major with y fastest) into out. */
+void tn_bicubic_values(const tn_bicubic *s, double *out);
 /* Value at (x, y) clamped to the grid; derivatives (may be NULL) are 0 along a clamped axis. */
 double tn_bicubic_eval(const tn_bicubic *s, double x, double y, double *dfdx, double *dfdy);
 #endif

@@ -102,17 +102,24 @@ static tn_status cache_read(const char *path, const tn_tpm_params *p, tn_tpm_tab
 
 static tn_status cache_write(const char *path, const tn_tpm_table *t)
 {
+    size_t n_semi = (size_t)t->u_semi.nx * t->u_semi.ny;
+    double *u_semi = malloc(n_semi * sizeof *u_semi);
+    if (!u_semi) return tn_error(TN_ERR_NOMEM, "table cache: %zu values", n_semi);
+    tn_bicubic_values(&t->u_semi, u_semi);
     tn_atomic_file f;
-    TN_TRY(tn_atomic_open(&f, path));
+    tn_status st = tn_atomic_open(&f, path);
+    if (st != TN_OK) {
+        free(u_semi);
+        return st;
+    }
     packed_params key = pack_params(&t->params);
     double numbers[4] = {t->h_eq, t->well_depth, t->zero_gap, t->stiffness};
     uint64_t hash = TN_FNV1A_INIT;
-    size_t n_semi = (size_t)t->u_semi.nx * t->u_semi.ny;
     tn_fnv1a(&hash, TPM_MAGIC, 8);
     tn_fnv1a(&hash, &key, sizeof key);
     tn_fnv1a(&hash, numbers, sizeof numbers);
     tn_fnv1a(&hash, t->u_inf.f, (size_t)t->u_inf.n * sizeof(double));
-    tn_fnv1a(&hash, t->u_semi.f, n_semi * sizeof(double));
+    tn_fnv1a(&hash, u_semi, n_semi * sizeof(double));
     int32_t n_a = t->n_a_knots;
     tn_fnv1a(&hash, &n_a, sizeof n_a);
     tn_fnv1a(&hash, t->a_knot_value, (size_t)n_a * sizeof(double));
@@ -120,10 +127,11 @@ static tn_status cache_write(const char *path, const tn_tpm_table *t)
     fwrite(&key, sizeof key, 1, f.file);
     fwrite(numbers, sizeof numbers, 1, f.file);
     fwrite(t->u_inf.f, sizeof(double), (size_t)t->u_inf.n, f.file);
-    fwrite(t->u_semi.f, sizeof(double), n_semi, f.file);
+    fwrite(u_semi, sizeof(double), n_semi, f.file);
     fwrite(&n_a, sizeof n_a, 1, f.file);
     fwrite(t->a_knot_value, sizeof(double), (size_t)n_a, f.file);
     fwrite(&hash, sizeof hash, 1, f.file);
+    free(u_semi);
     return tn_atomic_commit(&f);
 }
 
