@@ -254,19 +254,10 @@ const char *cli_cache_dir(void)
     return tn_tpm_cache_default_dir(buffer, sizeof buffer);
 }
 
-tn_sim_config cli_sim_config(tn_ff_options ff, int no_vdw)
-{
-    tn_sim_config c = tn_sim_default_config();
-    c.ff = ff;
-    c.vdw = !no_vdw;
-    c.table_cache_dir = cli_cache_dir();
-    return c;
-}
-
 tn_status cli_sim_init(tn_sim *sim, const tn_sim_config *config, tn_system *sys, int quiet)
 {
     tn_sim_config c = *config;
-    if (c.vdw && !c.tables && !c.shared_tables && sys->n_types > 0) {
+    if (c.vdw && !c.shared_tables && sys->n_types > 0) {
         c.shared_tables = cli_shared_tables(sys->types[0].radius, quiet);
         if (!c.shared_tables) {
             tn_system_destroy(sys);
@@ -414,7 +405,11 @@ tn_sim_config cli_sim_config_of(const cli_ff_args *a)
         ff.walls.lo = a->piston_lo, ff.walls.hi = a->piston_hi;
         if (a->piston_stiffness > 0) ff.walls.stiffness = a->piston_stiffness;
     }
-    return cli_sim_config(ff, a->no_vdw);
+    tn_sim_config c = tn_sim_default_config();
+    c.ff = ff;
+    c.vdw = !a->no_vdw;
+    c.table_cache_dir = cli_cache_dir();
+    return c;
 }
 
 static tn_status parse_chirality(void *base, const char *value)

@@ -85,7 +85,6 @@ tn_sim_config cli_sim_config_of(const cli_ff_args *ff);
 /* The tubular-potential table cache of the program (io/tpm_cache.h): $TUBENET_CACHE_DIR, else
  * ~/.cache/tubenet; NULL: none. */
 const char *cli_cache_dir(void);
-tn_sim_config cli_sim_config(tn_ff_options ff, int no_vdw);
 /* tn_sim_init (taking over *sys), with a note on stderr when the tables were computed (unless quiet). */
 tn_status cli_sim_init(tn_sim *sim, const tn_sim_config *config, tn_system *sys, int quiet);
 
@@ -149,10 +148,6 @@ extern const struct cli_option *const cmd_md_options[];
 extern const struct cli_option *const cmd_pullout_options[];
 extern const struct cli_option *const cmd_tpm_table_options[];
 const struct cli_option *const *cli_find_command_options(const char *name);
-/* The vdW density of Eq. 2.25: "paper" constants for (26,0) or fitted to the tubular potential ("tpm");
- * mode NULL: paper for (26,0), tpm otherwise. */
-#include "bundle/bundle_model.h"
-tn_status cli_bundle_vdw(int n1, int n2, const char *mode, tn_vdw_density *v);
 
 
 #endif

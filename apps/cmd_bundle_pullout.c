@@ -69,11 +69,6 @@ const cli_option *const cmd_bundle_pullout_options[] = {bundle_table, cli_cl_gro
 
 static const char *const vdw_modes[] = {NULL, "paper", "tpm"};
 
-tn_status cli_bundle_vdw(int n1, int n2, const char *mode, tn_vdw_density *v)
-{
-    return tn_sim_bundle_vdw(n1, n2, mode, cli_cache_dir(), v);
-}
-
 static void report(const bundle_args *a, const tn_bundle_model_params *p, const tn_bundle_model_info *info,
                    const tn_pullout_summary *sum, const char *png)
 {
@@ -116,7 +111,7 @@ int cmd_bundle_pullout(int argc, char **argv)
     tn_bundle_model_params p;
     char cl_name[32];
     if (tn_bundle_model_default(a.n1, a.n2, &p) != TN_OK || cli_cl_params(&cl_opts, &p.cl, cl_name, sizeof cl_name) != TN_OK ||
-        cli_bundle_vdw(a.n1, a.n2, vdw_modes[a.vdw], &p.vdw) != TN_OK)
+        tn_sim_bundle_vdw(a.n1, a.n2, vdw_modes[a.vdw], cli_cache_dir(), &p.vdw) != TN_OK)
         return cli_fail("bundle-pullout");
     p.length = a.length, p.dZ = a.dZ, p.n0 = a.n0, p.n1 = a.n1d, p.tilt = a.tilt, p.velocity = a.velocity;
     p.distance = a.distance, p.dt = a.dt, p.constant_gap = a.constant_gap, p.sample_dz = a.sample_dz;

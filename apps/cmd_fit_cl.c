@@ -115,7 +115,7 @@ static tn_status fit_options(const fit_args *f, tn_fit_options *o)
     o->tolerance = f->tolerance;
     static const char *const vdw_modes[] = {NULL, "paper", "tpm"};
     TN_TRY(tn_bundle_model_default(f->n1, f->n2, &o->model));
-    TN_TRY(cli_bundle_vdw(f->n1, f->n2, vdw_modes[f->vdw], &o->model.vdw));
+    TN_TRY(tn_sim_bundle_vdw(f->n1, f->n2, vdw_modes[f->vdw], cli_cache_dir(), &o->model.vdw));
     o->model.length = f->length, o->model.n0 = f->n0, o->model.n1 = f->n1d, o->model.velocity = f->velocity;
     o->model.dZ = f->dZ;
     const int low = f->n0 < 0.25;

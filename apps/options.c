@@ -1,4 +1,5 @@
 #include "options.h"
+#include "cli.h"
 #include "core/error.h"
 #include "model/tube_type.h"
 #include <errno.h>
@@ -19,11 +20,6 @@ static const cli_option *lookup(const cli_group *groups, const char *name, size_
                 return o;
             }
     return NULL;
-}
-
-const cli_option *cli_find_option(const cli_group *groups, const char *name)
-{
-    return lookup(groups, name, strlen(name), NULL, NULL);
 }
 
 static int choice_index(const char *choices, const char *value)
@@ -83,12 +79,6 @@ static tn_status set_value(const cli_option *o, void *base, const char *value)
     return tn_error(TN_ERR_STATE, "--%s: unknown option kind", o->name);
 }
 
-static int usage_error(const char *command, const char *message)
-{
-    fprintf(stderr, "tubenet %s: %s\n(see 'tubenet %s --help')\n", command, message, command);
-    return 2;
-}
-
 int cli_parse(const char *command, const char *usage, const cli_group *groups, int argc, char **argv, cli_parsed *out)
 {
     memset(out, 0, sizeof *out);
@@ -99,7 +89,7 @@ int cli_parse(const char *command, const char *usage, const cli_group *groups, i
         if (strncmp(arg, "--", 2) != 0 || arg[2] == '\0') {
             if (out->n_positional == CLI_MAX_POSITIONAL) {
                 snprintf(message, sizeof message, "unexpected argument '%s'", arg);
-                return usage_error(command, message);
+                return cli_usage_error(command, "%s", message);
             }
             out->positional[out->n_positional++] = arg;
             continue;
@@ -115,7 +105,7 @@ int cli_parse(const char *command, const char *usage, const cli_group *groups, i
         const cli_option *o = lookup(groups, name, len, &index, &group);
         if (!o) {
             snprintf(message, sizeof message, "unknown option --%.*s", (int)len, name);
-            return usage_error(command, message);
+            return cli_usage_error(command, "%s", message);
         }
         if (o->kind == CLI_FLAG && value) {
             fprintf(stderr, "tubenet %s: error: option --%s takes no value (given '%s')\n", command, o->name, value);
@@ -129,7 +119,7 @@ int cli_parse(const char *command, const char *usage, const cli_group *groups, i
             value = argv[++i];
         }
         if (set_value(o, group->base, value) != TN_OK) {
-            if (o->kind == CLI_CHOICE) return usage_error(command, tn_last_error()); /* not one of the choices */
+            if (o->kind == CLI_CHOICE) return cli_usage_error(command, "%s", tn_last_error()); /* not one of the choices */
             fprintf(stderr, "tubenet %s: error: %s\n", command, tn_last_error());
             return 1;
         }
@@ -169,7 +159,7 @@ int cli_one_positional(const char *command, const cli_parsed *p, const char *wha
         return 0;
     }
     snprintf(message, sizeof message, p->n_positional ? "more than one %s given" : "missing %s", what);
-    usage_error(command, message);
+    cli_usage_error(command, "%s", message);
     return 1;
 }
 

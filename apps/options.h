@@ -63,8 +63,6 @@ int cli_parse(const char *command, const char *usage, const cli_group *groups, i
 int cli_one_positional(const char *command, const cli_parsed *p, const char *what, const char **value);
 /* 1 if the option `name` was given. */
 int cli_given(const cli_parsed *p, const char *name);
-/* The option `name` of the groups, NULL if none (recipe keys). */
-const cli_option *cli_find_option(const cli_group *groups, const char *name);
 void cli_print_help(const char *usage, const cli_group *groups);
 /* The option `name` in a NULL-ended list of tables (a command's, cli_find_command_options), NULL if none. */
 const cli_option *cli_find_option_in(const cli_option *const *tables, const char *name);

@@ -28,15 +28,6 @@ tn_status tn_sim_tables(double radius, const char *cache_dir, tn_tpm_table *tabl
     return TN_OK;
 }
 
-tn_status tn_sim_equilibrium_gap(double radius, const char *cache_dir, double *gap)
-{
-    tn_tpm_table table;
-    TN_TRY(tn_sim_tables(radius, cache_dir, &table, NULL));
-    *gap = table.h_eq - 2.0 * radius;
-    tn_tpm_table_free(&table);
-    return TN_OK;
-}
-
 /* The vdW term's tables and list: one radius per sample (the tables are for one tube pair). */
 static tn_status setup_vdw(tn_sim *s)
 {
@@ -53,14 +44,6 @@ static tn_status setup_vdw(tn_sim *s)
         if (fabs(s->tables->params.radius - type->radius) > 1e-9)
             return tn_error(TN_ERR_INPUT, "the tubular-potential tables given are for R = %g A, the sample's tubes have R = %g A",
                             s->tables->params.radius, type->radius);
-    } else if (s->config.tables) { /* loaded by the caller */
-        s->table = *s->config.tables;
-        memset(s->config.tables, 0, sizeof *s->config.tables);
-        s->config.tables = NULL;
-        s->have_table = 1;
-        if (fabs(s->table.params.radius - type->radius) > 1e-9)
-            return tn_error(TN_ERR_INPUT, "the tubular-potential tables given are for R = %g A, the sample's tubes have R = %g A",
-                            s->table.params.radius, type->radius);
     } else {
         tn_tpm_params p = tn_tpm_default_params(type->radius);
         int from_cache = 0;
@@ -89,11 +72,6 @@ tn_status tn_sim_init(tn_sim *s, const tn_sim_config *config, tn_system *sys)
     tn_forcefield_init(&s->ff);
     tn_status st = TN_OK;
     if (s->config.vdw && s->sys.n_types > 0) st = setup_vdw(s);
-    if (s->config.tables) { /* not needed (no vdW term): the context owns them all the same */
-        tn_tpm_table_free(s->config.tables);
-        memset(s->config.tables, 0, sizeof *s->config.tables);
-        s->config.tables = NULL;
-    }
     if (st == TN_OK) st = tn_forcefield_standard(&s->ff, &s->config.ff);
     if (st == TN_OK && !(s->config.md.dt > 0.0)) s->config.md.dt = tn_md_recommended_dt(&s->sys);
     if (st == TN_OK) st = tn_md_init(&s->md, &s->config.md, &s->ff, s->have_neigh ? &s->neigh : NULL);

@@ -19,10 +19,8 @@ typedef struct {
     tn_ff_options ff;             /* stretching, bending (buckling), vdW assembly, pistons */
     int vdw;                      /* 1: the tubular vdW term (0: bonded terms and CLs only) */
     const char *table_cache_dir;  /* tubular-potential table cache (io/tpm_cache.h); NULL: not cached */
-    tn_tpm_table *tables;         /* tables already loaded (tn_sim_tables), taken over by the context and left
-                                   * empty; NULL: loaded from the cache */
-    const tn_tpm_table *shared_tables; /* or tables shared by several contexts (recipe stages), borrowed: they
-                                   * must outlive the context */
+    const tn_tpm_table *shared_tables; /* tables already loaded and shared by several contexts (recipe stages),
+                                   * borrowed: they must outlive the context; NULL: loaded from the cache */
     double neigh_skin;            /* Verlet skin of the segment list [A] */
     tn_md_params md;              /* dt <= 0: tn_md_recommended_dt of the system */
 } tn_sim_config;
@@ -54,10 +52,6 @@ void tn_sim_destroy(tn_sim *sim);
 /* The tubular-potential tables for tubes of this radius [A], from the cache (computed and cached on
  * first use); *computed (may be NULL): 1 when they were computed now. */
 tn_status tn_sim_tables(double radius, const char *cache_dir, tn_tpm_table *table, int *computed);
-
-/* delta_h0: the equilibrium surface gap of two parallel tubes of this radius [A] (tubular potential). */
-tn_status tn_sim_equilibrium_gap(double radius, const char *cache_dir, double *gap);
-
 
 /* The vdW density of the bundle model (Eq. 2.25) for (n1, n2): the constants printed for (26,0)
  * (mode "paper"), or fitted to this project's tubular potential (mode "tpm": its well depth, gap,
