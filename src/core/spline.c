@@ -45,6 +45,7 @@ tn_status tn_cubic1d_build(tn_cubic1d *s, int n, double x0, double dx, const dou
     s->n = n;
     s->x0 = x0;
     s->dx = dx;
+    s->inv_dx = 1.0 / dx;
     memcpy(s->f, values, (size_t)n * sizeof *s->f);
     tn_status st = spline_node_derivatives(n, dx, values, 1, s->fx, 1);
     if (st != TN_OK) tn_cubic1d_free(s);
@@ -59,9 +60,9 @@ void tn_cubic1d_free(tn_cubic1d *s)
 }
 
 /* Cell index and local coordinate t in [0, 1]; clamped reports whether x was outside. */
-static inline int locate(double x, double x0, double dx, int n, double *t, int *clamped)
+static inline int locate(double x, double x0, double inv_dx, int n, double *t, int *clamped)
 {
-    double u = (x - x0) / dx;
+    double u = (x - x0) * inv_dx;
     *clamped = 0;
     if (!(u > 0.0)) { /* also NaN */
         *clamped = u < 0.0 || u != u;
@@ -82,13 +83,13 @@ double tn_cubic1d_eval(const tn_cubic1d *s, double x, double *dfdx)
 {
     double t;
     int clamped;
-    int i = locate(x, s->x0, s->dx, s->n, &t, &clamped);
+    int i = locate(x, s->x0, s->inv_dx, s->n, &t, &clamped);
     double t2 = t * t, t3 = t2 * t;
     double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + t, h01 = -2 * t3 + 3 * t2, h11 = t3 - t2;
     double f0 = s->f[i], f1 = s->f[i + 1], d0 = s->fx[i] * s->dx, d1 = s->fx[i + 1] * s->dx;
     if (dfdx) {
         double g00 = 6 * t2 - 6 * t, g10 = 3 * t2 - 4 * t + 1, g01 = -6 * t2 + 6 * t, g11 = 3 * t2 - 2 * t;
-        *dfdx = clamped ? 0.0 : (g00 * f0 + g10 * d0 + g01 * f1 + g11 * d1) / s->dx;
+        *dfdx = clamped ? 0.0 : (g00 * f0 + g10 * d0 + g01 * f1 + g11 * d1) * s->inv_dx;
     }
     return h00 * f0 + h10 * d0 + h01 * f1 + h11 * d1;
 }
@@ -111,6 +112,8 @@ tn_status tn_bicubic_build(tn_bicubic *s, int nx, int ny, double x0, double dx, 
     s->dx = dx;
     s->y0 = y0;
     s->dy = dy;
+    s->inv_dx = 1.0 / dx;
+    s->inv_dy = 1.0 / dy;
     tn_status st = TN_OK;
     /* d/dy along rows, d/dx along columns, d2/dxdy as d/dx of d/dy (tensor-product spline derivatives). */
 #pragma omp parallel for schedule(static)
@@ -130,7 +133,12 @@ tn_status tn_bicubic_build(tn_bicubic *s, int nx, int ny, double x0, double dx, 
             st = col;
         }
     }
-    for (size_t k = 0; st == TN_OK && k < n; k++) s->node[k][0] = values[k];
+    for (size_t k = 0; st == TN_OK && k < n; k++) {
+        s->node[k][0] = values[k];
+        s->node[k][1] *= dx;
+        s->node[k][2] *= dy;
+        s->node[k][3] *= dx * dy;
+    }
     if (st != TN_OK) tn_bicubic_free(s);
     return st;
 }
@@ -151,18 +159,18 @@ double tn_bicubic_eval(const tn_bicubic *s, double x, double y, double *dfdx, do
 {
     double t, u;
     int cx, cy;
-    int i = locate(x, s->x0, s->dx, s->nx, &t, &cx);
-    int j = locate(y, s->y0, s->dy, s->ny, &u, &cy);
-    /* Hermite basis in t (x) and u (y) and their derivatives. */
-    double t2 = t * t, t3 = t2 * t, u2 = u * u, u3 = u2 * u;
-    double a[4] = {2 * t3 - 3 * t2 + 1, (t3 - 2 * t2 + t) * s->dx, -2 * t3 + 3 * t2, (t3 - t2) * s->dx};
-    double b[4] = {2 * u3 - 3 * u2 + 1, (u3 - 2 * u2 + u) * s->dy, -2 * u3 + 3 * u2, (u3 - u2) * s->dy};
-    double da[4] = {(6 * t2 - 6 * t) / s->dx, 3 * t2 - 4 * t + 1, (-6 * t2 + 6 * t) / s->dx, 3 * t2 - 2 * t};
-    double db[4] = {(6 * u2 - 6 * u) / s->dy, 3 * u2 - 4 * u + 1, (-6 * u2 + 6 * u) / s->dy, 3 * u2 - 2 * u};
+    const int i = locate(x, s->x0, s->inv_dx, s->nx, &t, &cx);
+    const int j = locate(y, s->y0, s->inv_dy, s->ny, &u, &cy);
+    /* Hermite basis in t (x) and u (y) and its derivatives in cell units (node derivatives are stored so). */
+    const double t2 = t * t, t3 = t2 * t, u2 = u * u, u3 = u2 * u;
+    const double a[4] = {2 * t3 - 3 * t2 + 1, t3 - 2 * t2 + t, -2 * t3 + 3 * t2, t3 - t2};
+    const double b[4] = {2 * u3 - 3 * u2 + 1, u3 - 2 * u2 + u, -2 * u3 + 3 * u2, u3 - u2};
+    const double da[4] = {6 * t2 - 6 * t, 3 * t2 - 4 * t + 1, -6 * t2 + 6 * t, 3 * t2 - 2 * t};
+    const double db[4] = {6 * u2 - 6 * u, 3 * u2 - 4 * u + 1, -6 * u2 + 6 * u, 3 * u2 - 2 * u};
     const size_t k00 = (size_t)i * s->ny + j, k10 = k00 + s->ny;
     const double *n00 = s->node[k00], *n01 = s->node[k00 + 1], *n10 = s->node[k10], *n11 = s->node[k10 + 1];
     /* value/derivative matrix: rows = x basis (f@i, fx@i, f@i+1, fx@i+1), cols = y basis */
-    double m[4][4] = {
+    const double m[4][4] = {
         {n00[0], n00[2], n01[0], n01[2]},
         {n00[1], n00[3], n01[1], n01[3]},
         {n10[0], n10[2], n11[0], n11[2]},
@@ -179,7 +187,7 @@ double tn_bicubic_eval(const tn_bicubic *s, double x, double y, double *dfdx, do
         gx += da[p] * row;
         gy += a[p] * row_dy;
     }
-    if (dfdx) *dfdx = cx ? 0.0 : gx;
-    if (dfdy) *dfdy = cy ? 0.0 : gy;
+    if (dfdx) *dfdx = cx ? 0.0 : gx * s->inv_dx;
+    if (dfdy) *dfdy = cy ? 0.0 : gy * s->inv_dy;
     return value;
 }

@@ -9,13 +9,16 @@
 typedef struct {
     int n;          /* nodes */
     double x0, dx;  /* x_i = x0 + i dx */
+    double inv_dx;  /* 1 / dx */
     double *f, *fx; /* (n) values and derivatives */
 } tn_cubic1d;
 
 typedef struct {
     int nx, ny;                 /* nodes along x (slow index) and y (fast index) */
     double x0, dx, y0, dy;
-    double (*node)[4];          /* (nx * ny), index i * ny + j: {f, df/dx, df/dy, d2f/dxdy} of each node, interleaved so that an
+    double inv_dx, inv_dy;      /* 1 / dx, 1 / dy */
+    double (*node)[4];          /* (nx * ny), index i * ny + j: {f, dx df/dx, dy df/dy, dx dy d2f/dxdy} of each node (the
+                                 * derivatives in cell units, as the Hermite basis takes them), interleaved so that an
                                  * evaluation reads two neighbouring nodes of a row from one or two cache
                                  * lines (the tables are tens of MB: the evaluation is memory-bound) */
 } tn_bicubic;

@@ -40,15 +40,17 @@ static int reduce(const double r1[3], const double r2[3], const double c2[3], co
         c1[a] = 0.5 * (r1[a] + r2[a]);
     }
     g->length = sqrt(dot3(g->e, g->e));
-    for (int a = 0; a < 3; a++) g->e[a] /= g->length;
+    const double inv_length = 1.0 / g->length;
+    for (int a = 0; a < 3; a++) g->e[a] *= inv_length;
     g->cos_a = dot3(g->e, t);
     double k = 1.0 - g->cos_a * g->cos_a;
     if (k < TN_TPM_PARALLEL_SIN2) return 0;
     g->sin2 = k;
     g->sin_a = sqrt(k);
+    const double inv_k = 1.0 / k, inv_sin = 1.0 / g->sin_a;
     for (int a = 0; a < 3; a++) d[a] = c2[a] - c1[a];
     double da = dot3(d, g->e), db = dot3(d, t);
-    double s1 = (da - db * g->cos_a) / k, s2 = (da * g->cos_a - db) / k;
+    double s1 = (da - db * g->cos_a) * inv_k, s2 = (da * g->cos_a - db) * inv_k;
     double o1[3], hv[3];
     for (int a = 0; a < 3; a++) {
         o1[a] = c1[a] + s1 * g->e[a];
@@ -60,12 +62,13 @@ static int reduce(const double r1[3], const double r2[3], const double c2[3], co
     g->h = sqrt(dot3(hv, hv));
     if (g->h < 1e-6) { /* intersecting axes: e_x = +(e x t)/|e x t| (spec 3.1, decided) */
         cross3(g->e, t, g->ex);
-        for (int a = 0; a < 3; a++) g->ex[a] /= g->sin_a;
+        for (int a = 0; a < 3; a++) g->ex[a] *= inv_sin;
         g->h = 0.0;
     } else {
-        for (int a = 0; a < 3; a++) g->ex[a] = hv[a] / g->h;
+        const double inv_h = 1.0 / g->h;
+        for (int a = 0; a < 3; a++) g->ex[a] = hv[a] * inv_h;
     }
-    for (int a = 0; a < 3; a++) g->ey[a] = (g->cos_a * g->e[a] - t[a]) / g->sin_a;
+    for (int a = 0; a < 3; a++) g->ey[a] = (g->cos_a * g->e[a] - t[a]) * inv_sin;
     return 1;
 }
 
@@ -76,12 +79,14 @@ typedef struct {
 /* Spec 4.1: node forces from the partial derivatives, line 2 held fixed. */
 static void partials_to_forces(const reduced_geometry *g, const partials *p, double f1[3], double f2[3])
 {
-    double delta = g->xi2 - g->xi1, sum = p->u_1 + p->u_2, h = g->h, s2 = g->sin2;
-    double cot = g->cos_a / g->sin_a;
-    double x1 = (g->xi2 * p->u_h - h * sum / s2 - h * g->cos_a * p->u_e / s2) / delta;
-    double x2 = (-g->xi1 * p->u_h + h * sum / s2 + h * g->cos_a * p->u_e / s2) / delta;
-    double y1 = (p->u_alpha - g->xi2 * cot * sum - g->xi2 * p->u_e / g->sin_a) / delta;
-    double y2 = (-p->u_alpha + g->xi1 * cot * sum + g->xi1 * p->u_e / g->sin_a) / delta;
+    const double inv_delta = 1.0 / (g->xi2 - g->xi1), sum = p->u_1 + p->u_2, h = g->h;
+    const double inv_sin = 1.0 / g->sin_a, cot = g->cos_a * inv_sin, inv_s2 = inv_sin * inv_sin;
+    const double hx = h * (sum + g->cos_a * p->u_e) * inv_s2; /* h (u_1 + u_2 + cos u_e) / sin^2 */
+    const double ye = p->u_e * inv_sin;
+    double x1 = (g->xi2 * p->u_h - hx) * inv_delta;
+    double x2 = (-g->xi1 * p->u_h + hx) * inv_delta;
+    double y1 = (p->u_alpha - g->xi2 * (cot * sum + ye)) * inv_delta;
+    double y2 = (-p->u_alpha + g->xi1 * (cot * sum + ye)) * inv_delta;
     double z1 = -p->u_1, z2 = -p->u_2;
     for (int a = 0; a < 3; a++) {
         f1[a] = x1 * g->ex[a] + y1 * g->ey[a] + z1 * g->e[a];

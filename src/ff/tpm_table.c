@@ -585,15 +585,27 @@ static tn_status build_g_table(tn_tpm_table *t)
     return st;
 }
 
-/* Tail T(h, |x|) with dT/dh at fixed |x| and dT/d|x|. */
-static double g_tail(const tn_tpm_table *t, double h, double a, double *dt_dh, double *dt_da)
+/* The abscissa map of the G table at one h: X = X_min + t (X_max - X_min). */
+typedef struct {
+    double x_min, dx_min, dx_max, inv_width;
+} g_map;
+
+static g_map g_map_at(const tn_tpm_table *t, double h)
 {
-    double x_min, dx_min, x_max, dx_max;
-    g_abscissa(t, h, &x_min, &dx_min, &x_max, &dx_max);
-    double width = x_max - x_min, tt = (a - x_min) / width, f_h, f_t;
+    g_map m;
+    double x_max;
+    g_abscissa(t, h, &m.x_min, &m.dx_min, &x_max, &m.dx_max);
+    m.inv_width = 1.0 / (x_max - m.x_min);
+    return m;
+}
+
+/* Tail T(h, |x|) with dT/dh at fixed |x| and dT/d|x|. */
+static double g_tail(const tn_tpm_table *t, const g_map *m, double h, double a, double *dt_dh, double *dt_da)
+{
+    double tt = (a - m->x_min) * m->inv_width, f_h, f_t;
     double f = tn_bicubic_eval(&t->g_table, h, tt, &f_h, &f_t);
-    *dt_da = f_t / width;
-    *dt_dh = f_h - f_t * (tt * dx_max + (1 - tt) * dx_min) / width;
+    *dt_da = f_t * m->inv_width;
+    *dt_dh = f_h - f_t * (tt * m->dx_max + (1 - tt) * m->dx_min) * m->inv_width;
     return f;
 }
 
@@ -605,7 +617,8 @@ double tn_tpm_g(const tn_tpm_table *t, double h, double x, double *dg_dh, double
         return 0.0;
     }
     double sign = x < 0 ? -1.0 : 1.0, th, ta, d_total;
-    double tail = g_tail(t, h, fabs(x), &th, &ta), total = tn_cubic1d_eval(&t->g_total, h, &d_total);
+    const g_map m = g_map_at(t, h);
+    double tail = g_tail(t, &m, h, fabs(x), &th, &ta), total = tn_cubic1d_eval(&t->g_total, h, &d_total);
     if (dg_dx) *dg_dx = -ta;
     if (dg_dh) *dg_dh = sign * (d_total - th);
     return sign * (total - tail);
@@ -619,7 +632,8 @@ double tn_tpm_g_difference(const tn_tpm_table *t, double h, double x1, double x2
         return 0.0;
     }
     double th1, ta1, th2, ta2;
-    double tail1 = g_tail(t, h, fabs(x1), &th1, &ta1), tail2 = g_tail(t, h, fabs(x2), &th2, &ta2);
+    const g_map m = g_map_at(t, h); /* one h for both tails */
+    double tail1 = g_tail(t, &m, h, fabs(x1), &th1, &ta1), tail2 = g_tail(t, &m, h, fabs(x2), &th2, &ta2);
     *d_dx1 = -ta1;
     *d_dx2 = -ta2;
     if ((x1 >= 0.0) == (x2 >= 0.0)) { /* one side of the closest approach: the two tails alone */

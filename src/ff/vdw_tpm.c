@@ -22,7 +22,21 @@ typedef struct {
     double qa[3], qb[3];
     double length, ell, dist, d_hi;
     int kinked;          /* a node of the segment has a kink measure K > 0 */
+    int weighted;        /* dist < d_hi: the weight w of the segment (spec 3.7.2) is not zero */
 } member;
+
+/* Geometry of one segment for the force call, one cache line: what the member scan reads of a partner. */
+typedef struct {
+    double center[3]; /* first node + half the minimum-image segment vector [A] */
+    double ell;       /* half-diagonal sqrt((L/2)^2 + R^2) [A] */
+    double vec[3];    /* minimum-image segment vector [A] */
+    double length;    /* 2 sqrt(ell^2 - R^2), the segment length [A] */
+} seg_geom;
+
+/* Identity of one segment: its nodes, tube and position k of its first node on the tube. */
+typedef struct {
+    int node_a, node_b, tube, k;
+} seg_ids;
 
 /* Per-thread accumulators. */
 typedef struct {
@@ -56,8 +70,9 @@ typedef struct {
     size_t cap_thread_node_energy;
     double *segment_energy;      /* (segments): energy of the visits of segment s (already halved) */
     size_t cap_segment_energy;
-    double (*seg_center)[3], (*seg_vec)[3], *seg_ell;
-    size_t cap_seg_center, cap_seg_vec, cap_seg_ell;
+    seg_geom *geom;              /* (segments), 64-byte aligned */
+    seg_ids *ids;                /* (segments) */
+    size_t cap_geom, cap_ids;
     thread_acc *acc;
     int n_acc;
 } vdw_data;
@@ -69,9 +84,10 @@ typedef struct {
     tn_system *sys;
     double radius, r_cut, r_skin;
     /* per segment (list index), computed once per force call */
-    const double (*seg_center)[3];  /* first node + half the minimum-image segment vector [A] */
-    const double (*seg_vec)[3];     /* minimum-image segment vector [A] */
-    const double *seg_ell;          /* half-diagonal sqrt((L/2)^2 + R^2) [A] */
+    const seg_geom *geom;           /* per segment */
+    const seg_ids *ids;             /* per segment */
+    int own_tube_check;             /* the list keeps own-tube segments within N_ex (its exclusion is smaller) */
+    int has_rings;                  /* some tube is closed */
     const double *node_kink;        /* per node: kink measure K (node_kink()) */
     const unsigned char *seg_kinked; /* per segment: a node has K > 0 */
     double kink_radius;             /* R_cr [A] */
@@ -216,16 +232,13 @@ typedef struct {
 static void add_distance_gradient(double g, double tau_scale, const member *e, const double cs[3], const double ns_vec[3],
                                   double ell_s, double Fr1[3], double Fr2[3], double Fqa[3], double Fqb[3])
 {
-    double ne[3], dq[3];
+    const double inv_dist = 1.0 / e->dist, ks = tau_scale / (4 * ell_s), km = tau_scale / (4 * e->ell);
     for (int a = 0; a < 3; a++) {
-        ne[a] = (0.5 * (e->qa[a] + e->qb[a]) - cs[a]) / e->dist;
-        dq[a] = e->qb[a] - e->qa[a];
-    }
-    for (int a = 0; a < 3; a++) {
-        Fr1[a] -= g * (-0.5 * ne[a] + tau_scale * ns_vec[a] / (4 * ell_s));
-        Fr2[a] -= g * (-0.5 * ne[a] - tau_scale * ns_vec[a] / (4 * ell_s));
-        Fqa[a] -= g * (0.5 * ne[a] + tau_scale * dq[a] / (4 * e->ell));
-        Fqb[a] -= g * (0.5 * ne[a] - tau_scale * dq[a] / (4 * e->ell));
+        const double ne = (0.5 * (e->qa[a] + e->qb[a]) - cs[a]) * inv_dist, dq = e->qb[a] - e->qa[a];
+        Fr1[a] -= g * (-0.5 * ne + ks * ns_vec[a]);
+        Fr2[a] -= g * (-0.5 * ne - ks * ns_vec[a]);
+        Fqa[a] -= g * (0.5 * ne + km * dq);
+        Fqb[a] -= g * (0.5 * ne - km * dq);
     }
 }
 
@@ -257,21 +270,25 @@ static inline double node_relevance(const chain_weights *cw, int i, int nc)
  * (~1e-5 eV at contact), blended away smoothly over the end segment's C3 zone. */
 static double chain_form(const visit_ctx *c, const double r1[3], const double r2[3], const double cs[3], double ell_s,
                          int nc, const double (*q)[3], const int *node, const member *mem, const chain_weights *cw,
-                         double Fr1[3], double Fr2[3], double (*Fq)[3], int *folded)
+                         double Fr1[3], double Fr2[3], double (*Fq)[3], int *folded, int *active)
 {
     tn_system *sys = c->sys;
     const double *w = cw->w, *dw = cw->dw, *tau = cw->tau, W = cw->W;
+    const double inv_W = 1.0 / W;
     double Q1[3] = {0, 0, 0}, Q2[3] = {0, 0, 0}, Qc[3], M[3], minus_M[3];
-    for (int i = 0; i < nc; i++)
+    for (int i = 0; i < nc; i++) {
+        const double wi = w[i] * inv_W;
         for (int a = 0; a < 3; a++) {
-            Q1[a] += w[i] * q[i][a] / W;
-            Q2[a] += w[i] * q[i + 1][a] / W;
+            Q1[a] += wi * q[i][a];
+            Q2[a] += wi * q[i + 1][a];
         }
+    }
     for (int a = 0; a < 3; a++) {
         Qc[a] = 0.5 * (Q1[a] + Q2[a]);
         M[a] = Q2[a] - Q1[a];
     }
     const double lambda = sqrt(dot3(M, M));
+    *active = 0; /* until past the reach checks: no force was added */
     *folded = lambda < 0.5 * cw->Lbar;
     if (*folded) return 0.0;
     for (int a = 0; a < 3; a++) {
@@ -338,6 +355,8 @@ static double chain_form(const visit_ctx *c, const double r1[3], const double r2
         }
     }
     if (energy == 0.0 && Wa == 0.0 && Wb == 0.0) return 0.0; /* out of reach: all forces vanish */
+    *active = 1;
+    for (int i = 0; i <= nc; i++) Fq[i][0] = Fq[i][1] = Fq[i][2] = 0.0;
 
     /* Reaction on the reference pair (Q1, Q2), 3.7.7 step 1 (linear in the line-fixed forces). */
     double FT[3], MT[3], a1[3], a2[3], c1[3], c2[3], P1[3], P2[3], MxM[3];
@@ -381,15 +400,16 @@ static double chain_form(const visit_ctx *c, const double r1[3], const double r2
     }
     /* Step 3: P1, P2 to the chain nodes through Q1, Q2 and the weights. */
     for (int i = 0; i < nc; i++) {
+        const double wi = w[i] * inv_W;
         for (int a = 0; a < 3; a++) {
-            Fq[i][a] += w[i] / W * P1[a];
-            Fq[i + 1][a] += w[i] / W * P2[a];
+            Fq[i][a] += wi * P1[a];
+            Fq[i + 1][a] += wi * P2[a];
         }
         if (dw[i] == 0.0) continue;
         double Ci = 0.0;
         for (int a = 0; a < 3; a++) Ci += P1[a] * (q[i][a] - Q1[a]) + P2[a] * (q[i + 1][a] - Q2[a]);
         /* the energy depends on w_i through Q1, Q2: dU/dw_i = -C_i / W */
-        add_distance_gradient(-Ci / W * dw[i], tau[i], &mem[i], cs, ns_vec, ell_s, Fr1, Fr2, Fq[i], Fq[i + 1]);
+        add_distance_gradient(-Ci * inv_W * dw[i], tau[i], &mem[i], cs, ns_vec, ell_s, Fr1, Fr2, Fq[i], Fq[i + 1]);
     }
     return energy;
 }
@@ -462,10 +482,10 @@ static double visit_chain(const visit_ctx *c, thread_acc *acc, int i1, int i2, c
     cw.W = cw.Lbar = 0.0;
     int kinked = 0;
     for (int i = 0; i < nc; i++) {
-        double span = mem[i].d_hi - d_lo;
-        cw.tau[i] = (mem[i].dist - d_lo) / span;
+        const double inv_span = 1.0 / (mem[i].d_hi - d_lo);
+        cw.tau[i] = (mem[i].dist - d_lo) * inv_span;
         cw.w[i] = smooth_step(cw.tau[i], &cw.dw[i]);
-        cw.dw[i] /= span;
+        cw.dw[i] *= inv_span;
         cw.W += cw.w[i];
         cw.Lbar += cw.w[i] * mem[i].length;
         kinked |= mem[i].kinked;
@@ -487,18 +507,22 @@ static double visit_chain(const visit_ctx *c, thread_acc *acc, int i1, int i2, c
             }
     }
 
-    double (*Fq)[3] = acc->chain_pos + (nc + 1); /* scratch after the positions */
-    for (int i = 0; i <= nc; i++) Fq[i][0] = Fq[i][1] = Fq[i][2] = 0.0;
+    double (*Fq)[3] = acc->chain_pos + (nc + 1); /* scratch after the positions (chain_form clears it) */
     double Fr1[3] = {0, 0, 0}, Fr2[3] = {0, 0, 0};
     double u_chain = 0.0;
+    int active = 0;
     if (B > 0.0) {
         int folded;
-        u_chain = chain_form(c, r1, r2, cs, ell_s, nc, q, node, mem, &cw, Fr1, Fr2, Fq, &folded);
+        u_chain = chain_form(c, r1, r2, cs, ell_s, nc, q, node, mem, &cw, Fr1, Fr2, Fq, &folded, &active);
         if (folded) { /* unreachable while B > 0 with the default kink window (docs/model.md) */
             acc->stats.chain_folded++;
             B = 0.0;
+        } else if (!active && B == 1.0) {
+            return 0.0; /* out of reach: no energy, no force */
         }
     }
+    if (!active)
+        for (int i = 0; i <= nc; i++) Fq[i][0] = Fq[i][1] = Fq[i][2] = 0.0;
     double u_pairs = 0.0; /* halved */
     if (B < 1.0)
         for (int i = 0; i < nc; i++) u_pairs += visit_segment_pair(c, acc, i1, i2, r1, r2, cs, &mem[i], 1.0 - B);
@@ -615,46 +639,58 @@ static int compare_members(const void *a, const void *b)
 static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, thread_acc *acc, int s)
 {
     tn_system *sys = c->sys;
-    const int i1 = nl->segment_node[s], i2 = sys->next[i1];
+    const seg_geom *gs = &c->geom[s];
+    const int i1 = c->ids[s].node_a, i2 = c->ids[s].node_b, tube_s = c->ids[s].tube;
     double r1[3], r2[3], cs[3];
     for (int a = 0; a < 3; a++) { /* the segment vector was formed once per force call */
         r1[a] = sys->pos[i1][a];
-        r2[a] = r1[a] + c->seg_vec[s][a];
-        cs[a] = c->seg_center[s][a];
+        r2[a] = r1[a] + gs->vec[a];
+        cs[a] = gs->center[a];
     }
-    const double ell_s = c->seg_ell[s], reach = ell_s + c->r_cut + c->r_skin;
+    const double ell_s = gs->ell, reach = ell_s + c->r_cut + c->r_skin;
+    /* minimum image of the centre differences: the periodic axes and their lengths, hoisted */
+    const tn_box *box = &sys->box;
+    const int px = box->periodic[0], py = box->periodic[1], pz = box->periodic[2];
+    const double lx = box->length[0], ly = box->length[1], lz = box->length[2];
+    const double ix = box->inv_length[0], iy = box->inv_length[1], iz = box->inv_length[2];
     /* Members (3.7.2, 3.7.4 step 1): centre distance below D_hi + C3. */
     int nm = 0, sorted = 1;
     for (int p = nl->offset[s]; p < nl->offset[s + 1]; p++) {
-        const int t = nl->partner[p], ja = nl->segment_node[t];
-        if (sys->tube[ja] == sys->tube[i1] && tn_system_index_distance(sys, ja, i1) <= TN_TPM_OWN_TUBE_EXCLUSION) continue;
-        double mid[3];
-        for (int a = 0; a < 3; a++) mid[a] = c->seg_center[t][a] - cs[a];
-        tn_box_min_image(&sys->box, mid);
-        double d_hi = reach + c->seg_ell[t], d_mem = d_hi + TPM_MEMBER_MARGIN, d2 = dot3(mid, mid);
+        const int t = nl->partner[p];
+        const seg_geom *g = &c->geom[t];
+        double mid[3] = {g->center[0] - cs[0], g->center[1] - cs[1], g->center[2] - cs[2]};
+        if (px) mid[0] -= lx * tn_round_nearest(mid[0] * ix);
+        if (py) mid[1] -= ly * tn_round_nearest(mid[1] * iy);
+        if (pz) mid[2] -= lz * tn_round_nearest(mid[2] * iz);
+        const double d_hi = reach + g->ell, d_mem = d_hi + TPM_MEMBER_MARGIN, d2 = dot3(mid, mid);
         if (d2 >= d_mem * d_mem) continue;
+        const seg_ids *id = &c->ids[t];
+        if (c->own_tube_check && id->tube == tube_s &&
+            tn_system_index_distance(sys, id->node_a, i1) <= TN_TPM_OWN_TUBE_EXCLUSION)
+            continue;
         member *m = &acc->members[nm];
         for (int a = 0; a < 3; a++) {
-            m->qa[a] = cs[a] + mid[a] - 0.5 * c->seg_vec[t][a];
-            m->qb[a] = m->qa[a] + c->seg_vec[t][a];
+            m->qa[a] = cs[a] + mid[a] - 0.5 * g->vec[a];
+            m->qb[a] = m->qa[a] + g->vec[a];
         }
-        m->ell = c->seg_ell[t];
-        m->length = 2.0 * sqrt(fmax(m->ell * m->ell - c->radius * c->radius, 0.0));
+        m->ell = g->ell;
+        m->length = g->length;
         m->dist = sqrt(d2);
         m->d_hi = d_hi;
-        m->node_a = ja;
-        m->node_b = sys->next[ja];
-        m->tube = sys->tube[ja];
-        m->k = sys->k[ja];
+        m->node_a = id->node_a;
+        m->node_b = id->node_b;
+        m->tube = id->tube;
+        m->k = id->k;
         m->kinked = c->seg_kinked[t];
-        if (nm > 0 && compare_members(&acc->members[nm - 1], m) > 0) sorted = 0;
+        m->weighted = m->dist < d_hi;
+        if (nm > 0 && (m[-1].tube > m->tube || (m[-1].tube == m->tube && m[-1].k > m->k))) sorted = 0;
         nm++;
     }
     if (nm == 0) return 0.0;
     if (!sorted) qsort(acc->members, (size_t)nm, sizeof *acc->members, compare_members);
     /* Rings (closed tubes): a run may pass from segment n-1 to segment 0. Rotate each ring's block so
      * that it starts after its last gap; runs are then consecutive modulo n. */
-    for (int b0 = 0; b0 < nm;) {
+    for (int b0 = 0; c->has_rings && b0 < nm;) {
         int b1 = b0 + 1;
         while (b1 < nm && acc->members[b1].tube == acc->members[b0].tube) b1++;
         const tn_tube *tube = &sys->tubes[acc->members[b0].tube];
@@ -674,17 +710,23 @@ static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, th
     for (int first = 0; first < nm;) {
         int last = first;
         const member *m0 = &acc->members[first];
-        if (mode == TN_VDW_SEGMENT_SEGMENT || m0->tube == sys->tube[i1]) {
+        if (mode == TN_VDW_SEGMENT_SEGMENT || m0->tube == tube_s) {
             /* own tube (beyond N_ex) and the segment-segment mode: pairwise, unweighted */
             energy += visit_segment_pair(c, acc, i1, i2, r1, r2, cs, m0, 1.0);
             first++;
             continue;
         }
-        const tn_tube *tube = &sys->tubes[m0->tube];
-        while (last + 1 < nm && acc->members[last + 1].tube == m0->tube && last + 1 - first < tube->n_nodes &&
-               acc->members[last + 1].k == (tube->closed ? (acc->members[last].k + 1) % tube->n_nodes : acc->members[last].k + 1))
+        /* the run of consecutive segments of one tube (each member once: a ring's run is at most the ring) */
+        int weighted = m0->weighted;
+        while (last + 1 < nm && acc->members[last + 1].node_a == acc->members[last].node_b) {
             last++;
-        int nc = last - first + 1;
+            weighted |= acc->members[last].weighted;
+        }
+        const int nc = last - first + 1;
+        if (!weighted) { /* every weight w_i is zero (3.7.4 b): the chain does not interact */
+            first = last + 1;
+            continue;
+        }
         /* Chain nodes unwrapped along the chain from the first member's image (3.7.4 step 4). */
         double (*q)[3] = acc->chain_pos;
         int *node = acc->chain_node;
@@ -782,19 +824,27 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
         memset(&acc->stats, 0, sizeof acc->stats);
         acc->want_virial = request->virial;
     }
-    TN_TRY(tn_reserve((void **)&d->seg_center, &d->cap_seg_center, (size_t)ns, sizeof *d->seg_center, "vdw segments"));
-    TN_TRY(tn_reserve((void **)&d->seg_vec, &d->cap_seg_vec, (size_t)ns, sizeof *d->seg_vec, "vdw segments"));
-    TN_TRY(tn_reserve((void **)&d->seg_ell, &d->cap_seg_ell, (size_t)ns, sizeof *d->seg_ell, "vdw segments"));
+    if (d->cap_geom < (size_t)ns) {
+        free(d->geom);
+        d->cap_geom = 0;
+        d->geom = aligned_alloc(64, (size_t)ns * sizeof *d->geom);
+        if (!d->geom) return tn_error(TN_ERR_NOMEM, "vdw segments (%d)", ns);
+        d->cap_geom = (size_t)ns;
+    }
+    TN_TRY(tn_reserve((void **)&d->ids, &d->cap_ids, (size_t)ns, sizeof *d->ids, "vdw segments"));
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (int s = 0; s < ns; s++) {
         int i = nl->segment_node[s], j = sys->next[i];
         double v[3] = {sys->pos[j][0] - sys->pos[i][0], sys->pos[j][1] - sys->pos[i][1], sys->pos[j][2] - sys->pos[i][2]};
         tn_box_min_image(&sys->box, v);
+        seg_geom *g = &d->geom[s];
         for (int a = 0; a < 3; a++) {
-            d->seg_vec[s][a] = v[a];
-            d->seg_center[s][a] = sys->pos[i][a] + 0.5 * v[a];
+            g->vec[a] = v[a];
+            g->center[a] = sys->pos[i][a] + 0.5 * v[a];
         }
-        d->seg_ell[s] = half_diagonal(sqrt(dot3(v, v)), radius);
+        g->ell = half_diagonal(sqrt(dot3(v, v)), radius);
+        g->length = 2.0 * sqrt(fmax(g->ell * g->ell - radius * radius, 0.0));
+        d->ids[s] = (seg_ids){i, j, sys->tube[i], sys->k[i]};
     }
     /* Kink measure of every node (the chain blend of visit_chain; the cosine is that of the bending term,
      * from the minimum-image segment vectors above), and a flag per segment. */
@@ -808,7 +858,7 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
         d->node_kink[i] = 0.0;
         if (!chain_mode || ip < 0 || in < 0) continue;
         const int sp = nl->segment_of_node[ip], sn = nl->segment_of_node[i];
-        const double *u = d->seg_vec[sp], *v = d->seg_vec[sn]; /* (i - ip) and (in - i) */
+        const double *u = d->geom[sp].vec, *v = d->geom[sn].vec; /* (i - ip) and (in - i) */
         const double l0 = 0.5 * (sys->length0[ip] + sys->length0[i]), x0 = l0 * half_inv_radius;
         /* below the buckling curvature (tan^2(psi/2) <= x0^2, the common case) without a root:
          * |u||v| (1 - x0^2) <= (u.v) (1 + x0^2) */
@@ -823,8 +873,9 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
         d->seg_kinked[s] = d->node_kink[i] > 0.0 || d->node_kink[sys->next[i]] > 0.0;
     }
     visit_ctx ctx = {table, &d->constants, sys, radius, table->params.r_cut, d->r_skin,
-                     (const double(*)[3])d->seg_center, (const double(*)[3])d->seg_vec, d->seg_ell,
+                     d->geom, d->ids, nl->n_exclude < TN_TPM_OWN_TUBE_EXCLUSION, 0,
                      d->node_kink, d->seg_kinked, d->kink_radius};
+    for (int t = 0; t < sys->n_tubes && !ctx.has_rings; t++) ctx.has_rings = sys->tubes[t].closed;
     const tn_vdw_mode mode = d->mode;
     int team = 1; /* the threads that really ran (fewer than asked when OMP_DYNAMIC is on) */
 #pragma omp parallel num_threads(threads)
@@ -899,9 +950,8 @@ static void vdw_destroy(tn_term *self)
         free(d->thread_forces);
         free(d->thread_node_energy);
         free(d->segment_energy);
-        free(d->seg_center);
-        free(d->seg_vec);
-        free(d->seg_ell);
+        free(d->geom);
+        free(d->ids);
         free(d->node_kink);
         free(d->seg_kinked);
         free(d);

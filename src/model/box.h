@@ -2,6 +2,7 @@
 #ifndef TN_MODEL_BOX_H
 #define TN_MODEL_BOX_H
 #include "tubenet/tubenet.h"
+#include <float.h>
 #include <math.h>
 
 typedef struct {
@@ -17,11 +18,24 @@ void tn_box_set(tn_box *box, const double lo[3], const double hi[3], const int p
  * error naming the axis and the values (`what` says where the box came from, e.g. a file name). */
 tn_status tn_box_check(const tn_box *box, const char *what);
 
+/* rint(x) in the default rounding mode, bit for bit, without the library call or its emulation on
+ * x86-64 before SSE4.1: adding and subtracting 1.5 * 2^52 rounds to an integer for |x| < 2^51 (larger
+ * doubles are integers already; NaN stays NaN). */
+static inline double tn_round_nearest(double x)
+{
+#if FLT_EVAL_METHOD == 0 /* no excess precision (x87 would round at 64 bits) */
+    const double magic = 6755399441055744.0; /* 1.5 * 2^52 */
+    return fabs(x) < 2251799813685248.0 ? (x + magic) - magic : x;
+#else
+    return rint(x);
+#endif
+}
+
 /* Minimum-image difference along periodic axes: d <- d - L rint(d / L). */
 static inline void tn_box_min_image(const tn_box *box, double d[3])
 {
     for (int a = 0; a < 3; a++)
-        if (box->periodic[a]) d[a] -= box->length[a] * rint(d[a] * box->inv_length[a]);
+        if (box->periodic[a]) d[a] -= box->length[a] * tn_round_nearest(d[a] * box->inv_length[a]);
 }
 
 /* Wraps x into [lo, hi) along periodic axes, updating the image counter. */
