@@ -1,3 +1,4 @@
+#define _DEFAULT_SOURCE /* madvise(MADV_HUGEPAGE) on Linux */
 #include "core/spline.h"
 #include "core/error.h"
 #include <gsl/gsl_errno.h>
@@ -5,6 +6,9 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#if defined(__linux__)
+#include <sys/mman.h>
+#endif
 
 /* Derivatives at the nodes of a natural cubic spline through (i * h, y_i), i < n, stride `stride`. */
 static tn_status spline_node_derivatives(int n, double h, const double *y, int stride, double *dy, int dstride)
@@ -94,14 +98,30 @@ double tn_cubic1d_eval(const tn_cubic1d *s, double x, double *dfdx)
     return h00 * f0 + h10 * d0 + h01 * f1 + h11 * d1;
 }
 
+/* Node storage of a bicubic table: 64-byte aligned (a node's four numbers never straddle a cache line);
+ * a table of megabytes on 2 MiB pages where the kernel offers them (Linux transparent huge pages): the
+ * evaluations land at random in tens of MB, and with 4 KiB pages nearly each one also missed the TLB. */
+static void *table_alloc(size_t bytes)
+{
+    const size_t huge = (size_t)2 << 20;
+#if defined(__linux__) && defined(MADV_HUGEPAGE)
+    if (bytes >= huge) {
+        const size_t rounded = (bytes + huge - 1) / huge * huge;
+        void *p = aligned_alloc(huge, rounded);
+        if (p) madvise(p, rounded, MADV_HUGEPAGE); /* a hint: on failure the pages stay small */
+        return p;
+    }
+#endif
+    return aligned_alloc(64, (bytes + 63) / 64 * 64);
+}
+
 tn_status tn_bicubic_build(tn_bicubic *s, int nx, int ny, double x0, double dx, double y0, double dy,
                            const double *values)
 {
     memset(s, 0, sizeof *s);
     if (nx < 2 || ny < 2 || !(dx > 0) || !(dy > 0)) return tn_error(TN_ERR_STATE, "bicubic: bad grid");
     size_t n = (size_t)nx * (size_t)ny;
-    /* 64-byte aligned: a node's four numbers never straddle a cache line */
-    s->node = aligned_alloc(64, ((n * sizeof *s->node + 63) / 64) * 64);
+    s->node = table_alloc(n * sizeof *s->node);
     if (!s->node) {
         tn_bicubic_free(s);
         return tn_error(TN_ERR_NOMEM, "bicubic table of %d x %d nodes", nx, ny);

@@ -5,6 +5,7 @@
 #ifndef TN_CORE_SPLINE_H
 #define TN_CORE_SPLINE_H
 #include "tubenet/tubenet.h"
+#include <stddef.h>
 
 typedef struct {
     int n;          /* nodes */
@@ -37,4 +38,23 @@ void tn_bicubic_free(tn_bicubic *s);
 void tn_bicubic_values(const tn_bicubic *s, double *out);
 /* Value at (x, y) clamped to the grid; derivatives (may be NULL) are 0 along a clamped axis. */
 double tn_bicubic_eval(const tn_bicubic *s, double x, double y, double *dfdx, double *dfdy);
+
+/* Asks the memory system for the nodes tn_bicubic_eval(s, x, y) will read (a hint, no effect on results):
+ * the tables are tens of MB, and issuing the loads of several evaluations before computing any lets
+ * their cache misses overlap. */
+static inline void tn_bicubic_prefetch(const tn_bicubic *s, double x, double y)
+{
+#if defined(__GNUC__)
+    double u = (x - s->x0) * s->inv_dx, v = (y - s->y0) * s->inv_dy;
+    u = u > 0.0 ? (u < s->nx - 2 ? u : s->nx - 2) : 0.0; /* also NaN -> 0 */
+    v = v > 0.0 ? (v < s->ny - 2 ? v : s->ny - 2) : 0.0;
+    const size_t k = (size_t)u * (size_t)s->ny + (size_t)v;
+    __builtin_prefetch(s->node[k]);
+    __builtin_prefetch(s->node[k + 1]);
+    __builtin_prefetch(s->node[k + s->ny]);
+    __builtin_prefetch(s->node[k + s->ny + 1]);
+#else
+    (void)s, (void)x, (void)y;
+#endif
+}
 #endif

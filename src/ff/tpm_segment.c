@@ -155,12 +155,17 @@ static void parallel_semi(const tn_tpm_table *t, const double r1[3], const doubl
     for (int a = 0; a < 3; a++) e[a] = r2[a] - r1[a];
     double length = sqrt(dot3(e, e));
     for (int a = 0; a < 3; a++) e[a] /= length;
-    double sum = 0.0, sum_dx = 0.0, g1[3] = {0, 0, 0}, g2[3] = {0, 0, 0};
-    for (int q = 0; q < 20; q++) {
-        double theta = 0.5 * (1.0 + gl20_x[q]), w = 0.5 * gl20_w[q], p[3], n[3];
+    double sum = 0.0, sum_dx = 0.0, g1[3] = {0, 0, 0}, g2[3] = {0, 0, 0}, hs[20], xs[20], ns[20][3];
+    for (int q = 0; q < 20; q++) { /* the table arguments first: their cache misses overlap */
+        double theta = 0.5 * (1.0 + gl20_x[q]), p[3];
         for (int a = 0; a < 3; a++) p[a] = r1[a] + theta * (r2[a] - r1[a]);
-        double h = line_distance(p, end, dir, n);
-        double x = (p[0] - end[0]) * dir[0] + (p[1] - end[1]) * dir[1] + (p[2] - end[2]) * dir[2];
+        hs[q] = line_distance(p, end, dir, ns[q]);
+        xs[q] = (p[0] - end[0]) * dir[0] + (p[1] - end[1]) * dir[1] + (p[2] - end[2]) * dir[2];
+        if (hs[q] < t->h_max) tn_bicubic_prefetch(&t->u_semi, hs[q], xs[q]);
+    }
+    for (int q = 0; q < 20; q++) {
+        double theta = 0.5 * (1.0 + gl20_x[q]), w = 0.5 * gl20_w[q], *n = ns[q];
+        double h = hs[q], x = xs[q];
         double ds_dh, ds_dx, di_dh = 0.0;
         double d = tn_tpm_u_semi(t, h, x, &ds_dh, &ds_dx) - (raw ? 0.0 : tn_tpm_u_inf(t, h, &di_dh));
         double dd_dh = ds_dh - di_dh;
@@ -217,11 +222,17 @@ static void general_semi(const tn_tpm_table *t, const tn_tpm_constants *k, const
     corrections_at(t, k, &g, &cr);
     double eta_e = (end[0] - g.o2[0]) * dir[0] + (end[1] - g.o2[1]) * dir[1] + (end[2] - g.o2[2]) * dir[2];
     double delta = g.xi2 - g.xi1, ca2 = cr.c_a * cr.c_a;
-    double sum = 0, s1 = 0, s2 = 0, sh = 0, salpha = 0, sx = 0;
+    double sum = 0, s1 = 0, s2 = 0, sh = 0, salpha = 0, sx = 0, hts[20], xts[20];
+    for (int q = 0; q < 20; q++) { /* the table arguments first: their cache misses overlap */
+        const double xi = g.xi1 + 0.5 * (1.0 + gl20_x[q]) * delta;
+        hts[q] = sqrt(g.h * g.h + xi * xi * ca2);
+        xts[q] = xi * g.cos_a - cr.c_e * eta_e;
+        if (hts[q] < t->h_max) tn_bicubic_prefetch(&t->u_semi, hts[q], xts[q]);
+    }
     for (int q = 0; q < 20; q++) {
         double theta = 0.5 * (1.0 + gl20_x[q]), w = 0.5 * gl20_w[q] * delta;
         double xi = g.xi1 + theta * delta;
-        double ht = sqrt(g.h * g.h + xi * xi * ca2), xt = xi * g.cos_a - cr.c_e * eta_e;
+        double ht = hts[q], xt = xts[q];
         double ds_dh, ds_dx, di_dh = 0.0;
         double d = tn_tpm_u_semi(t, ht, xt, &ds_dh, &ds_dx) - (raw ? 0.0 : tn_tpm_u_inf(t, ht, &di_dh));
         double dd_dh = ds_dh - di_dh, inv_ht = ht > 1e-6 ? 1.0 / ht : 0.0;

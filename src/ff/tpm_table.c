@@ -633,6 +633,8 @@ double tn_tpm_g_difference(const tn_tpm_table *t, double h, double x1, double x2
     }
     double th1, ta1, th2, ta2;
     const g_map m = g_map_at(t, h); /* one h for both tails */
+    tn_bicubic_prefetch(&t->g_table, h, (fabs(x1) - m.x_min) * m.inv_width); /* the two misses overlap */
+    tn_bicubic_prefetch(&t->g_table, h, (fabs(x2) - m.x_min) * m.inv_width);
     double tail1 = g_tail(t, &m, h, fabs(x1), &th1, &ta1), tail2 = g_tail(t, &m, h, fabs(x2), &th2, &ta2);
     *d_dx1 = -ta1;
     *d_dx2 = -ta2;
