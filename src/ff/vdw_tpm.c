@@ -38,9 +38,10 @@ typedef struct {
     int node_a, node_b, tube, k;
 } seg_ids;
 
-/* Per-thread accumulators. */
+/* Per-thread accumulators, each on cache lines of its own (the counters and the virial are written on
+ * every visit: sharing a line with the next thread's pointers cost a third of the 2-thread speed-up). */
 typedef struct {
-    double *force;        /* (n * 3) */
+    _Alignas(64) double *force; /* (n * 3) */
     double *node_energy;  /* (n) or NULL */
     double virial[9];
     int want_virial;      /* the request asks for the virial (deformation runs do not) */
@@ -772,9 +773,11 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
                           sizeof(double), "vdw node energies"));
     TN_TRY(tn_reserve((void **)&d->segment_energy, &d->cap_segment_energy, (size_t)ns, sizeof(double), "vdw energy"));
     if (d->n_acc < threads) {
-        thread_acc *grown = realloc(d->acc, (size_t)threads * sizeof *grown);
+        thread_acc *grown = aligned_alloc(64, (size_t)threads * sizeof *grown); /* sizeof is a multiple of 64 */
         if (!grown) return tn_error(TN_ERR_NOMEM, "vdw thread scratch");
+        if (d->n_acc) memcpy(grown, d->acc, (size_t)d->n_acc * sizeof *grown);
         memset(grown + d->n_acc, 0, (size_t)(threads - d->n_acc) * sizeof *grown);
+        free(d->acc);
         d->acc = grown;
         d->n_acc = threads;
     }
