@@ -76,6 +76,8 @@ typedef struct {
     size_t cap_geom, cap_ids;
     thread_acc *acc;
     int n_acc;
+    int *block;                  /* (threads + 1): the segments of thread t are block[t] .. block[t + 1] - 1 */
+    size_t cap_block;
 } vdw_data;
 
 /* Everything a visit needs. */
@@ -752,6 +754,25 @@ static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, th
     return energy;
 }
 
+/* Splits the segments into `team` blocks of consecutive segments of about equal cost, the cost of a visit
+ * taken as its list row plus a fixed part (a function of the list alone: the assignment, and with it the
+ * order of the force sums, is the same for the same state and thread count). Consecutive segments are
+ * neighbours along tubes, so a block also keeps its partners' records in cache. */
+static void balance_blocks(const tn_neigh *nl, int team, int *block)
+{
+    enum { FIXED_COST = 8 }; /* partner reads a visit costs besides its row */
+    const int ns = nl->n_segments;
+    const double total = (double)nl->offset[ns] + (double)FIXED_COST * ns;
+    block[0] = 0;
+    int s = 0;
+    for (int t = 1; t < team; t++) {
+        const double target = total * t / team;
+        while (s < ns && (double)nl->offset[s + 1] + (double)FIXED_COST * (s + 1) <= target) s++;
+        block[t] = s;
+    }
+    block[team] = ns;
+}
+
 static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neigh *nl, const tn_ff_request *request,
                              tn_term_result *result)
 {
@@ -881,17 +902,24 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
     for (int t = 0; t < sys->n_tubes && !ctx.has_rings; t++) ctx.has_rings = sys->tubes[t].closed;
     const tn_vdw_mode mode = d->mode;
     int team = 1; /* the threads that really ran (fewer than asked when OMP_DYNAMIC is on) */
+    TN_TRY(tn_reserve((void **)&d->block, &d->cap_block, (size_t)threads + 1, sizeof *d->block, "vdw blocks"));
 #pragma omp parallel num_threads(threads)
     {
+        const int tid = thread_id();
 #ifdef _OPENMP
-#pragma omp master
-        team = omp_get_num_threads();
+#pragma omp single
+        {
+            team = omp_get_num_threads();
+            balance_blocks(nl, team, d->block);
+        }
+#else
+        balance_blocks(nl, 1, d->block);
 #endif
-        thread_acc *acc = &d->acc[thread_id()];
+        thread_acc *acc = &d->acc[tid];
         memset(acc->force, 0, (size_t)n * 3 * sizeof(double)); /* each thread clears its own buffer */
         if (acc->node_energy) memset(acc->node_energy, 0, (size_t)n * sizeof(double));
-#pragma omp for schedule(static, 16) /* a fixed assignment: bitwise reproducible per thread count */
-        for (int s = 0; s < ns; s++) d->segment_energy[s] = visit(&ctx, nl, mode, acc, s);
+        /* a fixed assignment (bitwise reproducible per thread count): one block of consecutive segments */
+        for (int s = d->block[tid]; s < d->block[tid + 1]; s++) d->segment_energy[s] = visit(&ctx, nl, mode, acc, s);
     }
     /* Reduce the thread buffers in thread order (bitwise reproducible for a given thread count). */
 #pragma omp parallel for schedule(static) num_threads(threads)
@@ -950,6 +978,7 @@ static void vdw_destroy(tn_term *self)
             free(d->acc[t].chain_node);
         }
         free(d->acc);
+        free(d->block);
         free(d->thread_forces);
         free(d->thread_node_energy);
         free(d->segment_energy);
