@@ -14,6 +14,8 @@ option(TUBENET_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 
 add_compile_definitions(_POSIX_C_SOURCE=200809L)
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter -Werror=implicit-function-declaration)
+# sqrt and friends inline without the errno branch (no code reads errno after a math call; results unchanged)
+add_compile_options(-fno-math-errno)
 if(TUBENET_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

@@ -199,11 +199,12 @@ static void general_infinite(const tn_tpm_table *t, const tn_tpm_constants *k, c
     corrections_at(t, k, &g, &cr);
     double gh, gx1, gx2, dg = tn_tpm_g_difference(t, g.h, cr.c_a * g.xi1, cr.c_a * g.xi2, &gh, &gx1, &gx2);
     partials p;
-    p.u = cr.c_u / cr.c_a * dg;
+    const double inv_ca = 1.0 / cr.c_a, cu_ca = cr.c_u * inv_ca;
+    p.u = cu_ca * dg;
     p.u_1 = -cr.c_u * gx1;
     p.u_2 = cr.c_u * gx2;
-    p.u_h = cr.dcu_dh / cr.c_u * p.u + cr.c_u / cr.c_a * gh;
-    p.u_alpha = (cr.dcu_da / cr.c_u - cr.dca_da / cr.c_a) * p.u + cr.c_u * cr.dca_da / cr.c_a * (g.xi2 * gx2 - g.xi1 * gx1);
+    p.u_h = cr.dcu_dh * inv_ca * dg + cu_ca * gh; /* (dC_u/dh / C_u) U + ... */
+    p.u_alpha = (cr.dcu_da - cu_ca * cr.dca_da) * inv_ca * dg + cu_ca * cr.dca_da * (g.xi2 * gx2 - g.xi1 * gx1);
     p.u_e = 0.0;
     out->energy = p.u;
     out->u_e = 0.0;
@@ -263,10 +264,12 @@ static double blend_weight(const double r1[3], const double r2[3], const double 
 {
     double e[3];
     for (int a = 0; a < 3; a++) e[a] = r2[a] - r1[a];
-    double L = sqrt(dot3(e, e));
+    const double c2_blend = TN_TPM_BLEND_COS2, c2_parallel = 1.0 - TN_TPM_PARALLEL_SIN2;
+    const double ed = dot3(e, dir), ee = dot3(e, e);
+    if (ed * ed <= 0.999 * c2_blend * ee) return -1.0; /* clearly outside the blend zone: no root needed */
+    double L = sqrt(ee);
     for (int a = 0; a < 3; a++) e[a] /= L;
     double c = dot3(e, dir), c2 = c * c;
-    const double c2_blend = TN_TPM_BLEND_COS2, c2_parallel = 1.0 - TN_TPM_PARALLEL_SIN2;
     if (c2 <= c2_blend) return -1.0;
     if (c2 >= c2_parallel) return 0.0;
     double span = c2_parallel - c2_blend, tau = (c2 - c2_blend) / span;

@@ -294,8 +294,9 @@ static double chain_form(const visit_ctx *c, const double r1[3], const double r2
     *active = 0; /* until past the reach checks: no force was added */
     *folded = lambda < 0.5 * cw->Lbar;
     if (*folded) return 0.0;
+    const double inv_lambda = 1.0 / lambda;
     for (int a = 0; a < 3; a++) {
-        M[a] /= lambda;
+        M[a] *= inv_lambda;
         minus_M[a] = -M[a];
     }
     /* Out of reach: every surface point of the equivalent tube is farther than r_cut from every surface
@@ -373,8 +374,8 @@ static double chain_form(const visit_ctx *c, const double r1[3], const double r2
     for (int a = 0; a < 3; a++) MT[a] = -(c1[a] + c2[a]);
     cross3(MT, M, MxM);
     for (int a = 0; a < 3; a++) {
-        P1[a] = 0.5 * FT[a] - MxM[a] / lambda;
-        P2[a] = 0.5 * FT[a] + MxM[a] / lambda;
+        P1[a] = 0.5 * FT[a] - MxM[a] * inv_lambda;
+        P2[a] = 0.5 * FT[a] + MxM[a] * inv_lambda;
     }
     for (int a = 0; a < 3; a++) {
         Fr1[a] += F1[a];
@@ -658,8 +659,12 @@ static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, th
     const double ix = box->inv_length[0], iy = box->inv_length[1], iz = box->inv_length[2];
     /* Members (3.7.2, 3.7.4 step 1): centre distance below D_hi + C3. */
     int nm = 0, sorted = 1;
-    for (int p = nl->offset[s]; p < nl->offset[s + 1]; p++) {
+    const int row_end = nl->offset[s + 1];
+    for (int p = nl->offset[s]; p < row_end; p++) {
         const int t = nl->partner[p];
+#if defined(__GNUC__)
+        if (p + 8 < row_end) __builtin_prefetch(&c->geom[nl->partner[p + 8]]); /* the records lie scattered */
+#endif
         const seg_geom *g = &c->geom[t];
         double mid[3] = {g->center[0] - cs[0], g->center[1] - cs[1], g->center[2] - cs[2]};
         if (px) mid[0] -= lx * tn_round_nearest(mid[0] * ix);
