@@ -94,7 +94,8 @@ static tn_status bend_compute(tn_term *self, tn_system *sys, const struct tn_nei
                 degenerate = i;
                 continue;
             }
-            double uh[3] = {u[0] / lu, u[1] / lu, u[2] / lu}, vh[3] = {v[0] / lv, v[1] / lv, v[2] / lv};
+            const double inv_lu = 1.0 / lu, inv_lv = 1.0 / lv;
+            double uh[3] = {u[0] * inv_lu, u[1] * inv_lu, u[2] * inv_lu}, vh[3] = {v[0] * inv_lv, v[1] * inv_lv, v[2] * inv_lv};
             double c = uh[0] * vh[0] + uh[1] * vh[1] + uh[2] * vh[2];
             if (c > 1.0) c = 1.0;
             if (c < -1.0) c = -1.0;
@@ -105,8 +106,8 @@ static tn_status bend_compute(tn_term *self, tn_system *sys, const struct tn_nei
             sys->buckled[i] = (unsigned char)buckled;
             double (*f)[3] = d->node_forces[i];
             for (int a = 0; a < 3; a++) {
-                f[0][a] = -dU_dc * (vh[a] - c * uh[a]) / lu;  /* F = -dU/dc grad c */
-                f[2][a] = -dU_dc * (uh[a] - c * vh[a]) / lv;
+                f[0][a] = -dU_dc * (vh[a] - c * uh[a]) * inv_lu;  /* F = -dU/dc grad c */
+                f[2][a] = -dU_dc * (uh[a] - c * vh[a]) * inv_lv;
                 f[1][a] = -(f[0][a] + f[2][a]);
             }
             d->node_energy[i] = energy;
