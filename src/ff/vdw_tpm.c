@@ -25,6 +25,16 @@ typedef struct {
     int weighted;        /* dist < d_hi: the weight w of the segment (spec 3.7.2) is not zero */
 } member;
 
+/* A member found by the scan of a visit (spec 3.7.2); the full member record is made only for the
+ * members of a chain that carries weight. */
+typedef struct {
+    int t;            /* segment */
+    int weighted;     /* dist < d_hi: its weight w (spec 3.7.2) is not zero */
+    long long key;    /* (tube, k), for the rare lists not in tube order */
+    double dist, d_hi;
+    double mid[3];    /* minimum-image centre of t relative to the centre of s [A] */
+} candidate;
+
 /* Geometry of one segment for the force call, one cache line: what the member scan reads of a partner. */
 typedef struct {
     double center[3]; /* first node + half the minimum-image segment vector [A] */
@@ -45,8 +55,10 @@ typedef struct {
     double *node_energy;  /* (n) or NULL */
     double virial[9];
     int want_virial;      /* the request asks for the virial (deformation runs do not) */
-    member *members;
+    member *members;      /* the members of one chain */
     size_t cap_members;
+    candidate *candidates;  /* the members found by the scan of one visit */
+    size_t cap_candidates;
     double (*chain_pos)[3];
     int *chain_node;
     size_t cap_chain;
@@ -91,6 +103,7 @@ typedef struct {
     const seg_ids *ids;             /* per segment */
     int own_tube_check;             /* the list keeps own-tube segments within N_ex (its exclusion is smaller) */
     int has_rings;                  /* some tube is closed */
+    int tube_order;                 /* segment indices increase with (tube, k): sorted rows are in run order */
     const double *node_kink;        /* per node: kink measure K (node_kink()) */
     const unsigned char *seg_kinked; /* per segment: a node has K > 0 */
     double kink_radius;             /* R_cr [A] */
@@ -623,20 +636,65 @@ static double visit_chain(const visit_ctx *c, thread_acc *acc, int i1, int i2, c
     return 0.5 * energy + (1.0 - B) * u_pairs;
 }
 
-static void reverse_members(member *m, int n)
+static void reverse_candidates(candidate *m, int n)
 {
     for (int i = 0, j = n - 1; i < j; i++, j--) {
-        member tmp = m[i];
+        candidate tmp = m[i];
         m[i] = m[j];
         m[j] = tmp;
     }
 }
 
-static int compare_members(const void *a, const void *b)
+static int compare_candidates(const void *a, const void *b)
 {
-    const member *x = a, *y = b;
-    if (x->tube != y->tube) return (x->tube > y->tube) - (x->tube < y->tube);
-    return (x->k > y->k) - (x->k < y->k);
+    const candidate *x = a, *y = b;
+    return (x->key > y->key) - (x->key < y->key);
+}
+
+/* The full record of candidate m with its nodes at qa, qa + vec (unwrapped). */
+static void make_member(const visit_ctx *c, const candidate *m, const double qa[3], member *e)
+{
+    const seg_geom *g = &c->geom[m->t];
+    const seg_ids *id = &c->ids[m->t];
+    for (int a = 0; a < 3; a++) {
+        e->qa[a] = qa[a];
+        e->qb[a] = qa[a] + g->vec[a];
+    }
+    e->ell = g->ell;
+    e->length = g->length;
+    e->dist = m->dist;
+    e->d_hi = m->d_hi;
+    e->node_a = id->node_a;
+    e->node_b = id->node_b;
+    e->tube = id->tube;
+    e->k = id->k;
+    e->kinked = c->seg_kinked[m->t];
+    e->weighted = m->weighted;
+}
+
+/* Rings (closed tubes): a run may pass from segment n-1 to segment 0. Rotates each ring's block of
+ * candidates (sorted by tube and k) so that it starts after its last gap; runs are then consecutive
+ * modulo n. */
+static void rotate_rings(const visit_ctx *c, candidate *cand, int nm)
+{
+    const tn_system *sys = c->sys;
+    for (int b0 = 0; b0 < nm;) {
+        const int tube_b = c->ids[cand[b0].t].tube;
+        int b1 = b0 + 1;
+        while (b1 < nm && c->ids[cand[b1].t].tube == tube_b) b1++;
+        const tn_tube *tube = &sys->tubes[tube_b];
+        if (tube->closed && c->ids[cand[b0].t].k == 0 && c->ids[cand[b1 - 1].t].k == tube->n_nodes - 1) {
+            int last_gap = -1;
+            for (int m = b0 + 1; m < b1; m++)
+                if (c->ids[cand[m].t].k != c->ids[cand[m - 1].t].k + 1) last_gap = m;
+            if (last_gap > 0) {
+                reverse_candidates(cand + b0, last_gap - b0);
+                reverse_candidates(cand + last_gap, b1 - last_gap);
+                reverse_candidates(cand + b0, b1 - b0);
+            }
+        }
+        b0 = b1;
+    }
 }
 
 /* All interactions of segment s (one visit). */
@@ -658,7 +716,8 @@ static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, th
     const double lx = box->length[0], ly = box->length[1], lz = box->length[2];
     const double ix = box->inv_length[0], iy = box->inv_length[1], iz = box->inv_length[2];
     /* Members (3.7.2, 3.7.4 step 1): centre distance below D_hi + C3. */
-    int nm = 0, sorted = 1;
+    candidate *cand = acc->candidates;
+    int nm = 0;
     const int row_end = nl->offset[s + 1];
     for (int p = nl->offset[s]; p < row_end; p++) {
         const int t = nl->partner[p];
@@ -672,88 +731,59 @@ static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, th
         if (pz) mid[2] -= lz * tn_round_nearest(mid[2] * iz);
         const double d_hi = reach + g->ell, d_mem = d_hi + TPM_MEMBER_MARGIN, d2 = dot3(mid, mid);
         if (d2 >= d_mem * d_mem) continue;
-        const seg_ids *id = &c->ids[t];
-        if (c->own_tube_check && id->tube == tube_s &&
-            tn_system_index_distance(sys, id->node_a, i1) <= TN_TPM_OWN_TUBE_EXCLUSION)
+        if (c->own_tube_check && c->ids[t].tube == tube_s &&
+            tn_system_index_distance(sys, c->ids[t].node_a, i1) <= TN_TPM_OWN_TUBE_EXCLUSION)
             continue;
-        member *m = &acc->members[nm];
-        for (int a = 0; a < 3; a++) {
-            m->qa[a] = cs[a] + mid[a] - 0.5 * g->vec[a];
-            m->qb[a] = m->qa[a] + g->vec[a];
-        }
-        m->ell = g->ell;
-        m->length = g->length;
+        candidate *m = &cand[nm++];
+        m->t = t;
         m->dist = sqrt(d2);
         m->d_hi = d_hi;
-        m->node_a = id->node_a;
-        m->node_b = id->node_b;
-        m->tube = id->tube;
-        m->k = id->k;
-        m->kinked = c->seg_kinked[t];
         m->weighted = m->dist < d_hi;
-        if (nm > 0 && (m[-1].tube > m->tube || (m[-1].tube == m->tube && m[-1].k > m->k))) sorted = 0;
-        nm++;
+        for (int a = 0; a < 3; a++) m->mid[a] = mid[a];
     }
     if (nm == 0) return 0.0;
-    if (!sorted) qsort(acc->members, (size_t)nm, sizeof *acc->members, compare_members);
-    /* Rings (closed tubes): a run may pass from segment n-1 to segment 0. Rotate each ring's block so
-     * that it starts after its last gap; runs are then consecutive modulo n. */
-    for (int b0 = 0; c->has_rings && b0 < nm;) {
-        int b1 = b0 + 1;
-        while (b1 < nm && acc->members[b1].tube == acc->members[b0].tube) b1++;
-        const tn_tube *tube = &sys->tubes[acc->members[b0].tube];
-        if (tube->closed && acc->members[b0].k == 0 && acc->members[b1 - 1].k == tube->n_nodes - 1) {
-            int last_gap = -1;
-            for (int m = b0 + 1; m < b1; m++)
-                if (acc->members[m].k != acc->members[m - 1].k + 1) last_gap = m;
-            if (last_gap > 0) {
-                reverse_members(acc->members + b0, last_gap - b0);
-                reverse_members(acc->members + last_gap, b1 - last_gap);
-                reverse_members(acc->members + b0, b1 - b0);
-            }
-        }
-        b0 = b1;
+    if (!c->tube_order) { /* rows are sorted by segment index; runs need (tube, k) order */
+        for (int i = 0; i < nm; i++) cand[i].key = (long long)c->ids[cand[i].t].tube << 32 | (unsigned)c->ids[cand[i].t].k;
+        qsort(cand, (size_t)nm, sizeof *cand, compare_candidates);
     }
+    if (c->has_rings) rotate_rings(c, cand, nm);
     double energy = 0.0;
+    member *mem = acc->members;
+    double (*q)[3] = acc->chain_pos;
+    int *node = acc->chain_node;
     for (int first = 0; first < nm;) {
-        int last = first;
-        const member *m0 = &acc->members[first];
-        if (mode == TN_VDW_SEGMENT_SEGMENT || m0->tube == tube_s) {
+        const candidate *m0 = &cand[first];
+        double qa0[3];
+        for (int a = 0; a < 3; a++) qa0[a] = cs[a] + m0->mid[a] - 0.5 * c->geom[m0->t].vec[a];
+        if (mode == TN_VDW_SEGMENT_SEGMENT || c->ids[m0->t].tube == tube_s) {
             /* own tube (beyond N_ex) and the segment-segment mode: pairwise, unweighted */
-            energy += visit_segment_pair(c, acc, i1, i2, r1, r2, cs, m0, 1.0);
+            make_member(c, m0, qa0, &mem[0]);
+            energy += visit_segment_pair(c, acc, i1, i2, r1, r2, cs, &mem[0], 1.0);
             first++;
             continue;
         }
         /* the run of consecutive segments of one tube (each member once: a ring's run is at most the ring) */
-        int weighted = m0->weighted;
-        while (last + 1 < nm && acc->members[last + 1].node_a == acc->members[last].node_b) {
+        int last = first, weighted = m0->weighted;
+        while (last + 1 < nm && c->ids[cand[last + 1].t].node_a == c->ids[cand[last].t].node_b) {
             last++;
-            weighted |= acc->members[last].weighted;
+            weighted |= cand[last].weighted;
         }
         const int nc = last - first + 1;
         if (!weighted) { /* every weight w_i is zero (3.7.4 b): the chain does not interact */
             first = last + 1;
             continue;
         }
-        /* Chain nodes unwrapped along the chain from the first member's image (3.7.4 step 4). */
-        double (*q)[3] = acc->chain_pos;
-        int *node = acc->chain_node;
+        /* Chain nodes unwrapped along the chain from the first member's image (3.7.4 step 4); the
+         * members carry the chain's image. */
+        memcpy(q[0], qa0, sizeof q[0]);
         for (int i = 0; i < nc; i++) {
-            const member *mi = &acc->members[first + i];
-            node[i] = mi->node_a;
-            if (i == 0) memcpy(q[0], mi->qa, sizeof q[0]);
-            double dab[3];
-            for (int a = 0; a < 3; a++) dab[a] = mi->qb[a] - mi->qa[a];
-            for (int a = 0; a < 3; a++) q[i + 1][a] = q[i][a] + dab[a];
+            const candidate *mi = &cand[first + i];
+            make_member(c, mi, q[i], &mem[i]);
+            node[i] = mem[i].node_a;
+            memcpy(q[i + 1], mem[i].qb, sizeof q[i + 1]);
         }
-        node[nc] = acc->members[last].node_b;
-        /* Members carry positions in the image of c_s; keep them consistent with the chain image. */
-        for (int i = 1; i < nc; i++) {
-            member *mi = &acc->members[first + i];
-            memcpy(mi->qa, q[i], sizeof q[i]);
-            memcpy(mi->qb, q[i + 1], sizeof q[i + 1]);
-        }
-        energy += visit_chain(c, acc, i1, i2, r1, r2, cs, ell_s, nc, (const double(*)[3])q, node, acc->members + first);
+        node[nc] = mem[nc - 1].node_b;
+        energy += visit_chain(c, acc, i1, i2, r1, r2, cs, ell_s, nc, (const double(*)[3])q, node, mem);
         first = last + 1;
     }
     return energy;
@@ -842,6 +872,8 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
         thread_acc *acc = &d->acc[t];
         TN_TRY(tn_reserve((void **)&acc->members, &acc->cap_members, (size_t)max_row + 1, sizeof *acc->members,
                           "vdw members"));
+        TN_TRY(tn_reserve((void **)&acc->candidates, &acc->cap_candidates, (size_t)max_row + 1, sizeof *acc->candidates,
+                          "vdw members"));
         TN_TRY(tn_reserve((void **)&acc->chain_pos, &acc->cap_chain, 2 * ((size_t)max_row + 2), sizeof *acc->chain_pos,
                           "vdw chain"));
         int *grown = realloc(acc->chain_node, ((size_t)max_row + 2) * sizeof *acc->chain_node);
@@ -902,9 +934,13 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
         d->seg_kinked[s] = d->node_kink[i] > 0.0 || d->node_kink[sys->next[i]] > 0.0;
     }
     visit_ctx ctx = {table, &d->constants, sys, radius, table->params.r_cut, d->r_skin,
-                     d->geom, d->ids, nl->n_exclude < TN_TPM_OWN_TUBE_EXCLUSION, 0,
+                     d->geom, d->ids, nl->n_exclude < TN_TPM_OWN_TUBE_EXCLUSION, 0, 1,
                      d->node_kink, d->seg_kinked, d->kink_radius};
     for (int t = 0; t < sys->n_tubes && !ctx.has_rings; t++) ctx.has_rings = sys->tubes[t].closed;
+    for (int s = 1; s < ns && ctx.tube_order; s++) {
+        const seg_ids *x = &d->ids[s - 1], *y = &d->ids[s];
+        ctx.tube_order = x->tube < y->tube || (x->tube == y->tube && x->k < y->k);
+    }
     const tn_vdw_mode mode = d->mode;
     int team = 1; /* the threads that really ran (fewer than asked when OMP_DYNAMIC is on) */
     TN_TRY(tn_reserve((void **)&d->block, &d->cap_block, (size_t)threads + 1, sizeof *d->block, "vdw blocks"));
@@ -979,6 +1015,7 @@ static void vdw_destroy(tn_term *self)
     if (d) {
         for (int t = 0; t < d->n_acc; t++) {
             free(d->acc[t].members);
+            free(d->acc[t].candidates);
             free(d->acc[t].chain_pos);
             free(d->acc[t].chain_node);
         }
