@@ -88,6 +88,24 @@ int tn_num_threads(void)
 #endif
 }
 
+int tn_team_size(void)
+{
+#ifdef _OPENMP
+    return omp_get_num_threads();
+#else
+    return 1;
+#endif
+}
+
+int tn_thread_index(void)
+{
+#ifdef _OPENMP
+    return omp_get_thread_num();
+#else
+    return 0;
+#endif
+}
+
 void tn_format_duration(double seconds, char *out, size_t size)
 {
     if (!isfinite(seconds) || seconds < 0) seconds = 0;

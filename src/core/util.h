@@ -28,6 +28,9 @@ enum { TN_PAR_MIN_NODES = 4096, TN_PAR_MIN_SEGMENTS = 48 };
 
 /* Number of OpenMP threads in use (1 without OpenMP). */
 int tn_num_threads(void);
+/* Inside a parallel region: the threads of the team and this thread's index (1 and 0 outside or without OpenMP). */
+int tn_team_size(void);
+int tn_thread_index(void);
 /* A wall-clock duration as HH:MM:SS (negative or non-finite: 00:00:00). */
 void tn_format_duration(double seconds, char *out, size_t size);
 #endif

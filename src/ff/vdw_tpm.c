@@ -8,9 +8,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 #define TPM_SKIN_IN_WEIGHTS 1.0 /* R_skin of spec 3.7.2 [A] (default; tests may change it) */
 #define TPM_MEMBER_MARGIN 10.0  /* C3 of spec 3.7.2: member margin and end-blend width [A] */
@@ -119,25 +116,6 @@ double tn_vdw_tpm_list_cutoff(const tn_tpm_table *table, const tn_system *sys)
     double ell = half_diagonal(1.25 * longest, table->params.radius);
     return 2.0 * ell + table->params.r_cut + TPM_SKIN_IN_WEIGHTS + TPM_MEMBER_MARGIN;
 }
-
-static int thread_count(void)
-{
-#ifdef _OPENMP
-    return omp_get_max_threads();
-#else
-    return 1;
-#endif
-}
-
-static int thread_id(void)
-{
-#ifdef _OPENMP
-    return omp_get_thread_num();
-#else
-    return 0;
-#endif
-}
-
 
 /* Cubic smooth step S(tau) of spec Section 0 and dS/dtau. */
 static inline double smooth_step(double tau, double *dS)
@@ -821,7 +799,7 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
                                           "chirality per sample",
                             sys->types[t].n1, sys->types[t].n2, sys->types[t].radius, radius);
     const int n = sys->n_nodes + sys->n_ghost, ns = nl->n_segments;
-    const int threads = ns >= TN_PAR_MIN_SEGMENTS ? thread_count() : 1;
+    const int threads = ns >= TN_PAR_MIN_SEGMENTS ? tn_num_threads() : 1;
     TN_TRY(tn_reserve((void **)&d->thread_forces, &d->cap_thread_forces, (size_t)threads * n * 3, sizeof(double),
                       "vdw thread forces"));
     if (request->node_energy)
@@ -946,16 +924,12 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
     TN_TRY(tn_reserve((void **)&d->block, &d->cap_block, (size_t)threads + 1, sizeof *d->block, "vdw blocks"));
 #pragma omp parallel num_threads(threads)
     {
-        const int tid = thread_id();
-#ifdef _OPENMP
+        const int tid = tn_thread_index();
 #pragma omp single
         {
-            team = omp_get_num_threads();
+            team = tn_team_size();
             balance_blocks(nl, team, d->block);
         }
-#else
-        balance_blocks(nl, 1, d->block);
-#endif
         thread_acc *acc = &d->acc[tid];
         memset(acc->force, 0, (size_t)n * 3 * sizeof(double)); /* each thread clears its own buffer */
         if (acc->node_energy) memset(acc->node_energy, 0, (size_t)n * sizeof(double));

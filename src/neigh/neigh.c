@@ -6,6 +6,15 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* The rows one thread found during a build: rows first .. last - 1, their partners in order. */
+typedef struct tn_neigh_rows {
+    int *items;
+    size_t n, cap;
+    int first, last;
+    int ok;
+} row_buffer;
+
+
 tn_status tn_neigh_init(tn_neigh *nl, double cutoff, double skin, int n_exclude)
 {
     memset(nl, 0, sizeof *nl);
@@ -31,20 +40,68 @@ void tn_neigh_destroy(tn_neigh *nl)
     free(nl->cell_start);
     free(nl->cell_items);
     free(nl->row_count);
+    for (int t = 0; t < nl->n_rows; t++) free(nl->rows[t].items);
+    free(nl->rows);
     memset(nl, 0, sizeof *nl);
 }
 
-static int compare_int(const void *a, const void *b)
+/* Insertion sort: rows hold tens of partners, mostly in cell order (nearly sorted in runs). */
+static void sort_row(int *row, int n)
 {
-    int x = *(const int *)a, y = *(const int *)b;
-    return (x > y) - (x < y);
+    for (int i = 1; i < n; i++) {
+        const int v = row[i];
+        int j = i - 1;
+        while (j >= 0 && row[j] > v) {
+            row[j + 1] = row[j];
+            j--;
+        }
+        row[j + 1] = v;
+    }
 }
 
+/* Appends t to a thread's rows; 0 when memory ran out (buf->ok cleared). */
+static int row_push(row_buffer *buf, int t)
+{
+    if (buf->n == buf->cap) {
+        size_t cap = buf->cap ? 2 * buf->cap : 4096;
+        int *grown = realloc(buf->items, cap * sizeof *grown);
+        if (!grown) {
+            buf->ok = 0;
+            return 0;
+        }
+        buf->items = grown;
+        buf->cap = cap;
+    }
+    buf->items[buf->n++] = t;
+    return 1;
+}
+
+static tn_status reserve_row_buffers(tn_neigh *nl, int threads)
+{
+    if (nl->n_rows < threads) {
+        row_buffer *grown = realloc(nl->rows, (size_t)threads * sizeof *grown);
+        if (!grown) return tn_error(TN_ERR_NOMEM, "neighbour list: thread buffers");
+        memset(grown + nl->n_rows, 0, (size_t)(threads - nl->n_rows) * sizeof *grown);
+        nl->rows = grown;
+        nl->n_rows = threads;
+    }
+    for (int t = 0; t < threads; t++) { /* threads the runtime does not start leave no rows */
+        nl->rows[t].ok = 1;
+        nl->rows[t].n = 0;
+        nl->rows[t].first = nl->rows[t].last = 0;
+    }
+    return TN_OK;
+}
+
+/* Cells are at least half the list range wide: a segment's partners lie within CELL_REACH cells along each
+ * axis (a 5 x 5 x 5 stencil of half-width cells holds 1.7 times fewer candidates than 3 x 3 x 3 full ones). */
+enum { CELL_REACH = 2 };
+
 /* Distinct cell indices visited along one axis from cell c (periodic wrap or clipped). */
-static int axis_neighbours(int c, int n_cells, int periodic, int out[3])
+static int axis_neighbours(int c, int n_cells, int periodic, int out[2 * CELL_REACH + 1])
 {
     int count = 0;
-    for (int off = -1; off <= 1; off++) {
+    for (int off = -CELL_REACH; off <= CELL_REACH; off++) {
         int x = c + off;
         if (periodic) x = ((x % n_cells) + n_cells) % n_cells;
         else if (x < 0 || x >= n_cells) continue;
@@ -53,6 +110,34 @@ static int axis_neighbours(int c, int n_cells, int periodic, int out[3])
         if (!seen) out[count++] = x;
     }
     return count;
+}
+
+/* The cells within CELL_REACH of `cell` as ranges [range[2r], range[2r + 1]) of cell_items: one range per run
+ * of consecutive x cells in each (y, z) row of the stencil (two where a periodic x wraps). Returns the count. */
+static int stencil_ranges(const tn_neigh *nl, const int n_cells[3], const int periodic[3], int cell, int *range)
+{
+    const int cx = cell % n_cells[0], cy = (cell / n_cells[0]) % n_cells[1], cz = cell / (n_cells[0] * n_cells[1]);
+    int xs[2 * CELL_REACH + 1], ys[2 * CELL_REACH + 1], zs[2 * CELL_REACH + 1];
+    const int nx = axis_neighbours(cx, n_cells[0], periodic[0], xs);
+    const int ny = axis_neighbours(cy, n_cells[1], periodic[1], ys);
+    const int nz = axis_neighbours(cz, n_cells[2], periodic[2], zs);
+    int n = 0;
+    for (int iz = 0; iz < nz; iz++)
+        for (int iy = 0; iy < ny; iy++) {
+            const int base = (zs[iz] * n_cells[1] + ys[iy]) * n_cells[0];
+            for (int k = 0; k < nx;) {
+                int end = k;
+                while (end + 1 < nx && xs[end + 1] == xs[end] + 1) end++;
+                const int lo = nl->cell_start[base + xs[k]], hi = nl->cell_start[base + xs[end] + 1];
+                if (hi > lo) {
+                    range[2 * n] = lo;
+                    range[2 * n + 1] = hi;
+                    n++;
+                }
+                k = end + 1;
+            }
+        }
+    return n;
 }
 
 tn_status tn_neigh_build(tn_neigh *nl, tn_system *sys)
@@ -121,12 +206,12 @@ tn_status tn_neigh_build(tn_neigh *nl, tn_system *sys)
     double cell_size[3];
     for (int a = 0; a < 3; a++) {
         double extent = hi[a] - lo[a];
-        n_cells[a] = extent > r_list ? (int)fmin(floor(extent / r_list), 1024.0) : 1;
+        n_cells[a] = extent > r_list ? (int)fmin(floor(CELL_REACH * extent / r_list), 1024.0) : 1;
         cell_size[a] = extent > 0.0 ? extent / n_cells[a] : 1.0;
     }
     size_t total_cells = (size_t)n_cells[0] * (size_t)n_cells[1] * (size_t)n_cells[2];
     /* Keep the grid no larger than the number of segments (sparse systems in big boxes). */
-    while (total_cells > 8 * (size_t)(ns + 1)) {
+    while (total_cells > 1000 * (size_t)(ns + 1)) {
         int widest = 0;
         for (int a = 1; a < 3; a++)
             if (n_cells[a] > n_cells[widest]) widest = a;
@@ -154,47 +239,61 @@ tn_status tn_neigh_build(tn_neigh *nl, tn_system *sys)
     for (int s = 0; s < ns; s++) nl->cell_items[cursor[nl->cell_of[s]]++] = s;
     free(cursor);
 
-    /* Two passes over rows: count, then fill; each row is independent (parallel, deterministic). */
-    for (int pass = 0; pass < 2; pass++) {
-#pragma omp parallel for schedule(dynamic, 64) if (ns >= TN_PAR_MIN_SEGMENTS)
-        for (int s = 0; s < ns; s++) {
-            int cell = nl->cell_of[s];
-            int cx = cell % n_cells[0], cy = (cell / n_cells[0]) % n_cells[1], cz = cell / (n_cells[0] * n_cells[1]);
-            int xs[3], ys[3], zs[3];
-            int nx = axis_neighbours(cx, n_cells[0], box->periodic[0], xs);
-            int ny = axis_neighbours(cy, n_cells[1], box->periodic[1], ys);
-            int nz = axis_neighbours(cz, n_cells[2], box->periodic[2], zs);
-            int node_s = nl->segment_node[s];
-            int count = 0;
-            int *row = pass ? nl->partner + nl->offset[s] : NULL;
-            for (int iz = 0; iz < nz; iz++)
-                for (int iy = 0; iy < ny; iy++)
-                    for (int ix = 0; ix < nx; ix++) {
-                        int c = (zs[iz] * n_cells[1] + ys[iy]) * n_cells[0] + xs[ix];
-                        for (int m = nl->cell_start[c]; m < nl->cell_start[c + 1]; m++) {
+    /* One pass over rows, each thread through its own block of consecutive rows into its own buffer, then
+     * the buffers in thread order into the CSR arrays (deterministic; rows sorted). */
+    const int threads = ns >= TN_PAR_MIN_SEGMENTS ? tn_num_threads() : 1;
+    TN_TRY(reserve_row_buffers(nl, threads));
+    tn_status failed = TN_OK;
+#pragma omp parallel num_threads(threads)
+    {
+        const int team = tn_team_size(), tid = tn_thread_index();
+        row_buffer *buf = &nl->rows[tid];
+        buf->n = 0;
+        const int row_lo = (int)((long long)ns * tid / team), row_hi = (int)((long long)ns * (tid + 1) / team);
+        buf->first = row_lo;
+        buf->last = row_hi;
+        /* the stencil of a cell as ranges of cell_items (cells consecutive along x are consecutive there),
+         * kept while consecutive segments (neighbours along a tube) stay in one cell */
+        int last_cell = -1, n_ranges = 0, range[2 * (2 * CELL_REACH + 1) * (2 * CELL_REACH + 1) * 2];
+        for (int s = row_lo; s < row_hi && buf->ok; s++) {
+            const int cell = nl->cell_of[s];
+            if (cell != last_cell) {
+                last_cell = cell;
+                n_ranges = stencil_ranges(nl, n_cells, box->periodic, cell, range);
+            }
+            const int node_s = nl->segment_node[s];
+            const double *cs = nl->center[s];
+            const size_t row_start = buf->n;
+            for (int r = 0; r < n_ranges; r++) {
+                        for (int m = range[2 * r]; m < range[2 * r + 1]; m++) {
                             int t = nl->cell_items[m];
-                            if (t == s) continue;
+                            double d[3] = {nl->center[t][0] - cs[0], nl->center[t][1] - cs[1], nl->center[t][2] - cs[2]};
+                            tn_box_min_image(box, d);
+                            if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] >= r_list2 || t == s) continue;
                             int node_t = nl->segment_node[t];
                             if (sys->tube[node_t] == sys->tube[node_s] &&
                                 tn_system_index_distance(sys, node_t, node_s) <= nl->n_exclude)
                                 continue;
-                            double d[3] = {nl->center[t][0] - nl->center[s][0], nl->center[t][1] - nl->center[s][1],
-                                           nl->center[t][2] - nl->center[s][2]};
-                            tn_box_min_image(box, d);
-                            if (d[0] * d[0] + d[1] * d[1] + d[2] * d[2] >= r_list2) continue;
-                            if (pass) row[count] = t;
-                            count++;
+                            if (!row_push(buf, t)) break;
                         }
-                    }
-            if (pass) qsort(row, (size_t)count, sizeof *row, compare_int);
-            else nl->row_count[s] = count;
+            }
+            sort_row(buf->items + row_start, (int)(buf->n - row_start));
+            nl->row_count[s] = (int)(buf->n - row_start);
         }
-        if (pass == 0) {
-            nl->offset[0] = 0;
-            for (int s = 0; s < ns; s++) nl->offset[s + 1] = nl->offset[s] + nl->row_count[s];
-            TN_TRY(tn_reserve((void **)&nl->partner, &nl->cap_partners, (size_t)nl->offset[ns] + 1,
-                                      sizeof(int), "neighbour pairs"));
+        if (!buf->ok) {
+#pragma omp atomic write
+            failed = TN_ERR_NOMEM;
         }
+    }
+    if (failed != TN_OK) return tn_error(failed, "neighbour list: out of memory for the pairs of %d segments", ns);
+    nl->offset[0] = 0;
+    for (int s = 0; s < ns; s++) nl->offset[s + 1] = nl->offset[s] + nl->row_count[s];
+    TN_TRY(tn_reserve((void **)&nl->partner, &nl->cap_partners, (size_t)nl->offset[ns] + 1, sizeof(int),
+                      "neighbour pairs"));
+    for (int t = 0; t < threads; t++) {
+        const row_buffer *buf = &nl->rows[t];
+        if (buf->last > buf->first)
+            memcpy(nl->partner + nl->offset[buf->first], buf->items, buf->n * sizeof *buf->items);
     }
     nl->n_nodes_built = n;
     nl->n_builds++;

@@ -33,6 +33,8 @@ typedef struct tn_neigh {
     int *cell_of, *cell_start, *cell_items;
     size_t cap_cells;
     int *row_count;
+    struct tn_neigh_rows *rows;  /* one per thread: the rows of its block during a build */
+    int n_rows;
 } tn_neigh;
 
 tn_status tn_neigh_init(tn_neigh *nl, double cutoff, double skin, int n_exclude);
