@@ -161,7 +161,7 @@ static void parallel_semi(const tn_tpm_table *t, const double r1[3], const doubl
         for (int a = 0; a < 3; a++) p[a] = r1[a] + theta * (r2[a] - r1[a]);
         hs[q] = line_distance(p, end, dir, ns[q]);
         xs[q] = (p[0] - end[0]) * dir[0] + (p[1] - end[1]) * dir[1] + (p[2] - end[2]) * dir[2];
-        if (hs[q] < t->h_max) tn_bicubic_prefetch(&t->u_semi, hs[q], xs[q]);
+        if (tn_tpm_u_semi_reads_table(t, hs[q], xs[q])) tn_bicubic_prefetch(&t->u_semi, hs[q], xs[q]);
     }
     for (int q = 0; q < 20; q++) {
         double theta = 0.5 * (1.0 + gl20_x[q]), w = 0.5 * gl20_w[q], *n = ns[q];
@@ -228,7 +228,7 @@ static void general_semi(const tn_tpm_table *t, const tn_tpm_constants *k, const
         const double xi = g.xi1 + 0.5 * (1.0 + gl20_x[q]) * delta;
         hts[q] = sqrt(g.h * g.h + xi * xi * ca2);
         xts[q] = xi * g.cos_a - cr.c_e * eta_e;
-        if (hts[q] < t->h_max) tn_bicubic_prefetch(&t->u_semi, hts[q], xts[q]);
+        if (tn_tpm_u_semi_reads_table(t, hts[q], xts[q])) tn_bicubic_prefetch(&t->u_semi, hts[q], xts[q]);
     }
     for (int q = 0; q < 20; q++) {
         double theta = 0.5 * (1.0 + gl20_x[q]), w = 0.5 * gl20_w[q] * delta;

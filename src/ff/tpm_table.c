@@ -603,6 +603,10 @@ static g_map g_map_at(const tn_tpm_table *t, double h)
 static double g_tail(const tn_tpm_table *t, const g_map *m, double h, double a, double *dt_dh, double *dt_da)
 {
     double tt = (a - m->x_min) * m->inv_width, f_h, f_t;
+    if (tt >= 1.0) { /* beyond X_max(h): the tail is zero (the table's last column, exactly), no read */
+        *dt_dh = *dt_da = 0.0;
+        return 0.0;
+    }
     double f = tn_bicubic_eval(&t->g_table, h, tt, &f_h, &f_t);
     *dt_da = f_t * m->inv_width;
     *dt_dh = f_h - f_t * (tt * m->dx_max + (1 - tt) * m->dx_min) * m->inv_width;
@@ -633,8 +637,9 @@ double tn_tpm_g_difference(const tn_tpm_table *t, double h, double x1, double x2
     }
     double th1, ta1, th2, ta2;
     const g_map m = g_map_at(t, h); /* one h for both tails */
-    tn_bicubic_prefetch(&t->g_table, h, (fabs(x1) - m.x_min) * m.inv_width); /* the two misses overlap */
-    tn_bicubic_prefetch(&t->g_table, h, (fabs(x2) - m.x_min) * m.inv_width);
+    const double t1 = (fabs(x1) - m.x_min) * m.inv_width, t2 = (fabs(x2) - m.x_min) * m.inv_width;
+    if (t1 < 1.0) tn_bicubic_prefetch(&t->g_table, h, t1); /* the two misses overlap */
+    if (t2 < 1.0) tn_bicubic_prefetch(&t->g_table, h, t2);
     double tail1 = g_tail(t, &m, h, fabs(x1), &th1, &ta1), tail2 = g_tail(t, &m, h, fabs(x2), &th2, &ta2);
     *d_dx1 = -ta1;
     *d_dx2 = -ta2;

@@ -87,11 +87,21 @@ static inline double tn_tpm_u_inf(const tn_tpm_table *t, double h, double *du_dh
 
 static inline double tn_tpm_u_semi(const tn_tpm_table *t, double h, double x, double *du_dh, double *du_dx)
 {
-    if (h >= t->h_max) {
+    if (h >= t->h_max || x < -t->x_max) { /* beyond reach, or behind the end beyond reach: the first column is zero */
         if (du_dh) *du_dh = 0.0;
         if (du_dx) *du_dx = 0.0;
         return 0.0;
     }
+    if (x > t->x_max) { /* inside the span beyond reach of the end: the last column holds u_inf (spec 2.3) */
+        if (du_dx) *du_dx = 0.0;
+        return tn_cubic1d_eval(&t->u_inf, h, du_dh);
+    }
     return tn_bicubic_eval(&t->u_semi, h, x, du_dh, du_dx);
+}
+
+/* Whether tn_tpm_u_semi(t, h, x) reads the bicubic table. */
+static inline int tn_tpm_u_semi_reads_table(const tn_tpm_table *t, double h, double x)
+{
+    return h < t->h_max && x >= -t->x_max && x <= t->x_max;
 }
 #endif
