@@ -28,7 +28,7 @@ typedef struct {
     int t;            /* segment */
     int weighted;     /* dist < d_hi: its weight w (spec 3.7.2) is not zero */
     long long key;    /* (tube, k), for the rare lists not in tube order */
-    double dist, d_hi;
+    double dist, d_hi; /* dist: squared centre distance [A^2] */
     double mid[3];    /* minimum-image centre of t relative to the centre of s [A] */
 } candidate;
 
@@ -40,9 +40,11 @@ typedef struct {
     double length;    /* 2 sqrt(ell^2 - R^2), the segment length [A] */
 } seg_geom;
 
-/* Identity of one segment: its nodes, tube and position k of its first node on the tube. */
+/* Identity of one segment: its nodes, tube, position k of its first node on the tube, and whether a node
+ * of it has a kink measure K > 0 (32 bytes: two records a cache line). */
 typedef struct {
     int node_a, node_b, tube, k;
+    int kinked, unused[3];
 } seg_ids;
 
 /* Per-thread accumulators, each on cache lines of its own (the counters and the virial are written on
@@ -71,8 +73,6 @@ typedef struct {
     tn_vdw_chain_stats total;    /* since the term was created */
     double *node_kink;           /* (n): kink measure K of each node, see node_kink() */
     size_t cap_node_kink;
-    unsigned char *seg_kinked;   /* (segments): a node of the segment has K > 0 */
-    size_t cap_seg_kinked;
     tn_tpm_constants constants;
     double *thread_forces;
     size_t cap_thread_forces;
@@ -102,7 +102,6 @@ typedef struct {
     int has_rings;                  /* some tube is closed */
     int tube_order;                 /* segment indices increase with (tube, k): sorted rows are in run order */
     const double *node_kink;        /* per node: kink measure K (node_kink()) */
-    const unsigned char *seg_kinked; /* per segment: a node has K > 0 */
     double kink_radius;             /* R_cr [A] */
 } visit_ctx;
 
@@ -640,13 +639,13 @@ static void make_member(const visit_ctx *c, const candidate *m, const double qa[
     }
     e->ell = g->ell;
     e->length = g->length;
-    e->dist = m->dist;
+    e->dist = sqrt(m->dist);
     e->d_hi = m->d_hi;
     e->node_a = id->node_a;
     e->node_b = id->node_b;
     e->tube = id->tube;
     e->k = id->k;
-    e->kinked = c->seg_kinked[m->t];
+    e->kinked = id->kinked;
     e->weighted = m->weighted;
 }
 
@@ -714,10 +713,13 @@ static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, th
             continue;
         candidate *m = &cand[nm++];
         m->t = t;
-        m->dist = sqrt(d2);
+        m->dist = d2; /* squared until the member is made (most are in chains without weight) */
         m->d_hi = d_hi;
-        m->weighted = m->dist < d_hi;
+        m->weighted = d2 < d_hi * d_hi;
         for (int a = 0; a < 3; a++) m->mid[a] = mid[a];
+#if defined(__GNUC__)
+        __builtin_prefetch(&c->ids[t]); /* read by the grouping below */
+#endif
     }
     if (nm == 0) return 0.0;
     if (!c->tube_order) { /* rows are sorted by segment index; runs need (tube, k) order */
@@ -883,12 +885,11 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
         }
         g->ell = half_diagonal(sqrt(dot3(v, v)), radius);
         g->length = 2.0 * sqrt(fmax(g->ell * g->ell - radius * radius, 0.0));
-        d->ids[s] = (seg_ids){i, j, sys->tube[i], sys->k[i]};
+        d->ids[s] = (seg_ids){i, j, sys->tube[i], sys->k[i], 0, {0, 0, 0}};
     }
     /* Kink measure of every node (the chain blend of visit_chain; the cosine is that of the bending term,
      * from the minimum-image segment vectors above), and a flag per segment. */
     TN_TRY(tn_reserve((void **)&d->node_kink, &d->cap_node_kink, (size_t)n, sizeof *d->node_kink, "vdw kinks"));
-    TN_TRY(tn_reserve((void **)&d->seg_kinked, &d->cap_seg_kinked, (size_t)ns, sizeof *d->seg_kinked, "vdw kinks"));
     const int chain_mode = d->mode == TN_VDW_SEGMENT_CHAIN;
     const double half_inv_radius = 0.5 / d->kink_radius;
 #pragma omp parallel for schedule(static) num_threads(threads)
@@ -909,11 +910,11 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
 #pragma omp parallel for schedule(static) num_threads(threads)
     for (int s = 0; s < ns; s++) {
         const int i = nl->segment_node[s];
-        d->seg_kinked[s] = d->node_kink[i] > 0.0 || d->node_kink[sys->next[i]] > 0.0;
+        d->ids[s].kinked = d->node_kink[i] > 0.0 || d->node_kink[sys->next[i]] > 0.0;
     }
     visit_ctx ctx = {table, &d->constants, sys, radius, table->params.r_cut, d->r_skin,
                      d->geom, d->ids, nl->n_exclude < TN_TPM_OWN_TUBE_EXCLUSION, 0, 1,
-                     d->node_kink, d->seg_kinked, d->kink_radius};
+                     d->node_kink, d->kink_radius};
     for (int t = 0; t < sys->n_tubes && !ctx.has_rings; t++) ctx.has_rings = sys->tubes[t].closed;
     for (int s = 1; s < ns && ctx.tube_order; s++) {
         const seg_ids *x = &d->ids[s - 1], *y = &d->ids[s];
@@ -1001,7 +1002,6 @@ static void vdw_destroy(tn_term *self)
         free(d->geom);
         free(d->ids);
         free(d->node_kink);
-        free(d->seg_kinked);
         free(d);
     }
     free(self);
