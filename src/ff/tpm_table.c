@@ -507,8 +507,12 @@ double tn_tpm_correction_a(const tn_tpm_table *t, double h, double *da_dh)
         if (da_dh) *da_dh = 0.0;
         return h <= t->a_knot_h[0] ? t->a_knot_value[0] : t->a_knot_value[n - 1];
     }
-    int j = 0;
-    while (h > t->a_knot_h[j + 1]) j++;
+    int j = 0, hi = n - 1; /* the interval knot[j] < h <= knot[j + 1], by bisection */
+    while (hi - j > 1) {
+        const int mid = (j + hi) / 2;
+        if (h > t->a_knot_h[mid]) j = mid;
+        else hi = mid;
+    }
     double w = t->a_knot_h[j + 1] - t->a_knot_h[j], u = (h - t->a_knot_h[j]) / w, u2 = u * u, u3 = u2 * u;
     double y0 = t->a_knot_value[j], y1 = t->a_knot_value[j + 1];
     double m0 = t->a_knot_slope[j] * w, m1 = t->a_knot_slope[j + 1] * w;
