@@ -189,23 +189,34 @@ double tn_bicubic_eval(const tn_bicubic *s, double x, double y, double *dfdx, do
     const double db[4] = {6 * u2 - 6 * u, 3 * u2 - 4 * u + 1, -6 * u2 + 6 * u, 3 * u2 - 2 * u};
     const size_t k00 = (size_t)i * s->ny + j, k10 = k00 + s->ny;
     const double *n00 = s->node[k00], *n01 = s->node[k00 + 1], *n10 = s->node[k10], *n11 = s->node[k10 + 1];
-    /* value/derivative matrix: rows = x basis (f@i, fx@i, f@i+1, fx@i+1), cols = y basis */
-    const double m[4][4] = {
-        {n00[0], n00[2], n01[0], n01[2]},
-        {n00[1], n00[3], n01[1], n01[3]},
-        {n10[0], n10[2], n11[0], n11[2]},
-        {n10[1], n10[3], n11[1], n11[3]},
-    };
+    /* The value/derivative matrix m[p][q] has rows p = x basis (f@i, fx@i, f@i+1, fx@i+1) and columns q = y
+     * basis (f@j, fy@j, f@j+1, fy@j+1); row[p] = sum_q m[p][q] b[q]. With the node layout {f, fx, fy, fxy}
+     * the row pairs (0, 1) and (2, 3) are contiguous pairs of a node: two lanes, summed in the same order. */
+    double row[4], row_dy[4];
+#if defined(__GNUC__)
+    typedef double lanes __attribute__((vector_size(16)));
+    const lanes *p00 = (const lanes *)n00, *p01 = (const lanes *)n01, *p10 = (const lanes *)n10, *p11 = (const lanes *)n11;
+    const lanes b0 = {b[0], b[0]}, b1 = {b[1], b[1]}, b2 = {b[2], b[2]}, b3 = {b[3], b[3]};
+    const lanes e0 = {db[0], db[0]}, e1 = {db[1], db[1]}, e2 = {db[2], db[2]}, e3 = {db[3], db[3]};
+    const lanes lo = p00[0] * b0 + p00[1] * b1 + p01[0] * b2 + p01[1] * b3;
+    const lanes hi = p10[0] * b0 + p10[1] * b1 + p11[0] * b2 + p11[1] * b3;
+    const lanes lo_dy = p00[0] * e0 + p00[1] * e1 + p01[0] * e2 + p01[1] * e3;
+    const lanes hi_dy = p10[0] * e0 + p10[1] * e1 + p11[0] * e2 + p11[1] * e3;
+    row[0] = lo[0], row[1] = lo[1], row[2] = hi[0], row[3] = hi[1];
+    row_dy[0] = lo_dy[0], row_dy[1] = lo_dy[1], row_dy[2] = hi_dy[0], row_dy[3] = hi_dy[1];
+#else
+    const double *rows[4][2] = {{n00, n01}, {n00 + 1, n01 + 1}, {n10, n11}, {n10 + 1, n11 + 1}};
+    for (int p = 0; p < 4; p++) {
+        const double *x = rows[p][0], *y = rows[p][1];
+        row[p] = x[0] * b[0] + x[2] * b[1] + y[0] * b[2] + y[2] * b[3];
+        row_dy[p] = x[0] * db[0] + x[2] * db[1] + y[0] * db[2] + y[2] * db[3];
+    }
+#endif
     double value = 0.0, gx = 0.0, gy = 0.0;
     for (int p = 0; p < 4; p++) {
-        double row = 0.0, row_dy = 0.0;
-        for (int q = 0; q < 4; q++) {
-            row += m[p][q] * b[q];
-            row_dy += m[p][q] * db[q];
-        }
-        value += a[p] * row;
-        gx += da[p] * row;
-        gy += a[p] * row_dy;
+        value += a[p] * row[p];
+        gx += da[p] * row[p];
+        gy += a[p] * row_dy[p];
     }
     if (dfdx) *dfdx = cx ? 0.0 : gx * s->inv_dx;
     if (dfdy) *dfdy = cy ? 0.0 : gy * s->inv_dy;
