@@ -15,11 +15,10 @@
 /* One member segment of the interaction set of s (spec 3.7.2), unwrapped into the image of c_s. */
 typedef struct {
     int node_a, node_b;  /* system nodes of the segment (k, k + 1) */
-    int tube, k;
     double qa[3], qb[3];
     double length, ell, dist, d_hi;
     int kinked;          /* a node of the segment has a kink measure K > 0 */
-    int weighted;        /* dist < d_hi: the weight w of the segment (spec 3.7.2) is not zero */
+    int tube_end;        /* bit 0: node_a ends its tube, bit 1: node_b does */
 } member;
 
 /* A member found by the scan of a visit (spec 3.7.2); the full member record is made only for the
@@ -44,7 +43,9 @@ typedef struct {
  * of it has a kink measure K > 0 (32 bytes: two records a cache line). */
 typedef struct {
     int node_a, node_b, tube, k;
-    int kinked, unused[3];
+    int kinked;   /* a node has a kink measure K > 0 */
+    int tube_end; /* bit 0: node_a ends its tube (no prev), bit 1: node_b does (no next) */
+    int unused[2];
 } seg_ids;
 
 /* Per-thread accumulators, each on cache lines of its own (the counters and the virial are written on
@@ -265,7 +266,6 @@ static double chain_form(const visit_ctx *c, const double r1[3], const double r2
                          int nc, const double (*q)[3], const int *node, const member *mem, const chain_weights *cw,
                          double Fr1[3], double Fr2[3], double (*Fq)[3], int *folded, int *active)
 {
-    tn_system *sys = c->sys;
     const double *w = cw->w, *dw = cw->dw, *tau = cw->tau, W = cw->W;
     const double inv_W = 1.0 / W;
     double Q1[3] = {0, 0, 0}, Q2[3] = {0, 0, 0}, Qc[3], M[3], minus_M[3];
@@ -302,7 +302,7 @@ static double chain_form(const visit_ctx *c, const double r1[3], const double r2
         int seg, end_node;
         double W, dW, D, n[3], E[3];
     } ends[2];
-    const int is_end[2] = {sys->prev[node[0]] < 0, sys->next[node[nc]] < 0};
+    const int is_end[2] = {mem[0].tube_end & 1, (mem[nc - 1].tube_end & 2) != 0};
     for (int side = 0; side < 2; side++) {
         ends[side].W = ends[side].dW = 0.0;
         if (!is_end[side]) continue;
@@ -643,10 +643,8 @@ static void make_member(const visit_ctx *c, const candidate *m, const double qa[
     e->d_hi = m->d_hi;
     e->node_a = id->node_a;
     e->node_b = id->node_b;
-    e->tube = id->tube;
-    e->k = id->k;
     e->kinked = id->kinked;
-    e->weighted = m->weighted;
+    e->tube_end = id->tube_end;
 }
 
 /* Rings (closed tubes): a run may pass from segment n-1 to segment 0. Rotates each ring's block of
@@ -885,7 +883,7 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
         }
         g->ell = half_diagonal(sqrt(dot3(v, v)), radius);
         g->length = 2.0 * sqrt(fmax(g->ell * g->ell - radius * radius, 0.0));
-        d->ids[s] = (seg_ids){i, j, sys->tube[i], sys->k[i], 0, {0, 0, 0}};
+        d->ids[s] = (seg_ids){i, j, sys->tube[i], sys->k[i], 0, (sys->prev[i] < 0) | (sys->next[j] < 0) << 1, {0, 0}};
     }
     /* Kink measure of every node (the chain blend of visit_chain; the cosine is that of the bending term,
      * from the minimum-image segment vectors above), and a flag per segment. */

@@ -292,7 +292,7 @@ tn_status tn_neigh_build(tn_neigh *nl, tn_system *sys)
                       "neighbour pairs"));
     for (int t = 0; t < threads; t++) {
         const row_buffer *buf = &nl->rows[t];
-        if (buf->last > buf->first)
+        if (buf->n > 0) /* (an empty buffer may have no storage) */
             memcpy(nl->partner + nl->offset[buf->first], buf->items, buf->n * sizeof *buf->items);
     }
     nl->n_nodes_built = n;
