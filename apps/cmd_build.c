@@ -80,7 +80,7 @@ static const cli_option build_table[] = {
      .help = "smallest surface gap between placed tubes (default 3A)"},
     {.name = "seed", .kind = CLI_INTEGER, .offset = BA(seed), .arg = "S", .help = "(default 1)"},
     {.name = "max-attempts", .kind = CLI_INTEGER, .min = 1, .offset = BA(o.max_attempts), .arg = "N",
-     .help = "placements tried per tube before the target is declared unreachable (20000)"},
+     .help = "placements tried per tube before the target is declared unreachable (1000000)"},
     {.name = "out", .kind = CLI_TEXT, .offset = BA(out), .arg = "FILE", .help = "the sample (tubenet format)"},
     {.name = "data", .kind = CLI_TEXT, .offset = BA(data), .arg = "FILE", .help = "also a LAMMPS data file"},
     {.name = "json", .kind = CLI_FLAG, .offset = BA(json), .help = "tubes, density_g_cm3, mean_length_nm, attempts, reached"},

@@ -26,7 +26,7 @@ void tn_dispersed_default_options(tn_dispersed_options *o)
     o->min_gap = 3.0;
     o->wall_gap = 1.0;
     o->seed = 1;
-    o->max_attempts = 20000;
+    o->max_attempts = 1000000; /* the dissertation's films at 0.1 g/cm3 need ~1e5 near the end (docs/model.md) */
 }
 
 typedef struct {

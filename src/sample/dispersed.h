@@ -26,7 +26,7 @@ typedef struct {
     double min_gap;            /* minimum surface gap [A] (3) */
     double wall_gap;           /* film: minimum gap between a tube surface and z = 0, H [A] */
     uint64_t seed;
-    long max_attempts;         /* per tube before giving up (20000) */
+    long max_attempts;         /* per tube before giving up (1,000,000) */
 } tn_dispersed_options;
 
 typedef struct {
