@@ -3,6 +3,7 @@
  * checkpoints. */
 #include "core/error.h"
 #include "ff/crosslink.h"
+#include "ff/term_scratch.h"
 #include "ff/standard.h"
 #include "ff/vdw_tpm.h"
 #include "neigh/neigh.h"
@@ -10,7 +11,11 @@
 #include "io/checkpoint.h"
 #include "io/sample.h"
 #include "test_systems.h"
+#include <math.h>
 #include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 #include <unistd.h>
 
 /* Two parallel (26,0) tubes of 6 nodes at gap 3.15 A, slightly bent, with CLs of two presets. */
@@ -272,8 +277,58 @@ static void test_masked_energy(void)
     tn_system_destroy(&sys);
 }
 
+/* Many CLs (more than 4 blocks of TN_BLOCK, where the term runs threaded): energy and virial bit for bit
+ * those of one thread (block sums in block order), forces equal to round-off, breaking counted once. */
+static void make_many_crosslinked(tn_system *sys)
+{
+    make_crosslinked(sys);
+    const int n_extra = 5 * TN_BLOCK;
+    for (int m = 0; m < n_extra; m++) { /* the same few segment pairs at spread positions, some stretched */
+        const int s1 = m % 5, s2 = 6 + (m * 7 + 3) % 5;
+        tn_crosslink cl = {.seg1_gid = s1, .seg2_gid = s2, .t1 = (m % 97) / 97.0, .t2 = ((m * 31) % 89) / 89.0,
+                           .param = 0, .broken = 0, .break_step = -1};
+        REQUIRE_OK(tn_crosslinks_add(&sys->crosslinks, &cl));
+    }
+}
+
+static void test_threads(void)
+{
+#ifdef _OPENMP
+    tn_system sys, copy;
+    make_many_crosslinked(&sys);
+    make_many_crosslinked(&copy);
+    tn_term *term;
+    REQUIRE_OK(tn_crosslink_term_create(&term));
+    tn_ff_request req = {.energy = 1, .virial = 1};
+    tn_term_result r1 = {0}, r2 = {0};
+    const int saved = omp_get_max_threads();
+    omp_set_num_threads(1);
+    memset(sys.force, 0, (size_t)sys.n_nodes * sizeof *sys.force);
+    REQUIRE_OK(term->compute(term, &sys, NULL, &req, &r1));
+    omp_set_num_threads(2);
+    memset(copy.force, 0, (size_t)copy.n_nodes * sizeof *copy.force);
+    REQUIRE_OK(term->compute(term, &copy, NULL, &req, &r2));
+    omp_set_num_threads(saved);
+    CHECK(r1.energy == r2.energy, "threads: energy %.17g vs %.17g", r1.energy, r2.energy);
+    CHECK(memcmp(r1.virial, r2.virial, sizeof r1.virial) == 0, "threads: the virial differs");
+    double worst = 0.0, scale = 0.0;
+    for (int i = 0; i < sys.n_nodes; i++)
+        for (int a = 0; a < 3; a++) {
+            worst = fmax(worst, fabs(sys.force[i][a] - copy.force[i][a]));
+            scale = fmax(scale, fabs(sys.force[i][a]));
+        }
+    CHECK(scale > 0.0 && worst <= 1e-12 * scale, "threads: forces differ by %.3g of %.3g", worst, scale);
+    CHECK(sys.crosslinks.n_broken == copy.crosslinks.n_broken && sys.crosslinks.n_broken > 0,
+          "threads: broken %ld vs %ld (some must break)", sys.crosslinks.n_broken, copy.crosslinks.n_broken);
+    term->destroy(term);
+    tn_system_destroy(&sys);
+    tn_system_destroy(&copy);
+#endif
+}
+
 int main(void)
 {
+    test_threads();
     test_masked_energy();
     test_nve();
     test_forces();

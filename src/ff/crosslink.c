@@ -1,8 +1,10 @@
 #include "ff/crosslink.h"
 #include "core/error.h"
 #include "ff/crosslink_bond.h"
+#include "ff/term_scratch.h"
 #include <math.h>
 #include <stdlib.h>
+#include <string.h>
 
 /* Nodes of a CL's two segments in one image (relative to the first node of segment 1). */
 static int cl_geometry(const tn_system *sys, const tn_crosslink *cl, int nodes[4], double x[4][3])
@@ -35,50 +37,122 @@ double tn_crosslink_length(const tn_system *sys, int m)
     return cl_length(sys, &sys->crosslinks.items[m], nodes, x, grad);
 }
 
-static tn_status crosslink_compute(tn_term *self, tn_system *sys, const struct tn_neigh *neigh,
-                                   const tn_ff_request *request, tn_term_result *result)
+/* Scratch of the term: per-thread force buffers and the block sums of energy and virial. */
+typedef struct {
+    double *thread_force; /* (threads * n * 3) */
+    size_t cap_force;
+    tn_block_sum *blocks;
+    size_t cap_blocks;
+} crosslink_data;
+
+/* The CLs of one block into force (n x 3) and its sums; a CL whose length passed r_c is marked broken.
+ * Returns the index of a CL with degenerate geometry, or -1. */
+static int crosslink_block(tn_system *sys, int lo, int hi, const tn_ff_request *request, double (*force)[3],
+                           tn_block_sum *sum, long *broken)
 {
-    (void)self;
-    (void)neigh;
     tn_crosslink_set *set = &sys->crosslinks;
-    /* Serial over CLs (a few per segment): deterministic, no write conflicts. */
-    for (int m = 0; m < set->n; m++) {
+    for (int m = lo; m < hi; m++) {
         tn_crosslink *cl = &set->items[m];
         if (cl->broken) continue;
         int nodes[4];
         double x[4][3], grad[4][3];
         double r = cl_length(sys, cl, nodes, x, grad);
-        if (r < 0.0)
-            return tn_error(TN_ERR_RANGE, "cross-link %d: degenerate geometry (segments from nodes %ld and %ld)", m,
-                            cl->seg1_gid, cl->seg2_gid);
+        if (r < 0.0) return m;
         const tn_cl_params *p = &set->params[cl->param];
         if (r >= p->r_cut) { /* Section 2.2: a CL breaks when its length passes r_c */
             cl->broken = 1;
             cl->break_step = sys->step;
             for (int k = 0; k < 3; k++) cl->break_pos[k] = 0.25 * (x[0][k] + x[1][k] + x[2][k] + x[3][k]);
-            set->n_broken++;
+            (*broken)++;
             continue;
         }
         double dphi, phi = tn_cl_potential(p, r, &dphi);
         for (int n = 0; n < 4; n++) {
             double f[3] = {-dphi * grad[n][0], -dphi * grad[n][1], -dphi * grad[n][2]};
-            for (int k = 0; k < 3; k++) sys->force[nodes[n]][k] += f[k];
-            if (request->virial)
-                for (int a = 0; a < 3; a++)
-                    for (int b = 0; b < 3; b++) result->virial[a][b] += (x[n][a] - x[0][a]) * f[b];
-            if (request->node_energy) sys->node_energy[nodes[n]] += 0.25 * phi;
+            for (int k = 0; k < 3; k++) force[nodes[n]][k] += f[k];
+            if (request->virial) {
+                double d[3] = {x[n][0] - x[0][0], x[n][1] - x[0][1], x[n][2] - x[0][2]};
+                tn_virial_add(sum->virial, d, f);
+            }
+            if (request->node_energy) sys->node_energy[nodes[n]] += 0.25 * phi; /* serial blocks only */
         }
-        result->energy += phi;
+        sum->energy += phi;
     }
+    return -1;
+}
+
+static tn_status crosslink_compute(tn_term *self, tn_system *sys, const struct tn_neigh *neigh,
+                                   const tn_ff_request *request, tn_term_result *result)
+{
+    (void)neigh;
+    crosslink_data *d = self->data;
+    tn_crosslink_set *set = &sys->crosslinks;
+    const int n_cl = set->n, n = sys->n_nodes + sys->n_ghost, n_blocks = (n_cl + TN_BLOCK - 1) / TN_BLOCK;
+    TN_TRY(tn_reserve((void **)&d->blocks, &d->cap_blocks, (size_t)n_blocks + 1, sizeof *d->blocks, "cross-links"));
+    /* Energy and virial summed per block of TN_BLOCK CLs in block order: the same for any thread count.
+     * Threads (from 4 blocks on) each add forces into a buffer of their own, reduced in thread order. */
+    const int threads = n_blocks >= 4 && !request->node_energy ? tn_num_threads() : 1;
+    int bad = -1;
+    long broken = 0;
+    if (threads == 1) {
+        for (int b = 0; b < n_blocks && bad < 0; b++) {
+            d->blocks[b] = (tn_block_sum){0};
+            int hi = (b + 1) * TN_BLOCK < n_cl ? (b + 1) * TN_BLOCK : n_cl;
+            bad = crosslink_block(sys, b * TN_BLOCK, hi, request, sys->force, &d->blocks[b], &broken);
+        }
+    } else {
+        TN_TRY(tn_reserve((void **)&d->thread_force, &d->cap_force, (size_t)threads * n * 3, sizeof(double),
+                          "cross-link thread forces"));
+        int team = 1, worst = n_cl;
+#pragma omp parallel num_threads(threads) reduction(+ : broken) reduction(min : worst)
+        {
+#pragma omp single
+            team = tn_team_size();
+            double (*force)[3] = (double(*)[3])(d->thread_force + (size_t)tn_thread_index() * n * 3);
+            memset(force, 0, (size_t)n * sizeof *force);
+#pragma omp for schedule(static)
+            for (int b = 0; b < n_blocks; b++) {
+                d->blocks[b] = (tn_block_sum){0};
+                int hi = (b + 1) * TN_BLOCK < n_cl ? (b + 1) * TN_BLOCK : n_cl;
+                int m = crosslink_block(sys, b * TN_BLOCK, hi, request, force, &d->blocks[b], &broken);
+                if (m >= 0 && m < worst) worst = m;
+            }
+        }
+#pragma omp parallel for schedule(static) num_threads(threads)
+        for (int i = 0; i < n; i++)
+            for (int t = 0; t < team; t++)
+                for (int k = 0; k < 3; k++) sys->force[i][k] += d->thread_force[((size_t)t * n + i) * 3 + k];
+        bad = worst < n_cl ? worst : -1;
+    }
+    set->n_broken += broken;
+    if (bad >= 0)
+        return tn_error(TN_ERR_RANGE, "cross-link %d: degenerate geometry (segments from nodes %ld and %ld)", bad,
+                        set->items[bad].seg1_gid, set->items[bad].seg2_gid);
+    tn_block_sums_reduce(d->blocks, n_blocks, result);
     return TN_OK;
 }
 
-static void crosslink_destroy(tn_term *self) { free(self); }
+static void crosslink_destroy(tn_term *self)
+{
+    crosslink_data *d = self->data;
+    if (d) {
+        free(d->thread_force);
+        free(d->blocks);
+        free(d);
+    }
+    free(self);
+}
 
 tn_status tn_crosslink_term_create(tn_term **term)
 {
     tn_term *t = calloc(1, sizeof *t);
-    if (!t) return tn_error(TN_ERR_NOMEM, "cannot allocate the cross-link term");
+    crosslink_data *d = calloc(1, sizeof *d);
+    if (!t || !d) {
+        free(t);
+        free(d);
+        return tn_error(TN_ERR_NOMEM, "cannot allocate the cross-link term");
+    }
+    t->data = d;
     t->name = "crosslink";
     t->kind = TN_TERM_CROSSLINK;
     t->compute = crosslink_compute;

@@ -38,8 +38,9 @@ static void frame(const double a[3], const double b[3], double t, seg_frame *f)
 {
     double d[3] = {b[0] - a[0], b[1] - a[1], b[2] - a[2]};
     f->L = sqrt(dot3(d, d));
+    const double inv_L = 1.0 / f->L;
     for (int k = 0; k < 3; k++) {
-        f->l[k] = d[k] / f->L;
+        f->l[k] = d[k] * inv_L;
         f->r[k] = a[k] + t * d[k];
     }
 }
@@ -50,8 +51,10 @@ static double normal(const double p[3], const double l[3], double n[3])
     double pl = dot3(p, l);
     for (int k = 0; k < 3; k++) n[k] = p[k] - pl * l[k];
     double B = sqrt(dot3(n, n));
-    if (B > 0.0)
-        for (int k = 0; k < 3; k++) n[k] /= B;
+    if (B > 0.0) {
+        const double inv_B = 1.0 / B;
+        for (int k = 0; k < 3; k++) n[k] *= inv_B;
+    }
     return B;
 }
 
@@ -76,12 +79,13 @@ double tn_cl_bond_length(const tn_cl_params *p, double R1, double R2, const doub
             d2[k] = p2[k] - pl2 * s2.l[k];
         }
         double rho2 = 0.5 * (dot3(d1, d1) + g * pl1 * pl1 + dot3(d2, d2) + g * pl2 * pl2);
-        double rho = sqrt(rho2);
+        double rho = sqrt(rho2), inv_rho = 1.0 / rho;
+        const double e1 = half_gm1 * pl1 * inv_rho / s1.L, e2 = half_gm1 * pl2 * inv_rho / s2.L;
         /* Eqs. 2.51-2.54 with every 1/r read as 1/(r + R1 + R2) (errata) */
         for (int k = 0; k < 3; k++) {
-            double common1 = -g * p1[k] / rho + half_gm1 * (d1[k] - d2[k]) / rho;
-            double common2 = -g * p2[k] / rho + half_gm1 * (d2[k] - d1[k]) / rho;
-            double end1 = half_gm1 * pl1 * d1[k] / (s1.L * rho), end2 = half_gm1 * pl2 * d2[k] / (s2.L * rho);
+            double common1 = (-g * p1[k] + half_gm1 * (d1[k] - d2[k])) * inv_rho;
+            double common2 = (-g * p2[k] + half_gm1 * (d2[k] - d1[k])) * inv_rho;
+            double end1 = e1 * d1[k], end2 = e2 * d2[k];
             grad[0][k] = (1.0 - t1) * common1 - end1;
             grad[1][k] = t1 * common1 + end1;
             grad[2][k] = (1.0 - t2) * common2 - end2;
@@ -100,27 +104,30 @@ double tn_cl_bond_length(const tn_cl_params *p, double R1, double R2, const doub
     }
     double pn1 = dot3(ph1, n1), pn2 = dot3(ph2, n2);
     /* Eq. 2.49 (errata form): r^2 = gamma p^2 + ((1 - gamma)/2)(d1^2 + d2^2) */
-    double rh2 = g * dot3(ph1, ph1) - half_gm1 * (pn1 * pn1 + pn2 * pn2), rh = sqrt(rh2);
+    double rh2 = g * dot3(ph1, ph1) - half_gm1 * (pn1 * pn1 + pn2 * pn2), rh = sqrt(rh2), inv_rh = 1.0 / rh;
     double dh1[3], dh2[3];
     for (int k = 0; k < 3; k++) {
         dh1[k] = pn1 * n1[k];
         dh2[k] = pn2 * n2[k];
     }
-    const double h = g + half_gm1 * (pn1 / R1 + pn2 / R2); /* Eq. 2.64 */
+    const double inv_R1 = 1.0 / R1, inv_R2 = 1.0 / R2, inv_L1 = 1.0 / s1.L, inv_L2 = 1.0 / s2.L;
+    const double h = g + half_gm1 * (pn1 * inv_R1 + pn2 * inv_R2); /* Eq. 2.64 */
     double G1[3], G2[3], A1[3], Bv1[3], Bv2[3];
     double phl1 = dot3(ph1, s1.l), phl2 = dot3(ph2, s2.l);
     double pl1 = dot3(p1, s1.l), pl2 = dot3(p2, s2.l);
+    const double c1 = h * R1 / (B1 * rh), c2 = h * R2 / (B2 * rh);
     for (int k = 0; k < 3; k++) { /* Eq. 2.63 with R_i multiplying the whole bracket (errata) */
-        G1[k] = h * R1 * (ph1[k] - phl1 * s1.l[k] - pn1 * n1[k]) / (B1 * rh);
-        G2[k] = h * R2 * (ph2[k] - phl2 * s2.l[k] - pn2 * n2[k]) / (B2 * rh);
+        G1[k] = c1 * (ph1[k] - phl1 * s1.l[k] - pn1 * n1[k]);
+        G2[k] = c2 * (ph2[k] - phl2 * s2.l[k] - pn2 * n2[k]);
     }
     double pn21 = dot3(ph1, n2), pn12 = dot3(ph2, n1);
+    /* the coefficients of s_i in Eqs. 2.60 and 2.62 */
+    const double b1 = (phl1 * h + half_gm1 * pn21 * inv_R2 * pl1) * inv_rh * inv_L1;
+    const double b2 = (phl2 * h + half_gm1 * pn12 * inv_R1 * pl2) * inv_rh * inv_L2;
     for (int k = 0; k < 3; k++) {
-        A1[k] = -g * ph1[k] / rh + G1[k] - G2[k] + half_gm1 * (dh1[k] - dh2[k]) / rh;      /* Eq. 2.59 */
-        Bv1[k] = pl1 / s1.L * G1[k] + phl1 / rh * h * s1v[k] / s1.L +
-                 half_gm1 * (pn21 / R2) * (pl1 / rh) * s1v[k] / s1.L;                   /* Eq. 2.60 */
-        Bv2[k] = pl2 / s2.L * G2[k] + phl2 / rh * h * s2v[k] / s2.L +
-                 half_gm1 * (pn12 / R1) * (pl2 / rh) * s2v[k] / s2.L;                   /* Eq. 2.62 */
+        A1[k] = (-g * ph1[k] + half_gm1 * (dh1[k] - dh2[k])) * inv_rh + G1[k] - G2[k];  /* Eq. 2.59 */
+        Bv1[k] = pl1 * inv_L1 * G1[k] + b1 * s1v[k];                                   /* Eq. 2.60 */
+        Bv2[k] = pl2 * inv_L2 * G2[k] + b2 * s2v[k];                                   /* Eq. 2.62 */
         grad[0][k] = (1.0 - t1) * A1[k] - Bv1[k];  /* Eqs. 2.55-2.58, A2 = -A1 (Eq. 2.61) */
         grad[1][k] = t1 * A1[k] + Bv1[k];
         grad[2][k] = -(1.0 - t2) * A1[k] - Bv2[k];
