@@ -45,7 +45,8 @@ typedef struct {
     int node_a, node_b, tube, k;
     int kinked;   /* a node has a kink measure K > 0 */
     int tube_end; /* bit 0: node_a ends its tube (no prev), bit 1: node_b does (no next) */
-    int unused[2];
+    int near_face; /* the centre lies within list range + a segment of a periodic face: partners need the minimum image */
+    int unused;
 } seg_ids;
 
 /* Per-thread accumulators, each on cache lines of its own (the counters and the virial are written on
@@ -102,6 +103,7 @@ typedef struct {
     int own_tube_check;             /* the list keeps own-tube segments within N_ex (its exclusion is smaller) */
     int has_rings;                  /* some tube is closed */
     int tube_order;                 /* segment indices increase with (tube, k): sorted rows are in run order */
+    int runs_by_index;              /* tube order and no rings: a run continues only at the next segment index */
     const double *node_kink;        /* per node: kink measure K (node_kink()) */
     double kink_radius;             /* R_cr [A] */
 } visit_ctx;
@@ -687,7 +689,8 @@ static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, th
     const double ell_s = gs->ell, reach = ell_s + c->r_cut + c->r_skin;
     /* minimum image of the centre differences: the periodic axes and their lengths, hoisted */
     const tn_box *box = &sys->box;
-    const int px = box->periodic[0], py = box->periodic[1], pz = box->periodic[2];
+    const int near_face = c->ids[s].near_face;
+    const int px = near_face && box->periodic[0], py = near_face && box->periodic[1], pz = near_face && box->periodic[2];
     const double lx = box->length[0], ly = box->length[1], lz = box->length[2];
     const double ix = box->inv_length[0], iy = box->inv_length[1], iz = box->inv_length[2];
     /* Members (3.7.2, 3.7.4 step 1): centre distance below D_hi + C3. */
@@ -732,8 +735,8 @@ static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, th
     for (int first = 0; first < nm;) {
         const candidate *m0 = &cand[first];
         double qa0[3];
-        for (int a = 0; a < 3; a++) qa0[a] = cs[a] + m0->mid[a] - 0.5 * c->geom[m0->t].vec[a];
         if (mode == TN_VDW_SEGMENT_SEGMENT || c->ids[m0->t].tube == tube_s) {
+            for (int a = 0; a < 3; a++) qa0[a] = cs[a] + m0->mid[a] - 0.5 * c->geom[m0->t].vec[a];
             /* own tube (beyond N_ex) and the segment-segment mode: pairwise, unweighted */
             make_member(c, m0, qa0, &mem[0]);
             energy += visit_segment_pair(c, acc, i1, i2, r1, r2, cs, &mem[0], 1.0);
@@ -742,7 +745,8 @@ static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, th
         }
         /* the run of consecutive segments of one tube (each member once: a ring's run is at most the ring) */
         int last = first, weighted = m0->weighted;
-        while (last + 1 < nm && c->ids[cand[last + 1].t].node_a == c->ids[cand[last].t].node_b) {
+        while (last + 1 < nm && (!c->runs_by_index || cand[last + 1].t == cand[last].t + 1) &&
+               c->ids[cand[last + 1].t].node_a == c->ids[cand[last].t].node_b) {
             last++;
             weighted |= cand[last].weighted;
         }
@@ -753,7 +757,7 @@ static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, th
         }
         /* Chain nodes unwrapped along the chain from the first member's image (3.7.4 step 4); the
          * members carry the chain's image. */
-        memcpy(q[0], qa0, sizeof q[0]);
+        for (int a = 0; a < 3; a++) q[0][a] = cs[a] + m0->mid[a] - 0.5 * c->geom[m0->t].vec[a];
         for (int i = 0; i < nc; i++) {
             const candidate *mi = &cand[first + i];
             make_member(c, mi, q[i], &mem[i]);
@@ -871,7 +875,8 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
         d->cap_geom = (size_t)ns;
     }
     TN_TRY(tn_reserve((void **)&d->ids, &d->cap_ids, (size_t)ns, sizeof *d->ids, "vdw segments"));
-#pragma omp parallel for schedule(static) num_threads(threads)
+    double outside = 0.0; /* how far a segment centre lies beyond a periodic face [A] */
+#pragma omp parallel for schedule(static) num_threads(threads) reduction(max : outside)
     for (int s = 0; s < ns; s++) {
         int i = nl->segment_node[s], j = sys->next[i];
         double v[3] = {sys->pos[j][0] - sys->pos[i][0], sys->pos[j][1] - sys->pos[i][1], sys->pos[j][2] - sys->pos[i][2]};
@@ -883,8 +888,15 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
         }
         g->ell = half_diagonal(sqrt(dot3(v, v)), radius);
         g->length = 2.0 * sqrt(fmax(g->ell * g->ell - radius * radius, 0.0));
-        d->ids[s] = (seg_ids){i, j, sys->tube[i], sys->k[i], 0, (sys->prev[i] < 0) | (sys->next[j] < 0) << 1, {0, 0}};
+        for (int a = 0; a < 3; a++)
+            if (sys->box.periodic[a]) outside = fmax(outside, fmax(sys->box.lo[a] - g->center[a], g->center[a] - sys->box.hi[a]));
+        d->ids[s] = (seg_ids){i, j, sys->tube[i], sys->k[i], 0, (sys->prev[i] < 0) | (sys->next[j] < 0) << 1, 1, 0};
     }
+    /* Every centre lies within `outside` of the box (positions are wrapped each step: about half a segment).
+     * A segment whose centre is farther than face_reach from every periodic face finds each partner within
+     * the list range in the image of the partner's stored centre (any other image lies L away, beyond the
+     * box): its row needs no minimum image. */
+    const double face_reach = nl->cutoff + nl->skin + 2.0 * outside + 1.0;
     /* Kink measure of every node (the chain blend of visit_chain; the cosine is that of the bending term,
      * from the minimum-image segment vectors above), and a flag per segment. */
     TN_TRY(tn_reserve((void **)&d->node_kink, &d->cap_node_kink, (size_t)n, sizeof *d->node_kink, "vdw kinks"));
@@ -909,15 +921,21 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
     for (int s = 0; s < ns; s++) {
         const int i = nl->segment_node[s];
         d->ids[s].kinked = d->node_kink[i] > 0.0 || d->node_kink[sys->next[i]] > 0.0;
+        int near_face = sys->n_ghost > 0; /* ghosts may lie anywhere: always the minimum image */
+        for (int a = 0; a < 3; a++)
+            near_face |= sys->box.periodic[a] && (d->geom[s].center[a] - sys->box.lo[a] < face_reach ||
+                                                  sys->box.hi[a] - d->geom[s].center[a] < face_reach);
+        d->ids[s].near_face = near_face;
     }
     visit_ctx ctx = {table, &d->constants, sys, radius, table->params.r_cut, d->r_skin,
-                     d->geom, d->ids, nl->n_exclude < TN_TPM_OWN_TUBE_EXCLUSION, 0, 1,
+                     d->geom, d->ids, nl->n_exclude < TN_TPM_OWN_TUBE_EXCLUSION, 0, 1, 0,
                      d->node_kink, d->kink_radius};
     for (int t = 0; t < sys->n_tubes && !ctx.has_rings; t++) ctx.has_rings = sys->tubes[t].closed;
     for (int s = 1; s < ns && ctx.tube_order; s++) {
         const seg_ids *x = &d->ids[s - 1], *y = &d->ids[s];
         ctx.tube_order = x->tube < y->tube || (x->tube == y->tube && x->k < y->k);
     }
+    ctx.runs_by_index = ctx.tube_order && !ctx.has_rings;
     const tn_vdw_mode mode = d->mode;
     int team = 1; /* the threads that really ran (fewer than asked when OMP_DYNAMIC is on) */
     TN_TRY(tn_reserve((void **)&d->block, &d->cap_block, (size_t)threads + 1, sizeof *d->block, "vdw blocks"));
