@@ -4,7 +4,7 @@ BUILD      ?= build
 ASAN_BUILD ?= build-asan
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 
-.PHONY: all deps build test test-release test-asan fuzz demo demo-tube bench clean
+.PHONY: all deps build test test-release test-asan fuzz demo demo-tube bench bench-scale clean
 
 all: build
 
@@ -46,6 +46,9 @@ demo-tube: build
 bench: build
 	$(BUILD)/bench/bench_intra
 	sh bench/bench_film.sh $(BUILD)/tubenet
+
+bench-scale: build
+	sh bench/bench_scale.sh $(BUILD)/tubenet
 
 clean:
 	rm -rf $(BUILD) $(ASAN_BUILD)
