@@ -507,12 +507,8 @@ double tn_tpm_correction_a(const tn_tpm_table *t, double h, double *da_dh)
         if (da_dh) *da_dh = 0.0;
         return h <= t->a_knot_h[0] ? t->a_knot_value[0] : t->a_knot_value[n - 1];
     }
-    int j = 0, hi = n - 1; /* the interval knot[j] < h <= knot[j + 1], by bisection */
-    while (hi - j > 1) {
-        const int mid = (j + hi) / 2;
-        if (h > t->a_knot_h[mid]) j = mid;
-        else hi = mid;
-    }
+    int j = 0; /* the interval knot[j] < h <= knot[j + 1]: a count without branches (h varies at random) */
+    for (int k = 1; k < n - 1; k++) j += h > t->a_knot_h[k];
     double w = t->a_knot_h[j + 1] - t->a_knot_h[j], u = (h - t->a_knot_h[j]) / w, u2 = u * u, u3 = u2 * u;
     double y0 = t->a_knot_value[j], y1 = t->a_knot_value[j + 1];
     double m0 = t->a_knot_slope[j] * w, m1 = t->a_knot_slope[j + 1] * w;
