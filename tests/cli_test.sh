@@ -262,6 +262,19 @@ lammps)
     "$TN" convert "$W/film.sample" "$W/film2.data" > /dev/null || fail "convert to data"
     out2=$("$TN" energy "$W/film2.data" --chirality 10,10 --periodic xy --json) || fail "energy on converted"
     echo "$out2" | grep -q '"nodes": 2040' || fail "converted node count: $out2"
+    # LAMMPS input beside the data file: the MESOCNT styles of the sample, its CLs listed and warned about
+    "$TN" convert "$W/cl1.sample" "$W/cl1.data" --lammps-input "$W/in.cl1" > /dev/null 2> "$W/err" || fail "convert --lammps-input"
+    for line in "units metal" "bond_style mesocnt" "angle_style mesocnt" "special_bonds lj 1 1 1" "read_data cl1.data" \
+                "bond_coeff \* C 10 10" "angle_coeff \* buckling C 10 10" "pair_coeff \* \* C_10_10.mesocnt 1" "run 0"; do
+        grep -q "^$line" "$W/in.cl1" || fail "LAMMPS input lacks '$line': $(cat "$W/in.cl1")"
+    done
+    grep -q "WARNING: the sample has 500 cross-links" "$W/in.cl1" || fail "the input script must warn about the CLs"
+    grep -q "no cross-link term" "$W/err" || fail "convert must warn about the CLs on stderr: $(cat "$W/err")"
+    [ "$(wc -l < "$W/cl1.data.crosslinks.csv")" -eq 501 ] || fail "the CL list must have 500 rows and a header"
+    "$TN" convert "$W/cl1.sample" "$W/cl1b.data" --lammps-input "$W/in.h" --no-buckling > /dev/null 2>&1 || fail "--no-buckling"
+    grep -q "^angle_coeff \* harmonic C 10 10" "$W/in.h" || fail "--no-buckling must give angle_coeff harmonic"
+    "$TN" convert "$W/cl1.sample" "$W/x.sample" --lammps-input "$W/in.x" > /dev/null 2>&1
+    [ $? -eq 2 ] || fail "--lammps-input with a sample OUT must be a usage error"
     ;;
 tpm)
     # Tubular-potential tables of (26,0): the dissertation's numbers (Section 2.2.2) through the CLI;

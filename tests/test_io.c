@@ -353,8 +353,39 @@ static void test_resume_bit_identical(void)
     tn_system_destroy(&b);
 }
 
+/* The LAMMPS input script: written for one chirality and one rest length, refused for two chiralities and
+ * for mixed rest lengths, with the reason. */
+static void test_lammps_input(void)
+{
+    const char *path = "test_io_in.lammps";
+    tn_system mixed, one;
+    make_test_system(&mixed); /* (10,10) chains and a (26,0) tube */
+    tn_status st = tn_lammps_input_write(path, &mixed, "x.data", NULL, 1);
+    CHECK(st == TN_ERR_INPUT && strstr(tn_last_error(), "one chirality"), "two chiralities: %s", tn_last_error());
+    tn_box box = make_box(200.0, 1, 1, 0);
+    make_random_chains(&one, &box, 5, 9, 20.0, 10, 10, 0.2, 0.03, 21);
+    st = tn_lammps_input_write(path, &one, "x.data", NULL, 1);
+    CHECK(st == TN_OK, "LAMMPS input of one chirality: %s", st == TN_OK ? "" : tn_last_error());
+    FILE *f = fopen(path, "r");
+    char line[512];
+    int bond = 0, boundary = 0;
+    while (f && fgets(line, sizeof line, f)) {
+        bond |= strncmp(line, "bond_coeff * C 10 10 20", 23) == 0;
+        boundary |= strncmp(line, "boundary p p f", 14) == 0;
+    }
+    if (f) fclose(f);
+    CHECK(bond && boundary, "LAMMPS input: bond_coeff of (10,10) at 20 A %d, boundary p p f %d", bond, boundary);
+    one.length0[0] *= 1.1;
+    st = tn_lammps_input_write(path, &one, "x.data", NULL, 1);
+    CHECK(st == TN_ERR_INPUT && strstr(tn_last_error(), "rest lengths"), "mixed rest lengths: %s", tn_last_error());
+    remove(path);
+    tn_system_destroy(&mixed);
+    tn_system_destroy(&one);
+}
+
 int main(void)
 {
+    test_lammps_input();
     snprintf(dir, sizeof dir, "/tmp/tubenet_test_io_%d", (int)getpid());
     char cmd[300];
     snprintf(cmd, sizeof cmd, "mkdir -p %s", dir);

@@ -76,6 +76,110 @@ tn_status tn_lammps_data_write(const char *path, const tn_system *sys)
     return tn_atomic_commit(&f);
 }
 
+/* The one chirality and rest length a MESOCNT run takes; TN_ERR_INPUT naming what differs. */
+static tn_status mesocnt_parameters(const tn_system *sys, int *type, double *length0)
+{
+    *type = -1;
+    *length0 = 0.0;
+    double lo = 0.0, hi = 0.0;
+    for (int i = 0; i < sys->n_nodes; i++) {
+        if (*type < 0) *type = sys->type[i];
+        const tn_tube_type *a = &sys->types[*type], *b = &sys->types[sys->type[i]];
+        if (a->n1 != b->n1 || a->n2 != b->n2)
+            return tn_error(TN_ERR_INPUT, "LAMMPS input: the sample has (%d,%d) and (%d,%d) tubes; pair_style mesocnt "
+                                          "reads one table (one chirality): convert one chirality at a time",
+                            a->n1, a->n2, b->n1, b->n2);
+        if (sys->next[i] < 0) continue;
+        const double l = sys->length0[i];
+        if (lo == 0.0 || l < lo) lo = l;
+        if (l > hi) hi = l;
+    }
+    if (*type < 0) return tn_error(TN_ERR_INPUT, "LAMMPS input: the sample has no nodes");
+    if (hi == 0.0) return tn_error(TN_ERR_INPUT, "LAMMPS input: the sample has no segments");
+    if (hi - lo > 1e-6 * hi) /* lengths read from a file's geometry agree to its digits */
+        return tn_error(TN_ERR_INPUT, "LAMMPS input: segment rest lengths range from %.6g to %.6g A; bond_coeff mesocnt "
+                                      "takes one length per bond type and the data file has one",
+                        lo, hi);
+    *length0 = 0.5 * (lo + hi);
+    return TN_OK;
+}
+
+tn_status tn_lammps_input_write(const char *path, const tn_system *sys, const char *data_name,
+                                const char *crosslinks_name, int buckling)
+{
+    int type;
+    double l0;
+    TN_TRY(mesocnt_parameters(sys, &type, &l0));
+    const tn_tube_type *tt = &sys->types[type];
+    int rings = 0;
+    for (int t = 0; t < sys->n_tubes; t++) rings |= sys->tubes[t].closed;
+    /* pair_style mesocnt: a neighbour cutoff of at least 3 segment lengths (its documentation); 4 as in the
+     * benchmark runs of ../shared/bench, never below 2 R + 3 sigma + a segment */
+    double cut = 4.0 * l0;
+    if (cut < 2.0 * tt->radius + 10.2 + l0) cut = 2.0 * tt->radius + 10.2 + l0;
+    tn_atomic_file f;
+    TN_TRY(tn_atomic_open(&f, path));
+    FILE *out = f.file;
+    fprintf(out, "# LAMMPS input written by tubenet %s for %s: %d (%d,%d) tubes, %d nodes, segments of %.6g A\n",
+            TUBENET_VERSION, data_name, sys->n_tubes, tt->n1, tt->n2, sys->n_nodes, l0);
+    fprintf(out, "# Needs LAMMPS with the MESONT package (15Sep2022 or later) and the table C_%d_%d.mesocnt: for (10,10)\n"
+                 "# https://download.lammps.org/potentials/C_10_10.mesocnt, for other chiralities generate it with\n"
+                 "# https://github.com/phankl/cntpot. Run in this directory: lmp -in %s\n",
+            tt->n1, tt->n2, strrchr(path, '/') ? strrchr(path, '/') + 1 : path);
+    fprintf(out, "#\n# What this run lacks against tubenet:\n");
+    if (sys->crosslinks.n > 0) {
+        fprintf(out, "#   WARNING: the sample has %d cross-links (%ld broken); LAMMPS has no CL term, they are left out", sys->crosslinks.n,
+                sys->crosslinks.n_broken);
+        if (crosslinks_name) fprintf(out, " (listed in %s)", crosslinks_name);
+        fprintf(out, ".\n#   Energies and dynamics differ from tubenet's by the CL energy and forces.\n");
+    } else {
+        fprintf(out, "#   no cross-links in the sample.\n");
+    }
+    fprintf(out, "#   No pistons or walls (tubenet --pistons): add fix wall/lj93 or similar if the run needs them.\n"
+                 "#   bond/angle mesocnt take their stiffness from LAMMPS's preset C for (%d,%d); the vdW is LAMMPS's\n"
+                 "#   chain mode with its own tables (tubenet agrees to about 0.1 %% on the benchmark films).\n\n",
+            tt->n1, tt->n2);
+    fprintf(out, "units metal\natom_style full\nboundary %s %s %s\nnewton on\n", sys->box.periodic[0] ? "p" : "f",
+            sys->box.periodic[1] ? "p" : "f", sys->box.periodic[2] ? "p" : "f");
+    fprintf(out, "bond_style mesocnt\nangle_style mesocnt\npair_style mesocnt %.6g chain %s\n", cut,
+            rings ? "topology" : "id");
+    fprintf(out, "special_bonds lj 1 1 1\nread_data %s\n\n", data_name);
+    fprintf(out, "bond_coeff * C %d %d %.9g\n", tt->n1, tt->n2, l0);
+    fprintf(out, "angle_coeff * %s C %d %d %.9g\n", buckling ? "buckling" : "harmonic", tt->n1, tt->n2, l0);
+    fprintf(out, "pair_coeff * * C_%d_%d.mesocnt 1   # atom type 1 = tube ends (tubenet's data layout)\n\n", tt->n1,
+            tt->n2);
+    fprintf(out, "neighbor 2.0 bin\nneigh_modify delay 0 every 1 check yes\n");
+    fprintf(out, "thermo_style custom step temp ebond eangle evdwl pe ke etotal   # eV: stretch, bend, vdW, ...\n"
+                 "thermo_modify format float %%.10g\nthermo 100\n\n");
+    fprintf(out, "# the energy by term of the sample as read (compare: tubenet energy SAMPLE)\nrun 0\n\n");
+    fprintf(out, "# NVE from the velocities in the data file (remove the comment marks to run)\n"
+                 "# timestep 0.005\n# fix integrate all nve\n# dump frames all custom 1000 %s.dump id mol type x y z ix iy iz\n"
+                 "# run 10000\n",
+            data_name);
+    return tn_atomic_commit(&f);
+}
+
+tn_status tn_lammps_crosslinks_write(const char *path, const tn_system *sys)
+{
+    tn_atomic_file f;
+    TN_TRY(tn_atomic_open(&f, path));
+    FILE *out = f.file;
+    const tn_crosslink_set *set = &sys->crosslinks;
+    fprintf(out, "cl,atom_a1,atom_b1,t1,atom_a2,atom_b2,t2,preset,broken\n");
+    for (int m = 0; m < set->n; m++) {
+        const tn_crosslink *cl = &set->items[m];
+        const int a = tn_system_local_index(sys, cl->seg1_gid), b = tn_system_local_index(sys, cl->seg2_gid);
+        if (a < 0 || b < 0 || sys->next[a] < 0 || sys->next[b] < 0) {
+            tn_atomic_abort(&f);
+            return tn_error(TN_ERR_CORRUPT, "cross-link %d names segments that are not in the sample (nodes %ld, %ld)", m,
+                            cl->seg1_gid, cl->seg2_gid);
+        }
+        fprintf(out, "%d,%ld,%ld,%.9g,%ld,%ld,%.9g,%s,%d\n", m + 1, sys->gid[a] + 1, sys->gid[sys->next[a]] + 1, cl->t1,
+                sys->gid[b] + 1, sys->gid[sys->next[b]] + 1, cl->t2, set->names[cl->param], cl->broken);
+    }
+    return tn_atomic_commit(&f);
+}
+
 typedef struct {
     long id, mol;
     int type;

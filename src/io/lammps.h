@@ -16,6 +16,21 @@ tn_status tn_lammps_dump_frame_ex(FILE *out, const tn_system *sys, int n_extra, 
 /* Writes a LAMMPS data file (atom_style full) atomically. */
 tn_status tn_lammps_data_write(const char *path, const tn_system *sys);
 
+/* Writes a LAMMPS input script that runs the data file data_name (as the script names it, e.g. beside it)
+ * with the MESOCNT styles: units metal, boundary from the box, bond/angle mesocnt (preset C of the
+ * chirality, the segment rest length, buckling or harmonic bending), pair mesocnt in chain mode with the
+ * table C_N_M.mesocnt and the tube-end atom type, special_bonds lj 1 1 1, a thermo line with the energy by
+ * term, and `run 0`, then an NVE template. LAMMPS has no cross-links: a sample's CLs are named in a comment
+ * (crosslinks_name: the file tn_lammps_crosslinks_write wrote, or NULL) and left out. Refused (TN_ERR_INPUT,
+ * with the reason): tubes of more than one chirality (mesocnt reads one table) and segments of different
+ * rest lengths (the data file has one bond type). Written atomically. */
+tn_status tn_lammps_input_write(const char *path, const tn_system *sys, const char *data_name,
+                                const char *crosslinks_name, int buckling);
+
+/* The CLs of a sample as CSV (cl, atom_a1, atom_b1, t1, atom_a2, atom_b2, t2, preset, broken; atom ids
+ * as in tn_lammps_data_write), for a LAMMPS user to see what the LAMMPS run lacks. Written atomically. */
+tn_status tn_lammps_crosslinks_write(const char *path, const tn_system *sys);
+
 typedef struct {
     int n1, n2;              /* chirality of every tube */
     double segment_length0;  /* > 0: rest length of every segment [A]; <= 0: from the file's geometry */
