@@ -18,6 +18,8 @@ typedef struct {
     int to, json; /* to: 0 guessed from OUT, 1 sample, 2 lammps-data */
     const char *lammps_input;
     int no_buckling;
+    const char *dump;
+    long frame;
 } convert_args;
 
 static const cli_option convert_table[] = {
@@ -28,6 +30,11 @@ static const cli_option convert_table[] = {
              "the chirality, segment length and table C_N_M.mesocnt, thermo by term, run 0"},
     {.name = "no-buckling", .kind = CLI_FLAG, .offset = offsetof(convert_args, no_buckling),
      .help = "with --lammps-input: angle_coeff harmonic (as tubenet --no-buckling) instead of buckling"},
+    {.name = "dump", .kind = CLI_TEXT, .offset = offsetof(convert_args, dump), .arg = "FILE",
+     .help = "positions (and images, velocities) from a frame of a LAMMPS text dump of IN (IN gives the tubes: the "
+             "data file LAMMPS ran, or the sample), e.g. to analyze a LAMMPS trajectory"},
+    {.name = "frame", .kind = CLI_INTEGER, .offset = offsetof(convert_args, frame), .min = -1, .arg = "N",
+     .help = "with --dump: the frame, 0 = first (default -1: the last)"},
     {.name = "json", .kind = CLI_FLAG, .offset = offsetof(convert_args, json), .help = "a JSON summary on stdout"},
     {0}};
 
@@ -70,7 +77,7 @@ static tn_status write_lammps_input(const convert_args *ca, const char *data, co
 
 int cmd_convert(int argc, char **argv)
 {
-    convert_args ca = {0};
+    convert_args ca = {.frame = -1};
     cli_sample_options sample_opts;
     cli_sample_options_default(&sample_opts);
     const cli_group groups[] = {{convert_table, &ca}, {cli_sample_group, &sample_opts}, {0}};
@@ -87,6 +94,14 @@ int cmd_convert(int argc, char **argv)
         return 1;
     tn_system sys;
     if (cli_load_system(in, &sample_opts, &sys) != TN_OK) return cli_fail("convert");
+    if (ca.dump && tn_lammps_dump_read(ca.dump, ca.frame, &sys, NULL) != TN_OK) {
+        tn_system_destroy(&sys);
+        return cli_fail("convert");
+    }
+    if (cli_given(&p, "frame") && !ca.dump) {
+        tn_system_destroy(&sys);
+        return cli_usage_error("convert", "--frame needs --dump");
+    }
     tn_status st = to_data ? tn_lammps_data_write(out, &sys) : cli_write_sample(out, &sys);
     if (st == TN_OK && ca.lammps_input) st = write_lammps_input(&ca, out, &sys);
     if (st == TN_OK && json) {

@@ -275,6 +275,22 @@ lammps)
     grep -q "^angle_coeff \* harmonic C 10 10" "$W/in.h" || fail "--no-buckling must give angle_coeff harmonic"
     "$TN" convert "$W/cl1.sample" "$W/x.sample" --lammps-input "$W/in.x" > /dev/null 2>&1
     [ $? -eq 2 ] || fail "--lammps-input with a sample OUT must be a usage error"
+    # LAMMPS dump frames back into samples (a trajectory analysed by tubenet): the last frame of a run is
+    # its final state to the dump's 9 digits
+    "$TN" md "$W/cl1.sample" --run 20 --dump "$W/t.dump" --dump-every 10 --out "$W/md.sample" --quiet > /dev/null || fail "md --dump"
+    "$TN" convert "$W/cl1.sample" "$W/last.sample" --dump "$W/t.dump" > /dev/null || fail "convert --dump"
+    e1=$("$TN" energy "$W/last.sample" --json | json_get total_eV) || fail "energy of the frame"
+    e2=$("$TN" energy "$W/md.sample" --json | json_get total_eV) || fail "energy of the final sample"
+    close "$e1" "$e2" 0.01 || fail "the last dump frame ($e1 eV) must be the final state ($e2 eV)"
+    # the data file LAMMPS would run (no CLs) as the topology of the frame
+    out=$("$TN" convert "$W/cl1.data" "$W/last2.sample" --chirality 10,10 --periodic xy --dump "$W/t.dump" --json) \
+        || fail "convert DATA --dump"
+    echo "$out" | grep -q '"nodes": 2040' || fail "the frame on the data file's tubes: $out"
+    "$TN" convert "$W/cl1.sample" "$W/f0.sample" --dump "$W/t.dump" --frame 0 > /dev/null || fail "convert --frame 0"
+    "$TN" convert "$W/cl1.sample" "$W/f9.sample" --dump "$W/t.dump" --frame 9 > /dev/null 2> "$W/err"
+    [ $? -eq 1 ] && grep -q "frame 9 not found (the file has 3)" "$W/err" || fail "a missing frame: $(cat "$W/err")"
+    "$TN" convert "$W/cl1.sample" "$W/f.sample" --frame 0 > /dev/null 2>&1
+    [ $? -eq 2 ] || fail "--frame without --dump must be a usage error"
     ;;
 tpm)
     # Tubular-potential tables of (26,0): the dissertation's numbers (Section 2.2.2) through the CLI;

@@ -9,6 +9,7 @@
 #include "io/sample.h"
 #include "md/md.h"
 #include "test_systems.h"
+#include <math.h>
 #include <string.h>
 #include <unistd.h>
 
@@ -383,8 +384,46 @@ static void test_lammps_input(void)
     tn_system_destroy(&one);
 }
 
+/* A dump frame back into the system it was written from; bad frames refused with file and line. */
+static void test_lammps_dump(void)
+{
+    tn_system sys;
+    make_test_system(&sys);
+    const char *path = "test_io.dump";
+    FILE *f = fopen(path, "w");
+    REQUIRE_OK(tn_lammps_dump_frame(f, &sys));
+    for (int i = 0; i < sys.n_nodes; i++) sys.pos[i][0] += 0.5;
+    REQUIRE_OK(tn_lammps_dump_frame(f, &sys));
+    fclose(f);
+    double x1 = sys.pos[3][0];
+    for (int i = 0; i < sys.n_nodes; i++) sys.pos[i][0] = 0.0;
+    REQUIRE_OK(tn_lammps_dump_read(path, -1, &sys, NULL));
+    CHECK(fabs(sys.pos[3][0] - x1) < 1e-6, "last frame: x %.9g vs %.9g", sys.pos[3][0], x1);
+    REQUIRE_OK(tn_lammps_dump_read(path, 0, &sys, NULL));
+    CHECK(fabs(sys.pos[3][0] - (x1 - 0.5)) < 1e-6, "first frame: x %.9g vs %.9g", sys.pos[3][0], x1 - 0.5);
+    const struct { const char *text, *expect; } bad[] = {
+        {"ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n1\nITEM: BOX BOUNDS pp pp pp\n0 10\n0 10\n0 10\nITEM: ATOMS id y z\n1 0 0\n",
+         "needs the columns"},
+        {"ITEM: TIMESTEP\n0\nITEM: NUMBER OF ATOMS\n2\nITEM: BOX BOUNDS pp pp pp\n0 10\n0 10\n0 10\nITEM: ATOMS id x y z\n1 0 0 0\n",
+         "atoms, the topology"},
+        {"ITEM: TIMESTEP\n0\nITEM: BOX BOUNDS xy xz yz pp pp pp\n0 10 0\n0 10 0\n0 10 0\n", "triclinic"},
+        {"hello\n", "expected an ITEM: line"},
+    };
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+        f = fopen(path, "w");
+        fputs(bad[k].text, f);
+        fclose(f);
+        tn_status st = tn_lammps_dump_read(path, 0, &sys, NULL);
+        CHECK(st != TN_OK && strstr(tn_last_error(), bad[k].expect) && strstr(tn_last_error(), path),
+              "bad dump %zu: %s", k, st == TN_OK ? "accepted" : tn_last_error());
+    }
+    remove(path);
+    tn_system_destroy(&sys);
+}
+
 int main(void)
 {
+    test_lammps_dump();
     test_lammps_input();
     snprintf(dir, sizeof dir, "/tmp/tubenet_test_io_%d", (int)getpid());
     char cmd[300];

@@ -180,6 +180,156 @@ tn_status tn_lammps_crosslinks_write(const char *path, const tn_system *sys)
     return tn_atomic_commit(&f);
 }
 
+/* Whether the current line is "ITEM: <what>..." */
+static int dump_item(const tn_text_reader *r, const char *what)
+{
+    return r->n_tokens >= 2 && strcmp(r->tokens[0], "ITEM:") == 0 && strcmp(r->tokens[1], what) == 0;
+}
+
+static int dump_column(const tn_text_reader *r, const char *name)
+{
+    for (int i = 2; i < r->n_tokens; i++)
+        if (strcmp(r->tokens[i], name) == 0) return i - 2;
+    return -1;
+}
+
+/* The atoms of the wanted frame (the reader on its ITEM: ATOMS line). */
+static tn_status dump_atoms(tn_text_reader *r, long n_atoms, tn_system *sys)
+{
+    const int id = dump_column(r, "id");
+    int x[3], img[3], vel[3], kind = 0; /* kind 0: x y z, 1: xu yu zu, 2: xs ys zs */
+    static const char *const names[3][3] = {{"x", "y", "z"}, {"xu", "yu", "zu"}, {"xs", "ys", "zs"}};
+    for (kind = 0; kind < 3; kind++) {
+        for (int a = 0; a < 3; a++) x[a] = dump_column(r, names[kind][a]);
+        if (x[0] >= 0 && x[1] >= 0 && x[2] >= 0) break;
+    }
+    static const char *const inames[3] = {"ix", "iy", "iz"}, *const vnames[3] = {"vx", "vy", "vz"};
+    int have_img = 1, have_vel = 1;
+    for (int a = 0; a < 3; a++) {
+        img[a] = dump_column(r, inames[a]);
+        vel[a] = dump_column(r, vnames[a]);
+        have_img &= img[a] >= 0;
+        have_vel &= vel[a] >= 0;
+    }
+    if (id < 0 || kind == 3)
+        return tn_text_error(r, "the frame needs the columns id and x y z (or xu yu zu, or xs ys zs)");
+    if (n_atoms != sys->n_nodes)
+        return tn_text_error(r, "the frame has %ld atoms, the topology (data file or sample) %d", n_atoms, sys->n_nodes);
+    unsigned char *seen = calloc((size_t)sys->n_nodes + 1, 1);
+    if (!seen) return tn_error(TN_ERR_NOMEM, "dump: %d atoms", sys->n_nodes);
+    const int needed = r->n_tokens - 2;
+    tn_status st = TN_OK;
+    for (long k = 0; k < n_atoms && st == TN_OK; k++) {
+        if (!tn_text_next(r)) {
+            st = tn_text_error(r, "the frame ends after %ld of its %ld atoms", k, n_atoms);
+            break;
+        }
+        if (r->n_tokens < needed) {
+            st = tn_text_error(r, "%d columns, the ITEM: ATOMS line names %d", r->n_tokens, needed);
+            break;
+        }
+        long gid;
+        double p[3], v[3] = {0, 0, 0};
+        int im[3] = {0, 0, 0};
+        st = tn_text_long(r, id, "atom id", &gid);
+        for (int a = 0; a < 3 && st == TN_OK; a++) st = tn_text_double(r, x[a], "coordinate", &p[a]);
+        for (int a = 0; a < 3 && st == TN_OK && have_img; a++) st = tn_text_int(r, img[a], "image flag", &im[a]);
+        for (int a = 0; a < 3 && st == TN_OK && have_vel; a++) st = tn_text_double(r, vel[a], "velocity", &v[a]);
+        if (st != TN_OK) break;
+        const int i = gid >= 1 ? tn_system_local_index(sys, gid - 1) : -1;
+        if (i < 0 || i >= sys->n_nodes) {
+            st = tn_text_error(r, "atom id %ld is not in the topology (ids 1..%d)", gid, sys->n_nodes);
+            break;
+        }
+        if (seen[i]) {
+            st = tn_text_error(r, "atom id %ld appears twice in the frame", gid);
+            break;
+        }
+        seen[i] = 1;
+        for (int a = 0; a < 3; a++) {
+            double xa = kind == 2 ? sys->box.lo[a] + p[a] * sys->box.length[a] : p[a];
+            sys->pos[i][a] = xa;
+            sys->image[i][a] = kind == 0 ? im[a] : 0;
+            if (have_vel) sys->vel[i][a] = v[a];
+        }
+        tn_box_wrap(&sys->box, sys->pos[i], sys->image[i]); /* unwrapped, scaled or outside: into the box */
+    }
+    free(seen);
+    return st;
+}
+
+tn_status tn_lammps_dump_read(const char *path, long frame, tn_system *sys, long *step)
+{
+    tn_text_reader r;
+    TN_TRY(tn_text_open(&r, path));
+    r.strip_comments = 0;
+    long index = -1, n_frames = 0;
+    if (frame < 0) { /* the last frame: count them first */
+        while (tn_text_next(&r))
+            if (dump_item(&r, "TIMESTEP")) n_frames++;
+        tn_text_close(&r);
+        if (n_frames == 0) return tn_error(TN_ERR_INPUT, "%s: no frame (no ITEM: TIMESTEP line)", path);
+        frame = n_frames - 1;
+        TN_TRY(tn_text_open(&r, path));
+        r.strip_comments = 0;
+    }
+    tn_status st = TN_OK;
+    long timestep = 0, n_atoms = -1;
+    int done = 0;
+    while (st == TN_OK && !done && tn_text_next(&r)) {
+        if (dump_item(&r, "TIMESTEP")) {
+            index++;
+            if (!tn_text_next(&r)) st = tn_text_error(&r, "the file ends after ITEM: TIMESTEP");
+            else st = tn_text_long(&r, 0, "timestep", &timestep);
+        } else if (dump_item(&r, "NUMBER")) {
+            if (!tn_text_next(&r)) st = tn_text_error(&r, "the file ends after ITEM: NUMBER OF ATOMS");
+            else st = tn_text_long(&r, 0, "number of atoms", &n_atoms);
+        } else if (dump_item(&r, "BOX")) {
+            if (index != frame) { /* another frame's bounds */
+                for (int a = 0; a < 3 && st == TN_OK; a++)
+                    if (!tn_text_next(&r)) st = tn_text_error(&r, "the file ends in the box bounds");
+                continue;
+            }
+            if (r.n_tokens > 3 && strcmp(r.tokens[3], "xy") == 0) {
+                st = tn_text_error(&r, "a triclinic box: tubenet boxes are orthorhombic");
+                break;
+            }
+            int periodic[3];
+            double lo[3], hi[3];
+            for (int a = 0; a < 3; a++) periodic[a] = r.n_tokens > 3 + a && strncmp(r.tokens[3 + a], "pp", 2) == 0;
+            for (int a = 0; a < 3 && st == TN_OK; a++) {
+                if (!tn_text_next(&r)) st = tn_text_error(&r, "the file ends in the box bounds");
+                else if ((st = tn_text_double(&r, 0, "box lower bound", &lo[a])) == TN_OK)
+                    st = tn_text_double(&r, 1, "box upper bound", &hi[a]);
+            }
+            if (st == TN_OK) {
+                tn_box_set(&sys->box, lo, hi, periodic);
+                st = tn_box_check(&sys->box, path);
+            }
+        } else if (dump_item(&r, "ATOMS")) {
+            if (n_atoms < 0) {
+                st = tn_text_error(&r, "ITEM: ATOMS before ITEM: NUMBER OF ATOMS");
+                break;
+            }
+            if (index == frame) {
+                st = dump_atoms(&r, n_atoms, sys);
+                done = 1;
+            } else {
+                for (long k = 0; k < n_atoms && st == TN_OK; k++)
+                    if (!tn_text_next(&r)) st = tn_text_error(&r, "the frame ends after %ld of its %ld atoms", k, n_atoms);
+            }
+        } else {
+            st = tn_text_error(&r, "expected an ITEM: line, found '%s'", r.tokens[0]);
+        }
+    }
+    tn_text_close(&r);
+    if (st != TN_OK) return st;
+    if (!done) return tn_error(TN_ERR_INPUT, "%s: frame %ld not found (the file has %ld)", path, frame, index + 1);
+    sys->step = timestep;
+    if (step) *step = timestep;
+    return TN_OK;
+}
+
 typedef struct {
     long id, mol;
     int type;

@@ -31,6 +31,14 @@ tn_status tn_lammps_input_write(const char *path, const tn_system *sys, const ch
  * as in tn_lammps_data_write), for a LAMMPS user to see what the LAMMPS run lacks. Written atomically. */
 tn_status tn_lammps_crosslinks_write(const char *path, const tn_system *sys);
 
+/* Sets the positions (and images and velocities, where the frame has them) of sys, built from the matching
+ * data file or sample, from frame `frame` (0-based; -1: the last) of a LAMMPS text dump: columns id and
+ * x y z (with ix iy iz if given), xu yu zu (unwrapped) or xs ys zs (scaled), optionally vx vy vz; the box and
+ * its periodicity (pp = periodic) from the frame. Every atom of sys must appear once, by id = gid + 1; a
+ * triclinic box, a missing column, an unknown or repeated id, a missing atom or frame is an error naming the
+ * file and line. *step (may be NULL) gets the frame's timestep. */
+tn_status tn_lammps_dump_read(const char *path, long frame, tn_system *sys, long *step);
+
 typedef struct {
     int n1, n2;              /* chirality of every tube */
     double segment_length0;  /* > 0: rest length of every segment [A]; <= 0: from the file's geometry */
