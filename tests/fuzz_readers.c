@@ -164,23 +164,28 @@ int main(int argc, char **argv)
     snprintf(seed_path, sizeof seed_path, "%s/small.sample", dir);
     tn_system sys;
     REQUIRE_OK(tn_sample_read(seed_path, &sys));
-    char data_path[1200], ckpt_path[1200], csv_path[1200];
+    char data_path[1200], ckpt_path[1200], csv_path[1200], dump_path[1200];
     snprintf(data_path, sizeof data_path, "%s/seed.data", work);
+    snprintf(dump_path, sizeof dump_path, "%s/seed.dump", work);
     snprintf(ckpt_path, sizeof ckpt_path, "%s/seed.ckpt", work);
     snprintf(csv_path, sizeof csv_path, "%s/all_same.csv", dir);
     REQUIRE_OK(tn_lammps_data_write(data_path, &sys));
     tn_checkpoint_meta meta = {.seed = 3, .forces_valid = 0};
     REQUIRE_OK(tn_checkpoint_write(ckpt_path, &sys, &meta));
+    FILE *dump = fopen(dump_path, "w");
+    REQUIRE_OK(tn_lammps_dump_frame(dump, &sys)); /* two frames */
+    REQUIRE_OK(tn_lammps_dump_frame(dump, &sys));
+    fclose(dump);
     tn_system_destroy(&sys);
-    buffer seeds[4] = {load(seed_path), load(data_path), load(ckpt_path), load(csv_path)};
-    const char *names[4] = {"sample", "data file", "checkpoint", "scaling CSV"};
-    long accepted[4] = {0}, refused[4] = {0};
+    buffer seeds[5] = {load(seed_path), load(data_path), load(ckpt_path), load(csv_path), load(dump_path)};
+    const char *names[5] = {"sample", "data file", "checkpoint", "scaling CSV", "dump frame"};
+    long accepted[5] = {0}, refused[5] = {0};
     const clock_t t0 = clock();
     long it = 0;
     buffer b = {0};
     for (; it < iterations && (double)(clock() - t0) / CLOCKS_PER_SEC < seconds; it++) {
-        const int kind = (int)(it % 5 == 4 ? 2 : it % 4); /* checkpoints twice: raw and restamped */
-        const int restamp = kind == 2 && it % 5 == 4;
+        const int kind = (int)(it % 6 == 5 ? 2 : it % 6); /* checkpoints twice: raw and restamped */
+        const int restamp = kind == 2 && it % 6 == 5;
         reserve(&b, seeds[kind].n);
         memcpy(b.data, seeds[kind].data, seeds[kind].n);
         b.n = seeds[kind].n;
@@ -216,7 +221,10 @@ int main(int argc, char **argv)
         } else {
             tn_system s;
             if (kind == 0) st = tn_sample_read(path, &s);
-            else if (kind == 1) {
+            else if (kind == 4) { /* the last frame onto the seed sample */
+                REQUIRE_OK(tn_sample_read(seed_path, &s));
+                st = tn_lammps_dump_read(path, (long)(it % 3) - 1, &s, NULL);
+            } else if (kind == 1) {
                 tn_lammps_read_options o = {.n1 = 10, .n2 = 10, .periodic = {1, 1, 0}};
                 st = tn_lammps_data_read(path, &o, &s);
             } else {
@@ -235,10 +243,10 @@ int main(int argc, char **argv)
         }
     }
     printf("  %ld mutated files in %.1f s:", it, (double)(clock() - t0) / CLOCKS_PER_SEC);
-    for (int k = 0; k < 4; k++) printf(" %s %ld accepted / %ld refused;", names[k], accepted[k], refused[k]);
+    for (int k = 0; k < 5; k++) printf(" %s %ld accepted / %ld refused;", names[k], accepted[k], refused[k]);
     printf("\n");
     CHECK(it > 0, "no iteration ran");
-    for (int k = 0; k < 4; k++) free(seeds[k].data);
+    for (int k = 0; k < 5; k++) free(seeds[k].data);
     free(b.data);
     snprintf(path, sizeof path, "rm -rf %s", work);
     if (system(path) != 0) fprintf(stderr, "fuzz_readers: could not remove %s\n", work);

@@ -1,7 +1,9 @@
 #include "io/lammps.h"
+#include "core/constants.h"
 #include "core/error.h"
 #include "io/atomic_file.h"
 #include "io/text_reader.h"
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -246,8 +248,15 @@ static tn_status dump_atoms(tn_text_reader *r, long n_atoms, tn_system *sys)
             break;
         }
         seen[i] = 1;
+        for (int a = 0; a < 3 && st == TN_OK; a++) {
+            const double xa = kind == 2 ? sys->box.lo[a] + p[a] * sys->box.length[a] : p[a];
+            if (!(fabs(xa) <= TN_MAX_COORDINATE) || !(fabs(v[a]) < 1e6) || abs(im[a]) > 1000000000)
+                st = tn_text_error(r, "atom %ld: coordinate %g A, velocity %g A/ps or image %d out of range", gid, xa, v[a],
+                                   im[a]);
+        }
+        if (st != TN_OK) break;
         for (int a = 0; a < 3; a++) {
-            double xa = kind == 2 ? sys->box.lo[a] + p[a] * sys->box.length[a] : p[a];
+            const double xa = kind == 2 ? sys->box.lo[a] + p[a] * sys->box.length[a] : p[a];
             sys->pos[i][a] = xa;
             sys->image[i][a] = kind == 0 ? im[a] : 0;
             if (have_vel) sys->vel[i][a] = v[a];
