@@ -7,6 +7,7 @@
 #include "options.h"
 #include "core/error.h"
 #include "io/lammps.h"
+#include "io/vtk.h"
 #include "io/plot.h"
 #include <math.h>
 #include <stdlib.h>
@@ -48,7 +49,8 @@ static const cli_option analyze_table[] = {
     {.name = "out", .kind = CLI_TEXT, .offset = AA(prefix), .arg = "PREFIX",
      .help = "write PREFIX_bundle_pdf.csv, PREFIX_tilt_pdf.csv, PREFIX_strain_pdf.csv,\n"
              "PREFIX_tortuosity.csv, PNG plots of them, PREFIX_top.png and PREFIX_side.png\n"
-             "(segments coloured by N_B), PREFIX.dump (columns N_B, strain, for OVITO) and,\n"
+             "(segments coloured by N_B), PREFIX.dump (columns N_B, strain, for OVITO), PREFIX.vtk\n"
+             "(the same for ParaView: tubes as polylines with radius, CLs as lines) and,\n"
              "for films, PREFIX_thickness.csv and .png (the thickness map)"},
     {.name = "json", .kind = CLI_FLAG, .offset = AA(json),
      .help = "mean_bundle_size, mean_bundle_diameter_nm, most_probable_bundle_diameter_nm,\n"
@@ -185,6 +187,10 @@ static tn_status write_outputs(const char *prefix, tn_system *sys, const tn_stru
         st = tn_lammps_dump_frame_ex(f, sys, 2, names, vals);
         if (st == TN_OK) st = tn_atomic_commit(&out);
         else tn_atomic_abort(&out);
+        if (st == TN_OK) { /* the same for ParaView */
+            snprintf(path, sizeof path, "%s.vtk", prefix);
+            st = tn_vtk_write(path, sys, 2, names, vals);
+        }
     }
     free(nb), free(strain);
     if (st == TN_OK && render(sys, s, prefix) != TN_OK)

@@ -4,18 +4,20 @@
 #include "core/error.h"
 #include "io/lammps.h"
 #include "io/sample.h"
+#include "io/vtk.h"
 #include <string.h>
 
 static const char *convert_usage =
-    "usage: tubenet convert IN OUT [--to sample|lammps-data] [--lammps-input FILE] [--json] [data-file options]\n\n"
+    "usage: tubenet convert IN OUT [--to sample|lammps-data|vtk] [--lammps-input FILE] [--json] [data-file options]\n\n"
     "Reads IN (a tubenet sample or a LAMMPS data file) and writes OUT. The output format is\n"
-    "--to, or else guessed from OUT: *.data, *.lmp, *.lammps -> LAMMPS data file, anything else -> sample.\n"
+    "--to, or else guessed from OUT: *.data, *.lmp, *.lammps -> LAMMPS data file, *.vtk -> VTK PolyData\n"
+    "for ParaView (tubes as polylines with radius, CLs as lines), anything else -> sample.\n"
     "With --lammps-input, beside a data file OUT, an input script that runs it with the LAMMPS MESOCNT styles\n"
     "(one chirality and one segment length); a sample's cross-links, which LAMMPS lacks, go to\n"
     "OUT.crosslinks.csv and a warning.\n\n";
 
 typedef struct {
-    int to, json; /* to: 0 guessed from OUT, 1 sample, 2 lammps-data */
+    int to, json; /* to: 0 guessed from OUT, 1 sample, 2 lammps-data, 3 vtk */
     const char *lammps_input;
     int no_buckling;
     const char *dump;
@@ -23,8 +25,8 @@ typedef struct {
 } convert_args;
 
 static const cli_option convert_table[] = {
-    {.name = "to", .kind = CLI_CHOICE, .choices = "guess|sample|lammps-data", .offset = offsetof(convert_args, to),
-     .arg = "FORMAT", .help = "sample or lammps-data (default: from the name of OUT)"},
+    {.name = "to", .kind = CLI_CHOICE, .choices = "guess|sample|lammps-data|vtk", .offset = offsetof(convert_args, to),
+     .arg = "FORMAT", .help = "sample, lammps-data or vtk (default: from the name of OUT)"},
     {.name = "lammps-input", .kind = CLI_TEXT, .offset = offsetof(convert_args, lammps_input), .arg = "FILE",
      .help = "also a LAMMPS input script for the data file OUT: units, boundary, bond/angle/pair mesocnt with "
              "the chirality, segment length and table C_N_M.mesocnt, thermo by term, run 0"},
@@ -87,6 +89,7 @@ int cmd_convert(int argc, char **argv)
     if (p.n_positional != 2) return cli_usage_error("convert", "need IN and OUT");
     const char *in = p.positional[0], *out = p.positional[1];
     const int json = ca.json;
+    const int to_vtk = ca.to ? ca.to == 3 : ends_with(out, ".vtk");
     int to_data = ca.to ? ca.to == 2 : ends_with(out, ".data") || ends_with(out, ".lmp") || ends_with(out, ".lammps");
     if (ca.lammps_input && !to_data)
         return cli_usage_error("convert", "--lammps-input needs a LAMMPS data file OUT (*.data, or --to lammps-data)");
@@ -102,20 +105,21 @@ int cmd_convert(int argc, char **argv)
         tn_system_destroy(&sys);
         return cli_usage_error("convert", "--frame needs --dump");
     }
-    tn_status st = to_data ? tn_lammps_data_write(out, &sys) : cli_write_sample(out, &sys);
+    tn_status st = to_vtk ? tn_vtk_write(out, &sys, 0, NULL, NULL)
+                          : to_data ? tn_lammps_data_write(out, &sys) : cli_write_sample(out, &sys);
     if (st == TN_OK && ca.lammps_input) st = write_lammps_input(&ca, out, &sys);
     if (st == TN_OK && json) {
         cli_json j;
         cli_json_begin(&j);
         cli_json_string(&j, "out", out);
-        cli_json_string(&j, "format", to_data ? "lammps-data" : "sample");
+        cli_json_string(&j, "format", to_vtk ? "vtk" : to_data ? "lammps-data" : "sample");
         cli_json_integer(&j, "tubes", sys.n_tubes);
         cli_json_integer(&j, "nodes", sys.n_nodes);
         cli_json_number(&j, "mass_amu", tn_system_total_mass(&sys));
         if (ca.lammps_input) cli_json_string(&j, "lammps_input", ca.lammps_input);
         cli_json_end(&j);
     } else if (st == TN_OK)
-        printf("wrote %s (%s): %d tubes, %d nodes\n", out, to_data ? "LAMMPS data" : "tubenet sample", sys.n_tubes,
+        printf("wrote %s (%s): %d tubes, %d nodes\n", out, to_vtk ? "VTK" : to_data ? "LAMMPS data" : "tubenet sample", sys.n_tubes,
                sys.n_nodes);
     tn_system_destroy(&sys);
     return st == TN_OK ? 0 : cli_fail("convert");

@@ -291,6 +291,11 @@ lammps)
     [ $? -eq 1 ] && grep -q "frame 9 not found (the file has 3)" "$W/err" || fail "a missing frame: $(cat "$W/err")"
     "$TN" convert "$W/cl1.sample" "$W/f.sample" --frame 0 > /dev/null 2>&1
     [ $? -eq 2 ] || fail "--frame without --dump must be a usage error"
+    # VTK PolyData for ParaView: tubes whole across the periodic faces, the 500 CLs as lines between axis points
+    # (CL length + 2 R < 20 A)
+    "$TN" convert "$W/cl1.sample" "$W/cl1.vtk" > /dev/null || fail "convert to VTK"
+    n=$(python3 "$(dirname "$0")/check_vtk.py" "$W/cl1.vtk" 40 2040 15 20) || fail "the VTK file: $n"
+    [ "$n" -eq 500 ] || fail "the VTK file must draw the 500 CLs, drew $n"
     ;;
 tpm)
     # Tubular-potential tables of (26,0): the dissertation's numbers (Section 2.2.2) through the CLI;
