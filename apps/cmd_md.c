@@ -89,7 +89,7 @@ static const cli_option md_table[] = {
     {.name = "thermo-every", .kind = CLI_INTEGER, .min = 1, .offset = MD(thermo_every), .arg = "N",
      .help = "steps between log rows (default 100)"},
     {.name = "dump", .kind = CLI_TEXT, .offset = MD(dump), .arg = "FILE",
-     .help = "LAMMPS text dump for OVITO (id mol type x y z ix iy iz v f c_pe buckled)"},
+     .help = "LAMMPS text dump for OVITO (id mol type x y z ix iy iz v f c_pe buckled radius)"},
     {.name = "dump-every", .kind = CLI_INTEGER, .min = 1, .offset = MD(dump_every), .arg = "N",
      .help = "steps between frames (default 1000)"},
     {.name = "out", .kind = CLI_TEXT, .offset = MD(out), .arg = "FILE", .help = "final state as a tubenet sample"},

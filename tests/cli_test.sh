@@ -360,7 +360,7 @@ analyze)
     close "$(echo "$out" | json_get hof)" 1 1e-9 || fail "HOF: $out"
     echo "$out" | grep -q '"mean_tortuosity": null' || fail "rings have no tortuosity: $out"
     [ "$(sed -n 2p "$W/b_bundle_pdf.csv")" = "1,0,2.4697" ] && [ "$(sed -n 8p "$W/b_bundle_pdf.csv")" = "7,1,6.5343" ] || fail "PDF row: $(sed -n 2p "$W/b_bundle_pdf.csv")"
-    grep -q "ITEM: ATOMS .* N_B strain" "$W/b.dump" || fail "dump columns"
+    grep -q "ITEM: ATOMS .* buckled radius N_B strain" "$W/b.dump" || fail "dump columns (radius for OVITO, N_B, strain)"
     gen="$(dirname "$0")/../../shared/bench/gen_film.py"
     [ -f "$gen" ] || { echo "SKIP: $gen not found"; exit 77; }
     python3 "$gen" "$W/film.data" --ntubes 40 --nodes 51 --box 1500 > /dev/null || fail "gen_film.py"

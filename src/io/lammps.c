@@ -22,14 +22,15 @@ tn_status tn_lammps_dump_frame_ex(FILE *out, const tn_system *sys, int n_extra, 
     fprintf(out, "ITEM: BOX BOUNDS %s %s %s\n", b->periodic[0] ? "pp" : "ff", b->periodic[1] ? "pp" : "ff",
             b->periodic[2] ? "pp" : "ff");
     for (int a = 0; a < 3; a++) fprintf(out, "%.10g %.10g\n", b->lo[a], b->hi[a]);
-    fprintf(out, "ITEM: ATOMS id mol type x y z ix iy iz vx vy vz fx fy fz c_pe buckled");
+    fprintf(out, "ITEM: ATOMS id mol type x y z ix iy iz vx vy vz fx fy fz c_pe buckled radius");
     for (int e = 0; e < n_extra; e++) fprintf(out, " %s", names[e]);
     fputc('\n', out);
     for (int i = 0; i < sys->n_nodes; i++) {
-        fprintf(out, "%ld %d %d %.9g %.9g %.9g %d %d %d %.7g %.7g %.7g %.7g %.7g %.7g %.7g %d", sys->gid[i] + 1,
+        fprintf(out, "%ld %d %d %.9g %.9g %.9g %d %d %d %.7g %.7g %.7g %.7g %.7g %.7g %.7g %d %.6g", sys->gid[i] + 1,
                 sys->tube[i] + 1, node_atom_type(sys, i), sys->pos[i][0], sys->pos[i][1], sys->pos[i][2],
                 sys->image[i][0], sys->image[i][1], sys->image[i][2], sys->vel[i][0], sys->vel[i][1], sys->vel[i][2],
-                sys->force[i][0], sys->force[i][1], sys->force[i][2], sys->node_energy[i], sys->buckled[i]);
+                sys->force[i][0], sys->force[i][1], sys->force[i][2], sys->node_energy[i], sys->buckled[i],
+                sys->types[sys->type[i]].radius);
         for (int e = 0; e < n_extra; e++) fprintf(out, " %.7g", values[e][i]);
         fputc('\n', out);
     }

@@ -6,8 +6,9 @@
 #include "model/system.h"
 #include <stdio.h>
 
-/* Appends one frame: id mol type x y z ix iy iz vx vy vz fx fy fz pe buckled
- * (pe = per-node potential energy; pass node energies valid for this frame). */
+/* Appends one frame: id mol type x y z ix iy iz vx vy vz fx fy fz pe buckled radius
+ * (pe = per-node potential energy; pass node energies valid for this frame; radius = R_T [A], which OVITO
+ * takes as the particle radius). */
 tn_status tn_lammps_dump_frame(FILE *out, const tn_system *sys);
 /* Same with extra per-node columns (names[e], values[e][node]), e.g. N_B and strain for OVITO. */
 tn_status tn_lammps_dump_frame_ex(FILE *out, const tn_system *sys, int n_extra, const char *const *names,
