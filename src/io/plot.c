@@ -56,6 +56,34 @@ tn_status tn_plot_csv_png(const char *png, const char *csv, const char *title, c
     return finish_png(png, pclose(gp));
 }
 
+/* The palette of the renderings (blue, cyan, green, yellow, red over f in [0, 1]) as 0xRRGGBB, darkened by
+ * shade in [0, 1] (1: full colour). */
+static long palette_rgb(double f, double shade)
+{
+    static const double stops[5][3] = {{0, 0, 1}, {0, 1, 1}, {0, 1, 0}, {1, 1, 0}, {1, 0, 0}};
+    f = f < 0 ? 0 : (f > 1 ? 1 : f);
+    const double x = 4.0 * f;
+    const int k = x >= 4.0 ? 3 : (int)x;
+    const double u = x - k;
+    long rgb = 0;
+    for (int c = 0; c < 3; c++) {
+        const double v = shade * ((1 - u) * stops[k][c] + u * stops[k + 1][c]);
+        rgb = rgb << 8 | (long)(255.0 * (v < 0 ? 0 : (v > 1 ? 1 : v)) + 0.5);
+    }
+    return rgb;
+}
+
+typedef struct {
+    double depth;
+    int q;
+} depth_item;
+
+static int compare_depth(const void *a, const void *b)
+{
+    const depth_item *x = a, *y = b;
+    return (x->depth > y->depth) - (x->depth < y->depth);
+}
+
 tn_status tn_plot_segments(const char *prefix, const tn_system *sys, int n, const int *seg_node, const double *value,
                            double lo, double hi, const char *label, const char *what)
 {
@@ -63,47 +91,84 @@ tn_status tn_plot_segments(const char *prefix, const tn_system *sys, int n, cons
     snprintf(seg, sizeof seg, "%s_segments.dat", prefix);
     if (!plain(seg) || !plain(label) || !plain(what)) return tn_error(TN_ERR_INPUT, "%s: names must not contain quotes", seg);
     if (!tn_plot_available()) return tn_error(TN_ERR_IO, "gnuplot is not installed: no rendering");
-    FILE *f = fopen(seg, "w");
-    if (!f) return tn_error(TN_ERR_IO, "%s: cannot open for writing", seg);
     double vmin = INFINITY, vmax = -INFINITY;
     int shown = 0;
-    for (int q = 0; q < n; q++) {
-        if (!isfinite(value[q])) continue;
-        int i = seg_node[q];
-        double v[3];
-        for (int a = 0; a < 3; a++) v[a] = sys->pos[sys->next[i]][a] - sys->pos[i][a];
-        tn_box_min_image(&sys->box, v);
-        fprintf(f, "%.6g %.6g %.6g %.6g %.6g %.6g %.6g\n", sys->pos[i][0] / 10, sys->pos[i][1] / 10, sys->pos[i][2] / 10,
-                v[0] / 10, v[1] / 10, v[2] / 10, value[q]);
-        vmin = fmin(vmin, value[q]), vmax = fmax(vmax, value[q]), shown++;
-    }
-    if (!shown) /* an empty picture (nothing to show) still gets the box as axes */
-        fprintf(f, "%.6g %.6g %.6g 0 0 0 0\n%.6g %.6g %.6g 0 0 0 0\n", sys->box.lo[0] / 10, sys->box.lo[1] / 10,
-                sys->box.lo[2] / 10, sys->box.hi[0] / 10, sys->box.hi[1] / 10, sys->box.hi[2] / 10);
-    if (fclose(f) != 0) {
-        remove(seg);
-        return tn_error(TN_ERR_IO, "%s: write failed", seg);
-    }
+    for (int q = 0; q < n; q++)
+        if (isfinite(value[q])) vmin = fmin(vmin, value[q]), vmax = fmax(vmax, value[q]), shown++;
     if (!(lo < hi)) lo = shown ? vmin : 0, hi = shown ? vmax : 1;
     if (!(lo < hi)) hi = lo + 1;
-    const char *views[2][4] = {{"_top.png", "1:2:4:5", "x (nm)", "y (nm)"}, {"_side.png", "1:3:4:6", "x (nm)", "z (nm)"}};
+    depth_item *order = malloc(((size_t)n + 1) * sizeof *order);
+    if (!order) return tn_error(TN_ERR_NOMEM, "rendering of %d segments", n);
+    /* Each view drawn back to front (painter's order) with lines as wide as the tubes (at the picture's scale)
+     * and darkened with depth, so that bundles read as bundles: top view x-y seen from +z, side view x-z seen
+     * from -y. */
+    const char *views[2][4] = {{"_top.png", "x (nm)", "y (nm)", "top"}, {"_side.png", "x (nm)", "z (nm)", "side"}};
+    const int axis2[2] = {1, 2}, depth_axis[2] = {2, 1};
+    const double depth_sign[2] = {1.0, -1.0};
     tn_status st = TN_OK;
     for (int v = 0; v < 2 && st == TN_OK; v++) {
+        const int ay = axis2[v], az = depth_axis[v];
+        double dlo = sys->box.lo[az], dhi = sys->box.hi[az];
+        int m = 0;
+        for (int q = 0; q < n; q++) {
+            if (!isfinite(value[q])) continue;
+            const double d = depth_sign[v] * sys->pos[seg_node[q]][az];
+            order[m++] = (depth_item){d, q};
+        }
+        qsort(order, (size_t)m, sizeof *order, compare_depth);
+        if (depth_sign[v] < 0) {
+            const double t = dlo;
+            dlo = -dhi, dhi = -t;
+        }
+        FILE *f = fopen(seg, "w");
+        if (!f) {
+            st = tn_error(TN_ERR_IO, "%s: cannot open for writing", seg);
+            break;
+        }
+        for (int k = 0; k < m; k++) {
+            const int q = order[k].q, i = seg_node[q];
+            double d[3];
+            for (int a = 0; a < 3; a++) d[a] = sys->pos[sys->next[i]][a] - sys->pos[i][a];
+            tn_box_min_image(&sys->box, d);
+            const double depth = dhi > dlo ? (order[k].depth - dlo) / (dhi - dlo) : 1.0;
+            const long rgb = palette_rgb((value[q] - lo) / (hi - lo), 0.35 + 0.65 * (depth < 0 ? 0 : (depth > 1 ? 1 : depth)));
+            fprintf(f, "%.6g %.6g %.6g %.6g %.6g %ld\n", sys->pos[i][0] / 10, sys->pos[i][ay] / 10, d[0] / 10, d[ay] / 10,
+                    value[q], rgb);
+        }
+        if (!m) /* an empty picture (nothing to show) still gets the box as axes */
+            fprintf(f, "%.6g %.6g 0 0 0 0\n%.6g %.6g 0 0 0 0\n", sys->box.lo[0] / 10, sys->box.lo[ay] / 10,
+                    sys->box.hi[0] / 10, sys->box.hi[ay] / 10);
+        if (fclose(f) != 0) {
+            st = tn_error(TN_ERR_IO, "%s: write failed", seg);
+            break;
+        }
+        /* the tube diameter in pixels: the plot area is about 800 px across the longer box edge */
+        const double ex = sys->box.length[0], ey = sys->box.length[ay];
+        const double px_per_A = 800.0 / (ex > ey ? ex : ey);
+        double lw = 2.0 * sys->types[n > 0 ? sys->type[seg_node[0]] : 0].radius * px_per_A;
+        if (sys->n_types == 0 || !(lw >= 1.0)) lw = 1.0;
         snprintf(png, sizeof png, "%s%s", prefix, views[v][0]);
         FILE *gp = popen("gnuplot 1>&2", "w");
         if (!gp) {
             st = tn_error(TN_ERR_IO, "cannot start gnuplot");
             break;
         }
-        fprintf(gp, "set terminal pngcairo noenhanced size 1000,1000 font \",11\"\nset output \"%s\"\nset size ratio -1\n", png);
-        fprintf(gp, "set xlabel \"%s\"\nset ylabel \"%s\"\nset cblabel \"%s\"\nset cbrange [%.6g:%.6g]\n", views[v][2],
-                views[v][3], label, lo, hi);
+        fprintf(gp, "set terminal pngcairo noenhanced rounded size 1000,1000 font \",11\"\nset output \"%s\"\nset size ratio -1\n", png);
+        fprintf(gp, "set xlabel \"%s\"\nset ylabel \"%s\"\nset cblabel \"%s\"\nset cbrange [%.6g:%.6g]\n", views[v][1],
+                views[v][2], label, lo, hi);
+        fprintf(gp, "set xrange [%.6g:%.6g]\nset yrange [%.6g:%.6g]\n", sys->box.lo[0] / 10, sys->box.hi[0] / 10,
+                sys->box.lo[ay] / 10, sys->box.hi[ay] / 10);
         fprintf(gp, "set palette defined (0 'blue', 1 'cyan', 2 'green', 3 'yellow', 4 'red')\nunset key\n");
-        fprintf(gp, "set title \"%s, segments coloured by %s\"\n", v ? "side view" : "top view", what);
-        fprintf(gp, "plot \"%s\" using %s:7 with vectors nohead lw 1 lc palette\n", seg, views[v][1]);
+        fprintf(gp, "set title \"%s view, segments coloured by %s (tube diameter to scale, darker = farther)\"\n",
+                views[v][3], what);
+        /* the segments in rgb colours, then a zero-length copy in palette colours for the colour bar */
+        fprintf(gp, "plot \"%s\" using 1:2:3:4:6 with vectors nohead lw %.3g lc rgb variable, \\\n"
+                    "     \"%s\" using 1:2:(0):(0):5 with vectors nohead lw 0 lc palette\n",
+                seg, lw, seg);
         st = finish_png(png, pclose(gp));
     }
     remove(seg);
+    free(order);
     return st;
 }
 

@@ -20,9 +20,10 @@ int tn_plot_available(void);
 tn_status tn_plot_csv_png(const char *png, const char *csv, const char *title, const char *xlabel, const char *ylabel,
                           const char *y2label, const tn_plot_series *series, int n_series);
 
-/* Top (x-y) and side (x-z) renderings PREFIX_top.png, PREFIX_side.png: the segment starting at node
- * seg_node[q] drawn as a line coloured by value[q] on a blue-red palette over [lo, hi] (lo >= hi: the
- * range of the values); segments with a NAN value are blanked (e.g. all but the load-transfer network).
+/* Top (x-y, seen from +z) and side (x-z, seen from -y) renderings PREFIX_top.png, PREFIX_side.png: the
+ * segment starting at node seg_node[q] drawn as a line as wide as the tube at the picture's scale, coloured
+ * by value[q] on a blue-red palette over [lo, hi] (lo >= hi: the range of the values) and darkened with
+ * depth, back to front; segments with a NAN value are blanked (e.g. all but the load-transfer network).
  * what: the caption ("local strain"), label: the colour-bar label. */
 tn_status tn_plot_segments(const char *prefix, const struct tn_system *sys, int n, const int *seg_node,
                            const double *value, double lo, double hi, const char *label, const char *what);
