@@ -277,7 +277,7 @@ static void test_masked_energy(void)
     tn_system_destroy(&sys);
 }
 
-/* Many CLs (more than 4 blocks of TN_BLOCK, where the term runs threaded): energy and virial bit for bit
+/* Many CLs (the term runs threaded): energy and virial bit for bit
  * those of one thread (block sums in block order), forces equal to round-off, breaking counted once. */
 static void make_many_crosslinked(tn_system *sys)
 {

@@ -87,18 +87,21 @@ static tn_status crosslink_compute(tn_term *self, tn_system *sys, const struct t
     (void)neigh;
     crosslink_data *d = self->data;
     tn_crosslink_set *set = &sys->crosslinks;
-    const int n_cl = set->n, n = sys->n_nodes + sys->n_ghost, n_blocks = (n_cl + TN_BLOCK - 1) / TN_BLOCK;
+    enum { CHUNK = 64 }; /* CLs per partial sum */
+    const int n_cl = set->n, n = sys->n_nodes + sys->n_ghost, n_blocks = (n_cl + CHUNK - 1) / CHUNK;
     TN_TRY(tn_reserve((void **)&d->blocks, &d->cap_blocks, (size_t)n_blocks + 1, sizeof *d->blocks, "cross-links"));
-    /* Energy and virial summed per block of TN_BLOCK CLs in block order: the same for any thread count.
-     * Threads (from 4 blocks on) each add forces into a buffer of their own, reduced in thread order. */
-    const int threads = n_blocks >= 4 && !request->node_energy ? tn_num_threads() : 1;
+    /* Energy and virial summed per chunk of 64 CLs in chunk order: the same for any thread count.
+     * Threads each add forces into a buffer of their own, reduced in thread order. */
+    /* Threads where the CLs outweigh the thread buffers (about a tenth of a CL's cost per node to clear and
+     * reduce): a film of 1,302 nodes and 630 CLs, not 50,000 CLs in 2.6 million nodes. */
+    const int threads = n_blocks >= 2 && 10L * n_cl >= n && !request->node_energy ? tn_num_threads() : 1;
     int bad = -1;
     long broken = 0;
     if (threads == 1) {
         for (int b = 0; b < n_blocks && bad < 0; b++) {
             d->blocks[b] = (tn_block_sum){0};
-            int hi = (b + 1) * TN_BLOCK < n_cl ? (b + 1) * TN_BLOCK : n_cl;
-            bad = crosslink_block(sys, b * TN_BLOCK, hi, request, sys->force, &d->blocks[b], &broken);
+            int hi = (b + 1) * CHUNK < n_cl ? (b + 1) * CHUNK : n_cl;
+            bad = crosslink_block(sys, b * CHUNK, hi, request, sys->force, &d->blocks[b], &broken);
         }
     } else {
         TN_TRY(tn_reserve((void **)&d->thread_force, &d->cap_force, (size_t)threads * n * 3, sizeof(double),
@@ -113,8 +116,8 @@ static tn_status crosslink_compute(tn_term *self, tn_system *sys, const struct t
 #pragma omp for schedule(static)
             for (int b = 0; b < n_blocks; b++) {
                 d->blocks[b] = (tn_block_sum){0};
-                int hi = (b + 1) * TN_BLOCK < n_cl ? (b + 1) * TN_BLOCK : n_cl;
-                int m = crosslink_block(sys, b * TN_BLOCK, hi, request, force, &d->blocks[b], &broken);
+                int hi = (b + 1) * CHUNK < n_cl ? (b + 1) * CHUNK : n_cl;
+                int m = crosslink_block(sys, b * CHUNK, hi, request, force, &d->blocks[b], &broken);
                 if (m >= 0 && m < worst) worst = m;
             }
         }
