@@ -819,30 +819,45 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
         d->acc = grown;
         d->n_acc = threads;
     }
-    /* The list must reach every member (spec 3.7.3) for the current segment lengths. */
-    double longest = 0.0;
+    if (d->cap_geom < (size_t)ns) {
+        free(d->geom);
+        d->cap_geom = 0;
+        d->geom = aligned_alloc(64, (size_t)ns * sizeof *d->geom);
+        if (!d->geom) return tn_error(TN_ERR_NOMEM, "vdw segments (%d)", ns);
+        d->cap_geom = (size_t)ns;
+    }
+    TN_TRY(tn_reserve((void **)&d->ids, &d->cap_ids, (size_t)ns, sizeof *d->ids, "vdw segments"));
+    /* The segment records, the longest segment (the list must reach every member, spec 3.7.3), the longest
+     * list row and how far a segment centre lies beyond a periodic face [A]. */
+    double longest = 0.0, outside = 0.0;
     int max_row = 0;
-#pragma omp parallel for schedule(static) reduction(max : longest, max_row) num_threads(threads)
+#pragma omp parallel for schedule(static) num_threads(threads) reduction(max : longest, outside, max_row)
     for (int s = 0; s < ns; s++) {
         int i = nl->segment_node[s], j = sys->next[i];
-        double dr[3] = {sys->pos[j][0] - sys->pos[i][0], sys->pos[j][1] - sys->pos[i][1], sys->pos[j][2] - sys->pos[i][2]};
-        tn_box_min_image(&sys->box, dr);
-        longest = fmax(longest, dot3(dr, dr));
-        int row = nl->offset[s + 1] - nl->offset[s];
+        double v[3] = {sys->pos[j][0] - sys->pos[i][0], sys->pos[j][1] - sys->pos[i][1], sys->pos[j][2] - sys->pos[i][2]};
+        tn_box_min_image(&sys->box, v);
+        longest = fmax(longest, dot3(v, v));
+        const int row = nl->offset[s + 1] - nl->offset[s];
         if (row > max_row) max_row = row;
+        seg_geom *g = &d->geom[s];
+        for (int a = 0; a < 3; a++) {
+            g->vec[a] = v[a];
+            g->center[a] = sys->pos[i][a] + 0.5 * v[a];
+        }
+        g->ell = half_diagonal(sqrt(dot3(v, v)), radius);
+        g->length = 2.0 * sqrt(fmax(g->ell * g->ell - radius * radius, 0.0));
+        for (int a = 0; a < 3; a++)
+            if (sys->box.periodic[a]) outside = fmax(outside, fmax(sys->box.lo[a] - g->center[a], g->center[a] - sys->box.hi[a]));
+        d->ids[s] = (seg_ids){i, j, sys->tube[i], sys->k[i], 0, (sys->prev[i] < 0) | (sys->next[j] < 0) << 1, 1, 0};
     }
     double needed = 2.0 * half_diagonal(sqrt(longest), radius) + table->params.r_cut + TPM_SKIN_IN_WEIGHTS + TPM_MEMBER_MARGIN;
     if (needed > nl->cutoff) {
         int worst = 0; /* the longest segment, for the message */
-        for (int s = 0; s < ns; s++) {
-            int i = nl->segment_node[s], j = sys->next[i];
-            double dr[3] = {sys->pos[j][0] - sys->pos[i][0], sys->pos[j][1] - sys->pos[i][1], sys->pos[j][2] - sys->pos[i][2]};
-            tn_box_min_image(&sys->box, dr);
-            if (dot3(dr, dr) >= longest) {
-                worst = i;
+        for (int s = 0; s < ns; s++)
+            if (dot3(d->geom[s].vec, d->geom[s].vec) >= longest) {
+                worst = nl->segment_node[s];
                 break;
             }
-        }
         return tn_error(TN_ERR_RANGE,
                         "vdw (step %ld): the segment from node %ld (tube %d, node %d of it) is stretched to %.3g A (rest "
                         "length %.3g A) and needs a neighbour range of %.4g A, the list has %.4g A: the dynamics blew up "
@@ -866,31 +881,6 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
         memset(acc->virial, 0, sizeof acc->virial);
         memset(&acc->stats, 0, sizeof acc->stats);
         acc->want_virial = request->virial;
-    }
-    if (d->cap_geom < (size_t)ns) {
-        free(d->geom);
-        d->cap_geom = 0;
-        d->geom = aligned_alloc(64, (size_t)ns * sizeof *d->geom);
-        if (!d->geom) return tn_error(TN_ERR_NOMEM, "vdw segments (%d)", ns);
-        d->cap_geom = (size_t)ns;
-    }
-    TN_TRY(tn_reserve((void **)&d->ids, &d->cap_ids, (size_t)ns, sizeof *d->ids, "vdw segments"));
-    double outside = 0.0; /* how far a segment centre lies beyond a periodic face [A] */
-#pragma omp parallel for schedule(static) num_threads(threads) reduction(max : outside)
-    for (int s = 0; s < ns; s++) {
-        int i = nl->segment_node[s], j = sys->next[i];
-        double v[3] = {sys->pos[j][0] - sys->pos[i][0], sys->pos[j][1] - sys->pos[i][1], sys->pos[j][2] - sys->pos[i][2]};
-        tn_box_min_image(&sys->box, v);
-        seg_geom *g = &d->geom[s];
-        for (int a = 0; a < 3; a++) {
-            g->vec[a] = v[a];
-            g->center[a] = sys->pos[i][a] + 0.5 * v[a];
-        }
-        g->ell = half_diagonal(sqrt(dot3(v, v)), radius);
-        g->length = 2.0 * sqrt(fmax(g->ell * g->ell - radius * radius, 0.0));
-        for (int a = 0; a < 3; a++)
-            if (sys->box.periodic[a]) outside = fmax(outside, fmax(sys->box.lo[a] - g->center[a], g->center[a] - sys->box.hi[a]));
-        d->ids[s] = (seg_ids){i, j, sys->tube[i], sys->k[i], 0, (sys->prev[i] < 0) | (sys->next[j] < 0) << 1, 1, 0};
     }
     /* Every centre lies within `outside` of the box (positions are wrapped each step: about half a segment).
      * A segment whose centre is farther than face_reach from every periodic face finds each partner within
@@ -927,9 +917,10 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
                                                   sys->box.hi[a] - d->geom[s].center[a] < face_reach);
         d->ids[s].near_face = near_face;
     }
-    visit_ctx ctx = {table, &d->constants, sys, radius, table->params.r_cut, d->r_skin,
-                     d->geom, d->ids, nl->n_exclude < TN_TPM_OWN_TUBE_EXCLUSION, 0, 1, 0,
-                     d->node_kink, d->kink_radius};
+    visit_ctx ctx = {.table = table, .k = &d->constants, .sys = sys, .radius = radius, .r_cut = table->params.r_cut,
+                     .r_skin = d->r_skin, .geom = d->geom, .ids = d->ids,
+                     .own_tube_check = nl->n_exclude < TN_TPM_OWN_TUBE_EXCLUSION, .tube_order = 1,
+                     .node_kink = d->node_kink, .kink_radius = d->kink_radius};
     for (int t = 0; t < sys->n_tubes && !ctx.has_rings; t++) ctx.has_rings = sys->tubes[t].closed;
     for (int s = 1; s < ns && ctx.tube_order; s++) {
         const seg_ids *x = &d->ids[s - 1], *y = &d->ids[s];

@@ -249,16 +249,16 @@ static tn_status dump_atoms(tn_text_reader *r, long n_atoms, tn_system *sys)
             break;
         }
         seen[i] = 1;
+        double xa[3];
         for (int a = 0; a < 3 && st == TN_OK; a++) {
-            const double xa = kind == 2 ? sys->box.lo[a] + p[a] * sys->box.length[a] : p[a];
-            if (!(fabs(xa) <= TN_MAX_COORDINATE) || !(fabs(v[a]) < 1e6) || abs(im[a]) > 1000000000)
-                st = tn_text_error(r, "atom %ld: coordinate %g A, velocity %g A/ps or image %d out of range", gid, xa, v[a],
-                                   im[a]);
+            xa[a] = kind == 2 ? sys->box.lo[a] + p[a] * sys->box.length[a] : p[a];
+            if (!(fabs(xa[a]) <= TN_MAX_COORDINATE) || !(fabs(v[a]) < 1e6) || abs(im[a]) > 1000000000)
+                st = tn_text_error(r, "atom %ld: coordinate %g A, velocity %g A/ps or image %d out of range", gid, xa[a],
+                                   v[a], im[a]);
         }
         if (st != TN_OK) break;
         for (int a = 0; a < 3; a++) {
-            const double xa = kind == 2 ? sys->box.lo[a] + p[a] * sys->box.length[a] : p[a];
-            sys->pos[i][a] = xa;
+            sys->pos[i][a] = xa[a];
             sys->image[i][a] = kind == 0 ? im[a] : 0;
             if (have_vel) sys->vel[i][a] = v[a];
         }
