@@ -10,6 +10,7 @@ endif()
 set(CMAKE_C_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 option(TUBENET_OPENMP "Build with OpenMP threads" ON)
+option(TUBENET_MPI "Build with MPI (distributed runs by spatial decomposition) when an MPI library is found" ON)
 option(TUBENET_SANITIZE "Build with -fsanitize=address,undefined" OFF)
 
 add_compile_definitions(_POSIX_C_SOURCE=200809L)
@@ -29,6 +30,10 @@ if(TUBENET_OPENMP)
   find_package(OpenMP REQUIRED COMPONENTS C)
 else()
   add_compile_options(-Wno-unknown-pragmas)  # the OpenMP pragmas of a serial build
+endif()
+
+if(TUBENET_MPI)
+  find_package(MPI COMPONENTS C)
 endif()
 
 file(GLOB_RECURSE TUBENET_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
@@ -55,6 +60,17 @@ target_include_directories(tubenet_lib PRIVATE ${CMAKE_SOURCE_DIR}/src ${RANDOM1
 target_link_libraries(tubenet_lib PUBLIC GSL::gsl m)
 if(TUBENET_OPENMP)
   target_link_libraries(tubenet_lib PUBLIC OpenMP::OpenMP_C)
+endif()
+set(TUBENET_PC_MPI "")
+if(MPI_C_FOUND)
+  target_compile_definitions(tubenet_lib PRIVATE TUBENET_HAVE_MPI=1)  # no public header depends on it
+  target_link_libraries(tubenet_lib PUBLIC MPI::MPI_C)
+  foreach(lib ${MPI_C_LIBRARIES})
+    string(APPEND TUBENET_PC_MPI " ${lib}")
+  endforeach()
+  message(STATUS "tubenet: MPI found (MPI ${MPI_C_VERSION}): distributed runs on")
+else()
+  message(STATUS "tubenet: no MPI: one process per run")
 endif()
 
 file(GLOB TUBENET_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/apps/*.c)

@@ -55,6 +55,20 @@ tubenet_physics_test(test_tpm_exact test_tpm_exact)
 tubenet_physics_test(test_pullout test_pullout)
 tubenet_physics_test(test_bundle_model test_bundle_model)
 
+# Distributed runs under mpirun at 1, 2 and 4 processes (4 oversubscribe 2 cores; one thread each; root
+# allowed, as CI runs as root). Release build only: Open MPI's own allocations upset the sanitizers.
+if(MPI_C_FOUND AND NOT TUBENET_SANITIZE)
+  add_executable(test_domain test_domain.c)
+  target_link_libraries(test_domain PRIVATE tubenet_lib)
+  target_include_directories(test_domain PRIVATE ${CMAKE_SOURCE_DIR}/src ${RANDOM123_INCLUDE_DIR})
+  foreach(np 1 2 4)
+    add_test(NAME test_domain_np${np} COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe
+             ${MPIEXEC_PREFLAGS} $<TARGET_FILE:test_domain> ${MPIEXEC_POSTFLAGS})
+    set_tests_properties(test_domain_np${np} PROPERTIES LABELS "mpi" TIMEOUT 600 PROCESSORS 2
+                         ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
+  endforeach()
+endif()
+
 # Command-line tests (release build only); tables cached once per build tree.
 if(NOT TUBENET_SANITIZE)
   foreach(case energy library errors hostile resume lammps tpm pullout bundle analyze build recipe deform scaling assembly)

@@ -69,11 +69,13 @@ static tn_status bend_compute(tn_term *self, tn_system *sys, const struct tn_nei
     const tn_bend_params *params = &d->params;
     int degenerate = -1;
 
-    /* Pass 1: per internal node, the three forces of its triplet. */
+    /* Pass 1: per internal owned node, the three forces of its triplet (a triplet belongs to the process
+     * that owns its centre; its forces on ghosts go back to their owners, parallel/domain.h). */
+    n_blocks = (n_owned + TN_BLOCK - 1) / TN_BLOCK;
 #pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_NODES)
     for (int b = 0; b < n_blocks; b++) {
         tn_block_sum sum = {0};
-        int hi = (b + 1) * TN_BLOCK < n ? (b + 1) * TN_BLOCK : n;
+        int hi = (b + 1) * TN_BLOCK < n_owned ? (b + 1) * TN_BLOCK : n_owned;
         for (int i = b * TN_BLOCK; i < hi; i++) {
             int p = sys->prev[i], q = sys->next[i];
             if (p < 0 || q < 0) {
@@ -111,7 +113,7 @@ static tn_status bend_compute(tn_term *self, tn_system *sys, const struct tn_nei
                 f[1][a] = -(f[0][a] + f[2][a]);
             }
             d->node_energy[i] = energy;
-            if (want_sums && i < n_owned) {
+            if (want_sums) {
                 sum.energy += energy;
                 tn_virial_add(sum.virial, u, f[0]);
                 tn_virial_add(sum.virial, v, f[2]);
@@ -128,15 +130,15 @@ static tn_status bend_compute(tn_term *self, tn_system *sys, const struct tn_nei
     for (int i = 0; i < n; i++) {
         int p = sys->prev[i], q = sys->next[i];
         double f[3] = {0.0, 0.0, 0.0}, e = 0.0;
-        if (p >= 0 && q >= 0) {
+        if (p >= 0 && q >= 0 && i < n_owned) {
             for (int a = 0; a < 3; a++) f[a] += d->node_forces[i][1][a];
             e += 0.5 * d->node_energy[i];
         }
-        if (p >= 0 && sys->prev[p] >= 0) {
+        if (p >= 0 && p < n_owned && sys->prev[p] >= 0) {
             for (int a = 0; a < 3; a++) f[a] += d->node_forces[p][2][a];
             e += 0.25 * d->node_energy[p];
         }
-        if (q >= 0 && sys->next[q] >= 0) {
+        if (q >= 0 && q < n_owned && sys->next[q] >= 0) {
             for (int a = 0; a < 3; a++) f[a] += d->node_forces[q][0][a];
             e += 0.25 * d->node_energy[q];
         }

@@ -29,11 +29,13 @@ static tn_status stretch_compute(tn_term *self, tn_system *sys, const struct tn_
     const int n_owned = sys->n_nodes;
     int collapsed = -1;
 
-    /* Pass 1: per segment. */
+    /* Pass 1: per segment (i, next[i]) of an owned node i: a segment belongs to the process that owns its
+     * first node (its forces on ghosts go back to their owners, parallel/domain.h). */
+    n_blocks = (n_owned + TN_BLOCK - 1) / TN_BLOCK;
 #pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_NODES)
     for (int b = 0; b < n_blocks; b++) {
         tn_block_sum sum = {0};
-        int hi = (b + 1) * TN_BLOCK < n ? (b + 1) * TN_BLOCK : n;
+        int hi = (b + 1) * TN_BLOCK < n_owned ? (b + 1) * TN_BLOCK : n_owned;
         for (int i = b * TN_BLOCK; i < hi; i++) {
             int j = sys->next[i];
             if (j < 0) continue;
@@ -55,7 +57,7 @@ static tn_status stretch_compute(tn_term *self, tn_system *sys, const struct tn_
             for (int a = 0; a < 3; a++) d->force_on_first[i][a] = f_first[a];
             double energy = 0.5 * k_str * l0 * strain * strain;
             d->segment_energy[i] = energy;
-            if (want_sums && i < n_owned) {
+            if (want_sums) {
                 double f_second[3] = {-f_first[0], -f_first[1], -f_first[2]};
                 sum.energy += energy;
                 tn_virial_add(sum.virial, dr, f_second);
@@ -72,15 +74,16 @@ static tn_status stretch_compute(tn_term *self, tn_system *sys, const struct tn_
     for (int i = 0; i < n; i++) {
         int p = sys->prev[i];
         double f[3] = {0.0, 0.0, 0.0};
-        if (sys->next[i] >= 0)
+        const int own_first = sys->next[i] >= 0 && i < n_owned, own_prev = p >= 0 && p < n_owned;
+        if (own_first)
             for (int a = 0; a < 3; a++) f[a] += d->force_on_first[i][a];
-        if (p >= 0)
+        if (own_prev)
             for (int a = 0; a < 3; a++) f[a] -= d->force_on_first[p][a];
         for (int a = 0; a < 3; a++) sys->force[i][a] += f[a];
         if (request->node_energy) {
             double e = 0.0;
-            if (sys->next[i] >= 0) e += 0.5 * d->segment_energy[i];
-            if (p >= 0) e += 0.5 * d->segment_energy[p];
+            if (own_first) e += 0.5 * d->segment_energy[i];
+            if (own_prev) e += 0.5 * d->segment_energy[p];
             sys->node_energy[i] += e;
         }
     }

@@ -3,6 +3,7 @@
 #include "core/error.h"
 #include "core/util.h"
 #include "core/rng.h"
+#include "parallel/domain.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -43,13 +44,67 @@ tn_status tn_md_init(tn_md *md, const tn_md_params *params, tn_forcefield *ff, t
     md->neigh = neigh;
     md->request = (tn_ff_request){.energy = 1, .virial = 1, .node_energy = 0};
     md->drive = NULL;
+    md->domain = NULL;
     md->forces_valid = 0;
     md->neigh_seconds = md->step_seconds = 0.0;
     return TN_OK;
 }
 
+/* Every process returns an error when any process had one (the others would wait for it in the next
+ * exchange); the one that failed keeps its message. */
+static tn_status agree(const tn_md *md, tn_status st)
+{
+    if (!md->domain) return st;
+    if (tn_comm_any(tn_domain_comm(md->domain), st != TN_OK) && st == TN_OK)
+        st = tn_error(TN_ERR_STATE, "step stopped: another process failed (its message is on its standard error)");
+    return st;
+}
+
+/* Forces of a distributed run: ghosts (anew with migration when the list must be rebuilt anywhere, else
+ * their positions), the terms, forces on ghosts back to their owners, the terms' sums over processes. */
+static tn_status compute_forces_distributed(tn_md *md, tn_system *sys)
+{
+    tn_domain *dom = md->domain;
+    const tn_comm *comm = tn_domain_comm(dom);
+    if (md->request.energy && md->request.energy_mask)
+        return tn_error(TN_ERR_INPUT, "energies of a node subset are not available in a distributed run yet");
+    const double t0 = tn_wall_time();
+    /* without a list (no vdW) the ghosts are exchanged every step */
+    const int rebuild = tn_comm_any(comm, md->neigh ? tn_neigh_needs_build(md->neigh, sys) : 1);
+    tn_status st = rebuild ? tn_domain_exchange(dom, sys) : tn_domain_forward(dom, sys);
+    if (st == TN_OK && rebuild && md->neigh) st = tn_neigh_build(md->neigh, sys);
+    md->neigh_seconds += tn_wall_time() - t0;
+    TN_TRY(agree(md, st));
+    TN_TRY(agree(md, tn_forcefield_compute(md->ff, sys, md->neigh, &md->request)));
+    TN_TRY(tn_domain_reverse(dom, sys, md->request.node_energy));
+    if (md->request.energy || md->request.virial) { /* the sums of the forcefield, in its order, over processes */
+        tn_forcefield *ff = md->ff;
+        double v[10 * TN_FF_MAX_TERMS];
+        for (int t = 0; t < ff->n_terms; t++) {
+            v[10 * t] = ff->results[t].energy;
+            memcpy(&v[10 * t + 1], ff->results[t].virial, sizeof ff->results[t].virial);
+        }
+        tn_comm_sum(comm, v, 10 * ff->n_terms);
+        memset(ff->energy, 0, sizeof ff->energy);
+        memset(ff->virial, 0, sizeof ff->virial);
+        ff->potential_energy = 0.0;
+        for (int t = 0; t < ff->n_terms; t++) {
+            tn_term_result *r = &ff->results[t];
+            r->energy = v[10 * t];
+            memcpy(r->virial, &v[10 * t + 1], sizeof r->virial);
+            ff->energy[ff->terms[t]->kind] += r->energy;
+            ff->potential_energy += r->energy;
+            for (int a = 0; a < 3; a++)
+                for (int b = 0; b < 3; b++) ff->virial[a][b] += r->virial[a][b];
+        }
+    }
+    md->forces_valid = 1;
+    return TN_OK;
+}
+
 tn_status tn_md_compute_forces(tn_md *md, tn_system *sys)
 {
+    if (md->domain) return compute_forces_distributed(md, sys);
     if (md->neigh) {
         const double t0 = tn_wall_time();
         tn_status st = tn_neigh_update(md->neigh, sys, NULL);
@@ -100,6 +155,15 @@ static double temperature_and_drift(const tn_md *md, const tn_system *sys, doubl
 {
     double p[3], mass = tn_system_total_mass(sys), ke = tn_system_kinetic_energy(sys);
     tn_system_momentum(sys, p);
+    if (md && md->domain) { /* of the whole sample */
+        double v[6] = {mass, ke, p[0], p[1], p[2], (double)sys->n_nodes};
+        tn_comm_sum(tn_domain_comm(md->domain), v, 6);
+        mass = v[0], ke = v[1], p[0] = v[2], p[1] = v[3], p[2] = v[4];
+        for (int a = 0; a < 3; a++) v_cm[a] = mass > 0.0 ? p[a] / mass : 0.0;
+        if (mass > 0.0) ke -= 0.5 * (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) / mass * TN_MVV2E;
+        const double dof = fmax(3.0 * v[5] - 3.0, 1.0);
+        return 2.0 * fmax(ke, 0.0) / (dof * TN_BOLTZMANN);
+    }
     for (int a = 0; a < 3; a++) v_cm[a] = mass > 0.0 ? p[a] / mass : 0.0;
     if (!md || !md->drive || md->drive->n == 0) {
         if (mass > 0.0) ke -= 0.5 * (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) / mass * TN_MVV2E;
@@ -129,8 +193,21 @@ tn_status tn_md_step(tn_md *md, tn_system *sys)
     return st;
 }
 
+/* Diagonal of the pressure tensor of the whole sample (see tn_pressure_diagonal). */
+static void pressure_diagonal(const tn_md *md, const tn_system *sys, double p[3])
+{
+    double kinetic[3] = {0.0, 0.0, 0.0};
+    for (int a = 0; a < 3; a++)
+        for (int i = 0; i < sys->n_nodes; i++) kinetic[a] += sys->mass[i] * sys->vel[i][a] * sys->vel[i][a];
+    if (md->domain) tn_comm_sum(tn_domain_comm(md->domain), kinetic, 3);
+    const double volume = tn_box_volume(&sys->box);
+    for (int a = 0; a < 3; a++) p[a] = (kinetic[a] * TN_MVV2E + md->ff->virial[a][a]) / volume;
+}
+
 static tn_status md_step(tn_md *md, tn_system *sys)
 {
+    if (md->domain && md->drive && md->drive->n > 0)
+        return tn_error(TN_ERR_INPUT, "prescribed-velocity nodes are not available in a distributed run yet");
     if (md->params.barostat_axes) md->request.virial = 1; /* the barostat reads the pressure every step */
     if (!md->forces_valid) {
         tn_ff_request saved = md->request;
@@ -139,7 +216,7 @@ static tn_status md_step(tn_md *md, tn_system *sys)
     }
     const double dt = md->params.dt;
     const double half_dt_ftm2v = 0.5 * dt * TN_FTM2V;
-    const int n = sys->n_nodes;
+    int n = sys->n_nodes;
 
     /* Half kick + drift (driven components move at their prescribed velocity). */
 #pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_NODES)
@@ -156,7 +233,8 @@ static tn_status md_step(tn_md *md, tn_system *sys)
     sys->step++;
     sys->time += dt;
     TN_TRY(tn_md_compute_forces(md, sys));
-    TN_TRY(check_forces(md, sys));
+    TN_TRY(agree(md, check_forces(md, sys)));
+    n = sys->n_nodes; /* a distributed run may have migrated nodes */
 
     /* Second half kick. */
 #pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_NODES)
@@ -187,7 +265,7 @@ static tn_status md_step(tn_md *md, tn_system *sys)
         /* Berendsen barostat per axis: mu_a = 1 - beta dt / (3 tau_p) (P_0 - P_aa), limited to 0.5 % per
          * step; positions scale about the box's lower corner (image flags stay valid), the box with them. */
         double p[3], lo[3], hi[3];
-        tn_pressure_diagonal(sys, md->ff, p);
+        pressure_diagonal(md, sys, p);
         for (int a = 0; a < 3; a++) {
             lo[a] = sys->box.lo[a], hi[a] = sys->box.hi[a];
             if (!(md->params.barostat_axes >> a & 1u)) continue;

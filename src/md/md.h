@@ -48,7 +48,11 @@ typedef struct {
     tn_ff_request request;  /* what the next force call computes (energies on logging steps) */
     int forces_valid;       /* sys->force belongs to the current positions */
     const tn_md_drive *drive; /* prescribed-velocity nodes (NULL: none); set after tn_md_init */
-    double neigh_seconds;   /* wall time in neighbour-list updates since init [s] */
+    struct tn_domain *domain; /* the spatial decomposition of a distributed run (parallel/domain.h; borrowed),
+                             * NULL: one process. Set after tn_md_init, on a system made by tn_domain_scatter:
+                             * every force call then exchanges ghosts (migration at list rebuilds), and the
+                             * energies, virial, temperature and pressure are those of the whole sample */
+    double neigh_seconds;   /* wall time in neighbour-list updates since init [s] (with a domain: and exchanges) */
     double step_seconds;    /* wall time in tn_md_step since init, forces and neighbours included [s] */
 } tn_md;
 

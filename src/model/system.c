@@ -56,7 +56,7 @@ tn_status tn_system_add_type(tn_system *sys, int n1, int n2, int *type_index)
 
 static void assign_masses(tn_system *sys, int begin, int end);
 
-static tn_status reserve_nodes(tn_system *sys, int needed)
+tn_status tn_system_reserve_nodes(tn_system *sys, int needed)
 {
     if (needed <= sys->cap_nodes) return TN_OK;
     int cap = sys->cap_nodes ? sys->cap_nodes : 64;
@@ -109,7 +109,7 @@ tn_status tn_system_add_tube_ex(tn_system *sys, int type, int n_nodes, const dou
                 return tn_error(TN_ERR_INPUT, "tube %ld node %d: velocity v%c = %g A/ps is beyond %g A/ps (1e8 m/s)",
                                 next_gid, j, "xyz"[a], vel[j][a], TN_MAX_VELOCITY);
         }
-    TN_TRY(reserve_nodes(sys, sys->n_nodes + n_nodes));
+    TN_TRY(tn_system_reserve_nodes(sys, sys->n_nodes + n_nodes));
     TN_TRY(tn_reserve((void **)&sys->tubes, &sys->cap_tubes, (size_t)sys->n_tubes + 1, sizeof *sys->tubes,
                       "the tube table"));
     int first = sys->n_nodes;
@@ -241,18 +241,23 @@ tn_status tn_system_check_finite(const tn_system *sys, const char *where)
     return TN_OK;
 }
 
+/* Binary search of gid among nodes lo .. hi - 1 (sorted by gid); -1 if absent. */
+static int search_gid(const long *gids, int lo, int hi, long gid)
+{
+    hi--;
+    while (lo <= hi) {
+        int mid = lo + (hi - lo) / 2;
+        if (gids[mid] == gid) return mid;
+        if (gids[mid] < gid) lo = mid + 1;
+        else hi = mid - 1;
+    }
+    return -1;
+}
+
 int tn_system_local_index(const tn_system *sys, long gid)
 {
     int n = sys->n_nodes + sys->n_ghost;
     if (gid >= 0 && gid < n && sys->gid[gid] == gid) return (int)gid; /* serial runs: gid == index */
-    int lo = 0, hi = sys->n_nodes - 1;                                 /* owned nodes are sorted by gid */
-    while (lo <= hi) {
-        int mid = (lo + hi) / 2;
-        if (sys->gid[mid] == gid) return mid;
-        if (sys->gid[mid] < gid) lo = mid + 1;
-        else hi = mid - 1;
-    }
-    for (int i = sys->n_nodes; i < n; i++)
-        if (sys->gid[i] == gid) return i;
-    return -1;
+    int i = search_gid(sys->gid, 0, sys->n_nodes, gid); /* owned nodes are sorted by gid, and so are ghosts */
+    return i >= 0 ? i : search_gid(sys->gid, sys->n_nodes, n, gid);
 }

@@ -3,7 +3,11 @@
  * Nodes 0 .. n_nodes-1 are owned by this process; n_nodes .. n_nodes+n_ghost-1 are ghost copies
  * (domain decomposition, periodic images). Force terms reach bonded partners only through the
  * local indices prev[]/next[], never through global ids, so a tube may span domains. In a serial
- * run every tube is a contiguous node range in order k = 0 .. n-1. */
+ * run every tube is a contiguous node range in order k = 0 .. n-1 and gid == index. In a domain of a
+ * distributed run (parallel/domain.h) owned nodes and ghosts are each sorted by gid, tubes[] is the
+ * whole sample's tube table (first_node = -1: a tube's nodes are spread over the domains) and
+ * crosslinks holds the CLs this process owns; a ghost at the edge of the halo may lack its prev or
+ * next (-1 there), which no interaction of an owned node reads (the ghost-width rule). */
 #ifndef TN_MODEL_SYSTEM_H
 #define TN_MODEL_SYSTEM_H
 #include "model/box.h"
@@ -88,7 +92,10 @@ double tn_system_total_mass(const tn_system *sys);
 double tn_system_kinetic_energy(const tn_system *sys);
 void tn_system_momentum(const tn_system *sys, double p[3]);
 
-/* Local index of the node with global id gid, -1 if it is not here. */
+/* Capacity for `needed` nodes (owned + ghost) in every node array. */
+tn_status tn_system_reserve_nodes(tn_system *sys, int needed);
+
+/* Local index of the node with global id gid, -1 if it is not here (O(log n)). */
 int tn_system_local_index(const tn_system *sys, long gid);
 
 /* Checks every position, velocity and force is finite; names the first bad node. */

@@ -262,6 +262,10 @@ tn_status tn_neigh_build(tn_neigh *nl, tn_system *sys)
                 n_ranges = stencil_ranges(nl, n_cells, box->periodic, cell, range);
             }
             const int node_s = nl->segment_node[s];
+            if (node_s >= sys->n_nodes) { /* a ghost's segment: its visits are its owner's (rows of owned ones only) */
+                nl->row_count[s] = 0;
+                continue;
+            }
             const double *cs = nl->center[s];
             const size_t row_start = buf->n;
             for (int r = 0; r < n_ranges; r++) {
@@ -301,26 +305,29 @@ tn_status tn_neigh_build(tn_neigh *nl, tn_system *sys)
     return TN_OK;
 }
 
-tn_status tn_neigh_update(tn_neigh *nl, tn_system *sys, int *rebuilt)
+int tn_neigh_needs_build(const tn_neigh *nl, const tn_system *sys)
 {
     int n = sys->n_nodes + sys->n_ghost;
-    int need = nl->n_builds == 0 || n != nl->n_nodes_built;
-    if (!need) {
-        const double limit2 = 0.25 * nl->skin * nl->skin;
-        int moved = 0;
+    if (nl->n_builds == 0 || n != nl->n_nodes_built) return 1;
+    const double limit2 = 0.25 * nl->skin * nl->skin;
+    int moved = 0;
 #pragma omp parallel for schedule(static) reduction(| : moved) if (n >= TN_PAR_MIN_NODES)
-        for (int i = 0; i < n; i++) {
-            double u[3];
-            tn_system_unwrapped(sys, i, u);
-            double d2 = 0.0;
-            for (int a = 0; a < 3; a++) {
-                double d = u[a] - nl->reference[i][a];
-                d2 += d * d;
-            }
-            moved |= d2 > limit2;
+    for (int i = 0; i < n; i++) {
+        double u[3];
+        tn_system_unwrapped(sys, i, u);
+        double d2 = 0.0;
+        for (int a = 0; a < 3; a++) {
+            double d = u[a] - nl->reference[i][a];
+            d2 += d * d;
         }
-        need = moved;
+        moved |= d2 > limit2;
     }
+    return moved;
+}
+
+tn_status tn_neigh_update(tn_neigh *nl, tn_system *sys, int *rebuilt)
+{
+    const int need = tn_neigh_needs_build(nl, sys);
     if (rebuilt) *rebuilt = need;
     return need ? tn_neigh_build(nl, sys) : TN_OK;
 }

@@ -2,7 +2,8 @@
  *
  * Segment s starts at node segment_node[s] and ends at next[] of it. Segment j is a neighbour of
  * s when the minimum-image distance of their centres is < cutoff + skin, and j is not s or a
- * same-tube segment within n_exclude positions. Rows are sorted by segment index, so loops over
+ * same-tube segment within n_exclude positions. Only segments of owned nodes have rows (a ghost's
+ * segment has an empty one; it appears as a partner). Rows are sorted by segment index, so loops over
  * the list sum in a canonical order (results do not depend on when the list was built). The
  * list stays valid until some node has moved more than skin/2 since the build. Cost O(N). */
 #ifndef TN_NEIGH_NEIGH_H
@@ -42,6 +43,9 @@ void tn_neigh_destroy(tn_neigh *nl);
 
 /* Rebuilds the list from the current positions. */
 tn_status tn_neigh_build(tn_neigh *nl, tn_system *sys);
+
+/* 1 when no list was built, the node count changed, or some node moved more than skin/2 since the build. */
+int tn_neigh_needs_build(const tn_neigh *nl, const tn_system *sys);
 
 /* Rebuilds when any node moved more than skin/2 since the last build (or none was built);
  * *rebuilt (may be NULL) tells whether it did. */
