@@ -6,6 +6,7 @@
 #include "ff/vdw_tpm.h"
 #include "io/lammps.h"
 #include "io/sample.h"
+#include "parallel/comm.h"
 #include <errno.h>
 #include <math.h>
 #include <stdarg.h>
@@ -14,8 +15,25 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+/* The standard error of a process whose output is suppressed (rank > 0 of a distributed run), -1: none. */
+static int error_fd = -1;
+
+void cli_quiet_process(void)
+{
+    fflush(stdout);
+    fflush(stderr);
+    error_fd = dup(STDERR_FILENO);
+    if (!freopen("/dev/null", "w", stdout) || !freopen("/dev/null", "w", stderr)) error_fd = -1;
+}
+
 int cli_fail(const char *command)
 {
+    if (error_fd >= 0) { /* another rank: its own errors only (rank 0 reports the shared ones) */
+        const char *msg = tn_last_error();
+        if (!strstr(msg, "another process failed")) dprintf(error_fd, "tubenet %s (rank %d): error: %s\n", command,
+                                                             tn_comm_world_rank(), msg);
+        return 1;
+    }
     fprintf(stderr, "tubenet %s: error: %s\n", command, tn_last_error());
     return 1;
 }
@@ -117,6 +135,7 @@ static int same_file(const struct stat *a, const struct stat *b)
 
 tn_status cli_write_sample(const char *path, const tn_system *sys)
 {
+    if (tn_comm_world_rank() != 0) return TN_OK; /* a distributed run's whole sample is on rank 0 */
     TN_TRY(tn_sample_write(path, sys));
     struct stat sb;
     if (!store.samples_on || stat(path, &sb) != 0 || strlen(path) >= sizeof store.samples[0].path) return TN_OK;
@@ -409,6 +428,7 @@ tn_sim_config cli_sim_config_of(const cli_ff_args *a)
     c.ff = ff;
     c.vdw = !a->no_vdw;
     c.table_cache_dir = cli_cache_dir();
+    c.comm = (tn_comm){.rank = tn_comm_world_rank(), .size = tn_comm_world_size()}; /* several under mpirun */
     return c;
 }
 

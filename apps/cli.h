@@ -10,6 +10,8 @@
 
 /* Prints "tubenet <command>: error: <last error>" to stderr; returns the exit code 1. */
 int cli_fail(const char *command);
+/* Rank > 0 of a distributed run: standard output and error to /dev/null; cli_fail still reports. */
+void cli_quiet_process(void);
 /* Usage error: message + hint to --help; returns exit code 2. */
 int cli_usage_error(const char *command, const char *fmt, ...) TN_PRINTF_FORMAT(2, 3);
 

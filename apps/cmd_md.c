@@ -198,7 +198,10 @@ static void report(const md_options *o, const tn_sim *sim, const tn_run *run, do
     const tn_system *sys = &sim->sys;
     const tn_thermo_row *row = &run->row;
     long steps_done = sys->step - run->first_step;
-    double node_steps = (double)steps_done * sys->n_nodes / (wall > 0 ? wall : 1e-9);
+    double node_steps = (double)steps_done * (double)sim->total_nodes / (wall > 0 ? wall : 1e-9);
+    tn_domain_stats all = {0}, most = {0}; /* of a distributed run (collective) */
+    if (sim->domain) tn_domain_stats_reduce(sim->domain, &all, &most);
+    const int processes = sim->config.comm.size;
     double ns_per_day = (double)steps_done * sim->md.params.dt * 1e-3 / (wall > 0 ? wall : 1e-9) * 86400.0;
     if (!o->a.json) {
         printf("steps %ld (to step %ld, t = %.6g ps) in %.3f s: %.4g node-steps/s, %.4g ns/day\n", steps_done, sys->step,
@@ -209,6 +212,14 @@ static void report(const md_options *o, const tn_sim *sim, const tn_run *run, do
                row->temperature, row->buckled_nodes);
         const tn_run_time_split ts = tn_run_times(run);
         const double total = ts.total > 0 ? ts.total : 1e-30;
+        if (sim->domain)
+            printf("decomposition: %d processes on a %d x %d x %d grid, ghost width %.4g A; nodes per process %.0f on "
+                   "average, %d at most (imbalance %.2f); ghosts %d in all, %d at most per process, %d peers at most; "
+                   "sent per step %.4g MB (positions) + %.4g MB (forces); %ld nodes migrated\n",
+                   processes, all.dims[0], all.dims[1], all.dims[2], all.ghost_width,
+                   (double)sim->total_nodes / processes, most.owned, most.owned * processes / (double)sim->total_nodes,
+                   all.ghosts, most.ghosts, most.peers, all.forward_bytes / 1e6, all.reverse_bytes / 1e6,
+                   all.migrated);
         printf("time split: stretch %.1f %%, bend %.1f %%, vdW %.1f %%, CLs %.1f %%, walls %.1f %%, neighbour list %.1f %%, "
                "integrator %.1f %%\n", 100 * ts.term[TN_TERM_STRETCH] / total, 100 * ts.term[TN_TERM_BEND] / total,
                100 * ts.term[TN_TERM_VDW] / total, 100 * ts.term[TN_TERM_CROSSLINK] / total,
@@ -224,7 +235,15 @@ static void report(const md_options *o, const tn_sim *sim, const tn_run *run, do
     cli_json_number(&j, "node_steps_per_s", node_steps);
     cli_json_number(&j, "ns_per_day", ns_per_day);
     cli_json_integer(&j, "threads", tn_num_threads());
-    cli_json_integer(&j, "nodes", sys->n_nodes);
+    cli_json_integer(&j, "nodes", sim->total_nodes);
+    cli_json_integer(&j, "processes", processes);
+    if (sim->domain) {
+        cli_json_integer(&j, "ghosts", all.ghosts);
+        cli_json_integer(&j, "ghosts_max", most.ghosts);
+        cli_json_integer(&j, "owned_max", most.owned);
+        cli_json_integer(&j, "bytes_per_step", all.forward_bytes + all.reverse_bytes);
+        cli_json_integer(&j, "migrated", all.migrated);
+    }
     cli_json_number(&j, "stretch_eV", row->energy[TN_TERM_STRETCH]);
     cli_json_number(&j, "bend_eV", row->energy[TN_TERM_BEND]);
     cli_json_number(&j, "vdw_eV", row->energy[TN_TERM_VDW]);
@@ -294,15 +313,20 @@ int cmd_md(int argc, char **argv)
     }
     obs[n_obs++] = &final;
     if (st == TN_OK && !o.a.quiet)
-        fprintf(stderr, "tubenet md: %d nodes, %d tubes, dt = %g fs, %s, steps %ld -> %ld, %d thread(s)\n", sim.sys.n_nodes,
-                sim.sys.n_tubes, sim.md.params.dt * 1e3, o.a.md.thermostat ? "Berendsen thermostat" : "NVE", sim.sys.step,
-                o.a.steps, tn_num_threads());
+        fprintf(stderr, "tubenet md: %ld nodes, %d tubes, dt = %g fs, %s, steps %ld -> %ld, %d process(es) x %d thread(s)\n",
+                sim.total_nodes, sim.sys.n_tubes, sim.md.params.dt * 1e3,
+                o.a.md.thermostat ? "Berendsen thermostat" : "NVE", sim.sys.step, o.a.steps, sim.config.comm.size,
+                tn_num_threads());
     tn_run run = {.wall_start = tn_wall_time()};
     tn_run_options ro = {.last_step = o.a.steps, .start_energies = 1};
     if (st == TN_OK) st = tn_run_steps(&sim.md, &sim.sys, &ro, obs, n_obs, &run);
     if (!o.a.quiet) fputc('\n', stderr);
     const double wall = tn_wall_time() - run.wall_start; /* the steps, not the setup */
-    if (st == TN_OK && o.a.out) st = cli_write_sample(o.a.out, &sim.sys);
+    if (st == TN_OK && o.a.out) { /* the whole sample (gathered on rank 0 in a distributed run) */
+        const tn_system *whole;
+        st = tn_sim_whole(&sim, &whole);
+        if (st == TN_OK) st = cli_write_sample(o.a.out, whole);
+    }
     st = tn_log_file_close(&thermo.log, st);
     st = tn_log_file_close(&dump.log, st);
     if (st == TN_OK) report(&o, &sim, &run, wall);

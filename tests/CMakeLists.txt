@@ -71,7 +71,7 @@ endif()
 
 # Command-line tests (release build only); tables cached once per build tree.
 if(NOT TUBENET_SANITIZE)
-  foreach(case energy library errors hostile resume lammps tpm pullout bundle analyze build recipe deform scaling assembly)
+  foreach(case energy library errors hostile resume lammps tpm pullout bundle analyze build recipe deform scaling assembly mpi)
     add_test(NAME cli_${case} COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh $<TARGET_FILE:tubenet> ${case})
     set_tests_properties(cli_${case} PROPERTIES LABELS "cli" TIMEOUT 300 SKIP_RETURN_CODE 77
                          ENVIRONMENT "TUBENET_CACHE_DIR=${CMAKE_BINARY_DIR}/tpm-cache;OMP_WAIT_POLICY=passive")

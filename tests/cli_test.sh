@@ -371,6 +371,51 @@ analyze)
     if command -v gnuplot > /dev/null; then [ -s "$W/f_top.png" ] && [ -s "$W/f_bundle_pdf.png" ] || fail "plots"; fi
     "$TN" analyze "$W/film.data" --chirality 10,10 --axis w 2> "$W/err"; [ $? -eq 2 ] || fail "bad axis must be a usage error"
     ;;
+mpi)
+    # Distributed md under mpirun (issue 17): a cross-linked (10,10) film with buckled nodes at 2 and 4
+    # processes against the serial run; a killed 2-process run resumed bit for bit; resumed on 1 process;
+    # the files written once; commands not yet distributed refuse.
+    command -v mpirun > /dev/null || exit 77
+    export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 OMP_NUM_THREADS=1
+    S="$(cd "$(dirname "$0")" && pwd)/data/vdw_film_cl.sample"
+    M="timeout 300 mpirun -np"
+    A="--temp 600K --tau 0.2ps --init-temp 600K --seed 3 --quiet"
+    s1=$("$TN" md "$S" --run 300 $A --json) || fail "serial md"
+    s2=$($M 2 "$TN" md "$S" --run 300 $A --json) || fail "md on 2 processes"
+    [ "$(echo "$s2" | json_get processes)" = 2 ] || exit 77 # a build without MPI runs two serial copies
+    for k in potential_eV total_eV temperature_K; do
+        a=$(echo "$s1" | json_get $k) b=$(echo "$s2" | json_get $k)
+        close "$a" "$b" "$(awk -v a="$a" 'BEGIN { print (a < 0 ? -a : a) * 1e-7 }')" || fail "$k: serial $a, 2 processes $b"
+    done
+    [ "$(echo "$s2" | json_get crosslinks)" = 1120 ] || fail "CLs: $s2"
+    [ "$(echo "$s2" | json_get buckled_nodes)" = "$(echo "$s1" | json_get buckled_nodes)" ] || fail "buckled: $s1 / $s2"
+    s4=$($M 4 "$TN" md "$S" --run 300 $A --json) || fail "md on 4 processes"
+    a=$(echo "$s1" | json_get total_eV) b=$(echo "$s4" | json_get total_eV)
+    close "$a" "$b" "$(awk -v a="$a" 'BEGIN { print (a < 0 ? -a : a) * 1e-7 }')" || fail "total: serial $a, 4 processes $b"
+    # a run killed after its checkpoint at step 7700 resumes bit for bit (checkpoints every 100 steps)
+    C="--checkpoint-every 100 --thermo-every 20 --dump-every 100"
+    $M 2 "$TN" md "$S" --steps 7800 $A $C --checkpoint "$W/a.ck" --thermo "$W/a.csv" --dump "$W/a.dump" \
+        --out "$W/a.sample" || fail "full run"
+    $M 2 "$TN" md "$S" --steps 7700 $A $C --checkpoint "$W/b.ck" --thermo "$W/b.csv" --dump "$W/b.dump" > /dev/null ||
+        fail "first part"
+    cp "$W/b.ck" "$W/c.ck" && cp "$W/b.csv" "$W/c.csv"
+    $M 2 "$TN" md "$S" --steps 7800 $A $C --checkpoint "$W/b.ck" --resume --thermo "$W/b.csv" --dump "$W/b.dump" \
+        --out "$W/b.sample" 2> /dev/null || fail "resume on 2 processes"
+    cmp -s "$W/a.sample" "$W/b.sample" || fail "resumed sample differs from the uninterrupted run's"
+    cmp -s "$W/a.csv" "$W/b.csv" || fail "resumed thermo log differs"
+    cmp -s "$W/a.dump" "$W/b.dump" || fail "resumed dump differs"
+    [ "$(grep -c '^step' "$W/a.csv")" = 1 ] || fail "the thermo log has $(grep -c '^step' "$W/a.csv") headers"
+    [ "$(wc -l < "$W/a.csv")" = 17 ] || fail "thermo rows: $(wc -l < "$W/a.csv") lines (header + 16)"
+    [ "$(grep -c 'ITEM: TIMESTEP' "$W/a.dump")" = 4 ] || fail "dump frames: $(grep -c 'ITEM: TIMESTEP' "$W/a.dump")"
+    # the 2-process checkpoint resumed on one process: the same run to round-off
+    out=$("$TN" md "$S" --steps 7800 $A $C --checkpoint "$W/c.ck" --resume --thermo "$W/c.csv" --json 2> /dev/null) ||
+        fail "resume on 1 process"
+    b=$(echo "$out" | json_get total_eV)
+    a=$(tail -1 "$W/a.csv" | cut -d, -f11)
+    close "$a" "$b" "$(awk -v a="$a" 'BEGIN { print (a < 0 ? -a : a) * 1e-7 }')" || fail "resumed on 1 process: $b eV, on 2: $a eV"
+    $M 2 "$TN" energy "$S" > /dev/null 2> "$W/err" && fail "energy under mpirun should refuse"
+    grep -q "only md runs distributed" "$W/err" || fail "refusal message: $(cat "$W/err")"
+    ;;
 build)
     # fibre and film builders: targets met, minimum gap reported by the analysis of the result, bad input
     out=$("$TN" build fiber --box 100nm,100nm,100nm --density 0.02g/cm3 --length 50nm --theta-max 10deg \

@@ -1,4 +1,5 @@
 #include "io/resume.h"
+#include "parallel/comm.h"
 #include "core/error.h"
 #include "io/atomic_file.h"
 #include <errno.h>
@@ -8,6 +9,7 @@
 
 tn_status tn_log_truncate_after(const char *path, tn_log_format format, long last_step)
 {
+    if (tn_comm_world_rank() != 0) return TN_OK; /* a distributed run's files are rank 0's */
     FILE *in = fopen(path, "r");
     if (!in) return errno == ENOENT ? TN_OK : tn_error(TN_ERR_IO, "%s: cannot open: %s", path, strerror(errno));
     tn_atomic_file out;

@@ -10,6 +10,6 @@ typedef enum {
 } tn_log_format;
 
 /* Truncates the file before the first record with step > last_step (a missing file is fine).
- * The rewrite is atomic. */
+ * The rewrite is atomic. In a distributed run rank 0 does it (the others return at once). */
 tn_status tn_log_truncate_after(const char *path, tn_log_format format, long last_step);
 #endif

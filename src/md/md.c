@@ -45,6 +45,7 @@ tn_status tn_md_init(tn_md *md, const tn_md_params *params, tn_forcefield *ff, t
     md->request = (tn_ff_request){.energy = 1, .virial = 1, .node_energy = 0};
     md->drive = NULL;
     md->domain = NULL;
+    md->exchange_pending = 0;
     md->forces_valid = 0;
     md->neigh_seconds = md->step_seconds = 0.0;
     return TN_OK;
@@ -70,7 +71,8 @@ static tn_status compute_forces_distributed(tn_md *md, tn_system *sys)
         return tn_error(TN_ERR_INPUT, "energies of a node subset are not available in a distributed run yet");
     const double t0 = tn_wall_time();
     /* without a list (no vdW) the ghosts are exchanged every step */
-    const int rebuild = tn_comm_any(comm, md->neigh ? tn_neigh_needs_build(md->neigh, sys) : 1);
+    const int rebuild = md->exchange_pending || tn_comm_any(comm, md->neigh ? tn_neigh_needs_build(md->neigh, sys) : 1);
+    md->exchange_pending = 0;
     tn_status st = rebuild ? tn_domain_exchange(dom, sys) : tn_domain_forward(dom, sys);
     if (st == TN_OK && rebuild && md->neigh) st = tn_neigh_build(md->neigh, sys);
     md->neigh_seconds += tn_wall_time() - t0;
@@ -100,6 +102,17 @@ static tn_status compute_forces_distributed(tn_md *md, tn_system *sys)
     }
     md->forces_valid = 1;
     return TN_OK;
+}
+
+tn_status tn_md_redecompose(tn_md *md, tn_system *sys)
+{
+    if (!md->domain) return TN_OK;
+    const double t0 = tn_wall_time();
+    tn_status st = tn_domain_exchange(md->domain, sys);
+    if (st == TN_OK && md->neigh) st = tn_neigh_build(md->neigh, sys);
+    md->neigh_seconds += tn_wall_time() - t0;
+    md->exchange_pending = 0;
+    return agree(md, st);
 }
 
 tn_status tn_md_compute_forces(tn_md *md, tn_system *sys)
@@ -193,8 +206,7 @@ tn_status tn_md_step(tn_md *md, tn_system *sys)
     return st;
 }
 
-/* Diagonal of the pressure tensor of the whole sample (see tn_pressure_diagonal). */
-static void pressure_diagonal(const tn_md *md, const tn_system *sys, double p[3])
+void tn_md_pressure_diagonal(const tn_md *md, const tn_system *sys, double p[3])
 {
     double kinetic[3] = {0.0, 0.0, 0.0};
     for (int a = 0; a < 3; a++)
@@ -265,7 +277,7 @@ static tn_status md_step(tn_md *md, tn_system *sys)
         /* Berendsen barostat per axis: mu_a = 1 - beta dt / (3 tau_p) (P_0 - P_aa), limited to 0.5 % per
          * step; positions scale about the box's lower corner (image flags stay valid), the box with them. */
         double p[3], lo[3], hi[3];
-        pressure_diagonal(md, sys, p);
+        tn_md_pressure_diagonal(md, sys, p);
         for (int a = 0; a < 3; a++) {
             lo[a] = sys->box.lo[a], hi[a] = sys->box.hi[a];
             if (!(md->params.barostat_axes >> a & 1u)) continue;

@@ -41,7 +41,7 @@ tn_status tn_md_drive_add(tn_md_drive *drive, int node, unsigned axes, const dou
 /* Sets the driven velocity components of sys to their prescribed values. */
 void tn_md_drive_apply(const tn_md_drive *drive, tn_system *sys);
 
-typedef struct {
+typedef struct tn_md {
     tn_md_params params;
     tn_forcefield *ff;
     tn_neigh *neigh;        /* NULL when no term needs neighbours */
@@ -52,6 +52,8 @@ typedef struct {
                              * NULL: one process. Set after tn_md_init, on a system made by tn_domain_scatter:
                              * every force call then exchanges ghosts (migration at list rebuilds), and the
                              * energies, virial, temperature and pressure are those of the whole sample */
+    int exchange_pending;   /* with a domain: the next force call exchanges ghosts anew and rebuilds the list
+                             * (set after a checkpoint, so a run resumed from it goes on bit for bit) */
     double neigh_seconds;   /* wall time in neighbour-list updates since init [s] (with a domain: and exchanges) */
     double step_seconds;    /* wall time in tn_md_step since init, forces and neighbours included [s] */
 } tn_md;
@@ -78,6 +80,12 @@ void tn_velocities_init(tn_system *sys, double temperature, uint64_t seed);
 /* The thermostat's temperature: with a drive, the prescribed velocity components are left out of the
  * kinetic energy and the degrees of freedom (a moving clip layer is not heat). */
 double tn_md_temperature(const tn_md *md, const tn_system *sys);
+
+/* tn_pressure_diagonal of the whole sample (md->domain: summed over the processes; collective). */
+void tn_md_pressure_diagonal(const tn_md *md, const tn_system *sys, double p[3]);
+
+/* With a domain (collective): migration, ghosts and the list anew now (forces move with their nodes). */
+tn_status tn_md_redecompose(tn_md *md, tn_system *sys);
 
 /* Diagonal of the pressure tensor P_aa = (sum m v_a^2 + W_aa) / V [eV/A^3], W from the last force call
  * (which must have computed the virial), V the box volume. */

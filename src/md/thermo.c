@@ -1,22 +1,28 @@
 #include "md/thermo.h"
 #include "core/constants.h"
 #include "md/md.h"
+#include "parallel/domain.h"
 
-void tn_thermo_collect(const tn_system *sys, const tn_forcefield *ff, tn_thermo_row *row)
+void tn_thermo_collect(const tn_md *md, const tn_system *sys, tn_thermo_row *row)
 {
+    const tn_forcefield *ff = md->ff;
     row->step = sys->step;
     row->time = sys->time;
-    row->kinetic = tn_system_kinetic_energy(sys);
-    row->temperature = tn_temperature(sys); /* relative to the centre of mass, as the thermostat */
+    int buckled = 0;
+    for (int i = 0; i < sys->n_nodes; i++) buckled += sys->buckled[i];
+    /* relative to the centre of mass, as the thermostat (without the drive's exclusions) */
+    const tn_md plain = {.ff = md->ff, .domain = md->domain};
+    row->temperature = tn_md_temperature(&plain, sys);
+    double sums[4] = {tn_system_kinetic_energy(sys), buckled, (double)sys->crosslinks.n_broken, sys->crosslinks.n};
+    if (md->domain) tn_comm_sum(tn_domain_comm(md->domain), sums, 4);
+    row->kinetic = sums[0];
     for (int k = 0; k < TN_TERM_KIND_COUNT; k++) row->energy[k] = ff->energy[k];
     row->potential = ff->potential_energy;
     row->total = row->kinetic + row->potential;
     double p[3];
-    tn_pressure_diagonal(sys, ff, p);
+    tn_md_pressure_diagonal(md, sys, p);
     for (int a = 0; a < 3; a++) row->pressure[a] = p[a] * TN_EVA3_GPA;
-    int buckled = 0;
-    for (int i = 0; i < sys->n_nodes; i++) buckled += sys->buckled[i];
-    row->buckled_nodes = buckled;
-    row->broken_crosslinks = sys->crosslinks.n_broken;
-    row->crosslinks = sys->crosslinks.n;
+    row->buckled_nodes = (int)sums[1];
+    row->broken_crosslinks = (long)sums[2];
+    row->crosslinks = (int)sums[3];
 }

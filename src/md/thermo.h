@@ -18,6 +18,8 @@ typedef struct {
     int crosslinks;           /* all, intact and broken */
 } tn_thermo_row;
 
-/* Fills a row from the system and the last force evaluation (which must have computed energies). */
-void tn_thermo_collect(const tn_system *sys, const tn_forcefield *ff, tn_thermo_row *row);
+struct tn_md;
+/* Fills a row from the system and the last force evaluation of md (which must have computed energies);
+ * in a distributed run (md->domain, collective) the whole sample's. */
+void tn_thermo_collect(const struct tn_md *md, const tn_system *sys, tn_thermo_row *row);
 #endif

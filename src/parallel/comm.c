@@ -15,12 +15,51 @@ int tn_comm_have_mpi(void)
 #endif
 }
 
+int tn_comm_launched(void)
+{
+    static const char *const vars[] = {"OMPI_COMM_WORLD_SIZE", "PMIX_RANK", "PMI_SIZE", "PMI_RANK", "MPI_LOCALNRANKS"};
+    for (size_t i = 0; i < sizeof vars / sizeof vars[0]; i++)
+        if (getenv(vars[i])) return 1;
+    return 0;
+}
+
+static int mpi_running(void)
+{
+#ifdef TUBENET_HAVE_MPI
+    int started = 0, done = 0;
+    MPI_Initialized(&started);
+    MPI_Finalized(&done);
+    return started && !done;
+#else
+    return 0;
+#endif
+}
+
+int tn_comm_world_rank(void)
+{
+    int r = 0;
+#ifdef TUBENET_HAVE_MPI
+    if (mpi_running()) MPI_Comm_rank(MPI_COMM_WORLD, &r);
+#endif
+    return r;
+}
+
+int tn_comm_world_size(void)
+{
+    int n = 1;
+#ifdef TUBENET_HAVE_MPI
+    if (mpi_running()) MPI_Comm_size(MPI_COMM_WORLD, &n);
+#endif
+    return n;
+}
+
 tn_comm tn_comm_self(void) { return (tn_comm){.rank = 0, .size = 1, .initialized_here = 0}; }
 
 tn_status tn_comm_init(int *argc, char ***argv, tn_comm *comm)
 {
     *comm = tn_comm_self();
 #ifdef TUBENET_HAVE_MPI
+    if (!tn_comm_launched() && !mpi_running()) return TN_OK;
     int started = 0;
     MPI_Initialized(&started);
     if (!started) {

@@ -14,10 +14,19 @@ typedef struct {
 /* 1 when built with MPI. */
 int tn_comm_have_mpi(void);
 
-/* Starts MPI (when built with it and not started yet; threads funneled through the main thread) and
- * describes the processes. Without MPI: rank 0 of 1. */
+/* Starts MPI when built with it and the program was launched by an MPI launcher (mpirun, mpiexec, srun:
+ * their environment says so; a plain start stays serial and never loads MPI's runtime), threads funneled
+ * through the main thread, and describes the processes. Otherwise: rank 0 of 1. */
 tn_status tn_comm_init(int *argc, char ***argv, tn_comm *comm);
 void tn_comm_finalize(tn_comm *comm);
+
+/* 1 when an MPI launcher started this process. */
+int tn_comm_launched(void);
+
+/* Rank and size of this process in MPI_COMM_WORLD (0 and 1 while MPI is not running): the process that
+ * writes a distributed run's files is rank 0. */
+int tn_comm_world_rank(void);
+int tn_comm_world_size(void);
 
 /* The one process of a serial run (no MPI call is made through it). */
 tn_comm tn_comm_self(void);

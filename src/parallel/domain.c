@@ -12,7 +12,7 @@
 /* A node as it travels (migration, ghosts, scatter and gather). */
 typedef struct {
     long gid, prev_gid, next_gid; /* -1: none */
-    double pos[3], vel[3], force[3], mass, length0;
+    double pos[3], vel[3], force[3], mass, length0, node_energy;
     int image[3], tube, k, type, buckled;
 } node_rec;
 
@@ -45,6 +45,9 @@ struct tn_domain {
     void *buf_send, *buf_recv;
     size_t cap_buf_send, cap_buf_recv;
     tn_domain_stats stats;
+    long generation;        /* counts the exchanges, forwards and reverses */
+    tn_system whole;        /* of tn_domain_whole */
+    long whole_generation;  /* generation of `whole`, -1: none */
 };
 
 double tn_domain_ghost_width(double list_range, double longest_rest_length)
@@ -101,6 +104,7 @@ tn_status tn_domain_create(const tn_comm *comm, double list_range, double longes
         return tn_error(TN_ERR_NOMEM, "domain");
     }
     d->dims[0] = d->dims[1] = d->dims[2] = 1;
+    d->whole_generation = -1;
     *out = d;
     return TN_OK;
 }
@@ -118,6 +122,7 @@ void tn_domain_destroy(tn_domain *d)
     free(d->recv_node);
     free(d->buf_send);
     free(d->buf_recv);
+    tn_system_destroy(&d->whole);
     free(d);
 }
 
@@ -221,6 +226,7 @@ static node_rec pack_node(const tn_domain *d, const tn_system *sys, int i)
     }
     r.mass = sys->mass[i];
     r.length0 = sys->length0[i];
+    r.node_energy = sys->node_energy[i];
     r.tube = sys->tube[i];
     r.k = sys->k[i];
     r.type = sys->type[i];
@@ -245,7 +251,7 @@ static void unpack_node(tn_domain *d, tn_system *sys, int i, const node_rec *r)
     sys->k[i] = r->k;
     sys->type[i] = r->type;
     sys->buckled[i] = (unsigned char)r->buckled;
-    sys->node_energy[i] = 0.0;
+    sys->node_energy[i] = r->node_energy;
 }
 
 static int compare_node_gid(const void *a, const void *b)
@@ -566,6 +572,7 @@ static void set_coord(tn_domain *d)
 
 tn_status tn_domain_exchange(tn_domain *d, tn_system *sys)
 {
+    d->generation++;
     if (d->comm.size == 1) { /* the serial layout, untouched */
         sys->n_ghost = 0;
         return TN_OK;
@@ -621,6 +628,7 @@ tn_status tn_domain_check_halo(const tn_domain *d, const tn_system *sys)
 
 tn_status tn_domain_forward(tn_domain *d, tn_system *sys)
 {
+    d->generation++;
     if (d->comm.size == 1) return TN_OK;
     const int P = d->comm.size;
     const size_t n_send = (size_t)d->send_off[P], n_recv = (size_t)d->recv_off[P];
@@ -646,6 +654,7 @@ tn_status tn_domain_forward(tn_domain *d, tn_system *sys)
 
 tn_status tn_domain_reverse(tn_domain *d, tn_system *sys, int node_energy)
 {
+    d->generation++;
     if (d->comm.size == 1) return TN_OK;
     const int P = d->comm.size, width = node_energy ? 4 : 3;
     const size_t n_send = (size_t)d->recv_off[P], n_recv = (size_t)d->send_off[P]; /* the ghost lists reversed */
@@ -945,7 +954,7 @@ tn_status tn_domain_gather(tn_domain *d, const tn_system *local, tn_system *glob
             global->k[i] = r->k;
             global->type[i] = r->type;
             global->buckled[i] = (unsigned char)r->buckled;
-            global->node_energy[i] = 0.0;
+            global->node_energy[i] = r->node_energy;
         }
         global->n_nodes = (int)got;
         global->crosslinks.n_params = local->crosslinks.n_params;
@@ -959,6 +968,20 @@ tn_status tn_domain_gather(tn_domain *d, const tn_system *local, tn_system *glob
     if (tn_comm_any(&d->comm, st != TN_OK) && st == TN_OK)
         st = tn_error(TN_ERR_STATE, "domain gather failed on rank 0");
     return st;
+}
+
+tn_status tn_domain_whole(tn_domain *d, const tn_system *local, const tn_system **whole)
+{
+    if (d->comm.size == 1) {
+        *whole = local;
+        return TN_OK;
+    }
+    if (d->whole_generation != d->generation) {
+        TN_TRY(tn_domain_gather(d, local, &d->whole));
+        d->whole_generation = d->generation;
+    }
+    *whole = &d->whole;
+    return TN_OK;
 }
 
 void tn_domain_stats_reduce(const tn_domain *d, tn_domain_stats *total, tn_domain_stats *max)

@@ -79,6 +79,11 @@ tn_status tn_domain_reverse(tn_domain *domain, tn_system *local, int node_energy
  * `global` as it is. */
 tn_status tn_domain_gather(tn_domain *domain, const tn_system *local, tn_system *global);
 
+/* The whole sample in the local state, gathered (collective) into a copy the domain keeps until the next
+ * exchange, forward or reverse (observers of one step share one gather): complete on rank 0, empty on
+ * the others. With one process: local itself. */
+tn_status tn_domain_whole(tn_domain *domain, const tn_system *local, const tn_system **whole);
+
 /* Checks the ghost-width rule (see above) on the local system: nonzero on every process, with the
  * message naming the node, when any process breaks it. */
 tn_status tn_domain_check_halo(const tn_domain *domain, const tn_system *local);

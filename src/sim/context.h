@@ -4,16 +4,17 @@
  * and skin derived here, in one place) and the integrator. Commands, recipes and experiments set one
  * up, run it (sim/run.h) and read the results from it.
  *
- * Domains: the system keeps owned nodes 0 .. n_nodes-1 and ghosts after them, bonded partners are found
- * through local prev/next indices only and CLs name their segments by global id (model/system.h), so a
- * spatial domain of an MPI run is one context over its owned nodes and their ghosts; the run driver is
- * where the halo exchange goes, before each force call. */
+ * Distributed runs: with config.comm of several processes the context is this process's sub-domain of
+ * the sample (parallel/domain.h): sys holds its owned nodes and their ghosts, the integrator exchanges
+ * ghosts at each force call and every sum (energies, virial, temperature, pressure) is the whole
+ * sample's. tn_sim_whole gives the whole sample (on rank 0) for output. */
 #ifndef TN_SIM_CONTEXT_H
 #define TN_SIM_CONTEXT_H
 #include "ff/standard.h"
 #include "ff/tpm_table.h"
 #include "md/md.h"
 #include "neigh/neigh.h"
+#include "parallel/domain.h"
 
 typedef struct {
     tn_ff_options ff;             /* stretching, bending (buckling), vdW assembly, pistons */
@@ -23,6 +24,8 @@ typedef struct {
                                    * borrowed: they must outlive the context; NULL: loaded from the cache */
     double neigh_skin;            /* Verlet skin of the segment list [A] */
     tn_md_params md;              /* dt <= 0: tn_md_recommended_dt of the system */
+    tn_comm comm;                 /* the processes of the run (tn_comm_self(): one); with several the dynamics
+                                   * is distributed by spatial decomposition (parallel/domain.h) */
 } tn_sim_config;
 
 /* The standard force field with vdW, skin 2 A, NVE with the recommended time step; no table cache. */
@@ -42,12 +45,20 @@ typedef struct {
     int table_computed;
     double table_seconds;
     char table_path[1024];
+    tn_domain *domain;            /* of a distributed run (NULL: one process) */
+    long total_nodes;             /* nodes of the whole sample */
 } tn_sim;
 
 /* Takes over *sys (left empty: destroy it or not, either is safe) and builds the force field, the
- * neighbour list and the integrator for it. On failure nothing is held (the system is destroyed). */
+ * neighbour list and the integrator for it. On failure nothing is held (the system is destroyed).
+ * Distributed (config->comm of several processes; collective): sys is the whole sample on rank 0 and
+ * ignored (destroyed) elsewhere; each process's context then holds its sub-domain. */
 tn_status tn_sim_init(tn_sim *sim, const tn_sim_config *config, tn_system *sys);
 void tn_sim_destroy(tn_sim *sim);
+
+/* The whole sample in its current state: &sim->sys in a serial run; in a distributed run gathered
+ * (collective, tn_domain_whole): complete on rank 0, empty elsewhere. */
+tn_status tn_sim_whole(tn_sim *sim, const tn_system **whole);
 
 /* The tubular-potential tables for tubes of this radius [A], from the cache (computed and cached on
  * first use); *computed (may be NULL): 1 when they were computed now. */

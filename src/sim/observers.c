@@ -3,12 +3,17 @@
 #include "core/util.h"
 #include "io/lammps.h"
 #include "io/thermo.h"
+#include "parallel/comm.h"
 #include <errno.h>
 #include <string.h>
 
 tn_status tn_log_file_open(tn_log_file *log, const char *path, int append, const char *what)
 {
     log->path = path;
+    if (tn_comm_world_rank() != 0) { /* a distributed run's files are rank 0's */
+        log->file = NULL;
+        return TN_OK;
+    }
     log->file = fopen(path, append ? "a" : "w");
     if (!log->file) return tn_error(TN_ERR_IO, "%s: cannot open %s for writing: %s", path, what, strerror(errno));
     return TN_OK;
@@ -37,8 +42,12 @@ tn_status tn_log_file_close(tn_log_file *log, tn_status status)
 static tn_status thermo_row(tn_observer *self, const tn_run *run)
 {
     tn_thermo_log *t = (tn_thermo_log *)self;
-    tn_thermo_csv_row(t->log.file, &run->row);
-    return tn_log_file_check(&t->log, 0);
+    tn_status st = TN_OK;
+    if (t->log.file) {
+        tn_thermo_csv_row(t->log.file, &run->row);
+        st = tn_log_file_check(&t->log, 0);
+    }
+    return tn_run_agree(run, st);
 }
 
 static tn_status thermo_begin(tn_observer *self, const tn_run *run)
@@ -47,7 +56,7 @@ static tn_status thermo_begin(tn_observer *self, const tn_run *run)
     if (!t->write_start) return TN_OK;
     if (run->row_step != run->sys->step)
         return tn_error(TN_ERR_INPUT, "thermo log: the run did not evaluate the starting energies");
-    tn_thermo_csv_header(t->log.file);
+    if (t->log.file) tn_thermo_csv_header(t->log.file);
     return thermo_row(self, run);
 }
 
@@ -65,11 +74,16 @@ tn_status tn_thermo_log_open(tn_thermo_log *t, const char *path, long every, int
 static tn_status dump_frame(tn_observer *self, const tn_run *run)
 {
     tn_dump_log *d = (tn_dump_log *)self;
-    tn_status st = tn_lammps_dump_frame(d->log.file, run->sys);
-    if (st == TN_OK) st = tn_log_file_check(&d->log, 0);
-    if (st != TN_OK && tn_log_file_check(&d->log, 1) == TN_OK) /* not a write error: name the file */
-        st = tn_error(st, "%s: %s", d->log.path, tn_last_error());
-    return st;
+    const tn_system *whole;
+    TN_TRY(tn_run_whole(run, &whole));
+    tn_status st = TN_OK;
+    if (d->log.file) {
+        st = tn_lammps_dump_frame(d->log.file, whole);
+        if (st == TN_OK) st = tn_log_file_check(&d->log, 0);
+        if (st != TN_OK && tn_log_file_check(&d->log, 1) == TN_OK) /* not a write error: name the file */
+            st = tn_error(st, "%s: %s", d->log.path, tn_last_error());
+    }
+    return tn_run_agree(run, st);
 }
 
 static tn_status dump_begin(tn_observer *self, const tn_run *run)
@@ -91,9 +105,15 @@ tn_status tn_dump_log_open(tn_dump_log *d, const char *path, long every, int res
 static tn_status checkpoint_write(tn_observer *self, const tn_run *run)
 {
     tn_checkpointer *c = (tn_checkpointer *)self;
-    for (int k = 0; k < c->n_flush; k++) TN_TRY(tn_log_file_check(c->flush[k], 1));
+    const tn_system *whole;
+    TN_TRY(tn_run_whole(run, &whole));
+    tn_status st = TN_OK;
+    for (int k = 0; k < c->n_flush && st == TN_OK; k++) st = tn_log_file_check(c->flush[k], 1);
     c->meta->forces_valid = 1; /* a step leaves the forces of its positions in sys->force */
-    return tn_checkpoint_write(c->path, run->sys, c->meta);
+    if (st == TN_OK && tn_run_writes(run)) st = tn_checkpoint_write(c->path, whole, c->meta);
+    /* a run resumed from here decomposes the sample anew at its first step: so does this one */
+    run->md->exchange_pending = 1;
+    return tn_run_agree(run, st);
 }
 
 void tn_checkpointer_init(tn_checkpointer *c, const char *path, long every, tn_checkpoint_meta *meta)
@@ -118,11 +138,12 @@ static tn_status progress_report(tn_observer *self, const tn_run *run)
 {
     tn_progress *p = (tn_progress *)self;
     const tn_system *sys = run->sys;
+    if (!tn_run_writes(run)) return TN_OK;
     double elapsed = tn_wall_time() - run->wall_start;
     double steps = (double)(sys->step - run->first_step);
     double rate = steps / (elapsed > 0 ? elapsed : 1e-9);
     tn_progress_info info = {.step = sys->step, .first_step = run->first_step, .last_step = run->last_step,
-                             .time = sys->time, .steps_per_s = rate, .node_steps_per_s = rate * sys->n_nodes,
+                             .time = sys->time, .steps_per_s = rate, .node_steps_per_s = rate * (double)run->total_nodes,
                              .ns_per_day = rate * run->md->params.dt * 1e-3 * 86400.0,
                              .eta_s = (run->last_step - sys->step) / (rate > 0 ? rate : 1e-9),
                              .total_energy = run->row_step == sys->step ? run->row.total : 0.0,

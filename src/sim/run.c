@@ -1,6 +1,7 @@
 #include "sim/run.h"
 #include "core/error.h"
 #include "core/util.h"
+#include "parallel/domain.h"
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -25,7 +26,7 @@ static tn_status check_finite(const tn_run *r)
 
 static void collect(tn_run *r)
 {
-    tn_thermo_collect(r->sys, r->md->ff, &r->row);
+    tn_thermo_collect(r->md, r->sys, &r->row);
     r->row_step = r->sys->step;
 }
 
@@ -38,6 +39,11 @@ static tn_status start_energies(tn_run *r, tn_ff_request request)
     md->request = request;
     md->request.energy = 1;
     tn_status st;
+    if (md->forces_valid && md->domain) {
+        /* the decomposition first (the forces travel with their nodes), so the copy below stays in place; the
+         * first step then decomposes anew, as the run that wrote the checkpoint did after writing it */
+        TN_TRY(tn_md_redecompose(md, sys));
+    }
     if (md->forces_valid) {
         size_t bytes = (size_t)sys->n_nodes * sizeof *sys->force;
         double(*copy)[3] = malloc(bytes ? bytes : 1);
@@ -46,6 +52,7 @@ static tn_status start_energies(tn_run *r, tn_ff_request request)
         st = tn_md_compute_forces(md, sys);
         memcpy(sys->force, copy, bytes);
         free(copy);
+        if (md->domain) md->exchange_pending = 1;
     } else {
         st = tn_md_compute_forces(md, sys);
     }
@@ -62,6 +69,7 @@ tn_status tn_run_steps(tn_md *md, tn_system *sys, const tn_run_options *o, tn_ob
     tn_run r;
     memset(&r, 0, sizeof r);
     r.md = md, r.sys = sys, r.first_step = sys->step, r.last_step = o->last_step, r.row_step = -1;
+    r.total_nodes = md->domain ? tn_comm_sum_long(tn_domain_comm(md->domain), sys->n_nodes) : sys->n_nodes;
     r.initial_total = NAN;
     /* energies, virial and per-node energies only where an observer asks (an experiment's energy mask stays) */
     const tn_ff_request base = {.energy_mask = md->request.energy_mask};
@@ -127,4 +135,26 @@ tn_run_time_split tn_run_times(const tn_run *run)
     t.integrator = t.total - forces - t.neighbour;
     if (t.integrator < 0) t.integrator = 0; /* clock granularity */
     return t;
+}
+
+tn_status tn_run_whole(const tn_run *run, const tn_system **whole)
+{
+    if (!run->md->domain) {
+        *whole = run->sys;
+        return TN_OK;
+    }
+    return tn_domain_whole(run->md->domain, run->sys, whole);
+}
+
+int tn_run_writes(const tn_run *run)
+{
+    return !run->md->domain || tn_domain_comm(run->md->domain)->rank == 0;
+}
+
+tn_status tn_run_agree(const tn_run *run, tn_status st)
+{
+    if (!run->md->domain) return st;
+    if (tn_comm_any(tn_domain_comm(run->md->domain), st != TN_OK) && st == TN_OK)
+        st = tn_error(TN_ERR_IO, "run stopped: another process failed (its message is on its standard error)");
+    return st;
 }

@@ -36,6 +36,7 @@ struct tn_run {
     tn_thermo_row row;        /* of the current step, valid when row_step == sys->step */
     long row_step;
     double initial_total;     /* total energy of the starting state [eV] (NAN unless evaluated) */
+    long total_nodes;         /* nodes of the whole sample (sys holds a sub-domain of a distributed run) */
     /* the cost counters when the steps began (ff->seconds, md->neigh_seconds, md->step_seconds): their
      * growth is the run's time split (tn_run_time_split) */
     double term_seconds0[TN_TERM_KIND_COUNT], neigh_seconds0, step_seconds0;
@@ -54,6 +55,15 @@ typedef struct {
                                * initial_total; valid forces are kept as they are (a resumed run continues
                                * bit-identically) */
 } tn_run_options;
+
+/* Distributed runs (md->domain): observers see this process's sub-domain in run->sys and the whole
+ * sample's thermo row; for output they take the whole sample (collective: every process calls it at the
+ * same point) and write on the one process of tn_run_writes, then agree on the outcome. */
+tn_status tn_run_whole(const tn_run *run, const tn_system **whole);
+/* 1 on the process that writes the run's files (rank 0; always in a serial run). */
+int tn_run_writes(const tn_run *run);
+/* An error on every process when any process had one (collective in a distributed run). */
+tn_status tn_run_agree(const tn_run *run, tn_status status);
 
 /* Runs md on sys to o->last_step with the observers (n may be 0); *report (may be NULL) gets the run's
  * state at its end (the thermo row of the last step when an observer asked for energies there). */
