@@ -4,7 +4,7 @@ BUILD      ?= build
 ASAN_BUILD ?= build-asan
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 
-.PHONY: all deps build test test-release test-asan fuzz demo demo-tube bench bench-scale clean
+.PHONY: all deps build test test-release test-asan fuzz demo demo-tube bench bench-scale bench-mpi clean
 
 all: build
 
@@ -49,6 +49,9 @@ bench: build
 
 bench-scale: build
 	sh bench/bench_scale.sh $(BUILD)/tubenet
+
+bench-mpi: build
+	sh bench/bench_mpi.sh $(BUILD)/tubenet
 
 clean:
 	rm -rf $(BUILD) $(ASAN_BUILD)

@@ -118,7 +118,9 @@ static const cli_option md_table[] = {
              "vdw_chain_visits, vdw_chain_blended_fraction, vdw_chain_pairwise_fraction (chain\n"
              "visits of the run blended into / in the segment-segment form: kinked chains),\n"
              "seconds_stretch, seconds_bend, seconds_vdw, seconds_crosslink, seconds_wall (the piston\n"
-             "term), seconds_neighbour, seconds_integrator: where the wall time of the steps went"},
+             "term), seconds_neighbour, seconds_integrator: where the wall time of the steps went;\n"
+             "under mpirun also processes, ghosts, ghosts_max, owned_max, bytes_per_step, migrated and\n"
+             "imbalance (force-term time of the busiest process over the mean)"},
     {0}};
 #undef MD
 
@@ -214,12 +216,12 @@ static void report(const md_options *o, const tn_sim *sim, const tn_run *run, do
         const double total = ts.total > 0 ? ts.total : 1e-30;
         if (sim->domain)
             printf("decomposition: %d processes on a %d x %d x %d grid, ghost width %.4g A; nodes per process %.0f on "
-                   "average, %d at most (imbalance %.2f); ghosts %d in all, %d at most per process, %d peers at most; "
-                   "sent per step %.4g MB (positions) + %.4g MB (forces); %ld nodes migrated\n",
+                   "average, %d at most; ghosts %d in all, %d at most per process, %d peers at most; sent per step "
+                   "%.4g MB (positions) + %.4g MB (forces); %ld nodes migrated; load imbalance %.3f (force-term time "
+                   "of the busiest process over the mean)\n",
                    processes, all.dims[0], all.dims[1], all.dims[2], all.ghost_width,
-                   (double)sim->total_nodes / processes, most.owned, most.owned * processes / (double)sim->total_nodes,
-                   all.ghosts, most.ghosts, most.peers, all.forward_bytes / 1e6, all.reverse_bytes / 1e6,
-                   all.migrated);
+                   (double)sim->total_nodes / processes, most.owned, all.ghosts, most.ghosts, most.peers,
+                   all.forward_bytes / 1e6, all.reverse_bytes / 1e6, all.migrated, ts.imbalance);
         printf("time split: stretch %.1f %%, bend %.1f %%, vdW %.1f %%, CLs %.1f %%, walls %.1f %%, neighbour list %.1f %%, "
                "integrator %.1f %%\n", 100 * ts.term[TN_TERM_STRETCH] / total, 100 * ts.term[TN_TERM_BEND] / total,
                100 * ts.term[TN_TERM_VDW] / total, 100 * ts.term[TN_TERM_CROSSLINK] / total,
@@ -271,6 +273,7 @@ static void report(const md_options *o, const tn_sim *sim, const tn_run *run, do
     }
     cli_json_number(&j, "seconds_neighbour", ts.neighbour);
     cli_json_number(&j, "seconds_integrator", ts.integrator);
+    if (sim->domain) cli_json_number(&j, "imbalance", ts.imbalance);
     cli_json_end(&j);
 }
 

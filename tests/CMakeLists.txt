@@ -62,8 +62,12 @@ if(MPI_C_FOUND AND NOT TUBENET_SANITIZE)
   target_link_libraries(test_domain PRIVATE tubenet_lib)
   target_include_directories(test_domain PRIVATE ${CMAKE_SOURCE_DIR}/src ${RANDOM123_INCLUDE_DIR})
   foreach(np 1 2 4)
+    set(steps 300)
+    if(np EQUAL 2)
+      set(steps 1000)
+    endif()
     add_test(NAME test_domain_np${np} COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${np} --oversubscribe
-             ${MPIEXEC_PREFLAGS} $<TARGET_FILE:test_domain> ${MPIEXEC_POSTFLAGS})
+             ${MPIEXEC_PREFLAGS} $<TARGET_FILE:test_domain> ${MPIEXEC_POSTFLAGS} ${steps})
     set_tests_properties(test_domain_np${np} PROPERTIES LABELS "mpi" TIMEOUT 600 PROCESSORS 2
                          ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=passive;OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1;OMPI_MCA_rmaps_base_oversubscribe=1")
   endforeach()

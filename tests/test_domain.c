@@ -5,8 +5,8 @@
  *   - a tube spanning at least three sub-domains (4 processes), CLs whose nodes lie on two processes,
  *     and a CL across the periodic face x = 0 (a sub-domain boundary for 2 and 4 processes) that
  *     breaks at the first force call, once;
- *   - 1,000 NVT steps at 900 K: nodes migrate, a rerun repeats bit for bit, and the run stays with the
- *     serial one to round-off growth (printed). */
+ *   - NVT steps at 900 K (argument; 1,000 at 2 processes): nodes migrate, a rerun repeats bit for bit,
+ *     and the run stays with the serial one to round-off growth (printed). */
 #include "core/error.h"
 #include "parallel/domain.h"
 #include "sample/crosslink_insert.h"
@@ -250,8 +250,8 @@ int main(int argc, char **argv)
     }
     tn_system_destroy(&gathered);
 
-    /* ---- 1,000 NVT steps at 900 K: twice distributed, once serial ---- */
-    const int steps = 1000;
+    /* ---- NVT steps at 900 K: twice distributed, once serial ---- */
+    const int steps = argc > 1 ? atoi(argv[1]) : 1000;
     tn_velocities_init(&film, 900.0, 11);
     double (*final_pos[2])[3] = {NULL, NULL};
     double final_energy[2] = {0, 0};

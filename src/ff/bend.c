@@ -130,15 +130,16 @@ static tn_status bend_compute(tn_term *self, tn_system *sys, const struct tn_nei
     for (int i = 0; i < n; i++) {
         int p = sys->prev[i], q = sys->next[i];
         double f[3] = {0.0, 0.0, 0.0}, e = 0.0;
+        /* (unsigned) j < n_owned: j >= 0 and owned, in one comparison */
         if (p >= 0 && q >= 0 && i < n_owned) {
             for (int a = 0; a < 3; a++) f[a] += d->node_forces[i][1][a];
             e += 0.5 * d->node_energy[i];
         }
-        if (p >= 0 && p < n_owned && sys->prev[p] >= 0) {
+        if ((unsigned)p < (unsigned)n_owned && sys->prev[p] >= 0) {
             for (int a = 0; a < 3; a++) f[a] += d->node_forces[p][2][a];
             e += 0.25 * d->node_energy[p];
         }
-        if (q >= 0 && q < n_owned && sys->next[q] >= 0) {
+        if ((unsigned)q < (unsigned)n_owned && sys->next[q] >= 0) {
             for (int a = 0; a < 3; a++) f[a] += d->node_forces[q][0][a];
             e += 0.25 * d->node_energy[q];
         }

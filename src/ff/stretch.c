@@ -74,7 +74,7 @@ static tn_status stretch_compute(tn_term *self, tn_system *sys, const struct tn_
     for (int i = 0; i < n; i++) {
         int p = sys->prev[i];
         double f[3] = {0.0, 0.0, 0.0};
-        const int own_first = sys->next[i] >= 0 && i < n_owned, own_prev = p >= 0 && p < n_owned;
+        const int own_first = sys->next[i] >= 0 && i < n_owned, own_prev = (unsigned)p < (unsigned)n_owned;
         if (own_first)
             for (int a = 0; a < 3; a++) f[a] += d->force_on_first[i][a];
         if (own_prev)

@@ -911,7 +911,7 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
     for (int s = 0; s < ns; s++) {
         const int i = nl->segment_node[s];
         d->ids[s].kinked = d->node_kink[i] > 0.0 || d->node_kink[sys->next[i]] > 0.0;
-        int near_face = sys->n_ghost > 0; /* ghosts may lie anywhere: always the minimum image */
+        int near_face = 0; /* ghosts lie where their owners have them, wrapped into the box like every node */
         for (int a = 0; a < 3; a++)
             near_face |= sys->box.periodic[a] && (d->geom[s].center[a] - sys->box.lo[a] < face_reach ||
                                                   sys->box.hi[a] - d->geom[s].center[a] < face_reach);
@@ -922,11 +922,16 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
                      .own_tube_check = nl->n_exclude < TN_TPM_OWN_TUBE_EXCLUSION, .tube_order = 1,
                      .node_kink = d->node_kink, .kink_radius = d->kink_radius};
     for (int t = 0; t < sys->n_tubes && !ctx.has_rings; t++) ctx.has_rings = sys->tubes[t].closed;
+    /* Rows sorted by segment index are in run order when index order is (tube, k) order. Rows sorted by gid
+     * (a sub-domain with ghosts) are when gid order is: owned nodes and ghosts each come in gid order, and
+     * (tube, k) increasing along each block shows it (a distributed sample numbers its nodes along tubes). */
     for (int s = 1; s < ns && ctx.tube_order; s++) {
+        if (nl->rows_by_gid && nl->segment_node[s] >= sys->n_nodes && nl->segment_node[s - 1] < sys->n_nodes)
+            continue; /* the first ghost segment starts a block of its own */
         const seg_ids *x = &d->ids[s - 1], *y = &d->ids[s];
         ctx.tube_order = x->tube < y->tube || (x->tube == y->tube && x->k < y->k);
     }
-    ctx.runs_by_index = ctx.tube_order && !ctx.has_rings;
+    ctx.runs_by_index = ctx.tube_order && !ctx.has_rings && !nl->rows_by_gid;
     const tn_vdw_mode mode = d->mode;
     int team = 1; /* the threads that really ran (fewer than asked when OMP_DYNAMIC is on) */
     TN_TRY(tn_reserve((void **)&d->block, &d->cap_block, (size_t)threads + 1, sizeof *d->block, "vdw blocks"));

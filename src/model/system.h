@@ -6,7 +6,8 @@
  * run every tube is a contiguous node range in order k = 0 .. n-1 and gid == index. In a domain of a
  * distributed run (parallel/domain.h) owned nodes and ghosts are each sorted by gid, tubes[] is the
  * whole sample's tube table (first_node = -1: a tube's nodes are spread over the domains) and
- * crosslinks holds the CLs this process owns; a ghost at the edge of the halo may lack its prev or
+ * crosslinks holds the CLs this process owns; a ghost sits at its owner's position (wrapped into the box
+ * on periodic axes like every node: distances are minimum-image ones); a ghost at the edge of the halo may lack its prev or
  * next (-1 there), which no interaction of an owned node reads (the ghost-width rule). */
 #ifndef TN_MODEL_SYSTEM_H
 #define TN_MODEL_SYSTEM_H

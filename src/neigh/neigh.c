@@ -40,6 +40,7 @@ void tn_neigh_destroy(tn_neigh *nl)
     free(nl->cell_start);
     free(nl->cell_items);
     free(nl->row_count);
+    free(nl->segment_gid);
     for (int t = 0; t < nl->n_rows; t++) free(nl->rows[t].items);
     free(nl->rows);
     memset(nl, 0, sizeof *nl);
@@ -52,6 +53,21 @@ static void sort_row(int *row, int n)
         const int v = row[i];
         int j = i - 1;
         while (j >= 0 && row[j] > v) {
+            row[j + 1] = row[j];
+            j--;
+        }
+        row[j + 1] = v;
+    }
+}
+
+/* The same by key[] of the partners (a sub-domain of a distributed run: by the gid of their first node). */
+static void sort_row_by(int *row, int n, const long *key)
+{
+    for (int i = 1; i < n; i++) {
+        const int v = row[i];
+        const long kv = key[v];
+        int j = i - 1;
+        while (j >= 0 && key[row[j]] > kv) {
             row[j + 1] = row[j];
             j--;
         }
@@ -239,6 +255,15 @@ tn_status tn_neigh_build(tn_neigh *nl, tn_system *sys)
     for (int s = 0; s < ns; s++) nl->cell_items[cursor[nl->cell_of[s]]++] = s;
     free(cursor);
 
+    /* With ghosts, rows are sorted by the gid of the partners' first nodes (owned nodes and ghosts each
+     * come in gid order, so index order is not gid order): the order of the whole sample's list. */
+    const long *seg_gid = NULL;
+    nl->rows_by_gid = sys->n_ghost > 0;
+    if (nl->rows_by_gid) {
+        TN_TRY(tn_reserve((void **)&nl->segment_gid, &nl->cap_segment_gid, (size_t)ns + 1, sizeof(long), "neighbour list"));
+        for (int t = 0; t < ns; t++) nl->segment_gid[t] = sys->gid[nl->segment_node[t]];
+        seg_gid = nl->segment_gid;
+    }
     /* One pass over rows, each thread through its own block of consecutive rows into its own buffer, then
      * the buffers in thread order into the CSR arrays (deterministic; rows sorted). */
     const int threads = ns >= TN_PAR_MIN_SEGMENTS ? tn_num_threads() : 1;
@@ -281,7 +306,8 @@ tn_status tn_neigh_build(tn_neigh *nl, tn_system *sys)
                             if (!row_push(buf, t)) break;
                         }
             }
-            sort_row(buf->items + row_start, (int)(buf->n - row_start));
+            if (seg_gid) sort_row_by(buf->items + row_start, (int)(buf->n - row_start), seg_gid);
+            else sort_row(buf->items + row_start, (int)(buf->n - row_start));
             nl->row_count[s] = (int)(buf->n - row_start);
         }
         if (!buf->ok) {

@@ -3,8 +3,9 @@
  * Segment s starts at node segment_node[s] and ends at next[] of it. Segment j is a neighbour of
  * s when the minimum-image distance of their centres is < cutoff + skin, and j is not s or a
  * same-tube segment within n_exclude positions. Only segments of owned nodes have rows (a ghost's
- * segment has an empty one; it appears as a partner). Rows are sorted by segment index, so loops over
- * the list sum in a canonical order (results do not depend on when the list was built). The
+ * segment has an empty one; it appears as a partner). Rows are sorted by segment index (with ghosts: by
+ * the gid of the segment's first node, the whole sample's index), so loops over the list sum in a
+ * canonical order (results do not depend on when the list was built). The
  * list stays valid until some node has moved more than skin/2 since the build. Cost O(N). */
 #ifndef TN_NEIGH_NEIGH_H
 #define TN_NEIGH_NEIGH_H
@@ -22,13 +23,16 @@ typedef struct tn_neigh {
     int *offset;            /* (n_segments + 1) CSR row offsets */
     int *partner;           /* (offset[n_segments]) neighbour segment indices, sorted per row */
     double (*reference)[3]; /* (n nodes) unwrapped positions at the last build [A] */
+    int rows_by_gid;        /* rows sorted by the gid of each partner's first node (the system has ghosts),
+                             * else by segment index */
+    long *segment_gid;      /* (n_segments) that gid, when rows_by_gid */
 
     long n_builds;          /* number of builds so far */
     long step_built;        /* sys->step of the last build */
     int n_nodes_built;      /* owned + ghost nodes at the last build */
 
     /* private */
-    size_t cap_segment_of_node, cap_reference, cap_segment_node, cap_offset, cap_center, cap_cell_of,
+    size_t cap_segment_gid, cap_segment_of_node, cap_reference, cap_segment_node, cap_offset, cap_center, cap_cell_of,
         cap_cell_items, cap_row_count, cap_partners;
     double (*center)[3];
     int *cell_of, *cell_start, *cell_items;

@@ -134,6 +134,15 @@ tn_run_time_split tn_run_times(const tn_run *run)
     t.total = run->md->step_seconds - run->step_seconds0;
     t.integrator = t.total - forces - t.neighbour;
     if (t.integrator < 0) t.integrator = 0; /* clock granularity */
+    t.imbalance = 1.0;
+    if (run->md->domain) {
+        const tn_comm *comm = tn_domain_comm(run->md->domain);
+        double mean = forces;
+        tn_comm_sum(comm, &mean, 1);
+        mean /= comm->size;
+        const double most = tn_comm_max(comm, forces);
+        t.imbalance = mean > 0 ? most / mean : 1.0;
+    }
     return t;
 }
 

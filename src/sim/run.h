@@ -46,7 +46,11 @@ struct tn_run {
  * of the step (integration, thermostat, barostat, drive, the observers' energy requests excluded). */
 typedef struct {
     double term[TN_TERM_KIND_COUNT], neighbour, integrator, total;
+    double imbalance;         /* distributed run: the largest time in the force terms over its mean over the
+                               * processes (1: even; a process with little work, such as a film's empty space,
+                               * waits for the others); 1 in a serial run */
 } tn_run_time_split;
+/* This process's split (collective in a distributed run, for the imbalance). */
 tn_run_time_split tn_run_times(const tn_run *run);
 
 typedef struct {
