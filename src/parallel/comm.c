@@ -119,6 +119,15 @@ double tn_comm_max(const tn_comm *comm, double v)
     return v;
 }
 
+void tn_comm_sum_longs(const tn_comm *comm, long *v, int n)
+{
+#ifdef TUBENET_HAVE_MPI
+    if (comm->size > 1 && n > 0) MPI_Allreduce(MPI_IN_PLACE, v, n, MPI_LONG, MPI_SUM, MPI_COMM_WORLD);
+#else
+    (void)comm, (void)v, (void)n;
+#endif
+}
+
 long tn_comm_sum_long(const tn_comm *comm, long v)
 {
 #ifdef TUBENET_HAVE_MPI

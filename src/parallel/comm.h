@@ -35,6 +35,8 @@ tn_comm tn_comm_self(void);
 void tn_comm_sum(const tn_comm *comm, double *v, int n);
 /* Largest v over the processes, on every process. */
 double tn_comm_max(const tn_comm *comm, double v);
+/* Counts v[0..n) summed over the processes (exact), on every process. */
+void tn_comm_sum_longs(const tn_comm *comm, long *v, int n);
 /* Sum of a count over the processes. */
 long tn_comm_sum_long(const tn_comm *comm, long v);
 /* 1 on every process when flag is nonzero on any. */

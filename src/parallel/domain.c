@@ -32,6 +32,8 @@ struct tn_domain {
     tn_comm comm;
     double ghost_width, list_range;
     int dims[3], coord[3];
+    double *cut[3];         /* (dims[a] + 1) the slab boundaries along each axis, box fractions */
+    int balance;            /* move the cuts at each exchange to even out the estimated work */
     long *tube_first;       /* (n_tubes) gid of the first node of each tube */
     long *prev_gid, *next_gid; /* (local nodes) of the last exchange */
     size_t cap_links;
@@ -105,6 +107,7 @@ tn_status tn_domain_create(const tn_comm *comm, double list_range, double longes
     }
     d->dims[0] = d->dims[1] = d->dims[2] = 1;
     d->whole_generation = -1;
+    d->balance = 1;
     *out = d;
     return TN_OK;
 }
@@ -123,10 +126,13 @@ void tn_domain_destroy(tn_domain *d)
     free(d->buf_send);
     free(d->buf_recv);
     tn_system_destroy(&d->whole);
+    for (int a = 0; a < 3; a++) free(d->cut[a]);
     free(d);
 }
 
 const tn_comm *tn_domain_comm(const tn_domain *d) { return &d->comm; }
+
+void tn_domain_set_balance(tn_domain *d, int on) { d->balance = on != 0; }
 
 tn_domain_stats tn_domain_get_stats(const tn_domain *d) { return d->stats; }
 
@@ -153,36 +159,48 @@ static void *grow(const tn_domain *d, void **buf, size_t *cap, size_t bytes, con
 
 /* ---- the grid ---- */
 
-static int axis_coord(const tn_box *box, int a, int dims, double x)
+/* The slabs along axis a: slab c spans the box fractions cut[a][c] .. cut[a][c + 1] (0 and 1 at the ends). */
+
+/* The slab holding the box fraction f (clamped to the first and last). */
+static int slab_of(const tn_domain *d, int a, double f)
 {
-    int c = (int)floor((x - box->lo[a]) * box->inv_length[a] * dims);
-    return c < 0 ? 0 : (c >= dims ? dims - 1 : c);
+    const double *cut = d->cut[a];
+    int lo = 0, hi = d->dims[a] - 1;
+    while (lo < hi) { /* the last slab c with cut[c] <= f */
+        int mid = (lo + hi + 1) / 2;
+        if (cut[mid] <= f) lo = mid;
+        else hi = mid - 1;
+    }
+    return lo;
 }
+
+static double fraction(const tn_box *box, int a, double x) { return (x - box->lo[a]) * box->inv_length[a]; }
 
 static int rank_of(const tn_domain *d, const tn_box *box, const double x[3])
 {
     int c[3];
-    for (int a = 0; a < 3; a++) c[a] = axis_coord(box, a, d->dims[a], x[a]);
+    for (int a = 0; a < 3; a++) c[a] = slab_of(d, a, fraction(box, a, x[a]));
     return (c[2] * d->dims[1] + c[1]) * d->dims[0] + c[0];
 }
 
-/* The grid coordinates along axis a whose sub-domain lies within w of x (periodic: wrapped, each once). */
-static int axis_recipients(const tn_box *box, int a, int dims, double w, double x, int *out)
+/* The slabs along axis a that lie within w of x (periodic: wrapped, each once). */
+static int axis_recipients(const tn_domain *d, const tn_box *box, int a, double w, double x, int *out)
 {
-    const double side = box->length[a] / dims;
-    int lo = (int)floor((x - w - box->lo[a]) / side), hi = (int)floor((x + w - box->lo[a]) / side);
+    const int dims = d->dims[a];
+    const double f_lo = fraction(box, a, x - w), f_hi = fraction(box, a, x + w);
     int n = 0;
-    if (box->periodic[a]) {
-        if (hi - lo + 1 >= dims) {
-            for (int c = 0; c < dims; c++) out[n++] = c;
-            return n;
-        }
-        for (int c = lo; c <= hi; c++) out[n++] = ((c % dims) + dims) % dims;
+    if (!box->periodic[a]) {
+        for (int c = slab_of(d, a, f_lo), c_hi = slab_of(d, a, f_hi); c <= c_hi; c++) out[n++] = c;
         return n;
     }
-    if (lo < 0) lo = 0;
-    if (hi > dims - 1) hi = dims - 1;
-    for (int c = lo; c <= hi; c++) out[n++] = c;
+    /* walk the slabs of the unwrapped axis from the one holding f_lo until one starts beyond f_hi */
+    double turn = floor(f_lo);
+    int c = slab_of(d, a, f_lo - turn);
+    while (n < dims) {
+        out[n++] = c;
+        if (++c == dims) c = 0, turn += 1.0;
+        if (turn + d->cut[a][c] > f_hi) break;
+    }
     return n;
 }
 
@@ -191,22 +209,35 @@ static double distance_to_domain(const tn_domain *d, const tn_box *box, const do
 {
     double d2 = 0.0;
     for (int a = 0; a < 3; a++) {
-        const double side = box->length[a] / d->dims[a];
-        double lo = box->lo[a] + d->coord[a] * side, hi = lo + side, g;
+        const int c = d->coord[a];
+        const double L = box->length[a], side = (d->cut[a][c + 1] - d->cut[a][c]) * L;
+        double lo = box->lo[a] + d->cut[a][c] * L, hi = lo + side, g;
         if (!box->periodic[a]) {
-            if (d->coord[a] == 0) lo = -INFINITY;
-            if (d->coord[a] == d->dims[a] - 1) hi = INFINITY;
+            if (c == 0) lo = -INFINITY;
+            if (c == d->dims[a] - 1) hi = INFINITY;
             g = x[a] < lo ? lo - x[a] : (x[a] > hi ? x[a] - hi : 0.0);
         } else if (d->dims[a] == 1) {
             g = 0.0;
         } else {
             double u = x[a] - lo; /* to [0, L) from the sub-domain's lower face */
-            u -= box->length[a] * floor(u * box->inv_length[a]);
-            g = u <= side ? 0.0 : fmin(u - side, box->length[a] - u);
+            u -= L * floor(u * box->inv_length[a]);
+            g = u <= side ? 0.0 : fmin(u - side, L - u);
         }
         d2 += g * g;
     }
     return sqrt(d2);
+}
+
+/* Equal slabs along every axis. */
+static void uniform_cuts(tn_domain *d)
+{
+    for (int a = 0; a < 3; a++) {
+        free(d->cut[a]);
+        d->cut[a] = malloc(((size_t)d->dims[a] + 1) * sizeof *d->cut[a]);
+        if (!d->cut[a]) fatal(d, "the grid");
+        for (int c = 0; c <= d->dims[a]; c++) d->cut[a][c] = (double)c / d->dims[a];
+        d->cut[a][d->dims[a]] = 1.0;
+    }
 }
 
 /* ---- records ---- */
@@ -506,9 +537,9 @@ static void build_ghosts(tn_domain *d, tn_system *sys)
             memset(count, 0, (size_t)P * sizeof *count);
         }
         for (int i = 0; i < n; i++) {
-            const int nx = axis_recipients(&sys->box, 0, d->dims[0], w, sys->pos[i][0], cx);
-            const int ny = axis_recipients(&sys->box, 1, d->dims[1], w, sys->pos[i][1], cy);
-            const int nz = axis_recipients(&sys->box, 2, d->dims[2], w, sys->pos[i][2], cz);
+            const int nx = axis_recipients(d, &sys->box, 0, w, sys->pos[i][0], cx);
+            const int ny = axis_recipients(d, &sys->box, 1, w, sys->pos[i][1], cy);
+            const int nz = axis_recipients(d, &sys->box, 2, w, sys->pos[i][2], cz);
             for (int z = 0; z < nz; z++)
                 for (int y = 0; y < ny; y++)
                     for (int x = 0; x < nx; x++) {
@@ -562,6 +593,75 @@ static void build_ghosts(tn_domain *d, tn_system *sys)
     d->stats.reverse_bytes = (long)got * 3L * (long)sizeof(double);
 }
 
+/* Load balance: the cuts along each split axis at the quantiles of the estimated work of the nodes. A node's
+ * work is a fixed part plus its share of the vdW list scan, which grows with the density around it: the
+ * nodes in its cell of a grid of half the list range (the list sphere holds about 33 such cells' worth of
+ * partners, the fixed part weighs about 8 partner reads: work = 1 + 4 n_cell). The estimate reads positions
+ * only, all within the halo of the current sub-domain (a cell's diagonal, 0.87 list ranges, is below the
+ * ghost width), so the cuts are a function of the state alone: a resumed run cuts as the run that wrote
+ * its checkpoint. */
+static void balance_cuts(tn_domain *d, const tn_system *sys)
+{
+    const tn_box *box = &sys->box;
+    const int n = sys->n_nodes, n_all = n + sys->n_ghost;
+    int nc[3];
+    for (int a = 0; a < 3; a++) {
+        double cells = floor(box->length[a] / (0.5 * d->list_range));
+        nc[a] = cells < 1 ? 1 : (cells > 4096 ? 4096 : (int)cells);
+    }
+    while ((size_t)nc[0] * nc[1] * nc[2] > ((size_t)1 << 24)) { /* at most 16 M cells (64 MiB of counts) */
+        int widest = nc[0] >= nc[1] && nc[0] >= nc[2] ? 0 : (nc[1] >= nc[2] ? 1 : 2);
+        nc[widest] = (nc[widest] + 1) / 2;
+    }
+    const size_t cells = (size_t)nc[0] * nc[1] * nc[2];
+    int *count = calloc(cells, sizeof *count);
+    int *cell = malloc(((size_t)n_all + 1) * sizeof *cell);
+    enum { BINS = 256 }; /* histogram bins per slab */
+    size_t offset[4] = {0};
+    for (int a = 0; a < 3; a++) offset[a + 1] = offset[a] + (d->dims[a] > 1 ? (size_t)BINS * d->dims[a] : 0);
+    long *hist = calloc(offset[3] + 1, sizeof *hist);
+    if (!count || !cell || !hist) fatal(d, "load balance");
+    for (int i = 0; i < n_all; i++) {
+        int idx[3];
+        for (int a = 0; a < 3; a++) {
+            int c = (int)floor(fraction(box, a, sys->pos[i][a]) * nc[a]);
+            idx[a] = c < 0 ? 0 : (c >= nc[a] ? nc[a] - 1 : c);
+        }
+        cell[i] = (idx[2] * nc[1] + idx[1]) * nc[0] + idx[0];
+        count[cell[i]]++;
+    }
+    for (int i = 0; i < n; i++) {
+        const long work = 1 + 4L * count[cell[i]];
+        for (int a = 0; a < 3; a++) {
+            if (d->dims[a] == 1) continue;
+            const int bins = BINS * d->dims[a];
+            int b = (int)floor(fraction(box, a, sys->pos[i][a]) * bins);
+            hist[offset[a] + (size_t)(b < 0 ? 0 : (b >= bins ? bins - 1 : b))] += work;
+        }
+    }
+    free(count);
+    free(cell);
+    tn_comm_sum_longs(&d->comm, hist, (int)offset[3]);
+    for (int a = 0; a < 3; a++) {
+        if (d->dims[a] == 1) continue;
+        const long *h = hist + offset[a];
+        const int bins = BINS * d->dims[a];
+        long total = 0;
+        for (int b = 0; b < bins; b++) total += h[b];
+        if (total <= 0) continue;
+        long cum = 0;
+        int b = 0;
+        for (int j = 1; j < d->dims[a]; j++) { /* the fraction where the work so far reaches j / dims of it */
+            const double target = (double)total * j / d->dims[a];
+            while (b < bins - 1 && (double)(cum + h[b]) < target) cum += h[b++];
+            double f = (b + (h[b] > 0 ? (target - (double)cum) / (double)h[b] : 0.0)) / bins;
+            const double floor_f = d->cut[a][j - 1] + 1e-6; /* slabs stay ordered and not empty */
+            d->cut[a][j] = f > floor_f ? (f < 1.0 - 1e-6 * (d->dims[a] - j) ? f : 1.0 - 1e-6 * (d->dims[a] - j)) : floor_f;
+        }
+    }
+    free(hist);
+}
+
 static void set_coord(tn_domain *d)
 {
     const int r = d->comm.rank;
@@ -577,6 +677,7 @@ tn_status tn_domain_exchange(tn_domain *d, tn_system *sys)
         sys->n_ghost = 0;
         return TN_OK;
     }
+    if (d->balance) balance_cuts(d, sys); /* from the nodes and ghosts of the last exchange */
     sys->n_ghost = 0;
     migrate(d, sys);
     build_ghosts(d, sys);
@@ -757,6 +858,7 @@ tn_status tn_domain_scatter(tn_domain *d, const tn_system *global, tn_system *lo
     tn_domain_choose_grid(&local->box, P, d->ghost_width, d->dims);
     tn_comm_broadcast(&d->comm, d->dims, sizeof d->dims, 0);
     set_coord(d);
+    uniform_cuts(d);
     memcpy(d->stats.dims, d->dims, sizeof d->dims);
     memcpy(d->stats.coord, d->coord, sizeof d->coord);
     if (P == 1) { /* the sample itself, in its own layout */

@@ -1,9 +1,10 @@
 /* Spatial decomposition of a system over the processes of a run (Section 2.3: the sample is cut into
  * sub-domains, one per process; LAMMPS and CoMD do the same).
  *
- * The box is cut by a processor grid dims[0] x dims[1] x dims[2] into equal boxes (fractions of the
- * box, so a barostat or an affine deformation moves them with it); along a non-periodic axis the first
- * and last sub-domains reach to infinity. A process owns the nodes inside its sub-domain and holds as
+ * The box is cut by a processor grid dims[0] x dims[1] x dims[2] into boxes, slabs along each axis whose
+ * boundaries are fractions of the box (so a barostat or an affine deformation moves them with it) and
+ * move at each exchange to even out the work (tn_domain_set_balance); along a non-periodic axis the
+ * first and last sub-domains reach to infinity. A process owns the nodes inside its sub-domain and holds as
  * ghosts copies of every node of other processes within the ghost width of it. Interactions belong to
  * the owner of one node: a segment (stretching, its vdW visits) to the owner of its first node, a
  * triplet (bending) to the owner of its centre, a CL to the owner of the first node of its first
@@ -59,6 +60,10 @@ void tn_domain_choose_grid(const tn_box *box, int n_processes, double ghost_widt
 tn_status tn_domain_create(const tn_comm *comm, double list_range, double longest_rest_length, tn_domain **domain);
 void tn_domain_destroy(tn_domain *domain);
 const tn_comm *tn_domain_comm(const tn_domain *domain);
+
+/* Load balance (on by default): at each exchange the cuts of the grid move to the quantiles of the work
+ * estimated from the local density (equal slabs at the scatter); off: equal slabs always. */
+void tn_domain_set_balance(tn_domain *domain, int on);
 
 /* The sample `global` of rank 0 (node gid == index, each tube a contiguous node range; other ranks
  * pass NULL) into every process's `local` (any state: it is replaced), with its ghosts. */
