@@ -45,9 +45,10 @@ film() { # NAME LAMMPS1 LAMMPS2 ARGS...
     done
     awk -v n="$name" -v a="$b11" -v b="$b21" -v c="$b12" -v l1="$l1" -v l2="$l2" -v g="$ghosts" -v by="$bytes" 'BEGIN {
         r1 = l1 > 0 ? sprintf("x%.2f", a / l1) : "-"; r2 = l2 > 0 ? sprintf("x%.2f", b / l2) : "-"
+        r3 = l2 > 0 ? sprintf("x%.2f", c / l2) : "-"
         printf "%-10s %-9s %12.4g %8s %8s %9s %10s\n", n, "1 x 1", a, r1, "", "", ""
         printf "%-10s %-9s %12.4g %8s %8.2f %9d %10.1f\n", n, "2 x 1", b, r2, b / a, g, by / 1e3
-        printf "%-10s %-9s %12.4g %8s %8.2f %9s %10s\n", n, "1 x 2", c, r2, c / a, "", "" }'
+        printf "%-10s %-9s %12.4g %8s %8.2f %9s %10s\n", n, "1 x 2", c, r3, c / a, "", "" }'
 }
 film reference 1.24e6 2.37e6 "$DIR/film.data" --chirality 10,10 --periodic xy --dt 10fs --temp 300K --tau 0.1ps --init-temp 300K
 film bundled 5.46e5 9.79e5 "$SHARED/bundled_film.data" --chirality 10,10 --periodic xy --segment-length 2nm --dt 5fs \

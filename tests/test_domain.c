@@ -148,11 +148,34 @@ static void setup(test_md *r, const tn_system *sys, const tn_tpm_table *table, d
     (void)sys;
 }
 
+/* The processor grid from the box shape: a thin film is cut in x-y only, a cube evenly. */
+static void test_grid(void)
+{
+    double lo[3] = {0, 0, 0}, film_hi[3] = {25000, 25000, 400}, cube_hi[3] = {1000, 1000, 1000};
+    int periodic[3] = {1, 1, 0}, dims[3];
+    tn_box film, cube;
+    tn_box_set(&film, lo, film_hi, periodic);
+    tn_box_set(&cube, lo, cube_hi, periodic);
+    const double w = tn_domain_ghost_width(55.4, 20.0); /* (26,0), 2 nm segments: 130.4 A */
+    CHECK(fabs(w - 130.4) < 1e-9, "ghost width %g A", w);
+    const int counts[4] = {64, 256, 1024, 6};
+    for (int k = 0; k < 4; k++) {
+        tn_domain_choose_grid(&film, counts[k], w, dims);
+        CHECK(dims[2] == 1 && dims[0] * dims[1] == counts[k] && abs(dims[0] - dims[1]) <= dims[0] / 2 + 1,
+              "CN200 film on %d processes: grid %d x %d x %d", counts[k], dims[0], dims[1], dims[2]);
+    }
+    tn_domain_choose_grid(&cube, 27, w, dims);
+    CHECK(dims[0] == 3 && dims[1] == 3 && dims[2] == 3, "cube on 27: %d x %d x %d", dims[0], dims[1], dims[2]);
+    tn_domain_choose_grid(&cube, 7, w, dims);
+    CHECK(dims[0] * dims[1] * dims[2] == 7, "7 processes: %d x %d x %d", dims[0], dims[1], dims[2]);
+}
+
 int main(int argc, char **argv)
 {
     tn_comm comm;
     REQUIRE_OK(tn_comm_init(&argc, &argv, &comm));
     const int root = comm.rank == 0, P = comm.size;
+    test_grid();
     tn_tpm_table table;
     load_table_10_10(&table, 0);
     tn_system film;
