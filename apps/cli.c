@@ -4,6 +4,7 @@
 #include "core/error.h"
 #include "core/util.h"
 #include "ff/vdw_tpm.h"
+#include "io/checkpoint.h"
 #include "io/lammps.h"
 #include "io/sample.h"
 #include "parallel/comm.h"
@@ -200,7 +201,55 @@ tn_status cli_equilibrium_gap(double radius, double *gap)
     return TN_OK;
 }
 
+static tn_status load_system_here(const char *path, const cli_sample_options *o, tn_system *sys);
+
+/* A distributed run reads its input on rank 0 (the context scatters it); the other ranks get an empty
+ * system with the sample's step and time, or rank 0's failure. */
+static tn_status shared_read_outcome(tn_status st, const char *path, tn_system *sys)
+{
+    const tn_comm comm = {.rank = tn_comm_world_rank(), .size = tn_comm_world_size()};
+    struct {
+        int status;
+        long step;
+        double time;
+    } h = {st, comm.rank == 0 && st == TN_OK ? sys->step : 0, comm.rank == 0 && st == TN_OK ? sys->time : 0.0};
+    tn_comm_broadcast(&comm, &h, sizeof h, 0);
+    if (comm.rank == 0) return st;
+    if (h.status != TN_OK) return tn_error((tn_status)h.status, "%s: rank 0 could not read it", path);
+    double lo[3] = {0, 0, 0}, hi[3] = {1, 1, 1};
+    int periodic[3] = {0, 0, 0};
+    tn_box box;
+    tn_box_set(&box, lo, hi, periodic);
+    tn_system_init(sys, &box);
+    sys->step = h.step;
+    sys->time = h.time;
+    return TN_OK;
+}
+
 tn_status cli_load_system(const char *path, const cli_sample_options *o, tn_system *sys)
+{
+    if (tn_comm_world_size() == 1) return load_system_here(path, o, sys);
+    tn_status st = tn_comm_world_rank() == 0 ? load_system_here(path, o, sys) : TN_OK;
+    return shared_read_outcome(st, path, sys);
+}
+
+tn_status cli_checkpoint_read(const char *path, tn_system *sys, tn_checkpoint_meta *meta)
+{
+    if (tn_comm_world_size() == 1) return tn_checkpoint_read(path, sys, meta);
+    const tn_comm comm = {.rank = tn_comm_world_rank(), .size = tn_comm_world_size()};
+    tn_status st = comm.rank == 0 ? tn_checkpoint_read(path, sys, meta) : TN_OK;
+    struct {
+        uint64_t seed;
+        int forces_valid;
+    } m = {meta->seed, meta->forces_valid};
+    tn_comm_broadcast(&comm, &m, sizeof m, 0);
+    meta->seed = m.seed;
+    meta->forces_valid = m.forces_valid;
+    if (comm.rank != 0) meta->extra_out = NULL; /* an experiment's state stays on rank 0 */
+    return shared_read_outcome(st, path, sys);
+}
+
+static tn_status load_system_here(const char *path, const cli_sample_options *o, tn_system *sys)
 {
     if (!o->have_data_options && stored_sample(path, sys)) return TN_OK;
     if (tn_sample_detect(path)) {

@@ -42,7 +42,12 @@ typedef struct {
 } cli_sample_options;
 
 void cli_sample_options_default(cli_sample_options *o);
+/* Under mpirun the file is read on rank 0 only; the other ranks get an empty system with its step and time
+ * (tn_sim_init scatters the sample), or rank 0's failure. */
 tn_status cli_load_system(const char *path, const cli_sample_options *o, tn_system *sys);
+/* tn_checkpoint_read, on rank 0 only under mpirun (the seed and forces_valid reach every rank). */
+#include "io/checkpoint.h"
+tn_status cli_checkpoint_read(const char *path, tn_system *sys, tn_checkpoint_meta *meta);
 
 /* Cross-link parameters: --preset NAME with overrides --r0 --eps0 --a --gamma --gbm cc|ss --r-star --r-cut
  * (the group cli_cl_group of apps/options.h). */

@@ -182,7 +182,7 @@ static tn_status load_start(md_options *o, tn_system *sys, tn_checkpoint_meta *m
         if (o->have_init_temp) tn_velocities_init(sys, o->a.init_temp, (uint64_t)o->a.seed);
         return TN_OK;
     }
-    TN_TRY(tn_checkpoint_read(o->a.checkpoint, sys, meta));
+    TN_TRY(cli_checkpoint_read(o->a.checkpoint, sys, meta));
     free(meta->extra_out), meta->extra_out = NULL; /* md keeps no state of its own */
     if (meta->seed != (uint64_t)o->a.seed && !o->a.quiet)
         fprintf(stderr, "tubenet md: note: checkpoint seed %lu differs from --seed %lu; using the checkpoint's\n",

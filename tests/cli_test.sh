@@ -389,6 +389,15 @@ mpi)
     done
     [ "$(echo "$s2" | json_get crosslinks)" = 1120 ] || fail "CLs: $s2"
     [ "$(echo "$s2" | json_get buckled_nodes)" = "$(echo "$s1" | json_get buckled_nodes)" ] || fail "buckled: $s1 / $s2"
+    # the barostat reads the whole sample's pressure and scales every process's nodes and the box alike
+    b1=$("$TN" md "$S" --run 200 $A --barostat xy --tau-p 1ps --json) || fail "serial md with barostat"
+    b2=$($M 2 "$TN" md "$S" --run 200 $A --barostat xy --tau-p 1ps --out "$W/bar.sample" --json) || fail "barostat on 2"
+    a=$(echo "$b1" | json_get total_eV) b=$(echo "$b2" | json_get total_eV)
+    close "$a" "$b" "$(awk -v a="$a" 'BEGIN { print (a < 0 ? -a : a) * 1e-7 }')" || fail "barostat total: serial $a, 2 processes $b"
+    "$TN" md "$S" --run 200 $A --barostat xy --tau-p 1ps --out "$W/bar1.sample" > /dev/null || fail "serial barostat"
+    x2=$(sed -n 's/^box_hi \([^ ]*\) .*/\1/p' "$W/bar.sample") x1=$(sed -n 's/^box_hi \([^ ]*\) .*/\1/p' "$W/bar1.sample")
+    awk -v a="$x1" -v b="$x2" 'BEGIN { exit !(a != 600 && (a - b) ^ 2 < 1e-18 * a * a) }' ||
+        fail "barostat box length: serial $x1 A, 2 processes $x2 A"
     s4=$($M 4 "$TN" md "$S" --run 300 $A --json) || fail "md on 4 processes"
     a=$(echo "$s1" | json_get total_eV) b=$(echo "$s4" | json_get total_eV)
     close "$a" "$b" "$(awk -v a="$a" 'BEGIN { print (a < 0 ? -a : a) * 1e-7 }')" || fail "total: serial $a, 4 processes $b"

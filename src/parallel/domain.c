@@ -783,12 +783,12 @@ tn_status tn_domain_reverse(tn_domain *d, tn_system *sys, int node_energy)
 /* ---- scatter and gather ---- */
 
 /* The sample's description, the same on every process: box, types, tube table, CL parameters. */
-static tn_status broadcast_header(tn_domain *d, const tn_system *global, tn_system *local, long *n_total)
+static void broadcast_header(tn_domain *d, const tn_system *global, tn_system *local)
 {
     struct {
         tn_box box;
-        int n_types, n_tubes, n_params, n_cl;
-        long n_nodes, step;
+        int n_types, n_tubes;
+        long step;
         double time;
     } h;
     memset(&h, 0, sizeof h);
@@ -796,9 +796,6 @@ static tn_status broadcast_header(tn_domain *d, const tn_system *global, tn_syst
         h.box = global->box;
         h.n_types = global->n_types;
         h.n_tubes = global->n_tubes;
-        h.n_params = global->crosslinks.n_params;
-        h.n_cl = global->crosslinks.n;
-        h.n_nodes = global->n_nodes;
         h.step = global->step;
         h.time = global->time;
     }
@@ -806,7 +803,6 @@ static tn_status broadcast_header(tn_domain *d, const tn_system *global, tn_syst
     tn_system_init(local, &h.box);
     local->step = h.step;
     local->time = h.time;
-    *n_total = h.n_nodes;
     local->types = calloc((size_t)h.n_types + 1, sizeof *local->types);
     local->tubes = calloc((size_t)h.n_tubes + 1, sizeof *local->tubes);
     free(d->tube_first);
@@ -832,7 +828,6 @@ static tn_status broadcast_header(tn_domain *d, const tn_system *global, tn_syst
         d->tube_first[t] = local->tubes[t].first_node;
         if (d->comm.size > 1) local->tubes[t].first_node = -1; /* a tube's nodes are spread over the domains */
     }
-    return TN_OK;
 }
 
 tn_status tn_domain_scatter(tn_domain *d, const tn_system *global, tn_system *local)
@@ -853,8 +848,7 @@ tn_status tn_domain_scatter(tn_domain *d, const tn_system *global, tn_system *lo
         return tn_error(TN_ERR_INPUT, "domain: the sample's node ids must be 0 .. N-1 and each tube a contiguous node "
                                       "range in order (as tubenet's readers and builders make them)");
     tn_system_destroy(local);
-    long n_total = 0;
-    TN_TRY(broadcast_header(d, global, local, &n_total));
+    broadcast_header(d, global, local);
     tn_domain_choose_grid(&local->box, P, d->ghost_width, d->dims);
     tn_comm_broadcast(&d->comm, d->dims, sizeof d->dims, 0);
     set_coord(d);
@@ -986,7 +980,6 @@ tn_status tn_domain_scatter(tn_domain *d, const tn_system *global, tn_system *lo
     d->stats.owned = local->n_nodes;
     d->stats.ghosts = local->n_ghost;
     d->stats.exchanges++;
-    (void)n_total;
     return tn_domain_check_halo(d, local);
 }
 
