@@ -16,6 +16,16 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+/* A stage of a distributed recipe that runs on rank 0 alone sees one process (cli_run_alone). */
+static int alone = 0;
+
+void cli_run_alone(int on) { alone = on; }
+
+tn_comm cli_comm(void)
+{
+    return alone ? tn_comm_self() : (tn_comm){.rank = tn_comm_world_rank(), .size = tn_comm_world_size()};
+}
+
 /* The standard error of a process whose output is suppressed (rank > 0 of a distributed run), -1: none. */
 static int error_fd = -1;
 
@@ -207,7 +217,7 @@ static tn_status load_system_here(const char *path, const cli_sample_options *o,
  * system with the sample's step and time, or rank 0's failure. */
 static tn_status shared_read_outcome(tn_status st, const char *path, tn_system *sys)
 {
-    const tn_comm comm = {.rank = tn_comm_world_rank(), .size = tn_comm_world_size()};
+    const tn_comm comm = cli_comm();
     struct {
         int status;
         long step;
@@ -228,15 +238,16 @@ static tn_status shared_read_outcome(tn_status st, const char *path, tn_system *
 
 tn_status cli_load_system(const char *path, const cli_sample_options *o, tn_system *sys)
 {
-    if (tn_comm_world_size() == 1) return load_system_here(path, o, sys);
-    tn_status st = tn_comm_world_rank() == 0 ? load_system_here(path, o, sys) : TN_OK;
+    const tn_comm comm = cli_comm();
+    if (comm.size == 1) return load_system_here(path, o, sys);
+    tn_status st = comm.rank == 0 ? load_system_here(path, o, sys) : TN_OK;
     return shared_read_outcome(st, path, sys);
 }
 
 tn_status cli_checkpoint_read(const char *path, tn_system *sys, tn_checkpoint_meta *meta)
 {
-    if (tn_comm_world_size() == 1) return tn_checkpoint_read(path, sys, meta);
-    const tn_comm comm = {.rank = tn_comm_world_rank(), .size = tn_comm_world_size()};
+    const tn_comm comm = cli_comm();
+    if (comm.size == 1) return tn_checkpoint_read(path, sys, meta);
     tn_status st = comm.rank == 0 ? tn_checkpoint_read(path, sys, meta) : TN_OK;
     struct {
         uint64_t seed;
@@ -477,7 +488,7 @@ tn_sim_config cli_sim_config_of(const cli_ff_args *a)
     c.ff = ff;
     c.vdw = !a->no_vdw;
     c.table_cache_dir = cli_cache_dir();
-    c.comm = (tn_comm){.rank = tn_comm_world_rank(), .size = tn_comm_world_size()}; /* several under mpirun */
+    c.comm = cli_comm(); /* several under mpirun */
     return c;
 }
 

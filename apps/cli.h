@@ -12,6 +12,13 @@
 int cli_fail(const char *command);
 /* Rank > 0 of a distributed run: standard output and error to /dev/null; cli_fail still reports. */
 void cli_quiet_process(void);
+/* The processes a command runs on: MPI_COMM_WORLD under mpirun, one while cli_run_alone(1) (a stage of a
+ * distributed recipe that is not distributed runs on rank 0 alone). */
+#include "parallel/comm.h"
+tn_comm cli_comm(void);
+void cli_run_alone(int on);
+/* 1 when the command runs distributed under mpirun (md; run hands each stage to its processes). */
+int cli_command_distributed(const char *name);
 /* Usage error: message + hint to --help; returns exit code 2. */
 int cli_usage_error(const char *command, const char *fmt, ...) TN_PRINTF_FORMAT(2, 3);
 

@@ -214,13 +214,22 @@ static tn_status load_recipe(const char *path, recipe *r)
 }
 
 /* A finished or interrupted protocol is not started over by accident. */
+/* Whether a file exists, as rank 0 sees it (the one process that writes a distributed run's files). */
+static int exists_on_rank0(const char *path)
+{
+    const tn_comm comm = cli_comm();
+    struct stat sb;
+    int there = comm.rank == 0 && stat(path, &sb) == 0;
+    tn_comm_broadcast(&comm, &there, sizeof there, 0);
+    return there;
+}
+
 static tn_status check_markers(const char *path, const recipe *r)
 {
     for (int i = 0; i < r->n; i++) {
         char marker[1100];
-        struct stat sb;
         snprintf(marker, sizeof marker, "%s.stage%d.done", path, i + 1);
-        if (stat(marker, &sb) == 0)
+        if (exists_on_rank0(marker))
             return tn_error(TN_ERR_INPUT, "%s: stage %d finished in an earlier run (%s): continue with --resume, or start "
                                           "over with --force", path, i + 1, marker);
     }
@@ -235,8 +244,7 @@ static int run_stage(const char *path, const run_args *a, recipe *r, int i)
     if (cli_find_option_in(options, "seed") && r->seed[0] && !s->has_seed) add_arg(s, "--seed"), add_arg(s, r->seed);
     char marker[1100];
     snprintf(marker, sizeof marker, "%s.stage%d.done", path, i + 1);
-    struct stat sb;
-    if (a->resume && stat(marker, &sb) == 0) {
+    if (a->resume && exists_on_rank0(marker)) {
         fprintf(stderr, "tubenet run: stage %d [%s%s%s] finished before, skipped\n", i + 1, s->command,
                 s->label[0] ? " " : "", s->label);
         return 0;
@@ -249,16 +257,27 @@ static int run_stage(const char *path, const run_args *a, recipe *r, int i)
     for (int k = 0; k < s->argc; k++) fprintf(stderr, " %s", s->argv[k]);
     fputc('\n', stderr);
     if (a->dry) return 0;
-    remove(marker);
+    const tn_comm comm = cli_comm();
+    if (comm.rank == 0) remove(marker);
     fflush(stdout);
-    int rc = cli_find_command(s->command)(s->argc, s->argv);
+    int rc = 0;
+    if (comm.size == 1 || cli_command_distributed(s->command)) {
+        rc = cli_find_command(s->command)(s->argc, s->argv);
+    } else { /* a stage that is not distributed: rank 0 runs it alone, the others wait for its outcome */
+        if (comm.rank == 0) {
+            cli_run_alone(1);
+            rc = cli_find_command(s->command)(s->argc, s->argv);
+            cli_run_alone(0);
+        }
+        tn_comm_broadcast(&comm, &rc, sizeof rc, 0);
+    }
     fflush(stdout);
     if (rc != 0) {
         fprintf(stderr, "tubenet run: %s: stage %d [%s%s%s] failed (exit %d); fix it and rerun with --resume\n", path, i + 1,
                 s->command, s->label[0] ? " " : "", s->label, rc);
         return rc;
     }
-    FILE *f = fopen(marker, "w");
+    FILE *f = comm.rank == 0 ? fopen(marker, "w") : NULL;
     if (f) {
         for (int k = 0; k < s->argc; k++) fprintf(f, "%s%s", k ? " " : "", s->argv[k]);
         fputc('\n', f);

@@ -29,7 +29,7 @@ static const command commands[] = {
     {"fit-cl", cmd_fit_cl, "fit CL parameters to atomistic pullout targets through the bundle model", cmd_fit_cl_options, 0},
     {"deform", cmd_deform, "quasi-static tension or compression with clip layers (Section 4.1)", cmd_deform_options, 0},
     {"fit-scaling", cmd_fit_scaling, "scaling laws of modulus and strength vs CLs per tube (Eqs. 4.1-4.4)", cmd_fit_scaling_options, 0},
-    {"run", cmd_run, "run a recipe file: a protocol of commands from one seed, resumable", NULL, 0},
+    {"run", cmd_run, "run a recipe file: a protocol of commands from one seed, resumable", NULL, 1},
     {"tpm-table", cmd_tpm_table, "tubular-potential tables of a chirality: depth, gap, stiffness", cmd_tpm_table_options, 0},
 };
 
@@ -38,6 +38,13 @@ cli_command_fn cli_find_command(const char *name)
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
         if (strcmp(commands[i].name, name) == 0) return commands[i].run;
     return NULL;
+}
+
+int cli_command_distributed(const char *name)
+{
+    for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
+        if (strcmp(commands[i].name, name) == 0) return commands[i].distributed && commands[i].run != cmd_run;
+    return 0;
 }
 
 const struct cli_option *const *cli_find_command_options(const char *name)
@@ -74,8 +81,9 @@ int main(int argc, char **argv)
             if (tn_comm_init(&argc, &argv, &comm) != TN_OK) return cli_fail(argv[1]);
             if (comm.size > 1 && !commands[i].distributed) {
                 if (comm.rank == 0)
-                    fprintf(stderr, "tubenet %s: error: runs on one process; under mpirun only md runs distributed so "
-                                    "far (start %s without mpirun)\n", argv[1], argv[1]);
+                    fprintf(stderr, "tubenet %s: error: runs on one process; under mpirun only md (and the md stages "
+                                    "of a recipe: tubenet run) runs distributed so far (start %s without mpirun)\n",
+                            argv[1], argv[1]);
                 tn_comm_finalize(&comm);
                 return 2;
             }

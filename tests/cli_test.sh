@@ -422,8 +422,23 @@ mpi)
     b=$(echo "$out" | json_get total_eV)
     a=$(tail -1 "$W/a.csv" | cut -d, -f11)
     close "$a" "$b" "$(awk -v a="$a" 'BEGIN { print (a < 0 ? -a : a) * 1e-7 }')" || fail "resumed on 1 process: $b eV, on 2: $a eV"
+    # a recipe under mpirun: the builder and the analysis on rank 0, the md stage on both processes
+    for k in 1 2; do
+        mkdir -p "$W/r$k"
+        printf '[recipe]\nseed = 5\n[build film]\nkind = film\nbox = 100nm,100nm,6nm\ndensity = 0.05g/cm3\nlength = 40nm\nout = %s\n[md warm]\nsample = %s\ninit-temp = 300K\ntemp = 300K\nrun = 300\nquiet = true\nout = %s\n[analyze]\nsample = %s\njson = true\n' \
+            "$W/r$k/a.sample" "$W/r$k/a.sample" "$W/r$k/b.sample" "$W/r$k/b.sample" > "$W/r$k/tiny.ini"
+    done
+    "$TN" run "$W/r1/tiny.ini" > "$W/r1/out" 2> "$W/r1/err" || fail "serial recipe: $(tail -3 "$W/r1/err")"
+    $M 2 "$TN" run "$W/r2/tiny.ini" > "$W/r2/out" 2> "$W/r2/err" || fail "recipe on 2 processes: $(tail -3 "$W/r2/err")"
+    [ "$(grep -c '"mean_bundle_size"' "$W/r2/out")" = 1 ] || fail "the analysis should print once: $(cat "$W/r2/out")"
+    cmp -s "$W/r1/a.sample" "$W/r2/a.sample" || fail "the builder on rank 0 made another film"
+    grep -q "^step 300$" "$W/r2/b.sample" || fail "md stage: $(grep ^step "$W/r2/b.sample")"
+    [ -f "$W/r2/tiny.ini.stage3.done" ] || fail "stage markers"
+    a=$("$TN" energy "$W/r1/b.sample" --json | json_get total_eV) b=$("$TN" energy "$W/r2/b.sample" --json | json_get total_eV)
+    close "$a" "$b" "$(awk -v a="$a" 'BEGIN { print (a < 0 ? -a : a) * 1e-7 + 1e-9 }')" ||
+        fail "recipe md stage: serial $a eV, 2 processes $b eV"
     $M 2 "$TN" energy "$S" > /dev/null 2> "$W/err" && fail "energy under mpirun should refuse"
-    grep -q "only md runs distributed" "$W/err" || fail "refusal message: $(cat "$W/err")"
+    grep -q "under mpirun only md" "$W/err" || fail "refusal message: $(cat "$W/err")"
     ;;
 build)
     # fibre and film builders: targets met, minimum gap reported by the analysis of the result, bad input
