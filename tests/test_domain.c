@@ -170,6 +170,16 @@ static void test_grid(void)
     CHECK(dims[0] * dims[1] * dims[2] == 7, "7 processes: %d x %d x %d", dims[0], dims[1], dims[2]);
 }
 
+/* steps NVT steps, the energies evaluated at the last. */
+static void run_nvt(test_md *r, tn_system *sys, int steps)
+{
+    r->md.request = (tn_ff_request){0};
+    for (int k = 0; k < steps; k++) {
+        if (k == steps - 1) r->md.request.energy = 1;
+        REQUIRE_OK(tn_md_step(&r->md, sys));
+    }
+}
+
 int main(int argc, char **argv)
 {
     tn_comm comm;
@@ -288,11 +298,7 @@ int main(int argc, char **argv)
         test_md r;
         setup(&r, &loc, &table, dt, 1);
         r.md.domain = d2;
-        r.md.request = (tn_ff_request){0};
-        for (int k = 0; k < steps; k++) {
-            if (k == steps - 1) r.md.request.energy = 1;
-            REQUIRE_OK(tn_md_step(&r.md, &loc));
-        }
+        run_nvt(&r, &loc, steps);
         final_energy[run] = r.ff.potential_energy;
         tn_domain_stats t2, m2;
         tn_domain_stats_reduce(d2, &t2, &m2);
@@ -318,11 +324,7 @@ int main(int argc, char **argv)
         copy_system(&film, &s2);
         test_md r;
         setup(&r, &s2, &table, dt, 1);
-        r.md.request = (tn_ff_request){0};
-        for (int k = 0; k < steps; k++) {
-            if (k == steps - 1) r.md.request.energy = 1;
-            REQUIRE_OK(tn_md_step(&r.md, &s2));
-        }
+        run_nvt(&r, &s2, steps);
         double dx = 0;
         for (int i = 0; i < s2.n_nodes; i++) {
             double u[3];

@@ -242,13 +242,14 @@ static void uniform_cuts(tn_domain *d)
 
 /* ---- records ---- */
 
-static node_rec pack_node(const tn_domain *d, const tn_system *sys, int i)
+/* Node i of sys with the gids of its tube neighbours. */
+static node_rec make_record(const tn_system *sys, int i, long prev_gid, long next_gid)
 {
     node_rec r;
     memset(&r, 0, sizeof r);
     r.gid = sys->gid[i];
-    r.prev_gid = d->prev_gid[i];
-    r.next_gid = d->next_gid[i];
+    r.prev_gid = prev_gid;
+    r.next_gid = next_gid;
     for (int a = 0; a < 3; a++) {
         r.pos[a] = sys->pos[i][a];
         r.vel[a] = sys->vel[i][a];
@@ -265,11 +266,15 @@ static node_rec pack_node(const tn_domain *d, const tn_system *sys, int i)
     return r;
 }
 
-static void unpack_node(tn_domain *d, tn_system *sys, int i, const node_rec *r)
+static node_rec pack_node(const tn_domain *d, const tn_system *sys, int i)
+{
+    return make_record(sys, i, d->prev_gid[i], d->next_gid[i]);
+}
+
+/* Record r into node i of sys (its links are the caller's). */
+static void store_record(tn_system *sys, int i, const node_rec *r)
 {
     sys->gid[i] = r->gid;
-    d->prev_gid[i] = r->prev_gid;
-    d->next_gid[i] = r->next_gid;
     for (int a = 0; a < 3; a++) {
         sys->pos[i][a] = r->pos[a];
         sys->vel[i][a] = r->vel[a];
@@ -283,6 +288,13 @@ static void unpack_node(tn_domain *d, tn_system *sys, int i, const node_rec *r)
     sys->type[i] = r->type;
     sys->buckled[i] = (unsigned char)r->buckled;
     sys->node_energy[i] = r->node_energy;
+}
+
+static void unpack_node(tn_domain *d, tn_system *sys, int i, const node_rec *r)
+{
+    store_record(sys, i, r);
+    d->prev_gid[i] = r->prev_gid;
+    d->next_gid[i] = r->next_gid;
 }
 
 static int compare_node_gid(const void *a, const void *b)
@@ -855,38 +867,6 @@ tn_status tn_domain_scatter(tn_domain *d, const tn_system *global, tn_system *lo
     uniform_cuts(d);
     memcpy(d->stats.dims, d->dims, sizeof d->dims);
     memcpy(d->stats.coord, d->coord, sizeof d->coord);
-    if (P == 1) { /* the sample itself, in its own layout */
-        TN_TRY(tn_system_reserve_nodes(local, global->n_nodes));
-        const int n = global->n_nodes;
-        memcpy(local->pos, global->pos, (size_t)n * sizeof *local->pos);
-        memcpy(local->vel, global->vel, (size_t)n * sizeof *local->vel);
-        memcpy(local->force, global->force, (size_t)n * sizeof *local->force);
-        memcpy(local->mass, global->mass, (size_t)n * sizeof *local->mass);
-        memcpy(local->image, global->image, (size_t)n * sizeof *local->image);
-        memcpy(local->gid, global->gid, (size_t)n * sizeof *local->gid);
-        memcpy(local->tube, global->tube, (size_t)n * sizeof *local->tube);
-        memcpy(local->k, global->k, (size_t)n * sizeof *local->k);
-        memcpy(local->type, global->type, (size_t)n * sizeof *local->type);
-        memcpy(local->prev, global->prev, (size_t)n * sizeof *local->prev);
-        memcpy(local->next, global->next, (size_t)n * sizeof *local->next);
-        memcpy(local->length0, global->length0, (size_t)n * sizeof *local->length0);
-        memcpy(local->buckled, global->buckled, (size_t)n * sizeof *local->buckled);
-        memset(local->node_energy, 0, (size_t)n * sizeof *local->node_energy);
-        local->n_nodes = n;
-        reserve_links(d, n);
-        for (int i = 0; i < n; i++) {
-            d->prev_gid[i] = global->prev[i] >= 0 ? global->gid[global->prev[i]] : -1;
-            d->next_gid[i] = global->next[i] >= 0 ? global->gid[global->next[i]] : -1;
-        }
-        cl_rec *cls = malloc(((size_t)global->crosslinks.n + 1) * sizeof *cls);
-        if (!cls) return tn_error(TN_ERR_NOMEM, "domain: cross-links");
-        for (int m = 0; m < global->crosslinks.n; m++) cls[m] = (cl_rec){global->crosslinks.items[m], m};
-        set_crosslinks(d, local, cls, global->crosslinks.n);
-        local->crosslinks.n_broken = global->crosslinks.n_broken;
-        free(cls);
-        d->stats.owned = n;
-        return TN_OK;
-    }
     /* rank 0 sends every node and CL to its owner */
     size_t *count = calloc((size_t)P * 4, sizeof *count);
     if (!count) fatal(d, "scatter");
@@ -910,23 +890,8 @@ tn_status tn_domain_scatter(tn_domain *d, const tn_system *global, tn_system *lo
             o += count[r];
         }
         for (int i = 0; i < n; i++) {
-            node_rec *r = &send[off[dest[i]]++];
-            memset(r, 0, sizeof *r);
-            r->gid = global->gid[i];
-            r->prev_gid = global->prev[i] >= 0 ? global->gid[global->prev[i]] : -1;
-            r->next_gid = global->next[i] >= 0 ? global->gid[global->next[i]] : -1;
-            for (int a = 0; a < 3; a++) {
-                r->pos[a] = global->pos[i][a];
-                r->vel[a] = global->vel[i][a];
-                r->force[a] = global->force[i][a];
-                r->image[a] = global->image[i][a];
-            }
-            r->mass = global->mass[i];
-            r->length0 = global->length0[i];
-            r->tube = global->tube[i];
-            r->k = global->k[i];
-            r->type = global->type[i];
-            r->buckled = global->buckled[i];
+            send[off[dest[i]]++] = make_record(global, i, global->prev[i] >= 0 ? global->gid[global->prev[i]] : -1,
+                                               global->next[i] >= 0 ? global->gid[global->next[i]] : -1);
         }
         for (int r = 0; r < P; r++) off[r] -= count[r];
         to_bytes(P, count, off, sizeof(node_rec));
@@ -1034,22 +999,9 @@ tn_status tn_domain_gather(tn_domain *d, const tn_system *local, tn_system *glob
                 st = tn_error(TN_ERR_STATE, "domain gather: node id %ld outside 0 .. %zu", i, got - 1);
                 break;
             }
-            for (int a = 0; a < 3; a++) {
-                global->pos[i][a] = r->pos[a];
-                global->vel[i][a] = r->vel[a];
-                global->image[i][a] = r->image[a];
-                global->force[i][a] = r->force[a];
-            }
-            global->gid[i] = i;
+            store_record(global, (int)i, r); /* the whole sample: index == gid, links from the gids */
             global->prev[i] = (int)r->prev_gid;
             global->next[i] = (int)r->next_gid;
-            global->mass[i] = r->mass;
-            global->length0[i] = r->length0;
-            global->tube[i] = r->tube;
-            global->k[i] = r->k;
-            global->type[i] = r->type;
-            global->buckled[i] = (unsigned char)r->buckled;
-            global->node_energy[i] = r->node_energy;
         }
         global->n_nodes = (int)got;
         global->crosslinks.n_params = local->crosslinks.n_params;
