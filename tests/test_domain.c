@@ -343,6 +343,62 @@ int main(int argc, char **argv)
         free(final_pos[0]);
         free(final_pos[1]);
     }
+    /* ---- a drive by global id: tube 12 (across x = 0) pulled along z, three nodes of tube 0 clamped ---- */
+    {
+        tn_md_drive drive;
+        tn_md_drive_init(&drive);
+        const double up[3] = {0, 0, 0.2}, rest[3] = {0, 0, 0};
+        for (int k = 0; k < film.tubes[12].n_nodes; k++) REQUIRE_OK(tn_md_drive_add(&drive, film.tubes[12].first_node + k, 4u, up));
+        for (int k = 0; k < 3; k++) REQUIRE_OK(tn_md_drive_add(&drive, film.tubes[0].first_node + k, 7u, rest));
+        REQUIRE_OK(tn_md_drive_bind(&drive, &film));
+        const int drive_steps = steps < 300 ? steps : 300;
+        tn_domain *d3;
+        REQUIRE_OK(tn_domain_create(&comm, list_cutoff + 2.0, l0_max, &d3));
+        tn_system loc;
+        memset(&loc, 0, sizeof loc);
+        REQUIRE_OK(tn_domain_scatter(d3, root ? &film : NULL, &loc));
+        test_md r;
+        setup(&r, &loc, &table, dt, 1);
+        r.md.domain = d3;
+        r.md.drive = &drive;
+        run_nvt(&r, &loc, drive_steps);
+        const double t_dist = tn_md_temperature(&r.md, &loc);
+        tn_system g;
+        memset(&g, 0, sizeof g);
+        REQUIRE_OK(tn_domain_gather(d3, &loc, &g));
+        if (root) {
+            tn_system s3;
+            copy_system(&film, &s3);
+            test_md q;
+            setup(&q, &s3, &table, dt, 1);
+            q.md.drive = &drive;
+            run_nvt(&q, &s3, drive_steps);
+            const double t_serial = tn_md_temperature(&q.md, &s3);
+            double dx = 0, lift = 0;
+            for (int i = 0; i < s3.n_nodes; i++) {
+                double u[3], v[3];
+                tn_system_unwrapped(&s3, i, u);
+                tn_system_unwrapped(&g, i, v);
+                for (int a = 0; a < 3; a++) dx = fmax(dx, fabs(u[a] - v[a]));
+            }
+            const int i12 = film.tubes[12].first_node, i0 = film.tubes[0].first_node;
+            lift = g.pos[i12][2] - film.pos[i12][2];
+            printf("  drive: %d steps, tube 12 lifted %.4f A (prescribed %.4f A), clamped node moved %.2g A; against serial "
+                   "max |dx| = %.2g A, T %.6g K (serial %.6g K)\n",
+                   drive_steps, lift, 0.2 * drive_steps * dt, fabs(g.pos[i0][0] - film.pos[i0][0]), dx, t_dist, t_serial);
+            CHECK(fabs(lift - 0.2 * drive_steps * dt) < 1e-9, "driven tube lifted %g A", lift);
+            CHECK(g.pos[i0][0] == film.pos[i0][0] && g.pos[i0][1] == film.pos[i0][1], "clamped node moved");
+            CHECK(P == 1 ? dx == 0.0 : dx < 1e-6, "driven run parted from serial by %g A", dx);
+            CHECK_CLOSE(t_dist, t_serial, 1e-9, 0.0);
+            test_md_destroy(&q);
+            tn_system_destroy(&s3);
+        }
+        tn_system_destroy(&g);
+        test_md_destroy(&r);
+        tn_system_destroy(&loc);
+        tn_domain_destroy(d3);
+        tn_md_drive_destroy(&drive);
+    }
     test_md_destroy(&dist);
     test_md_destroy(&ref);
     tn_system_destroy(&local);

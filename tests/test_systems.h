@@ -93,6 +93,7 @@ static inline void test_md_init(test_md *r, const tn_system *sys, const tn_tpm_t
 
 static inline void test_md_destroy(test_md *r)
 {
+    tn_md_destroy(&r->md);
     tn_neigh_destroy(&r->nl);
     tn_forcefield_destroy(&r->ff);
 }

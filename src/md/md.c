@@ -45,6 +45,11 @@ tn_status tn_md_init(tn_md *md, const tn_md_params *params, tn_forcefield *ff, t
     md->request = (tn_ff_request){.energy = 1, .virial = 1, .node_energy = 0};
     md->drive = NULL;
     md->domain = NULL;
+    md->drive_local = NULL;
+    md->n_drive_local = 0;
+    md->cap_drive_local = 0;
+    md->drive_localized = NULL;
+    md->drive_exchange = -1;
     md->exchange_pending = 0;
     md->forces_valid = 0;
     md->neigh_seconds = md->step_seconds = 0.0;
@@ -115,6 +120,51 @@ tn_status tn_md_redecompose(tn_md *md, tn_system *sys)
     return agree(md, st);
 }
 
+void tn_md_destroy(tn_md *md)
+{
+    free(md->drive_local);
+    md->drive_local = NULL;
+    md->n_drive_local = 0;
+    md->cap_drive_local = 0;
+    md->drive_localized = NULL;
+}
+
+/* With a domain: the owned nodes of the bound drive (anew after each exchange or for another drive). */
+static tn_status localize_drive(tn_md *md, const tn_system *sys)
+{
+    const tn_md_drive *drive = md->drive;
+    const long exchanges = tn_domain_get_stats(md->domain).exchanges;
+    if (drive == md->drive_localized && exchanges == md->drive_exchange) return TN_OK;
+    if (drive->n > 0 && !drive->gid)
+        return tn_error(TN_ERR_STATE, "a distributed run drives nodes by global id: bind the drive (tn_md_drive_bind)");
+    TN_TRY(tn_reserve((void **)&md->drive_local, &md->cap_drive_local, 2 * ((size_t)drive->n + 1), sizeof(int),
+                      "driven nodes"));
+    int k = 0;
+    for (int m = 0; m < drive->n; m++) {
+        const int i = tn_system_local_index(sys, drive->gid[m]);
+        if (i >= 0 && i < sys->n_nodes) md->drive_local[2 * k] = m, md->drive_local[2 * k + 1] = i, k++;
+    }
+    md->n_drive_local = k;
+    md->drive_localized = drive;
+    md->drive_exchange = exchanges;
+    return TN_OK;
+}
+
+/* The drive's velocities on this process's nodes (with a domain: its owned driven nodes). */
+static void apply_drive(const tn_md *md, tn_system *sys)
+{
+    if (!md->domain) {
+        tn_md_drive_apply(md->drive, sys);
+        return;
+    }
+    const tn_md_drive *drive = md->drive;
+    for (int k = 0; k < md->n_drive_local; k++) {
+        const int m = md->drive_local[2 * k], i = md->drive_local[2 * k + 1];
+        for (int a = 0; a < 3; a++)
+            if (drive->axes[m] >> a & 1u) sys->vel[i][a] = drive->velocity[m][a];
+    }
+}
+
 tn_status tn_md_compute_forces(tn_md *md, tn_system *sys)
 {
     if (md->domain) return compute_forces_distributed(md, sys);
@@ -169,13 +219,27 @@ static double temperature_and_drift(const tn_md *md, const tn_system *sys, doubl
     double p[3], mass = tn_system_total_mass(sys), ke = tn_system_kinetic_energy(sys);
     tn_system_momentum(sys, p);
     if (md && md->domain) { /* of the whole sample */
-        double v[6] = {mass, ke, p[0], p[1], p[2], (double)sys->n_nodes};
-        tn_comm_sum(tn_domain_comm(md->domain), v, 6);
+        double driven = 0.0, n_driven = 0.0;
+        const int with_drive = md->drive && md->drive->n > 0;
+        for (int k = 0; with_drive && k < md->n_drive_local; k++) {
+            const int m = md->drive_local[2 * k], i = md->drive_local[2 * k + 1];
+            for (int a = 0; a < 3; a++)
+                if (md->drive->axes[m] >> a & 1u) {
+                    driven += 0.5 * sys->mass[i] * sys->vel[i][a] * sys->vel[i][a] * TN_MVV2E;
+                    n_driven += 1.0;
+                }
+        }
+        double v[8] = {mass, ke, p[0], p[1], p[2], (double)sys->n_nodes, driven, n_driven};
+        tn_comm_sum(tn_domain_comm(md->domain), v, 8);
         mass = v[0], ke = v[1], p[0] = v[2], p[1] = v[3], p[2] = v[4];
         for (int a = 0; a < 3; a++) v_cm[a] = mass > 0.0 ? p[a] / mass : 0.0;
-        if (mass > 0.0) ke -= 0.5 * (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) / mass * TN_MVV2E;
-        const double dof = fmax(3.0 * v[5] - 3.0, 1.0);
-        return 2.0 * fmax(ke, 0.0) / (dof * TN_BOLTZMANN);
+        if (!with_drive) {
+            if (mass > 0.0) ke -= 0.5 * (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) / mass * TN_MVV2E;
+            const double dof = fmax(3.0 * v[5] - 3.0, 1.0);
+            return 2.0 * fmax(ke, 0.0) / (dof * TN_BOLTZMANN);
+        }
+        const double dof = 3.0 * v[5] - 3.0 - v[7]; /* as below: the driven components left out */
+        return dof > 0 ? 2.0 * fmax(ke - v[6], 0.0) / (dof * TN_BOLTZMANN) : 0.0;
     }
     for (int a = 0; a < 3; a++) v_cm[a] = mass > 0.0 ? p[a] / mass : 0.0;
     if (!md || !md->drive || md->drive->n == 0) {
@@ -218,14 +282,13 @@ void tn_md_pressure_diagonal(const tn_md *md, const tn_system *sys, double p[3])
 
 static tn_status md_step(tn_md *md, tn_system *sys)
 {
-    if (md->domain && md->drive && md->drive->n > 0)
-        return tn_error(TN_ERR_INPUT, "prescribed-velocity nodes are not available in a distributed run yet");
     if (md->params.barostat_axes) md->request.virial = 1; /* the barostat reads the pressure every step */
     if (!md->forces_valid) {
         tn_ff_request saved = md->request;
         TN_TRY(tn_md_compute_forces(md, sys));
         md->request = saved;
     }
+    if (md->drive && md->domain) TN_TRY(agree(md, localize_drive(md, sys)));
     const double dt = md->params.dt;
     const double half_dt_ftm2v = 0.5 * dt * TN_FTM2V;
     int n = sys->n_nodes;
@@ -236,7 +299,7 @@ static tn_status md_step(tn_md *md, tn_system *sys)
         double c = half_dt_ftm2v / sys->mass[i];
         for (int a = 0; a < 3; a++) sys->vel[i][a] += c * sys->force[i][a];
     }
-    if (md->drive) tn_md_drive_apply(md->drive, sys);
+    if (md->drive) apply_drive(md, sys);
 #pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_NODES)
     for (int i = 0; i < n; i++) {
         for (int a = 0; a < 3; a++) sys->pos[i][a] += dt * sys->vel[i][a];
@@ -254,7 +317,8 @@ static tn_status md_step(tn_md *md, tn_system *sys)
         double c = half_dt_ftm2v / sys->mass[i];
         for (int a = 0; a < 3; a++) sys->vel[i][a] += c * sys->force[i][a];
     }
-    if (md->drive) tn_md_drive_apply(md->drive, sys); /* before the thermostat reads the temperature */
+    if (md->drive && md->domain) TN_TRY(agree(md, localize_drive(md, sys))); /* the exchange may have moved nodes */
+    if (md->drive) apply_drive(md, sys); /* before the thermostat reads the temperature */
 
     if (md->params.thermostat) {
         /* Berendsen: lambda^2 = 1 + (dt / tau) (T_0 / T - 1), limited to [0.25, 4] per step so a cold
@@ -272,7 +336,7 @@ static tn_status md_step(tn_md *md, tn_system *sys)
                 for (int a = 0; a < 3; a++) sys->vel[i][a] = v_cm[a] + lambda * (sys->vel[i][a] - v_cm[a]);
         }
     }
-    if (md->drive) tn_md_drive_apply(md->drive, sys);
+    if (md->drive) apply_drive(md, sys);
     if (md->params.barostat_axes) {
         /* Berendsen barostat per axis: mu_a = 1 - beta dt / (3 tau_p) (P_0 - P_aa), limited to 0.5 % per
          * step; positions scale about the box's lower corner (image flags stay valid), the box with them. */
@@ -314,6 +378,7 @@ void tn_md_drive_init(tn_md_drive *drive)
 
 void tn_md_drive_destroy(tn_md_drive *drive)
 {
+    free(drive->gid);
     free(drive->node);
     free(drive->axes);
     free(drive->velocity);
@@ -334,6 +399,19 @@ tn_status tn_md_drive_add(tn_md_drive *drive, int node, unsigned axes, const dou
     drive->axes[drive->n] = (unsigned char)(axes & 7u);
     for (int a = 0; a < 3; a++) drive->velocity[drive->n][a] = v[a];
     drive->n++;
+    return TN_OK;
+}
+
+tn_status tn_md_drive_bind(tn_md_drive *drive, const tn_system *sys)
+{
+    free(drive->gid);
+    drive->gid = malloc(((size_t)drive->n + 1) * sizeof *drive->gid);
+    if (!drive->gid) return tn_error(TN_ERR_NOMEM, "driven nodes");
+    for (int m = 0; m < drive->n; m++) {
+        if (drive->node[m] >= sys->n_nodes + sys->n_ghost)
+            return tn_error(TN_ERR_INPUT, "driven node index %d of %d nodes", drive->node[m], sys->n_nodes + sys->n_ghost);
+        drive->gid[m] = sys->gid[drive->node[m]];
+    }
     return TN_OK;
 }
 

@@ -32,6 +32,7 @@ typedef struct {
     int *node;              /* local node index */
     unsigned char *axes;    /* bit a set: axis a is prescribed */
     double (*velocity)[3];  /* prescribed velocity [A/ps] (used on flagged axes) */
+    long *gid;              /* (n) global ids of the nodes (tn_md_drive_bind), NULL until bound */
 } tn_md_drive;
 
 void tn_md_drive_init(tn_md_drive *drive);
@@ -40,6 +41,10 @@ void tn_md_drive_destroy(tn_md_drive *drive);
 tn_status tn_md_drive_add(tn_md_drive *drive, int node, unsigned axes, const double v[3]);
 /* Sets the driven velocity components of sys to their prescribed values. */
 void tn_md_drive_apply(const tn_md_drive *drive, tn_system *sys);
+/* Records the global ids of the driven nodes (their indices are those of sys). A distributed run drives
+ * by global id: every process holds the same bound drive (the whole sample's driven nodes) and applies it
+ * to the nodes it owns, found anew after each exchange. */
+tn_status tn_md_drive_bind(tn_md_drive *drive, const tn_system *sys);
 
 typedef struct tn_md {
     tn_md_params params;
@@ -52,6 +57,11 @@ typedef struct tn_md {
                              * NULL: one process. Set after tn_md_init, on a system made by tn_domain_scatter:
                              * every force call then exchanges ghosts (migration at list rebuilds), and the
                              * energies, virial, temperature and pressure are those of the whole sample */
+    int *drive_local;       /* with a domain: pairs (entry of the drive, local index) of the owned driven nodes */
+    int n_drive_local;
+    size_t cap_drive_local;
+    const tn_md_drive *drive_localized; /* the drive drive_local was made for, at exchange drive_exchange */
+    long drive_exchange;
     int exchange_pending;   /* with a domain: the next force call exchanges ghosts anew and rebuilds the list
                              * (set after a checkpoint, so a run resumed from it goes on bit for bit) */
     double neigh_seconds;   /* wall time in neighbour-list updates since init [s] (with a domain: and exchanges) */
@@ -60,6 +70,8 @@ typedef struct tn_md {
 
 /* Checks parameters; neigh may be NULL only if ff needs none. */
 tn_status tn_md_init(tn_md *md, const tn_md_params *params, tn_forcefield *ff, tn_neigh *neigh);
+/* Frees what the integrator allocated (the local drive list of a distributed run). */
+void tn_md_destroy(tn_md *md);
 
 /* Computes forces (and energies per md->request) at the current positions. */
 tn_status tn_md_compute_forces(tn_md *md, tn_system *sys);

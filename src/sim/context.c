@@ -152,6 +152,7 @@ tn_status tn_sim_whole(tn_sim *s, const tn_system **whole)
 
 void tn_sim_destroy(tn_sim *s)
 {
+    tn_md_destroy(&s->md);
     tn_domain_destroy(s->domain);
     tn_forcefield_destroy(&s->ff);
     if (s->have_table) tn_tpm_table_free(&s->table);
