@@ -283,6 +283,30 @@ int main(int argc, char **argv)
     }
     tn_system_destroy(&gathered);
 
+    /* ---- the energies of a node subset (layer 0), the mask indexed by gid ---- */
+    {
+        unsigned char *mask = calloc((size_t)film.n_nodes, 1);
+        for (int i = 0; i < film.tubes[12].first_node; i++) mask[i] = 1;
+        ref.md.request = (tn_ff_request){.energy = 1, .energy_mask = mask};
+        dist.md.request = ref.md.request;
+        REQUIRE_OK(tn_md_compute_forces(&ref.md, &serial));
+        REQUIRE_OK(tn_md_compute_forces(&dist.md, &local));
+        if (root) {
+            double all = 0, part = 0;
+            for (int k = 0; k < TN_TERM_KIND_COUNT; k++) {
+                CHECK_CLOSE(dist.ff.masked_energy[k], ref.ff.masked_energy[k], 1e-10, 1e-12);
+                all += ref.ff.energy[k], part += ref.ff.masked_energy[k];
+            }
+            printf("  layer 0's energy %.10g eV of %.10g eV; distributed %.10g eV\n", part, all,
+                   dist.ff.masked_energy[TN_TERM_STRETCH] + dist.ff.masked_energy[TN_TERM_BEND] +
+                       dist.ff.masked_energy[TN_TERM_VDW] + dist.ff.masked_energy[TN_TERM_CROSSLINK] +
+                       dist.ff.masked_energy[TN_TERM_WALL]);
+            CHECK(part < 0.0 && fabs(part) < 0.8 * fabs(all), "layer 0 holds %g eV of %g eV", part, all);
+        }
+        ref.md.request = dist.md.request = (tn_ff_request){.energy = 1, .virial = 1};
+        free(mask);
+    }
+
     /* ---- NVT steps at 900 K: twice distributed, once serial ---- */
     const int steps = argc > 1 ? atoi(argv[1]) : 1000;
     tn_velocities_init(&film, 900.0, 11);

@@ -61,9 +61,9 @@ tn_status tn_forcefield_compute(tn_forcefield *ff, tn_system *sys, const struct 
         const double t0 = tn_wall_time();
         TN_TRY(ff->terms[t]->compute(ff->terms[t], sys, neigh, &req, r));
         ff->seconds[ff->terms[t]->kind] += tn_wall_time() - t0;
-        if (mask) {
+        if (mask) { /* ghosts too: their shares of node energy are their owners' (summed over processes) */
             double sum = 0.0;
-            for (int i = 0; i < sys->n_nodes; i++)
+            for (int i = 0; i < n; i++)
                 if (mask[i]) sum += sys->node_energy[i];
             ff->masked_energy[ff->terms[t]->kind] += sum - masked_so_far;
             masked_so_far = sum;

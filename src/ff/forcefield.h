@@ -26,7 +26,7 @@ typedef struct {
     int energy;       /* compute the term's total energy */
     int virial;       /* compute the virial tensor */
     int node_energy;  /* add per-node energies to sys->node_energy */
-    const unsigned char *energy_mask; /* (n) or NULL: with energy, also the energy by kind of the nodes with
+    const unsigned char *energy_mask; /* (owned + ghost nodes) or NULL: with energy, also the energy by kind of the nodes with
                                        * mask 1 (ff->masked_energy), from each term's per-node split */
 } tn_ff_request;
 

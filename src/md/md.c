@@ -45,6 +45,8 @@ tn_status tn_md_init(tn_md *md, const tn_md_params *params, tn_forcefield *ff, t
     md->request = (tn_ff_request){.energy = 1, .virial = 1, .node_energy = 0};
     md->drive = NULL;
     md->domain = NULL;
+    md->local_mask = NULL;
+    md->cap_local_mask = 0;
     md->drive_local = NULL;
     md->n_drive_local = 0;
     md->cap_drive_local = 0;
@@ -72,8 +74,6 @@ static tn_status compute_forces_distributed(tn_md *md, tn_system *sys)
 {
     tn_domain *dom = md->domain;
     const tn_comm *comm = tn_domain_comm(dom);
-    if (md->request.energy && md->request.energy_mask)
-        return tn_error(TN_ERR_INPUT, "energies of a node subset are not available in a distributed run yet");
     const double t0 = tn_wall_time();
     /* without a list (no vdW) the ghosts are exchanged every step */
     const int rebuild = md->exchange_pending || tn_comm_any(comm, md->neigh ? tn_neigh_needs_build(md->neigh, sys) : 1);
@@ -82,16 +82,27 @@ static tn_status compute_forces_distributed(tn_md *md, tn_system *sys)
     if (st == TN_OK && rebuild && md->neigh) st = tn_neigh_build(md->neigh, sys);
     md->neigh_seconds += tn_wall_time() - t0;
     TN_TRY(agree(md, st));
-    TN_TRY(agree(md, tn_forcefield_compute(md->ff, sys, md->neigh, &md->request)));
-    TN_TRY(tn_domain_reverse(dom, sys, md->request.node_energy));
-    if (md->request.energy || md->request.virial) { /* the sums of the forcefield, in its order, over processes */
+    tn_ff_request request = md->request;
+    const int masked = request.energy && request.energy_mask;
+    if (masked) { /* the whole sample's mask (by gid) on the owned nodes and the ghosts */
+        const int n = sys->n_nodes + sys->n_ghost;
+        st = tn_reserve((void **)&md->local_mask, &md->cap_local_mask, (size_t)n + 1, 1, "energy mask");
+        for (int i = 0; st == TN_OK && i < n; i++) md->local_mask[i] = request.energy_mask[sys->gid[i]];
+        TN_TRY(agree(md, st));
+        request.energy_mask = md->local_mask;
+    }
+    TN_TRY(agree(md, tn_forcefield_compute(md->ff, sys, md->neigh, &request)));
+    TN_TRY(tn_domain_reverse(dom, sys, request.node_energy || masked));
+    if (request.energy || request.virial) { /* the sums of the forcefield, in its order, over processes */
         tn_forcefield *ff = md->ff;
-        double v[10 * TN_FF_MAX_TERMS];
+        double v[10 * TN_FF_MAX_TERMS + TN_TERM_KIND_COUNT];
         for (int t = 0; t < ff->n_terms; t++) {
             v[10 * t] = ff->results[t].energy;
             memcpy(&v[10 * t + 1], ff->results[t].virial, sizeof ff->results[t].virial);
         }
-        tn_comm_sum(comm, v, 10 * ff->n_terms);
+        memcpy(&v[10 * ff->n_terms], ff->masked_energy, sizeof ff->masked_energy);
+        tn_comm_sum(comm, v, 10 * ff->n_terms + (masked ? TN_TERM_KIND_COUNT : 0));
+        if (masked) memcpy(ff->masked_energy, &v[10 * ff->n_terms], sizeof ff->masked_energy);
         memset(ff->energy, 0, sizeof ff->energy);
         memset(ff->virial, 0, sizeof ff->virial);
         ff->potential_energy = 0.0;
@@ -122,6 +133,9 @@ tn_status tn_md_redecompose(tn_md *md, tn_system *sys)
 
 void tn_md_destroy(tn_md *md)
 {
+    free(md->local_mask);
+    md->local_mask = NULL;
+    md->cap_local_mask = 0;
     free(md->drive_local);
     md->drive_local = NULL;
     md->n_drive_local = 0;

@@ -50,13 +50,16 @@ typedef struct tn_md {
     tn_md_params params;
     tn_forcefield *ff;
     tn_neigh *neigh;        /* NULL when no term needs neighbours */
-    tn_ff_request request;  /* what the next force call computes (energies on logging steps) */
+    tn_ff_request request;  /* what the next force call computes (energies on logging steps); with a domain its
+                             * energy_mask is indexed by gid (the whole sample's nodes, the same on every process) */
     int forces_valid;       /* sys->force belongs to the current positions */
     const tn_md_drive *drive; /* prescribed-velocity nodes (NULL: none); set after tn_md_init */
     struct tn_domain *domain; /* the spatial decomposition of a distributed run (parallel/domain.h; borrowed),
                              * NULL: one process. Set after tn_md_init, on a system made by tn_domain_scatter:
                              * every force call then exchanges ghosts (migration at list rebuilds), and the
                              * energies, virial, temperature and pressure are those of the whole sample */
+    unsigned char *local_mask; /* with a domain: request.energy_mask (indexed by gid there) on the local nodes */
+    size_t cap_local_mask;
     int *drive_local;       /* with a domain: pairs (entry of the drive, local index) of the owned driven nodes */
     int n_drive_local;
     size_t cap_drive_local;
