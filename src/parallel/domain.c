@@ -605,26 +605,45 @@ static void build_ghosts(tn_domain *d, tn_system *sys)
     d->stats.reverse_bytes = (long)got * 3L * (long)sizeof(double);
 }
 
+/* The distinct cells within one cell of c along an axis of n cells (periodic: wrapped). */
+static int cell_neighbours(int c, int n, int periodic, int out[3])
+{
+    int k = 0;
+    for (int o = -1; o <= 1; o++) {
+        int x = c + o;
+        if (periodic) x = ((x % n) + n) % n;
+        else if (x < 0 || x >= n) continue;
+        int seen = 0;
+        for (int j = 0; j < k; j++) seen |= out[j] == x;
+        if (!seen) out[k++] = x;
+    }
+    return k;
+}
+
 /* Load balance: the cuts along each split axis at the quantiles of the estimated work of the nodes. A node's
- * work is a fixed part plus its share of the vdW list scan, which grows with the density around it: the
- * nodes in its cell of a grid of half the list range (the list sphere holds about 33 such cells' worth of
- * partners, the fixed part weighs about 8 partner reads: work = 1 + 4 n_cell). The estimate reads positions
- * only, all within the halo of the current sub-domain (a cell's diagonal, 0.87 list ranges, is below the
- * ghost width), so the cuts are a function of the state alone: a resumed run cuts as the run that wrote
- * its checkpoint. */
+ * work is a fixed part (about 8 partner reads of the vdW scan) plus its list row, estimated from the nodes
+ * in the 3 x 3 x 3 cells around it: cells of half the list range (smaller where the ghost width needs) make
+ * a block of about the list sphere's volume (4.19 r^3), so the row is count x 4.19 r^3 / (27 c^3). The
+ * estimate reads positions only, all within the halo of the current sub-domain (the block reaches
+ * 2 sqrt(3) c <= w from a node), so the cuts are a function of the state alone: a resumed run cuts as the
+ * run that wrote its checkpoint. */
 static void balance_cuts(tn_domain *d, const tn_system *sys)
 {
     const tn_box *box = &sys->box;
     const int n = sys->n_nodes, n_all = n + sys->n_ghost;
+    const double r = d->list_range, c = fmin(0.5 * r, d->ghost_width / 3.5);
     int nc[3];
     for (int a = 0; a < 3; a++) {
-        double cells = floor(box->length[a] / (0.5 * d->list_range));
+        double cells = ceil(box->length[a] / c);
         nc[a] = cells < 1 ? 1 : (cells > 4096 ? 4096 : (int)cells);
     }
     while ((size_t)nc[0] * nc[1] * nc[2] > ((size_t)1 << 24)) { /* at most 16 M cells (64 MiB of counts) */
         int widest = nc[0] >= nc[1] && nc[0] >= nc[2] ? 0 : (nc[1] >= nc[2] ? 1 : 2);
         nc[widest] = (nc[widest] + 1) / 2;
     }
+    double cell_volume = 1.0;
+    for (int a = 0; a < 3; a++) cell_volume *= box->length[a] / nc[a];
+    const double per_neighbour = 4.0 * 4.19 * r * r * r / (27.0 * cell_volume); /* x 4: integer work units */
     const size_t cells = (size_t)nc[0] * nc[1] * nc[2];
     int *count = calloc(cells, sizeof *count);
     int *cell = malloc(((size_t)n_all + 1) * sizeof *cell);
@@ -636,14 +655,23 @@ static void balance_cuts(tn_domain *d, const tn_system *sys)
     for (int i = 0; i < n_all; i++) {
         int idx[3];
         for (int a = 0; a < 3; a++) {
-            int c = (int)floor(fraction(box, a, sys->pos[i][a]) * nc[a]);
-            idx[a] = c < 0 ? 0 : (c >= nc[a] ? nc[a] - 1 : c);
+            int x = (int)floor(fraction(box, a, sys->pos[i][a]) * nc[a]);
+            idx[a] = x < 0 ? 0 : (x >= nc[a] ? nc[a] - 1 : x);
         }
         cell[i] = (idx[2] * nc[1] + idx[1]) * nc[0] + idx[0];
         count[cell[i]]++;
     }
     for (int i = 0; i < n; i++) {
-        const long work = 1 + 4L * count[cell[i]];
+        const int cx = cell[i] % nc[0], cy = (cell[i] / nc[0]) % nc[1], cz = cell[i] / (nc[0] * nc[1]);
+        int xs[3], ys[3], zs[3];
+        const int kx = cell_neighbours(cx, nc[0], box->periodic[0], xs);
+        const int ky = cell_neighbours(cy, nc[1], box->periodic[1], ys);
+        const int kz = cell_neighbours(cz, nc[2], box->periodic[2], zs);
+        long around = 0;
+        for (int z = 0; z < kz; z++)
+            for (int y = 0; y < ky; y++)
+                for (int x = 0; x < kx; x++) around += count[(zs[z] * nc[1] + ys[y]) * nc[0] + xs[x]];
+        const long work = (long)(32.0 + per_neighbour * (double)around + 0.5);
         for (int a = 0; a < 3; a++) {
             if (d->dims[a] == 1) continue;
             const int bins = BINS * d->dims[a];

@@ -62,7 +62,8 @@ void tn_domain_destroy(tn_domain *domain);
 const tn_comm *tn_domain_comm(const tn_domain *domain);
 
 /* Load balance (on by default): at each exchange the cuts of the grid move to the quantiles of the work
- * estimated from the local density (equal slabs at the scatter); off: equal slabs always. */
+ * estimated from the density around each node (a 3 x 3 x 3 block of half-list-range cells; equal slabs at
+ * the scatter); off: equal slabs always. */
 void tn_domain_set_balance(tn_domain *domain, int on);
 
 /* The sample `global` of rank 0 (node gid == index, each tube a contiguous node range; other ranks
