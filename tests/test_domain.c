@@ -170,6 +170,19 @@ static void test_grid(void)
     CHECK(dims[0] * dims[1] * dims[2] == 7, "7 processes: %d x %d x %d", dims[0], dims[1], dims[2]);
 }
 
+/* A decomposition of the whole sample `film` (rank 0's) into *local with an integrator on it. */
+static tn_domain *distribute(const tn_comm *comm, const tn_system *film, tn_system *local, test_md *r,
+                             const tn_tpm_table *table, double l0_max, double dt, int thermostat)
+{
+    tn_domain *d;
+    REQUIRE_OK(tn_domain_create(comm, list_cutoff + 2.0, l0_max, &d));
+    memset(local, 0, sizeof *local);
+    REQUIRE_OK(tn_domain_scatter(d, comm->rank == 0 ? film : NULL, local));
+    setup(r, local, table, dt, thermostat);
+    r->md.domain = d;
+    return d;
+}
+
 /* steps NVT steps, the energies evaluated at the last. */
 static void run_nvt(test_md *r, tn_system *sys, int steps)
 {
@@ -210,14 +223,9 @@ int main(int argc, char **argv)
     CHECK(buckled >= 2, "buckled nodes in the serial sample: %d", buckled);
     CHECK(serial.crosslinks.n_broken == 1, "serial: %ld CLs broke at the first call (1 expected)", serial.crosslinks.n_broken);
 
-    tn_domain *dom;
-    REQUIRE_OK(tn_domain_create(&comm, list_cutoff + 2.0, l0_max, &dom));
     tn_system local;
-    memset(&local, 0, sizeof local);
-    REQUIRE_OK(tn_domain_scatter(dom, root ? &film : NULL, &local));
     test_md dist;
-    setup(&dist, &local, &table, dt, 0);
-    dist.md.domain = dom;
+    tn_domain *dom = distribute(&comm, &film, &local, &dist, &table, l0_max, dt, 0);
     REQUIRE_OK(tn_md_compute_forces(&dist.md, &local));
     const sums s_dist = sums_of(&dist.ff);
     tn_domain_stats st = tn_domain_get_stats(dom), total, most;
@@ -314,14 +322,9 @@ int main(int argc, char **argv)
     double final_energy[2] = {0, 0};
     long migrated = 0;
     for (int run = 0; run < 2; run++) {
-        tn_domain *d2;
-        REQUIRE_OK(tn_domain_create(&comm, list_cutoff + 2.0, l0_max, &d2));
         tn_system loc;
-        memset(&loc, 0, sizeof loc);
-        REQUIRE_OK(tn_domain_scatter(d2, root ? &film : NULL, &loc));
         test_md r;
-        setup(&r, &loc, &table, dt, 1);
-        r.md.domain = d2;
+        tn_domain *d2 = distribute(&comm, &film, &loc, &r, &table, l0_max, dt, 1);
         run_nvt(&r, &loc, steps);
         final_energy[run] = r.ff.potential_energy;
         tn_domain_stats t2, m2;
@@ -376,14 +379,9 @@ int main(int argc, char **argv)
         for (int k = 0; k < 3; k++) REQUIRE_OK(tn_md_drive_add(&drive, film.tubes[0].first_node + k, 7u, rest));
         REQUIRE_OK(tn_md_drive_bind(&drive, &film));
         const int drive_steps = steps < 300 ? steps : 300;
-        tn_domain *d3;
-        REQUIRE_OK(tn_domain_create(&comm, list_cutoff + 2.0, l0_max, &d3));
         tn_system loc;
-        memset(&loc, 0, sizeof loc);
-        REQUIRE_OK(tn_domain_scatter(d3, root ? &film : NULL, &loc));
         test_md r;
-        setup(&r, &loc, &table, dt, 1);
-        r.md.domain = d3;
+        tn_domain *d3 = distribute(&comm, &film, &loc, &r, &table, l0_max, dt, 1);
         r.md.drive = &drive;
         run_nvt(&r, &loc, drive_steps);
         const double t_dist = tn_md_temperature(&r.md, &loc);

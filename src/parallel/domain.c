@@ -710,6 +710,17 @@ static void set_coord(tn_domain *d)
     d->coord[2] = r / (d->dims[0] * d->dims[1]);
 }
 
+/* The ghosts of the owned nodes, the tube links of every local node, the statistics and the halo check. */
+static tn_status ghosts_anew(tn_domain *d, tn_system *sys)
+{
+    build_ghosts(d, sys);
+    link_nodes(d, sys);
+    d->stats.owned = sys->n_nodes;
+    d->stats.ghosts = sys->n_ghost;
+    d->stats.exchanges++;
+    return tn_domain_check_halo(d, sys);
+}
+
 tn_status tn_domain_exchange(tn_domain *d, tn_system *sys)
 {
     d->generation++;
@@ -720,12 +731,7 @@ tn_status tn_domain_exchange(tn_domain *d, tn_system *sys)
     if (d->balance) balance_cuts(d, sys); /* from the nodes and ghosts of the last exchange */
     sys->n_ghost = 0;
     migrate(d, sys);
-    build_ghosts(d, sys);
-    link_nodes(d, sys);
-    d->stats.owned = sys->n_nodes;
-    d->stats.ghosts = sys->n_ghost;
-    d->stats.exchanges++;
-    return tn_domain_check_halo(d, sys);
+    return ghosts_anew(d, sys);
 }
 
 tn_status tn_domain_check_halo(const tn_domain *d, const tn_system *sys)
@@ -968,12 +974,7 @@ tn_status tn_domain_scatter(tn_domain *d, const tn_system *global, tn_system *lo
     free(recv);
     set_crosslinks(d, local, cl_recv, (int)cl_got);
     free(cl_recv);
-    build_ghosts(d, local);
-    link_nodes(d, local);
-    d->stats.owned = local->n_nodes;
-    d->stats.ghosts = local->n_ghost;
-    d->stats.exchanges++;
-    return tn_domain_check_halo(d, local);
+    return ghosts_anew(d, local);
 }
 
 tn_status tn_domain_gather(tn_domain *d, const tn_system *local, tn_system *global)
