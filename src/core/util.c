@@ -113,3 +113,17 @@ void tn_format_duration(double seconds, char *out, size_t size)
     long s = (long)(seconds + 0.5);
     snprintf(out, size, "%02ld:%02ld:%02ld", s / 3600, (s / 60) % 60, s % 60);
 }
+
+int tn_cell_neighbours(int c, int n_cells, int periodic, int reach, int *out)
+{
+    int count = 0;
+    for (int off = -reach; off <= reach; off++) {
+        int x = c + off;
+        if (periodic) x = ((x % n_cells) + n_cells) % n_cells;
+        else if (x < 0 || x >= n_cells) continue;
+        int seen = 0;
+        for (int k = 0; k < count; k++) seen |= out[k] == x;
+        if (!seen) out[count++] = x;
+    }
+    return count;
+}

@@ -26,6 +26,10 @@ void tn_fnv1a(uint64_t *hash, const void *data, size_t n);
  * (far more when cores are shared), more than the work of a small system. */
 enum { TN_PAR_MIN_NODES = 4096, TN_PAR_MIN_SEGMENTS = 48 };
 
+/* The distinct cells within `reach` of cell c along an axis of n_cells cells, wrapped on a periodic axis and
+ * clipped otherwise, into out (2 reach + 1 entries); returns their count. */
+int tn_cell_neighbours(int c, int n_cells, int periodic, int reach, int *out);
+
 /* Number of OpenMP threads in use (1 without OpenMP). */
 int tn_num_threads(void);
 /* Inside a parallel region: the threads of the team and this thread's index (1 and 0 outside or without OpenMP). */

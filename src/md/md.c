@@ -228,13 +228,13 @@ static tn_status check_forces(const tn_md *md, tn_system *sys)
  * (or md NULL) from the kinetic energy relative to the centre of mass over 3N - 3 degrees of freedom;
  * with a drive the prescribed components are left out of the kinetic energy and the degrees of freedom
  * (a moving clip layer is not heat). */
-static double temperature_and_drift(const tn_md *md, const tn_system *sys, double v_cm[3])
+static double temperature_and_drift(const tn_md *md, const tn_system *sys, int use_drive, double v_cm[3])
 {
     double p[3], mass = tn_system_total_mass(sys), ke = tn_system_kinetic_energy(sys);
     tn_system_momentum(sys, p);
     if (md && md->domain) { /* of the whole sample */
         double driven = 0.0, n_driven = 0.0;
-        const int with_drive = md->drive && md->drive->n > 0;
+        const int with_drive = use_drive && md->drive && md->drive->n > 0;
         for (int k = 0; with_drive && k < md->n_drive_local; k++) {
             const int m = md->drive_local[2 * k], i = md->drive_local[2 * k + 1];
             for (int a = 0; a < 3; a++)
@@ -256,7 +256,7 @@ static double temperature_and_drift(const tn_md *md, const tn_system *sys, doubl
         return dof > 0 ? 2.0 * fmax(ke - v[6], 0.0) / (dof * TN_BOLTZMANN) : 0.0;
     }
     for (int a = 0; a < 3; a++) v_cm[a] = mass > 0.0 ? p[a] / mass : 0.0;
-    if (!md || !md->drive || md->drive->n == 0) {
+    if (!md || !use_drive || !md->drive || md->drive->n == 0) {
         if (mass > 0.0) ke -= 0.5 * (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]) / mass * TN_MVV2E;
         return 2.0 * fmax(ke, 0.0) / (tn_degrees_of_freedom(sys) * TN_BOLTZMANN);
     }
@@ -339,7 +339,7 @@ static tn_status md_step(tn_md *md, tn_system *sys)
          * start or a hot spike cannot blow up the scaling. Only the velocities relative to the centre of
          * mass are scaled (the drift of the whole sample is not heat: scaling it would amplify round-off
          * momentum of a sample at rest exponentially). */
-        double v_cm[3], t = temperature_and_drift(md, sys, v_cm);
+        double v_cm[3], t = temperature_and_drift(md, sys, 1, v_cm);
         if (t > 0.0) {
             double lambda2 = 1.0 + (dt / md->params.tau) * (md->params.target_temperature / t - 1.0);
             if (lambda2 < 0.25) lambda2 = 0.25;
@@ -372,7 +372,13 @@ static tn_status md_step(tn_md *md, tn_system *sys)
 double tn_md_temperature(const tn_md *md, const tn_system *sys)
 {
     double v_cm[3];
-    return temperature_and_drift(md, sys, v_cm);
+    return temperature_and_drift(md, sys, 1, v_cm);
+}
+
+double tn_md_sample_temperature(const tn_md *md, const tn_system *sys)
+{
+    double v_cm[3];
+    return temperature_and_drift(md, sys, 0, v_cm);
 }
 
 void tn_pressure_diagonal(const tn_system *sys, const tn_forcefield *ff, double p[3])
@@ -445,7 +451,7 @@ double tn_degrees_of_freedom(const tn_system *sys)
 double tn_temperature(const tn_system *sys)
 {
     double v_cm[3];
-    return temperature_and_drift(NULL, sys, v_cm);
+    return temperature_and_drift(NULL, sys, 0, v_cm);
 }
 
 void tn_remove_momentum(tn_system *sys)

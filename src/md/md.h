@@ -102,6 +102,10 @@ void tn_md_pressure_diagonal(const tn_md *md, const tn_system *sys, double p[3])
 /* With a domain (collective): migration, ghosts and the list anew now (forces move with their nodes). */
 tn_status tn_md_redecompose(tn_md *md, tn_system *sys);
 
+/* The kinetic temperature of every node (the drive's components included), of the whole sample with a
+ * domain (collective); tn_temperature of a serial run. */
+double tn_md_sample_temperature(const tn_md *md, const tn_system *sys);
+
 /* Diagonal of the pressure tensor P_aa = (sum m v_a^2 + W_aa) / V [eV/A^3], W from the last force call
  * (which must have computed the virial), V the box volume. */
 void tn_pressure_diagonal(const tn_system *sys, const tn_forcefield *ff, double p[3]);

@@ -10,9 +10,7 @@ void tn_thermo_collect(const tn_md *md, const tn_system *sys, tn_thermo_row *row
     row->time = sys->time;
     int buckled = 0;
     for (int i = 0; i < sys->n_nodes; i++) buckled += sys->buckled[i];
-    /* relative to the centre of mass, as the thermostat (without the drive's exclusions) */
-    const tn_md plain = {.ff = md->ff, .domain = md->domain};
-    row->temperature = tn_md_temperature(&plain, sys);
+    row->temperature = tn_md_sample_temperature(md, sys); /* relative to the centre of mass, as the thermostat */
     double sums[4] = {tn_system_kinetic_energy(sys), buckled, (double)sys->crosslinks.n_broken, sys->crosslinks.n};
     if (md->domain) tn_comm_sum(tn_domain_comm(md->domain), sums, 4);
     row->kinetic = sums[0];

@@ -113,30 +113,15 @@ static tn_status reserve_row_buffers(tn_neigh *nl, int threads)
  * axis (a 5 x 5 x 5 stencil of half-width cells holds 1.7 times fewer candidates than 3 x 3 x 3 full ones). */
 enum { CELL_REACH = 2 };
 
-/* Distinct cell indices visited along one axis from cell c (periodic wrap or clipped). */
-static int axis_neighbours(int c, int n_cells, int periodic, int out[2 * CELL_REACH + 1])
-{
-    int count = 0;
-    for (int off = -CELL_REACH; off <= CELL_REACH; off++) {
-        int x = c + off;
-        if (periodic) x = ((x % n_cells) + n_cells) % n_cells;
-        else if (x < 0 || x >= n_cells) continue;
-        int seen = 0;
-        for (int k = 0; k < count; k++) seen |= out[k] == x;
-        if (!seen) out[count++] = x;
-    }
-    return count;
-}
-
 /* The cells within CELL_REACH of `cell` as ranges [range[2r], range[2r + 1]) of cell_items: one range per run
  * of consecutive x cells in each (y, z) row of the stencil (two where a periodic x wraps). Returns the count. */
 static int stencil_ranges(const tn_neigh *nl, const int n_cells[3], const int periodic[3], int cell, int *range)
 {
     const int cx = cell % n_cells[0], cy = (cell / n_cells[0]) % n_cells[1], cz = cell / (n_cells[0] * n_cells[1]);
     int xs[2 * CELL_REACH + 1], ys[2 * CELL_REACH + 1], zs[2 * CELL_REACH + 1];
-    const int nx = axis_neighbours(cx, n_cells[0], periodic[0], xs);
-    const int ny = axis_neighbours(cy, n_cells[1], periodic[1], ys);
-    const int nz = axis_neighbours(cz, n_cells[2], periodic[2], zs);
+    const int nx = tn_cell_neighbours(cx, n_cells[0], periodic[0], CELL_REACH, xs);
+    const int ny = tn_cell_neighbours(cy, n_cells[1], periodic[1], CELL_REACH, ys);
+    const int nz = tn_cell_neighbours(cz, n_cells[2], periodic[2], CELL_REACH, zs);
     int n = 0;
     for (int iz = 0; iz < nz; iz++)
         for (int iy = 0; iy < ny; iy++) {

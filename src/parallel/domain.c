@@ -428,6 +428,22 @@ static void to_bytes(int P, size_t *count, size_t *off, size_t item)
     }
 }
 
+/* Items 0 .. n-1 grouped by destination rank dest[i]: count[r] items go to rank r, their block starts at
+ * off[r], and item i takes place slot[i] of the grouped order (the items of one rank keep their order). */
+static void group_by_destination(int P, int *dest, int n, size_t *count, size_t *off, int *slot) /* dest not
+    const: gcc 12 takes a const pointer to malloc'ed memory filled in a loop for a read of uninitialised data */
+{
+    memset(count, 0, (size_t)P * sizeof *count);
+    for (int i = 0; i < n; i++) count[dest[i]]++;
+    size_t o = 0;
+    for (int r = 0; r < P; r++) {
+        off[r] = o;
+        o += count[r];
+    }
+    for (int i = 0; i < n; i++) slot[i] = (int)off[dest[i]]++;
+    for (int r = 0; r < P; r++) off[r] -= count[r];
+}
+
 /* ---- exchange ---- */
 
 /* Migration: owned nodes outside the sub-domain, with the CLs whose first segment they start, to their
@@ -435,26 +451,22 @@ static void to_bytes(int P, size_t *count, size_t *off, size_t item)
 static void migrate(tn_domain *d, tn_system *sys)
 {
     const int P = d->comm.size, me = d->comm.rank, n = sys->n_nodes;
+    tn_crosslink_set *set = &sys->crosslinks;
     size_t *count = calloc((size_t)P * 4, sizeof *count);
     int *dest = malloc(((size_t)n + 1) * sizeof *dest);
-    if (!count || !dest) fatal(d, "migration");
+    int *slot = malloc(((size_t)(n > set->n ? n : set->n) + 1) * sizeof *slot);
+    if (!count || !dest || !slot) fatal(d, "migration");
     size_t *recv_count = count + P, *recv_off = count + 2 * P, *off = count + 3 * P;
     long moved = 0;
     for (int i = 0; i < n; i++) {
         dest[i] = rank_of(d, &sys->box, sys->pos[i]);
-        count[dest[i]]++;
         moved += dest[i] != me;
     }
     /* nodes, grouped by destination (own ones included: they are kept in place of a copy) */
     node_rec *send = malloc(((size_t)n + 1) * sizeof *send);
     if (!send) fatal(d, "migration");
-    size_t o = 0;
-    for (int r = 0; r < P; r++) {
-        off[r] = o;
-        o += count[r];
-    }
-    for (int i = 0; i < n; i++) send[off[dest[i]]++] = pack_node(d, sys, i);
-    for (int r = 0; r < P; r++) off[r] -= count[r];
+    group_by_destination(P, dest, n, count, off, slot);
+    for (int i = 0; i < n; i++) send[slot[i]] = pack_node(d, sys, i);
     node_rec *kept = NULL, *recv = NULL;
     size_t cap_recv = 0, n_kept = count[me];
     kept = malloc((n_kept + 1) * sizeof *kept);
@@ -466,23 +478,16 @@ static void migrate(tn_domain *d, tn_system *sys)
                  sizeof(node_rec);
     free(send);
     /* the CLs go where the first node of their first segment goes */
-    tn_crosslink_set *set = &sys->crosslinks;
     int *cl_dest = malloc(((size_t)set->n + 1) * sizeof *cl_dest);
     cl_rec *cl_send = malloc(((size_t)set->n + 1) * sizeof *cl_send);
     if (!cl_dest || !cl_send) fatal(d, "migration");
-    memset(count, 0, (size_t)P * sizeof *count);
     for (int m = 0; m < set->n; m++) {
         int i = tn_system_local_index(sys, set->items[m].seg1_gid);
         cl_dest[m] = i >= 0 && i < n ? dest[i] : me;
-        count[cl_dest[m]]++;
     }
-    o = 0;
-    for (int r = 0; r < P; r++) {
-        off[r] = o;
-        o += count[r];
-    }
-    for (int m = 0; m < set->n; m++) cl_send[off[cl_dest[m]]++] = (cl_rec){set->items[m], d->cl_index[m]};
-    for (int r = 0; r < P; r++) off[r] -= count[r];
+    group_by_destination(P, cl_dest, set->n, count, off, slot);
+    for (int m = 0; m < set->n; m++) cl_send[slot[m]] = (cl_rec){set->items[m], d->cl_index[m]};
+    free(slot);
     size_t n_cl_kept = count[me];
     cl_rec *cl_recv = NULL;
     size_t cap_cl_recv = 0;
@@ -605,21 +610,6 @@ static void build_ghosts(tn_domain *d, tn_system *sys)
     d->stats.reverse_bytes = (long)got * 3L * (long)sizeof(double);
 }
 
-/* The distinct cells within one cell of c along an axis of n cells (periodic: wrapped). */
-static int cell_neighbours(int c, int n, int periodic, int out[3])
-{
-    int k = 0;
-    for (int o = -1; o <= 1; o++) {
-        int x = c + o;
-        if (periodic) x = ((x % n) + n) % n;
-        else if (x < 0 || x >= n) continue;
-        int seen = 0;
-        for (int j = 0; j < k; j++) seen |= out[j] == x;
-        if (!seen) out[k++] = x;
-    }
-    return k;
-}
-
 /* Load balance: the cuts along each split axis at the quantiles of the estimated work of the nodes. A node's
  * work is a fixed part (about 8 partner reads of the vdW scan) plus its list row, estimated from the nodes
  * in the 3 x 3 x 3 cells around it: cells of half the list range (smaller where the ghost width needs) make
@@ -664,9 +654,9 @@ static void balance_cuts(tn_domain *d, const tn_system *sys)
     for (int i = 0; i < n; i++) {
         const int cx = cell[i] % nc[0], cy = (cell[i] / nc[0]) % nc[1], cz = cell[i] / (nc[0] * nc[1]);
         int xs[3], ys[3], zs[3];
-        const int kx = cell_neighbours(cx, nc[0], box->periodic[0], xs);
-        const int ky = cell_neighbours(cy, nc[1], box->periodic[1], ys);
-        const int kz = cell_neighbours(cz, nc[2], box->periodic[2], zs);
+        const int kx = tn_cell_neighbours(cx, nc[0], box->periodic[0], 1, xs);
+        const int ky = tn_cell_neighbours(cy, nc[1], box->periodic[1], 1, ys);
+        const int kz = tn_cell_neighbours(cz, nc[2], box->periodic[2], 1, zs);
         long around = 0;
         for (int z = 0; z < kz; z++)
             for (int y = 0; y < ky; y++)
@@ -908,26 +898,19 @@ tn_status tn_domain_scatter(tn_domain *d, const tn_system *global, tn_system *lo
     node_rec *send = NULL;
     cl_rec *cl_send = NULL;
     size_t n_cl_send = 0;
-    int *dest = NULL;
+    int *dest = NULL, *slot = NULL;
     if (d->comm.rank == 0) {
         const int n = global->n_nodes;
+        const int n_cl = global->crosslinks.n;
         send = malloc(((size_t)n + 1) * sizeof *send);
         dest = malloc(((size_t)n + 1) * sizeof *dest);
-        if (!send || !dest) fatal(d, "scatter");
-        for (int i = 0; i < n; i++) {
-            dest[i] = rank_of(d, &global->box, global->pos[i]);
-            count[dest[i]]++;
-        }
-        size_t o = 0;
-        for (int r = 0; r < P; r++) {
-            off[r] = o;
-            o += count[r];
-        }
-        for (int i = 0; i < n; i++) {
-            send[off[dest[i]]++] = make_record(global, i, global->prev[i] >= 0 ? global->gid[global->prev[i]] : -1,
-                                               global->next[i] >= 0 ? global->gid[global->next[i]] : -1);
-        }
-        for (int r = 0; r < P; r++) off[r] -= count[r];
+        slot = malloc(((size_t)(n > n_cl ? n : n_cl) + 1) * sizeof *slot);
+        if (!send || !dest || !slot) fatal(d, "scatter");
+        for (int i = 0; i < n; i++) dest[i] = rank_of(d, &global->box, global->pos[i]);
+        group_by_destination(P, dest, n, count, off, slot);
+        for (int i = 0; i < n; i++)
+            send[slot[i]] = make_record(global, i, global->prev[i] >= 0 ? global->gid[global->prev[i]] : -1,
+                                        global->next[i] >= 0 ? global->gid[global->next[i]] : -1);
         to_bytes(P, count, off, sizeof(node_rec));
     }
     node_rec *recv = NULL;
@@ -945,21 +928,16 @@ tn_status tn_domain_scatter(tn_domain *d, const tn_system *global, tn_system *lo
         for (int m = 0; m < set->n; m++) {
             const long g = set->items[m].seg1_gid;
             cd[m] = g >= 0 && g < global->n_nodes ? dest[g] : 0;
-            count[cd[m]]++;
         }
-        size_t o = 0;
-        for (int r = 0; r < P; r++) {
-            off[r] = o;
-            o += count[r];
-        }
-        for (int m = 0; m < set->n; m++) cl_send[off[cd[m]]++] = (cl_rec){set->items[m], m};
-        for (int r = 0; r < P; r++) off[r] -= count[r];
+        group_by_destination(P, cd, set->n, count, off, slot);
+        for (int m = 0; m < set->n; m++) cl_send[slot[m]] = (cl_rec){set->items[m], m};
         to_bytes(P, count, off, sizeof(cl_rec));
         free(cd);
     } else {
         memset(off, 0, (size_t)P * sizeof *off);
     }
     free(dest);
+    free(slot);
     cl_rec *cl_recv = NULL;
     size_t cap_cl = 0;
     size_t cl_got = all_to_all(d, (const char *)cl_send, count, off, recv_count, recv_off, (void **)&cl_recv, &cap_cl) /
