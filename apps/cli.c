@@ -26,6 +26,25 @@ tn_comm cli_comm(void)
     return alone ? tn_comm_self() : (tn_comm){.rank = tn_comm_world_rank(), .size = tn_comm_world_size()};
 }
 
+int cli_writes(void) { return cli_comm().rank == 0; }
+
+tn_status cli_agree(tn_status st)
+{
+    const tn_comm comm = cli_comm();
+    if (comm.size > 1 && tn_comm_any(&comm, st != TN_OK) && st == TN_OK)
+        st = tn_error(TN_ERR_STATE, "stopped: another process failed (its message is on its standard error)");
+    return st;
+}
+
+int cli_file_exists(const char *path)
+{
+    const tn_comm comm = cli_comm();
+    struct stat sb;
+    int there = comm.rank == 0 && stat(path, &sb) == 0;
+    tn_comm_broadcast(&comm, &there, sizeof there, 0);
+    return there;
+}
+
 /* The standard error of a process whose output is suppressed (rank > 0 of a distributed run), -1: none. */
 static int error_fd = -1;
 

@@ -17,6 +17,12 @@ void cli_quiet_process(void);
 #include "parallel/comm.h"
 tn_comm cli_comm(void);
 void cli_run_alone(int on);
+/* 1 on the process that writes a command's files and prints its report (rank 0 of cli_comm()). */
+int cli_writes(void);
+/* An error on every process of cli_comm() when any had one (the one that failed keeps its message). */
+tn_status cli_agree(tn_status status);
+/* Whether a file exists, as rank 0 sees it (the one process that writes a distributed run's files). */
+int cli_file_exists(const char *path);
 /* 1 when the command runs distributed under mpirun (md; run hands each stage to its processes). */
 int cli_command_distributed(const char *name);
 /* Usage error: message + hint to --help; returns exit code 2. */

@@ -236,20 +236,22 @@ static tn_status setup(deform_options *d, deform_run *r)
     tn_status st = TN_OK;
     if (sys.n_types > 0 && !(tables = cli_shared_tables(sys.types[0].radius, a->quiet))) st = TN_ERR_IO;
     if (tables) a->o.structure_gap = tables->h_eq - 2.0 * sys.types[0].radius;
-    struct stat st_buf; /* resume: the stored system and loop state (the setup is redone from SAMPLE) */
-    r->resumed = a->resume && stat(a->checkpoint, &st_buf) == 0;
+    /* resume: the stored system and loop state (the setup is redone from SAMPLE; under mpirun both are read
+     * on rank 0, which hands them to the others in the run) */
+    r->resumed = a->resume && cli_file_exists(a->checkpoint);
     if (st == TN_OK && r->resumed) {
-        st = tn_checkpoint_read(a->checkpoint, &r->ck_sys, &r->ck_meta);
+        st = cli_checkpoint_read(a->checkpoint, &r->ck_sys, &r->ck_meta);
         r->have_ck = st == TN_OK;
-        if (st == TN_OK) st = tn_deform_state_unpack(r->ck_meta.extra_out, r->ck_meta.extra_size, &r->ck_state);
+        if (st == TN_OK && cli_writes()) st = tn_deform_state_unpack(r->ck_meta.extra_out, r->ck_meta.extra_size, &r->ck_state);
         if (st == TN_OK) {
             r->ck_state.state = &r->ck_sys;
-            if (!a->quiet)
+            if (!a->quiet && cli_writes())
                 fprintf(stderr, "tubenet deform: resuming from %s at step %ld, strain %.5g\n", a->checkpoint,
                         r->ck_sys.step, r->ck_state.points[r->ck_state.n_points - 1].strain);
         } else if (st == TN_ERR_CORRUPT && r->have_ck) { /* the state is bad, not the file: name the file */
             st = tn_error(TN_ERR_CORRUPT, "%s: %s", a->checkpoint, tn_last_error());
         }
+        st = cli_agree(st);
     }
     tn_sim_config config = cli_sim_config_of(&d->ff);
     config.md = a->md;
@@ -260,9 +262,18 @@ static tn_status setup(deform_options *d, deform_run *r)
 }
 
 /* Final sample, curve CSV, plots, maps and renderings. */
+static tn_status write_outputs_here(const deform_args *a, deform_run *r, const tn_system *sys);
+
+/* Under mpirun: the whole sample gathered, the files written and the maps computed on rank 0. */
 static tn_status write_outputs(const deform_args *a, deform_run *r)
 {
-    const tn_system *sys = &r->sim.sys;
+    const tn_system *whole;
+    TN_TRY(tn_sim_whole(&r->sim, &whole));
+    return cli_agree(cli_writes() ? write_outputs_here(a, r, whole) : TN_OK);
+}
+
+static tn_status write_outputs_here(const deform_args *a, deform_run *r, const tn_system *sys)
+{
     tn_atomic_file curve_file;
     FILE *f = cli_output_open(&curve_file, a->csv);
     if (!f) return TN_ERR_IO;
@@ -387,31 +398,38 @@ static tn_status run(deform_options *d, deform_run *r)
 {
     deform_args *a = &d->a;
     tn_system *sys = &r->sim.sys;
-    if (a->dump && r->resumed) TN_TRY(tn_log_truncate_after(a->dump, TN_LOG_LAMMPS_DUMP, r->ck_sys.step));
+    const int writes = cli_writes(); /* under mpirun: rank 0 writes the dump */
+    if (a->dump && r->resumed) TN_TRY(cli_agree(tn_log_truncate_after(a->dump, TN_LOG_LAMMPS_DUMP, r->ck_sys.step)));
     FILE *dump = NULL;
-    if (a->dump && !(dump = fopen(a->dump, r->resumed ? "a" : "w")))
-        return tn_error(TN_ERR_IO, "%s: cannot open the dump for writing", a->dump);
+    if (a->dump && writes && !(dump = fopen(a->dump, r->resumed ? "a" : "w")))
+        tn_error(TN_ERR_IO, "%s: cannot open the dump for writing", a->dump);
+    TN_TRY(cli_agree(a->dump && writes && !dump ? TN_ERR_IO : TN_OK));
     r->ctx = (deform_ctx){.dump = dump, .stride = (long)fmax(1, round(a->dump_every / a->o.sample_strain)),
                           .quiet = a->quiet, .start = tn_wall_time(), .max_strain = a->o.max_strain,
                           .eps_th = a->o.eps_threshold, .curve = &r->curve, .status = TN_OK};
     if (!a->quiet)
-        fprintf(stderr, "tubenet deform: %s along %c, %d nodes, %ld segments cut, strain rate %g /ns, T = %g K, dt = %g fs\n",
-                a->compression ? "compression" : "tension", 'x' + a->o.axis, sys->n_nodes, r->cut, a->o.strain_rate * 1e3,
-                r->sim.md.params.target_temperature, r->sim.md.params.dt * 1e3);
+        fprintf(stderr, "tubenet deform: %s along %c, %ld nodes, %ld segments cut, strain rate %g /ns, T = %g K, dt = %g fs, "
+                "%d process(es) x %d thread(s)\n", a->compression ? "compression" : "tension", 'x' + a->o.axis,
+                r->sim.total_nodes, r->cut, a->o.strain_rate * 1e3, r->sim.md.params.target_temperature,
+                r->sim.md.params.dt * 1e3, r->sim.config.comm.size, tn_num_threads());
     tn_deform_hooks hooks = {.progress = on_point, .progress_ctx = &r->ctx,
                              .checkpoint = a->checkpoint ? write_checkpoint : NULL, .checkpoint_ctx = (void *)a->checkpoint,
                              .checkpoint_every = (long)fmax(1, round(a->checkpoint_every / a->o.sample_strain)),
                              .resume = r->resumed ? &r->ck_state : NULL};
     if (hooks.resume) r->ctx.count = r->ck_state.point;
     r->connected = NAN;
-    tn_status st = tn_deform_clip_connected(sys, &a->o, &r->connected);
-    if (st == TN_OK && sys->crosslinks.n > 0 && !(r->connected > 0))
+    const tn_system *whole; /* the connection before loading, on the whole sample (rank 0's under mpirun) */
+    tn_status st = tn_sim_whole(&r->sim, &whole);
+    if (st == TN_OK && writes) st = tn_deform_clip_connected(whole, &a->o, &r->connected);
+    st = cli_agree(st);
+    if (st == TN_OK && writes && whole->crosslinks.n > 0 && !(r->connected > 0))
         fprintf(stderr, "tubenet deform: warning: no path of tubes and intact CLs joins the two clip layers: only vdW "
                         "friction can carry the load (`tubenet analyze` shows the CL network)\n");
     if (st == TN_OK) st = tn_deform_run_ex(sys, &r->sim.md, &a->o, &r->curve, &hooks);
     if (!a->quiet) fputc('\n', stderr);
     if (st == TN_OK) st = r->ctx.status;
     if (dump && fclose(dump) != 0 && st == TN_OK) st = tn_error(TN_ERR_IO, "%s: write failed", a->dump);
+    st = cli_agree(st);
     if (st == TN_OK) st = tn_deform_analyze(&r->curve, a->fit_lo, a->fit_hi, &r->summary);
     if (st == TN_OK && r->summary.modulus_points < 3)
         fprintf(stderr, "tubenet deform: warning: no modulus: %d curve points with %g <= |strain| <= %g (raise "

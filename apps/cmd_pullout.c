@@ -175,7 +175,8 @@ static tn_status setup(pullout_args *a, const cli_cl_options *cl, const cli_ff_a
     tn_system sys;
     tn_box empty = {0};
     tn_system_init(&sys, &empty);
-    tn_status st = tn_bundle_build(&sys, &a->b, &r->rep);
+    tn_status st = cli_writes() ? tn_bundle_build(&sys, &a->b, &r->rep) : TN_OK; /* under mpirun rank 0 builds it */
+    st = cli_agree(st);
     if (st == TN_OK && a->sample_out) st = cli_write_sample(a->sample_out, &sys);
     tn_sim_config config = cli_sim_config_of(ff);
     config.md = a->md;
@@ -187,8 +188,10 @@ static tn_status setup(pullout_args *a, const cli_cl_options *cl, const cli_ff_a
 
 static tn_status run(const pullout_args *a, pullout_run *r)
 {
-    FILE *dump = NULL;
-    if (a->dump && !(dump = fopen(a->dump, "w"))) return tn_error(TN_ERR_IO, "%s: cannot open the dump for writing", a->dump);
+    FILE *dump = NULL; /* under mpirun rank 0 writes it, of the whole sample */
+    if (a->dump && cli_writes() && !(dump = fopen(a->dump, "w")))
+        tn_error(TN_ERR_IO, "%s: cannot open the dump for writing", a->dump);
+    TN_TRY(cli_agree(a->dump && cli_writes() && !dump ? TN_ERR_IO : TN_OK));
     const tn_bundle_options *b = &a->b;
     if (!a->quiet)
         fprintf(stderr,
@@ -200,25 +203,38 @@ static tn_status run(const pullout_args *a, pullout_run *r)
                 r->sim.md.params.dt * 1e3, a->md.target_temperature);
     progress_ctx pc = {.dump = dump, .dump_stride = (long)fmax(1.0, round(a->dump_dz / a->po.sample_dz)),
                        .quiet = a->quiet, .start = tn_wall_time(), .distance = a->po.distance, .status = TN_OK};
-    tn_status st = dump ? tn_lammps_dump_frame(dump, &r->sim.sys) : TN_OK;
+    const tn_system *whole;
+    tn_status st = tn_sim_whole(&r->sim, &whole);
+    if (st == TN_OK && dump) st = tn_lammps_dump_frame(dump, whole);
+    st = cli_agree(st);
     if (st == TN_OK) st = tn_pullout_run(&r->sim.sys, &r->sim.md, &a->po, &r->curve, on_point, &pc);
     if (!a->quiet) fputc('\n', stderr);
     if (st == TN_OK) st = pc.status;
     r->wall = tn_wall_time() - pc.start;
     if (dump && fclose(dump) != 0 && st == TN_OK) st = tn_error(TN_ERR_IO, "%s: write failed", a->dump);
-    return st;
+    return cli_agree(st);
 }
 
 /* The curve CSV and plot, the final sample, the analysis. */
+static tn_status write_outputs_here(const pullout_args *a, pullout_run *r, const tn_system *sys);
+
+/* Under mpirun: the whole sample gathered, the files written on rank 0. */
 static tn_status write_outputs(const pullout_args *a, pullout_run *r)
+{
+    const tn_system *whole;
+    TN_TRY(tn_sim_whole(&r->sim, &whole));
+    TN_TRY(cli_agree(cli_writes() ? write_outputs_here(a, r, whole) : TN_OK));
+    return tn_pullout_analyze(&r->curve, r->gap0, a->fit_range, a->secant, &r->sum); /* the same curve everywhere */
+}
+
+static tn_status write_outputs_here(const pullout_args *a, pullout_run *r, const tn_system *sys)
 {
     tn_atomic_file out;
     FILE *f = cli_output_open(&out, a->csv);
     if (!f) return TN_ERR_IO;
     tn_pullout_csv(f, &r->curve);
     TN_TRY(tn_atomic_commit(&out));
-    if (a->final_out) TN_TRY(cli_write_sample(a->final_out, &r->sim.sys));
-    TN_TRY(tn_pullout_analyze(&r->curve, r->gap0, a->fit_range, a->secant, &r->sum));
+    if (a->final_out) TN_TRY(cli_write_sample(a->final_out, sys));
     r->png[0] = 0;
     if (a->no_plot) return TN_OK;
     cli_png_path(a->plot, a->csv, r->png, sizeof r->png);

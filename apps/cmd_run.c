@@ -214,22 +214,12 @@ static tn_status load_recipe(const char *path, recipe *r)
 }
 
 /* A finished or interrupted protocol is not started over by accident. */
-/* Whether a file exists, as rank 0 sees it (the one process that writes a distributed run's files). */
-static int exists_on_rank0(const char *path)
-{
-    const tn_comm comm = cli_comm();
-    struct stat sb;
-    int there = comm.rank == 0 && stat(path, &sb) == 0;
-    tn_comm_broadcast(&comm, &there, sizeof there, 0);
-    return there;
-}
-
 static tn_status check_markers(const char *path, const recipe *r)
 {
     for (int i = 0; i < r->n; i++) {
         char marker[1100];
         snprintf(marker, sizeof marker, "%s.stage%d.done", path, i + 1);
-        if (exists_on_rank0(marker))
+        if (cli_file_exists(marker))
             return tn_error(TN_ERR_INPUT, "%s: stage %d finished in an earlier run (%s): continue with --resume, or start "
                                           "over with --force", path, i + 1, marker);
     }
@@ -244,7 +234,7 @@ static int run_stage(const char *path, const run_args *a, recipe *r, int i)
     if (cli_find_option_in(options, "seed") && r->seed[0] && !s->has_seed) add_arg(s, "--seed"), add_arg(s, r->seed);
     char marker[1100];
     snprintf(marker, sizeof marker, "%s.stage%d.done", path, i + 1);
-    if (a->resume && exists_on_rank0(marker)) {
+    if (a->resume && cli_file_exists(marker)) {
         fprintf(stderr, "tubenet run: stage %d [%s%s%s] finished before, skipped\n", i + 1, s->command,
                 s->label[0] ? " " : "", s->label);
         return 0;

@@ -22,12 +22,12 @@ static const command commands[] = {
     {"build-tube", cmd_build_tube, "a single straight or uniformly bent nanotube", cmd_build_tube_options, 0},
     {"convert", cmd_convert, "convert between tubenet samples and LAMMPS data files", cmd_convert_options, 0},
     {"crosslink", cmd_crosslink, "insert cross-links at a linear density (acceptance-rejection)", cmd_crosslink_options, 0},
-    {"pullout", cmd_pullout, "pullout test of the central tube of a cross-linked seven-tube bundle", cmd_pullout_options, 0},
+    {"pullout", cmd_pullout, "pullout test of the central tube of a cross-linked seven-tube bundle", cmd_pullout_options, 1},
     {"bundle-pullout", cmd_bundle_pullout, "the 1-D bundle model of the pullout test (Eqs. 2.23-2.33)", cmd_bundle_pullout_options, 0},
     {"build", cmd_build, "initial fiber or film of straight dispersed tubes (acceptance-rejection, Weibull lengths)", cmd_build_options, 0},
     {"analyze", cmd_analyze, "structure: bundle size, HOF, tilt, tortuosity, density, strain (Chapter 3)", cmd_analyze_options, 0},
     {"fit-cl", cmd_fit_cl, "fit CL parameters to atomistic pullout targets through the bundle model", cmd_fit_cl_options, 0},
-    {"deform", cmd_deform, "quasi-static tension or compression with clip layers (Section 4.1)", cmd_deform_options, 0},
+    {"deform", cmd_deform, "quasi-static tension or compression with clip layers (Section 4.1)", cmd_deform_options, 1},
     {"fit-scaling", cmd_fit_scaling, "scaling laws of modulus and strength vs CLs per tube (Eqs. 4.1-4.4)", cmd_fit_scaling_options, 0},
     {"run", cmd_run, "run a recipe file: a protocol of commands from one seed, resumable", NULL, 1},
     {"tpm-table", cmd_tpm_table, "tubular-potential tables of a chirality: depth, gap, stiffness", cmd_tpm_table_options, 0},
@@ -81,8 +81,9 @@ int main(int argc, char **argv)
             if (tn_comm_init(&argc, &argv, &comm) != TN_OK) return cli_fail(argv[1]);
             if (comm.size > 1 && !commands[i].distributed) {
                 if (comm.rank == 0)
-                    fprintf(stderr, "tubenet %s: error: runs on one process; under mpirun only md (and the md stages "
-                                    "of a recipe: tubenet run) runs distributed so far (start %s without mpirun)\n",
+                    fprintf(stderr, "tubenet %s: error: runs on one process; under mpirun only the dynamics runs distributed "
+                                    "(md, deform, pullout, and those stages of a recipe: tubenet run); start %s "
+                                    "without mpirun\n",
                             argv[1], argv[1]);
                 tn_comm_finalize(&comm);
                 return 2;

@@ -372,9 +372,10 @@ analyze)
     "$TN" analyze "$W/film.data" --chirality 10,10 --axis w 2> "$W/err"; [ $? -eq 2 ] || fail "bad axis must be a usage error"
     ;;
 mpi)
-    # Distributed md under mpirun (issue 17): a cross-linked (10,10) film with buckled nodes at 2 and 4
-    # processes against the serial run; a killed 2-process run resumed bit for bit; resumed on 1 process;
-    # the files written once; commands not yet distributed refuse.
+    # Distributed md, deform and pullout under mpirun (issue 17): a cross-linked (10,10) film with buckled
+    # nodes at 2 and 4 processes against the serial run; a killed 2-process run resumed bit for bit; resumed
+    # on 1 process; the files written once; deform and pullout curves against serial, a deform run resumed
+    # bit for bit; commands that do not run distributed refuse.
     command -v mpirun > /dev/null || exit 77
     export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1 OMP_NUM_THREADS=1
     S="$(cd "$(dirname "$0")" && pwd)/data/vdw_film_cl.sample"
@@ -437,8 +438,48 @@ mpi)
     a=$("$TN" energy "$W/r1/b.sample" --json | json_get total_eV) b=$("$TN" energy "$W/r2/b.sample" --json | json_get total_eV)
     close "$a" "$b" "$(awk -v a="$a" 'BEGIN { print (a < 0 ? -a : a) * 1e-7 + 1e-9 }')" ||
         fail "recipe md stage: serial $a eV, 2 processes $b eV"
+    # deform under mpirun: the curve, dump and maps of the serial run (tension with the affine approach,
+    # compression by the driven clip layers), to round-off
+    D="--clip 5nm --strain-rate 20/ns --max-strain 0.004 --temperature 30K --quiet --json"
+    same_curve() { # max |difference| of the stress and energy columns over their largest magnitude
+        paste -d, "$1" "$2" | awk -F, -v tol=1e-7 'NR > 1 { for (c = 2; c <= 6; c++) { d = $c - $(c + 17); s = $c < 0 ? -$c : $c;
+            if (d < 0) d = -d; if (d > m[c]) m[c] = d; if (s > big[c]) big[c] = s } } END { for (c = 2; c <= 6; c++)
+            if (m[c] > tol * big[c] + 1e-12) exit 1 }'
+    }
+    for mode in "--tension --affine" "--compression"; do
+        "$TN" deform "$S" $mode $D --csv "$W/d1.csv" --dump "$W/d1.dump" --dump-every-strain 0.001 > "$W/d1.json" 2> /dev/null ||
+            fail "serial deform $mode"
+        $M 2 "$TN" deform "$S" $mode $D --csv "$W/d2.csv" --dump "$W/d2.dump" --dump-every-strain 0.001 > "$W/d2.json" \
+            2> /dev/null || fail "deform $mode on 2 processes"
+        same_curve "$W/d1.csv" "$W/d2.csv" || fail "deform $mode: 2 processes part from serial: $(diff "$W/d1.csv" "$W/d2.csv" | head -4)"
+        [ "$(wc -l < "$W/d2.csv")" = "$(wc -l < "$W/d1.csv")" ] && [ "$(grep -c TIMESTEP "$W/d2.dump")" = 4 ] ||
+            fail "deform $mode: curve or dump frames: $(wc -l < "$W/d2.csv") lines, $(grep -c TIMESTEP "$W/d2.dump") frames"
+        cmp -s "$W/d1_poisson.csv" "$W/d2_poisson.csv" && [ "$(wc -l < "$W/d2.json")" = 1 ] || fail "deform $mode: maps or report"
+        for k in cut_segments cut_crosslinks clip_connected_fraction area_nm2; do
+            [ "$(json_get $k < "$W/d1.json")" = "$(json_get $k < "$W/d2.json")" ] || fail "deform $mode: $k differs"
+        done
+    done
+    # a deform run stopped at strain 0.002 and resumed to 0.004 on 2 processes repeats the whole run bit for bit
+    K="--tension --affine $D --sample-strain 0.0005 --bundle-every-strain 0.0005 --checkpoint-every-strain 0.001"
+    $M 2 "$TN" deform "$S" $K --csv "$W/e1.csv" --dump "$W/e1.dump" --dump-every-strain 0.001 --checkpoint "$W/e1.ck" \
+        --out "$W/e1.sample" > /dev/null 2>&1 || fail "deform with checkpoints on 2 processes"
+    $M 2 "$TN" deform "$S" $K --max-strain 0.002 --csv "$W/e2.csv" --dump "$W/e2.dump" --dump-every-strain 0.001 \
+        --checkpoint "$W/e2.ck" > /dev/null 2>&1 || fail "first part of the deform run"
+    $M 2 "$TN" deform "$S" $K --csv "$W/e2.csv" --dump "$W/e2.dump" --dump-every-strain 0.001 --checkpoint "$W/e2.ck" \
+        --resume --out "$W/e2.sample" > /dev/null 2> "$W/err" || fail "deform resume on 2 processes: $(cat "$W/err")"
+    cmp -s "$W/e1.csv" "$W/e2.csv" && cmp -s "$W/e1.dump" "$W/e2.dump" && cmp -s "$W/e1.sample" "$W/e2.sample" ||
+        fail "resumed deform differs from the uninterrupted run: $(diff "$W/e1.csv" "$W/e2.csv" | head -4)"
+    # pullout under mpirun: the serial curve
+    P="--length 12nm --segment-length 1nm --distance 0.1A --relax 0.2ps --no-plot --quiet --json"
+    "$TN" pullout $P --csv "$W/p1.csv" > "$W/p1.json" || fail "serial pullout"
+    $M 2 "$TN" pullout $P --csv "$W/p2.csv" > "$W/p2.json" || fail "pullout on 2 processes"
+    for k in E_p_GPa S_p_max_GPa relaxed_gap_A; do
+        a=$(json_get $k < "$W/p1.json") b=$(json_get $k < "$W/p2.json")
+        close "$a" "$b" "$(awk -v a="$a" 'BEGIN { print (a < 0 ? -a : a) * 1e-7 + 1e-12 }')" || fail "pullout $k: serial $a, 2 processes $b"
+    done
+    [ "$(wc -l < "$W/p2.csv")" = "$(wc -l < "$W/p1.csv")" ] || fail "pullout curve points"
     $M 2 "$TN" energy "$S" > /dev/null 2> "$W/err" && fail "energy under mpirun should refuse"
-    grep -q "under mpirun only md" "$W/err" || fail "refusal message: $(cat "$W/err")"
+    grep -q "under mpirun only the dynamics runs distributed" "$W/err" || fail "refusal message: $(cat "$W/err")"
     ;;
 build)
     # fibre and film builders: targets met, minimum gap reported by the analysis of the result, bad input

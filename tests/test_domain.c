@@ -6,12 +6,20 @@
  *     and a CL across the periodic face x = 0 (a sub-domain boundary for 2 and 4 processes) that
  *     breaks at the first force call, once;
  *   - NVT steps at 900 K (argument; 1,000 at 2 processes): nodes migrate, a rerun repeats bit for bit,
- *     and the run stays with the serial one to round-off growth (printed). */
+ *     and the run stays with the serial one to round-off growth (printed);
+ *   - a tension test (the film released along x, affine, clip layers, <N_B> and maps on the gathered
+ *     sample) through the simulation context: its curve and final state against the serial run's
+ *     (round-off growth, printed), and a run stopped after a checkpoint and resumed on a fresh context
+ *     repeating the uninterrupted one bit for bit. */
 #include "core/error.h"
+#include "experiments/deform.h"
+#include "io/checkpoint.h"
 #include "parallel/domain.h"
+#include "sim/context.h"
 #include "sample/crosslink_insert.h"
 #include "test_systems.h"
 #include <string.h>
+#include <unistd.h>
 
 static const double L0 = 10.0, GAP = 3.2;
 
@@ -191,6 +199,140 @@ static void run_nvt(test_md *r, tn_system *sys, int steps)
         if (k == steps - 1) r->md.request.energy = 1;
         REQUIRE_OK(tn_md_step(&r->md, sys));
     }
+}
+
+
+/* ---- the tension test through the simulation context ---- */
+
+typedef struct {
+    const char *path;
+    long stop_at;
+} stop_ctx;
+
+/* Writes the checkpoint (rank 0: the hook sees the whole sample) and stops the run at point stop_at. */
+static tn_status save_and_stop(void *v, const tn_system *sys, const tn_deform_state *state)
+{
+    stop_ctx *c = v;
+    void *buf;
+    size_t size;
+    TN_TRY(tn_deform_state_pack(state, &buf, &size));
+    tn_checkpoint_meta meta = {.extra = buf, .extra_size = size};
+    tn_status st = tn_checkpoint_write(c->path, sys, &meta);
+    free(buf);
+    if (st == TN_OK && state->point >= c->stop_at) return tn_error(TN_ERR_INPUT, "stopped for the test");
+    return st;
+}
+
+static tn_deform_options tension_options(void)
+{
+    tn_deform_options o = tn_deform_default_options();
+    o.affine = 1, o.clip = 100.0, o.strain_rate = 1e-2, o.max_strain = 0.006, o.sample_strain = 1e-3;
+    o.structure_gap = GAP, o.structure_strain = 0.002;
+    return o;
+}
+
+/* A tension run of `released` (rank 0's; copied) on the processes of comm: the curve and the final
+ * unwrapped positions (rank 0, malloc'ed). Returns the run's status. */
+static tn_status tension(const tn_comm *comm, const tn_system *released, const tn_tpm_table *table, double dt,
+                         const tn_deform_hooks *hooks, tn_deform_curve *curve, double (**final)[3])
+{
+    tn_sim_config config = tn_sim_default_config();
+    config.shared_tables = table;
+    config.md.dt = dt, config.md.thermostat = 1, config.md.target_temperature = 300.0, config.md.tau = 0.2;
+    config.comm = *comm;
+    tn_system sys;
+    if (comm->rank == 0) copy_system(released, &sys);
+    else memset(&sys, 0, sizeof sys);
+    if (comm->rank == 0)
+        for (int i = 0; i < sys.n_nodes; i++) memcpy(sys.vel[i], released->vel[i], sizeof sys.vel[i]);
+    tn_sim sim;
+    REQUIRE_OK(tn_sim_init(&sim, &config, &sys));
+    const tn_deform_options o = tension_options();
+    tn_status st = tn_deform_run_ex(&sim.sys, &sim.md, &o, curve, hooks);
+    const tn_system *whole;
+    REQUIRE_OK(tn_sim_whole(&sim, &whole));
+    *final = NULL;
+    if (comm->rank == 0) {
+        *final = malloc((size_t)whole->n_nodes * sizeof **final + 1);
+        for (int i = 0; i < whole->n_nodes; i++) tn_system_unwrapped(whole, i, (*final)[i]);
+    }
+    tn_sim_destroy(&sim);
+    return st;
+}
+
+static void test_tension(const tn_comm *comm, const tn_system *film, const tn_tpm_table *table, double dt)
+{
+    const int root = comm->rank == 0;
+    tn_system released;
+    memset(&released, 0, sizeof released);
+    if (root) REQUIRE_OK(tn_release_periodicity(film, 0, &released, NULL));
+    const tn_comm self = tn_comm_self();
+    tn_deform_curve serial = {0}, dist, part, resumed;
+    double (*x_serial)[3] = NULL, (*x_dist)[3], (*x_part)[3], (*x_resumed)[3];
+    if (root) REQUIRE_OK(tension(&self, &released, table, dt, NULL, &serial, &x_serial));
+    /* checkpoints every 2 points (each re-decomposes the sample, as a run resumed there does); then the same
+     * run stopped after the checkpoint of point 4 and resumed on a fresh context */
+    char path[] = "/tmp/tn_domain_deform_XXXXXX";
+    if (root) close(mkstemp(path));
+    tn_comm_broadcast(comm, path, sizeof path, 0);
+    stop_ctx sc = {path, 1000};
+    tn_deform_hooks stop = {.checkpoint = save_and_stop, .checkpoint_ctx = &sc, .checkpoint_every = 2};
+    REQUIRE_OK(tension(comm, &released, table, dt, &stop, &dist, &x_dist));
+    sc.stop_at = 4;
+    const tn_status st_part = tension(comm, &released, table, dt, &stop, &part, &x_part);
+    CHECK(st_part != TN_OK && part.n == 5, "the run stopped after point 4 on every process (%d points)", part.n);
+    tn_system ck;
+    tn_checkpoint_meta meta = {0};
+    tn_deform_state ds;
+    memset(&ds, 0, sizeof ds);
+    if (root) {
+        REQUIRE_OK(tn_checkpoint_read(path, &ck, &meta));
+        REQUIRE_OK(tn_deform_state_unpack(meta.extra_out, meta.extra_size, &ds));
+        ds.state = &ck;
+    }
+    tn_deform_hooks go_on = {.resume = root ? &ds : NULL};
+    REQUIRE_OK(tension(comm, &released, table, dt, &go_on, &resumed, &x_resumed));
+    CHECK(dist.n == 7 && resumed.n == dist.n, "%d points, %d resumed (7 expected)", dist.n, resumed.n);
+    int same = resumed.n == dist.n && memcmp(resumed.points, dist.points, (size_t)dist.n * sizeof *dist.points) == 0;
+    if (root) {
+        same = same && memcmp(x_resumed, x_dist, (size_t)released.n_nodes * sizeof *x_dist) == 0;
+        CHECK(same, "the resumed tension run on %d processes repeats the uninterrupted one bit for bit", comm->size);
+        CHECK(serial.n == dist.n, "serial %d points, distributed %d", serial.n, dist.n);
+        double smax = 0, ds_max = 0, de = 0, dx = 0, dfb = 0, dnb = 0, dT = 0;
+        for (int q = 0; q < serial.n && q < dist.n; q++) {
+            const tn_deform_point *a = &serial.points[q], *b = &dist.points[q];
+            smax = fmax(smax, fabs(a->stress));
+            ds_max = fmax(ds_max, fabs(a->stress - b->stress));
+            for (int k = 0; k < TN_TERM_KIND_COUNT; k++)
+                de = fmax(de, fabs(a->energy_deformable[k] - b->energy_deformable[k]) / fmax(1.0, fabs(a->energy_deformable[k])));
+            dfb = fmax(dfb, fabs(a->percolating_fraction - b->percolating_fraction) + fabs(a->broken_fraction - b->broken_fraction));
+            dT = fmax(dT, fabs(a->temperature - b->temperature) / a->temperature);
+            if (isfinite(a->mean_bundle_size) || isfinite(b->mean_bundle_size)) dnb = fmax(dnb, fabs(a->mean_bundle_size - b->mean_bundle_size));
+        }
+        for (int i = 0; i < released.n_nodes; i++)
+            for (int a = 0; a < 3; a++) dx = fmax(dx, fabs(x_serial[i][a] - x_dist[i][a]));
+        const tn_deform_point *last = &serial.points[serial.n - 1];
+        printf("  tension (affine, %d nodes, %d + %d clip nodes): strain %.4f, S = %.6g MPa (distributed %.6g MPa), <N_B> %.4g; "
+               "against serial: max |dS| / max |S| = %.2g, energies %.2g and temperatures %.2g relative, max |dx| = %.2g A\n",
+               released.n_nodes, dist.clip_nodes[0], dist.clip_nodes[1], last->strain, last->stress * 1e3,
+               dist.points[dist.n - 1].stress * 1e3, last->mean_bundle_size, ds_max / fmax(smax, 1e-300), de, dT, dx);
+        CHECK(smax > 0 && isfinite(last->mean_bundle_size), "a loaded film (max |S| %g GPa) with <N_B> recorded", smax);
+        /* one process is the serial run bit for bit; more: the order of the force sums, grown over 240 steps */
+        if (comm->size == 1)
+            CHECK(ds_max == 0 && de == 0 && dT == 0 && dx == 0, "one process: the serial run (dS %g, dE %g, dT %g, dx %g)", ds_max,
+                  de, dT, dx);
+        else CHECK(ds_max <= 1e-8 * smax && de <= 1e-10 && dT <= 1e-10 && dx <= 1e-8 && dfb == 0 && dnb == 0,
+                   "distributed tension parted from serial: dS %g of %g, dE %g, dT %g, dx %g A, fractions %g, <N_B> %g", ds_max,
+                   smax, de, dT, dx, dfb, dnb);
+        free(meta.extra_out);
+        tn_system_destroy(&ck);
+        remove(path);
+    } else {
+        CHECK(same, "rank %d: the resumed curve differs", comm->rank);
+    }
+    tn_deform_curve_destroy(&serial), tn_deform_curve_destroy(&dist), tn_deform_curve_destroy(&part), tn_deform_curve_destroy(&resumed);
+    free(x_serial), free(x_dist), free(x_part), free(x_resumed);
+    tn_system_destroy(&released);
 }
 
 int main(int argc, char **argv)
@@ -421,6 +563,7 @@ int main(int argc, char **argv)
         tn_domain_destroy(d3);
         tn_md_drive_destroy(&drive);
     }
+    test_tension(&comm, &film, &table, dt);
     test_md_destroy(&dist);
     test_md_destroy(&ref);
     tn_system_destroy(&local);

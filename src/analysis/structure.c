@@ -94,7 +94,7 @@ static int bundle_size(const tn_system *sys, const tn_neigh *nl, int s, double r
     return count;
 }
 
-tn_status tn_structure_analyze(tn_system *sys, const tn_structure_options *o, tn_structure *s)
+tn_status tn_structure_analyze(const tn_system *sys, const tn_structure_options *o, tn_structure *s)
 {
     memset(s, 0, sizeof *s);
     if (sys->n_types < 1 || sys->n_tubes < 1) return tn_error(TN_ERR_INPUT, "analyze: the sample has no tubes");

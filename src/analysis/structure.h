@@ -32,7 +32,7 @@ typedef struct {
 void tn_structure_default_options(tn_structure_options *o, double gap);
 
 /* Fills s (free with tn_structure_free). One tube radius per sample. */
-tn_status tn_structure_analyze(tn_system *sys, const tn_structure_options *o, tn_structure *s);
+tn_status tn_structure_analyze(const tn_system *sys, const tn_structure_options *o, tn_structure *s);
 void tn_structure_free(tn_structure *s);
 
 /* Equivalent bundle diameter of N_B tubes in a hexagonal cross-section (Section 3.1.2) [A]. */

@@ -4,6 +4,7 @@
 #include "core/constants.h"
 #include "core/error.h"
 #include "core/util.h"
+#include "parallel/domain.h"
 #include "sim/run.h"
 #include <gsl/gsl_multifit.h>
 #include <math.h>
@@ -141,19 +142,27 @@ tn_status tn_release_periodicity(const tn_system *in, int axis, tn_system *out, 
     return st;
 }
 
-static double clip_force(const tn_system *sys, const int *nodes, int n, int axis)
+/* The axial force on the left clip layer minus that on the right one, of the nodes this process owns
+ * (side: 1 left, 2 right, 0 deformable, indexed by whole-sample index; ascending node order). */
+static double clip_force_difference(const tn_md *md, const tn_system *sys, const unsigned char *side, int axis)
 {
-    double f = 0.0;
-    for (int k = 0; k < n; k++) f += sys->force[nodes[k]][axis];
-    return f;
+    double left = 0.0, right = 0.0;
+    for (int i = 0; i < sys->n_nodes; i++) {
+        const unsigned char s = side[tn_md_whole_index(md, sys, i)];
+        if (s == 1) left += sys->force[i][axis];
+        else if (s == 2) right += sys->force[i][axis];
+    }
+    return left - right;
 }
 
 /* f_b: the fraction of the CLs intact at the onset of loading that have broken since (CLs broken in
- * the preparation do not count: a relaxed sample starts at f_b = 0). */
-static double broken_fraction(const tn_system *sys, int broken0)
+ * the preparation do not count: a relaxed sample starts at f_b = 0). Whole sample (collective). */
+static double broken_fraction(const tn_md *md, const tn_system *sys, long broken0)
 {
-    int intact0 = sys->crosslinks.n - broken0;
-    return intact0 > 0 ? (double)(sys->crosslinks.n_broken - broken0) / intact0 : 0.0;
+    long total, broken;
+    tn_md_crosslink_counts(md, sys, &total, &broken);
+    const long intact0 = total - broken0;
+    return intact0 > 0 ? (double)(broken - broken0) / (double)intact0 : 0.0;
 }
 
 /* The film normal: the non-periodic axis other than the loading axis (-1 for a fibre or a bulk sample). */
@@ -192,7 +201,7 @@ tn_status tn_deform_surface_map(const tn_system *sys, const tn_deform_curve *c, 
 }
 
 /* <N_B>, mean Poisson coefficient and relief height of the current state into p. */
-static tn_status record_structure(tn_system *sys, const tn_deform_options *o, tn_deform_curve *c, tn_surface_map *cur,
+static tn_status record_structure(const tn_system *sys, const tn_deform_options *o, tn_deform_curve *c, tn_surface_map *cur,
                                   int with_bundles, tn_deform_point *p)
 {
     p->mean_bundle_size = p->poisson = p->relief_height = NAN;
@@ -268,14 +277,14 @@ tn_status tn_deform_clip_connected(const tn_system *sys, const tn_deform_options
 }
 
 /* The loading of a step: the affine rescaling (the modified approach: every position scaled with the
- * deformable length), L_D += V_D dt, and the clip-layer forces summed for the point's mean. */
+ * deformable length; each process its own nodes), L_D += V_D dt, and the clip-layer forces summed for the
+ * point's mean (this process's part: summed over the processes at the point's end). */
 typedef struct {
     tn_observer base;
     int affine, axis;
     double center, v_d, dt;
     double *length;
-    const int *left, *right;
-    int n_left, n_right;
+    const unsigned char *side;
     double force_sum;
 } loading;
 
@@ -289,7 +298,7 @@ static tn_status loading_step(tn_observer *self, const tn_run *run)
         for (int i = 0; i < sys->n_nodes; i++) sys->pos[i][ax] = l->center + mu * (sys->pos[i][ax] - l->center);
     }
     *l->length += l->v_d * l->dt;
-    l->force_sum += clip_force(sys, l->left, l->n_left, ax) - clip_force(sys, l->right, l->n_right, ax);
+    l->force_sum += clip_force_difference(run->md, sys, l->side, ax);
     return TN_OK;
 }
 
@@ -300,14 +309,21 @@ tn_status tn_deform_run(tn_system *sys, tn_md *md, const tn_deform_options *o, t
     return tn_deform_run_ex(sys, md, o, curve, &h);
 }
 
-/* The dynamic state of a checkpoint into the released input (same nodes and CLs). */
-static tn_status restore_state(tn_system *sys, const tn_system *st)
+/* A checkpoint's state must belong to the released input `sys` (the whole sample): same nodes and CLs. */
+static tn_status check_state(const tn_system *sys, const tn_system *st)
 {
     if (st->n_nodes != sys->n_nodes || st->crosslinks.n != sys->crosslinks.n || st->n_tubes != sys->n_tubes)
         return tn_error(TN_ERR_INPUT, "deform resume: the checkpoint (%d nodes, %d CLs) does not belong to this sample "
                         "(%d nodes, %d CLs after the release)", st->n_nodes, st->crosslinks.n, sys->n_nodes, sys->crosslinks.n);
     for (int i = 0; i < sys->n_nodes; i++)
         if (st->gid[i] != sys->gid[i]) return tn_error(TN_ERR_INPUT, "deform resume: node %d differs from the sample", i);
+    return TN_OK;
+}
+
+/* The dynamic state of a checkpoint into the released input (same nodes and CLs). */
+static tn_status restore_state(tn_system *sys, const tn_system *st)
+{
+    TN_TRY(check_state(sys, st));
     const size_t n = (size_t)sys->n_nodes;
     memcpy(sys->pos, st->pos, n * sizeof *sys->pos);
     memcpy(sys->vel, st->vel, n * sizeof *sys->vel);
@@ -324,6 +340,113 @@ static tn_status restore_state(tn_system *sys, const tn_system *st)
     return TN_OK;
 }
 
+/* What every process needs of the setup, made from the whole undeformed sample on the writing process. */
+typedef struct {
+    int status;
+    int n_left, n_right;       /* clip-layer nodes */
+    long nodes;                /* of the whole sample */
+    double lo, hi, length0, area, center;
+} deform_setup;
+
+/* The setup on the whole sample: extents, L_D0, the cross-section, the reference map (films) and the clip
+ * layers (*clip: the left layer's whole-sample indices, then the right one's, malloc'ed). */
+static tn_status setup_on_whole(const tn_system *sys, const tn_deform_options *o, tn_deform_curve *curve,
+                                tn_surface_map *cur, deform_setup *su, int **clip)
+{
+    const int ax = o->axis;
+    double ext[3][2];
+    for (int a = 0; a < 3; a++) ext[a][0] = INFINITY, ext[a][1] = -INFINITY;
+    for (int i = 0; i < sys->n_nodes; i++)
+        for (int a = 0; a < 3; a++) ext[a][0] = fmin(ext[a][0], sys->pos[i][a]), ext[a][1] = fmax(ext[a][1], sys->pos[i][a]);
+    const double lo = ext[ax][0], hi = ext[ax][1], L0 = (hi - o->clip) - (lo + o->clip);
+    if (!(L0 > 0))
+        return tn_error(TN_ERR_INPUT, "deform: the sample (%g A along the axis) is shorter than two clip layers of %g A",
+                        hi - lo, o->clip);
+    const double radius = sys->n_types ? sys->types[0].radius : 0.0;
+    su->area = 1.0;
+    for (int a = 0; a < 3; a++)
+        if (a != ax) su->area *= sys->box.periodic[a] ? sys->box.length[a] : ext[a][1] - ext[a][0] + 2 * radius;
+    su->lo = lo, su->hi = hi, su->length0 = L0, su->center = 0.5 * (lo + hi), su->nodes = sys->n_nodes;
+    curve->length0 = L0, curve->length = L0, curve->center = su->center, curve->loading_axis = ax;
+    const int normal = o->map_cell > 0 ? film_normal(sys, ax) : -1;
+    if (normal >= 0) {
+        double mlo[2], mhi[2];
+        map_region(sys, curve, normal, mlo, mhi);
+        curve->map_cell = fmin(o->map_cell, 0.25 * fmin(mhi[0] - mlo[0], mhi[1] - mlo[1]));
+        TN_TRY(tn_surface_map_assign(sys, normal, mlo, mhi, curve->map_cell, &curve->ref_map));
+        curve->have_map = 1;
+        *cur = curve->ref_map; /* same cells, own surfaces */
+        const size_t cells = (size_t)cur->n[0] * cur->n[1];
+        cur->top = malloc(cells * sizeof *cur->top), cur->bottom = malloc(cells * sizeof *cur->bottom);
+        cur->count = malloc(cells * sizeof *cur->count);
+        if (!cur->top || !cur->bottom || !cur->count) return tn_error(TN_ERR_NOMEM, "deform: film-plane map");
+    }
+    int *c = *clip = malloc(((size_t)sys->n_nodes + 1) * sizeof **clip);
+    if (!c) return tn_error(TN_ERR_NOMEM, "deform: clip layers");
+    int n = 0;
+    for (int i = 0; i < sys->n_nodes; i++)
+        if (sys->pos[i][ax] < lo + o->clip) c[n++] = i;
+    su->n_left = n;
+    for (int i = 0; i < sys->n_nodes; i++)
+        if (!(sys->pos[i][ax] < lo + o->clip) && sys->pos[i][ax] > hi - o->clip) c[n++] = i;
+    su->n_right = n - su->n_left;
+    return TN_OK;
+}
+
+/* The analyses of a curve point on the whole sample (gathered; computed on the writing process and sent to
+ * the others): the percolating fraction and the structure records. */
+static tn_status point_analyses(const tn_md *md, const tn_system *sys, const tn_deform_options *o, tn_deform_curve *c,
+                                tn_surface_map *cur, double xc, double ld, int with_bundles, tn_deform_point *p)
+{
+    const tn_system *whole;
+    TN_TRY(tn_md_whole(md, sys, &whole));
+    tn_status st = TN_OK;
+    if (tn_md_writes(md)) {
+        st = tn_percolating_network(whole, o->axis, xc - 0.5 * ld, xc + 0.5 * ld, o->eps_threshold, &p->percolating_fraction, NULL);
+        if (st == TN_OK) st = record_structure(whole, o, c, cur, with_bundles, p);
+    }
+    TN_TRY(tn_md_agree(md, st));
+    tn_md_broadcast(md, p, sizeof *p);
+    return TN_OK;
+}
+
+static tn_status push_point(tn_deform_curve *c, const tn_deform_point *p)
+{
+    TN_TRY(tn_reserve((void **)&c->points, &c->cap, (size_t)c->n + 1, sizeof *c->points, "deform curve"));
+    c->points[c->n++] = *p;
+    return TN_OK;
+}
+
+/* A resumed run: the loop state (read on the writing process) on every process, and the dynamic state of
+ * the checkpoint (serial: into sys; distributed: scattered anew, the forces with it). */
+static tn_status resume_from(tn_md *md, tn_system *sys, const tn_deform_state *resume, tn_deform_curve *curve,
+                             double *ld, long *q_first)
+{
+    const int root = tn_md_writes(md);
+    if (!md->domain) TN_TRY(restore_state(sys, resume->state));
+    else {
+        const tn_system *whole;
+        TN_TRY(tn_md_whole(md, sys, &whole));
+        TN_TRY(tn_md_agree(md, root ? check_state(whole, resume->state) : TN_OK));
+        TN_TRY(tn_domain_scatter(md->domain, root ? resume->state : NULL, sys));
+        md->exchange_pending = 1; /* the list for the new layout, at the first force call */
+    }
+    struct {
+        long point;
+        double length;
+        int n_points;
+    } h = {0, 0.0, 0};
+    if (root) h.point = resume->point, h.length = resume->length, h.n_points = resume->n_points;
+    tn_md_broadcast(md, &h, sizeof h);
+    tn_status st = tn_reserve((void **)&curve->points, &curve->cap, (size_t)h.n_points, sizeof *curve->points, "deform curve");
+    TN_TRY(tn_md_agree(md, st));
+    if (root) memcpy(curve->points, resume->points, (size_t)h.n_points * sizeof *curve->points);
+    tn_md_broadcast(md, curve->points, (size_t)h.n_points * sizeof *curve->points);
+    curve->n = h.n_points;
+    *ld = h.length, curve->length = h.length, *q_first = h.point + 1;
+    return TN_OK;
+}
+
 tn_status tn_deform_run_ex(tn_system *sys, tn_md *md, const tn_deform_options *o, tn_deform_curve *curve,
                            const tn_deform_hooks *hooks)
 {
@@ -336,109 +459,77 @@ tn_status tn_deform_run_ex(tn_system *sys, tn_md *md, const tn_deform_options *o
         return tn_error(TN_ERR_INPUT, "deform: the sample must be non-periodic along the loading axis (release it first)");
     if (!(o->strain_rate > 0 && o->max_strain > 0 && o->clip > 0 && o->sample_strain > 0))
         return tn_error(TN_ERR_INPUT, "deform: strain rate, maximum strain, clip width and sampling must be positive");
-    double lo = INFINITY, hi = -INFINITY, ext[3][2];
-    for (int a = 0; a < 3; a++) ext[a][0] = INFINITY, ext[a][1] = -INFINITY;
-    for (int i = 0; i < sys->n_nodes; i++)
-        for (int a = 0; a < 3; a++) ext[a][0] = fmin(ext[a][0], sys->pos[i][a]), ext[a][1] = fmax(ext[a][1], sys->pos[i][a]);
-    lo = ext[ax][0], hi = ext[ax][1];
-    const double L0 = (hi - o->clip) - (lo + o->clip);
-    if (!(L0 > 0))
-        return tn_error(TN_ERR_INPUT, "deform: the sample (%g A along the axis) is shorter than two clip layers of %g A",
-                        hi - lo, o->clip);
-    const double radius = sys->n_types ? sys->types[0].radius : 0.0;
-    curve->area = 1.0;
-    for (int a = 0; a < 3; a++)
-        if (a != ax) curve->area *= sys->box.periodic[a] ? sys->box.length[a] : ext[a][1] - ext[a][0] + 2 * radius;
-    curve->length0 = L0, curve->length = L0, curve->center = 0.5 * (lo + hi), curve->loading_axis = ax;
-    const int normal = o->map_cell > 0 ? film_normal(sys, ax) : -1;
+    /* the setup from the whole undeformed sample (on the writing process; the others get what they need) */
+    const int root = tn_md_writes(md);
+    const tn_system *whole;
+    TN_TRY(tn_md_whole(md, sys, &whole));
+    deform_setup su = {.status = TN_OK};
     tn_surface_map cur;
     memset(&cur, 0, sizeof cur);
-    if (normal >= 0) {
-        double mlo[2], mhi[2];
-        map_region(sys, curve, normal, mlo, mhi);
-        curve->map_cell = fmin(o->map_cell, 0.25 * fmin(mhi[0] - mlo[0], mhi[1] - mlo[1]));
-        TN_TRY(tn_surface_map_assign(sys, normal, mlo, mhi, curve->map_cell, &curve->ref_map));
-        curve->have_map = 1;
-        cur = curve->ref_map; /* same cells, own surfaces */
-        const size_t cells = (size_t)cur.n[0] * cur.n[1];
-        cur.top = malloc(cells * sizeof *cur.top), cur.bottom = malloc(cells * sizeof *cur.bottom);
-        cur.count = malloc(cells * sizeof *cur.count);
-        if (!cur.top || !cur.bottom || !cur.count) {
-            free(cur.top), free(cur.bottom), free(cur.count);
-            return tn_error(TN_ERR_NOMEM, "deform: film-plane map");
-        }
+    int *clip = NULL;
+    if (root) su.status = setup_on_whole(whole, o, curve, &cur, &su, &clip);
+    tn_md_broadcast(md, &su, sizeof su);
+    tn_status st = su.status == TN_OK || root ? (tn_status)su.status : tn_error((tn_status)su.status, "deform: the setup failed on rank 0");
+    if (st == TN_OK && !root) {
+        clip = malloc(((size_t)su.n_left + su.n_right + 1) * sizeof *clip);
+        if (!clip) st = tn_error(TN_ERR_NOMEM, "deform: clip layers");
+        curve->length0 = curve->length = su.length0, curve->center = su.center, curve->loading_axis = ax;
     }
-    const long structure_every = (long)fmax(1.0, round(o->structure_strain / o->sample_strain));
-    int *left = malloc((size_t)sys->n_nodes * sizeof(int) + 1), *right = malloc((size_t)sys->n_nodes * sizeof(int) + 1);
-    if (!left || !right) {
-        free(left), free(right);
-        if (curve->have_map) free(cur.top), free(cur.bottom), free(cur.count);
-        return tn_error(TN_ERR_NOMEM, "deform: clip layers");
-    }
-    int nl = 0, nr = 0;
-    for (int i = 0; i < sys->n_nodes; i++) {
-        if (sys->pos[i][ax] < lo + o->clip) left[nl++] = i;
-        else if (sys->pos[i][ax] > hi - o->clip) right[nr++] = i;
-    }
-    curve->clip_nodes[0] = nl, curve->clip_nodes[1] = nr;
-    unsigned char *deformable = malloc((size_t)sys->n_nodes + 1); /* energy mask: outside the clip layers */
-    if (!deformable) {
-        free(left), free(right);
-        if (curve->have_map) free(cur.top), free(cur.bottom), free(cur.count);
-        return tn_error(TN_ERR_NOMEM, "deform: energy mask");
-    }
-    for (int i = 0; i < sys->n_nodes; i++) deformable[i] = 1;
-    for (int k = 0; k < nl; k++) deformable[left[k]] = 0;
-    for (int k = 0; k < nr; k++) deformable[right[k]] = 0;
-    const double sign = o->compression ? -1.0 : 1.0, vd = sign * o->strain_rate * L0; /* V_D */
+    if (su.status == TN_OK) st = tn_md_agree(md, st);
+    if (st == TN_OK) tn_md_broadcast(md, clip, ((size_t)su.n_left + su.n_right) * sizeof *clip);
+    curve->area = su.area;
+    curve->clip_nodes[0] = su.n_left, curve->clip_nodes[1] = su.n_right;
+    /* per whole-sample node: its clip layer (side) and the energy mask of the part outside them */
+    unsigned char *side = st == TN_OK ? calloc((size_t)su.nodes + 1, 1) : NULL;
+    unsigned char *deformable = st == TN_OK ? malloc((size_t)su.nodes + 1) : NULL;
+    if (st == TN_OK && (!side || !deformable)) st = tn_error(TN_ERR_NOMEM, "deform: energy mask");
+    if (su.status == TN_OK) st = tn_md_agree(md, st);
+    const double sign = o->compression ? -1.0 : 1.0, vd = sign * o->strain_rate * su.length0; /* V_D */
     tn_md_drive drive;
     tn_md_drive_init(&drive);
-    tn_status st = TN_OK;
-    for (int k = 0; k < nl && st == TN_OK; k++) {
-        double v[3] = {0, 0, 0};
-        v[ax] = o->affine ? 0.0 : -0.5 * vd; /* affine: the rescaling moves the clip layers */
-        st = tn_md_drive_add(&drive, left[k], 1u << ax, v);
+    if (st == TN_OK) {
+        for (int k = 0; k < su.n_left + su.n_right; k++) side[clip[k]] = k < su.n_left ? 1 : 2;
+        for (long i = 0; i < su.nodes; i++) deformable[i] = side[i] == 0;
+        for (int k = 0; root && k < su.n_left + su.n_right && st == TN_OK; k++) {
+            double v[3] = {0, 0, 0}; /* affine: the rescaling moves the clip layers */
+            v[ax] = o->affine ? 0.0 : (k < su.n_left ? -0.5 : 0.5) * vd;
+            st = tn_md_drive_add(&drive, clip[k], 1u << ax, v);
+        }
+        st = tn_md_agree(md, st);
+        if (st == TN_OK) st = tn_md_drive_share(md, &drive);
     }
-    for (int k = 0; k < nr && st == TN_OK; k++) {
-        double v[3] = {0, 0, 0};
-        v[ax] = o->affine ? 0.0 : 0.5 * vd;
-        st = tn_md_drive_add(&drive, right[k], 1u << ax, v);
-    }
+    free(clip);
     md->drive = &drive;
-    const double dt = md->params.dt, to_gpa = TN_EVA3_GPA / curve->area;
+    const double dt = md->params.dt, to_gpa = TN_EVA3_GPA / su.area, L0 = su.length0, xc = su.center;
     const long per_point = (long)fmax(1.0, round(o->sample_strain / (o->strain_rate * dt)));
     const long n_points = (long)ceil(o->max_strain / (o->strain_rate * dt * per_point));
-    double ld = L0, xc = 0.5 * (lo + hi);
-    const int broken0 = sys->crosslinks.n_broken; /* of the undeformed input (also when resuming) */
+    const long structure_every = (long)fmax(1.0, round(o->structure_strain / o->sample_strain));
+    double ld = L0;
+    long n_cl = 0, broken0 = 0; /* of the undeformed input (also when resuming) */
+    if (st == TN_OK) tn_md_crosslink_counts(md, sys, &n_cl, &broken0);
     long q_first = 1;
-    if (st == TN_OK && resume) { /* continue: the loop state and the stored dynamic state */
-        st = restore_state(sys, resume->state);
-        if (st == TN_OK) st = tn_reserve((void **)&curve->points, &curve->cap, (size_t)resume->n_points, sizeof *curve->points, "deform curve");
-        if (st == TN_OK) {
-            memcpy(curve->points, resume->points, (size_t)resume->n_points * sizeof *curve->points);
-            curve->n = resume->n_points;
-            ld = resume->length, curve->length = ld, q_first = resume->point + 1;
-        }
-    }
+    int resuming = resume != NULL;
+    if (st == TN_OK) tn_md_broadcast(md, &resuming, sizeof resuming);
+    if (st == TN_OK && resuming) st = resume_from(md, sys, resume, curve, &ld, &q_first);
     if (st == TN_OK) {
-        tn_md_drive_apply(&drive, sys);
+        st = tn_md_drive_set_velocities(md, sys);
         md->request = (tn_ff_request){.energy = 1, .virial = 0, .node_energy = 0, .energy_mask = deformable};
-        if (resume) md->forces_valid = 1; /* the checkpoint's forces (restore_state): a bit-identical continuation */
-        else st = tn_md_compute_forces(md, sys);
+        if (resuming) md->forces_valid = 1; /* the checkpoint's forces: a bit-identical continuation */
+        else if (st == TN_OK) st = tn_md_compute_forces(md, sys);
     }
     tn_deform_point pt = {0};
-    if (st == TN_OK && !resume) {
-        pt.stress = (clip_force(sys, left, nl, ax) - clip_force(sys, right, nr, ax)) / 2.0 * to_gpa;
+    if (st == TN_OK && !resuming) {
+        double f = clip_force_difference(md, sys, side, ax);
+        tn_md_sum(md, &f, 1);
+        pt.stress = f / 2.0 * to_gpa;
         for (int k = 0; k < TN_TERM_KIND_COUNT; k++) pt.energy[k] = md->ff->energy[k], pt.energy_deformable[k] = md->ff->masked_energy[k];
-        pt.broken_fraction = broken_fraction(sys, broken0), pt.time = sys->time, pt.temperature = tn_md_temperature(md, sys);
-        st = tn_percolating_network(sys, ax, xc - 0.5 * ld, xc + 0.5 * ld, o->eps_threshold, &pt.percolating_fraction, NULL);
-        if (st == TN_OK) st = record_structure(sys, o, curve, &cur, 1, &pt);
-        if (st == TN_OK) st = tn_reserve((void **)&curve->points, &curve->cap, 1, sizeof *curve->points, "deform curve");
-        if (st == TN_OK) curve->points[curve->n++] = pt;
+        pt.broken_fraction = broken_fraction(md, sys, broken0), pt.time = sys->time, pt.temperature = tn_md_temperature(md, sys);
+        st = point_analyses(md, sys, o, curve, &cur, xc, ld, 1, &pt);
+        if (st == TN_OK) st = push_point(curve, &pt);
     }
     md->request.energy = 0; /* energies at the end of each point (the driver's observers ask) */
     loading load = {.base = {.every = 1, .observe = loading_step}, .affine = o->affine, .axis = ax, .center = xc,
-                    .v_d = vd, .dt = dt, .length = &ld, .left = left, .right = right, .n_left = nl, .n_right = nr};
+                    .v_d = vd, .dt = dt, .length = &ld, .side = side};
     tn_observer point_end = {.at_end = 1, .needs = {.energy = 1}};
     tn_observer *observers[2] = {&load.base, &point_end};
     for (long q = q_first; q <= n_points && st == TN_OK; q++) {
@@ -446,27 +537,30 @@ tn_status tn_deform_run_ex(tn_system *sys, tn_md *md, const tn_deform_options *o
         tn_run_options ro = {.last_step = sys->step + per_point};
         st = tn_run_steps(md, sys, &ro, observers, 2, NULL);
         if (st != TN_OK) break;
+        double f = load.force_sum;
+        tn_md_sum(md, &f, 1);
         pt.strain = (ld - L0) / L0;
-        pt.stress = load.force_sum / per_point / 2.0 * to_gpa;
+        pt.stress = f / per_point / 2.0 * to_gpa;
         for (int k = 0; k < TN_TERM_KIND_COUNT; k++) pt.energy[k] = md->ff->energy[k], pt.energy_deformable[k] = md->ff->masked_energy[k];
-        pt.broken_fraction = broken_fraction(sys, broken0), pt.time = sys->time, pt.temperature = tn_md_temperature(md, sys);
-        st = tn_percolating_network(sys, ax, xc - 0.5 * ld, xc + 0.5 * ld, o->eps_threshold, &pt.percolating_fraction, NULL);
+        pt.broken_fraction = broken_fraction(md, sys, broken0), pt.time = sys->time, pt.temperature = tn_md_temperature(md, sys);
         curve->length = ld;
-        if (st == TN_OK) st = record_structure(sys, o, curve, &cur, q % structure_every == 0 || q == n_points, &pt);
-        if (st == TN_OK)
-            st = tn_reserve((void **)&curve->points, &curve->cap, (size_t)curve->n + 1, sizeof *curve->points, "deform curve");
-        if (st == TN_OK) curve->points[curve->n++] = pt;
-        if (st == TN_OK && progress) progress(ctx, sys, &pt, (double)q / n_points);
-        if (st == TN_OK && hooks && hooks->checkpoint && hooks->checkpoint_every > 0 &&
-            (q % hooks->checkpoint_every == 0 || q == n_points)) {
+        st = point_analyses(md, sys, o, curve, &cur, xc, ld, q % structure_every == 0 || q == n_points, &pt);
+        if (st == TN_OK) st = push_point(curve, &pt);
+        const int checkpoint = hooks && hooks->checkpoint && hooks->checkpoint_every > 0 &&
+                               (q % hooks->checkpoint_every == 0 || q == n_points);
+        if (st == TN_OK && (progress || checkpoint)) st = tn_md_whole(md, sys, &whole); /* the analyses' gather */
+        if (st == TN_OK && progress && root) progress(ctx, whole, &pt, (double)q / n_points);
+        if (st == TN_OK && checkpoint) {
             tn_deform_state ds = {.point = q, .length = ld, .points = curve->points, .n_points = curve->n};
-            st = hooks->checkpoint(hooks->checkpoint_ctx, sys, &ds);
+            st = tn_md_agree(md, root ? hooks->checkpoint(hooks->checkpoint_ctx, whole, &ds) : TN_OK);
+            /* a run resumed from here decomposes the sample anew at its first step: so does this one */
+            if (md->domain) md->exchange_pending = 1;
         }
     }
     md->drive = NULL;
     md->request.energy_mask = NULL;
     tn_md_drive_destroy(&drive);
-    free(left), free(right), free(deformable);
+    free(side), free(deformable);
     if (curve->have_map) free(cur.top), free(cur.bottom), free(cur.count);
     return st;
 }

@@ -72,7 +72,12 @@ void tn_deform_curve_destroy(tn_deform_curve *c);
 
 typedef void (*tn_deform_progress)(void *ctx, const tn_system *sys, const tn_deform_point *p, double fraction);
 
-/* sys must be non-periodic along o->axis (tn_release_periodicity); md initialised with its thermostat. */
+/* sys must be non-periodic along o->axis (tn_release_periodicity); md initialised with its thermostat.
+ * Distributed (md->domain; collective): sys is this process's sub-domain (tn_sim_init); the setup is made
+ * from the gathered undeformed sample, the clip layers are driven by global id, the clip forces, energies,
+ * broken fraction and temperature are the whole sample's, and the per-point analyses (percolating network,
+ * <N_B>, maps) run on the gathered sample on rank 0, their results sent to all: every process gets the
+ * same curve (its reference map only on rank 0). */
 tn_status tn_deform_run(tn_system *sys, tn_md *md, const tn_deform_options *o, tn_deform_curve *curve,
                         tn_deform_progress progress, void *ctx);
 
@@ -88,6 +93,8 @@ typedef struct {
 /* Called every checkpoint_every points with the state to store (tn_deform_state_pack). */
 typedef tn_status (*tn_deform_checkpoint)(void *ctx, const tn_system *sys, const tn_deform_state *state);
 
+/* Distributed runs call progress and checkpoint on rank 0 only, with the whole sample (the checkpoint's
+ * status is agreed by all), and take `resume` from rank 0 (the others' is ignored). */
 typedef struct {
     tn_deform_progress progress;
     void *progress_ctx;

@@ -30,7 +30,10 @@ tn_pullout_options tn_pullout_default_options(void);
 typedef void (*tn_pullout_progress)(void *ctx, const tn_system *sys, const tn_pullout_point *point, double fraction);
 
 /* md must be initialised for sys with the thermostat the pull runs at (md->drive is set and cleared
- * here). Relaxes, then pulls; the curve starts with the relaxed state at Delta z = 0. */
+ * here). Relaxes, then pulls; the curve starts with the relaxed state at Delta z = 0. Distributed
+ * (md->domain; collective): sys is this process's sub-domain; the force on the pulled tube, its CL counts
+ * and the temperature are the whole sample's, the gap is measured on the gathered sample, every process
+ * gets the same curve, and progress is called on rank 0 with the whole sample. */
 tn_status tn_pullout_run(tn_system *sys, tn_md *md, const tn_pullout_options *o, tn_pullout_curve *curve,
                          tn_pullout_progress progress, void *ctx);
 

@@ -64,9 +64,11 @@ static tn_status agree(const tn_md *md, tn_status st)
 {
     if (!md->domain) return st;
     if (tn_comm_any(tn_domain_comm(md->domain), st != TN_OK) && st == TN_OK)
-        st = tn_error(TN_ERR_STATE, "step stopped: another process failed (its message is on its standard error)");
+        st = tn_error(TN_ERR_STATE, "stopped: another process failed (its message is on its standard error)");
     return st;
 }
+
+static tn_status localize_drive(tn_md *md, const tn_system *sys);
 
 /* Forces of a distributed run: ghosts (anew with migration when the list must be rebuilt anywhere, else
  * their positions), the terms, forces on ghosts back to their owners, the terms' sums over processes. */
@@ -117,7 +119,8 @@ static tn_status compute_forces_distributed(tn_md *md, tn_system *sys)
         }
     }
     md->forces_valid = 1;
-    return TN_OK;
+    /* the exchange may have moved driven nodes: the drive's local nodes anew for the temperature read next */
+    return md->drive ? agree(md, localize_drive(md, sys)) : TN_OK;
 }
 
 tn_status tn_md_redecompose(tn_md *md, tn_system *sys)
@@ -128,6 +131,7 @@ tn_status tn_md_redecompose(tn_md *md, tn_system *sys)
     if (st == TN_OK && md->neigh) st = tn_neigh_build(md->neigh, sys);
     md->neigh_seconds += tn_wall_time() - t0;
     md->exchange_pending = 0;
+    if (st == TN_OK && md->drive) st = localize_drive(md, sys);
     return agree(md, st);
 }
 
@@ -379,6 +383,105 @@ double tn_md_sample_temperature(const tn_md *md, const tn_system *sys)
 {
     double v_cm[3];
     return temperature_and_drift(md, sys, 0, v_cm);
+}
+
+void tn_md_velocities_init(const tn_md *md, tn_system *sys, double temperature, uint64_t seed)
+{
+    if (!md->domain) {
+        tn_velocities_init(sys, temperature, seed);
+        return;
+    }
+    double v[5] = {tn_system_total_mass(sys), 0.0, 0.0, 0.0, sys->n_nodes}; /* mass, momentum, nodes: the whole sample's */
+    for (int i = 0; i < sys->n_nodes; i++) {
+        double g[4];
+        tn_rng_normal4(seed, TN_RNG_VELOCITY_INIT, (uint64_t)sys->gid[i], 0, g);
+        double sigma = sqrt(TN_BOLTZMANN * temperature / (sys->mass[i] * TN_MVV2E)); /* [A/ps] */
+        for (int a = 0; a < 3; a++) sys->vel[i][a] = sigma * g[a], v[1 + a] += sys->mass[i] * sys->vel[i][a];
+    }
+    tn_md_sum(md, v, 5);
+    if (v[0] > 0.0 && v[4] > 1.0)
+        for (int i = 0; i < sys->n_nodes; i++)
+            for (int a = 0; a < 3; a++) sys->vel[i][a] -= v[1 + a] / v[0];
+    const double t = tn_md_sample_temperature(md, sys);
+    if (t > 0.0 && temperature > 0.0) {
+        const double scale = sqrt(temperature / t);
+        for (int i = 0; i < sys->n_nodes; i++)
+            for (int a = 0; a < 3; a++) sys->vel[i][a] *= scale;
+    }
+}
+
+double tn_md_kinetic_energy(const tn_md *md, const tn_system *sys)
+{
+    double ke = tn_system_kinetic_energy(sys);
+    tn_md_sum(md, &ke, 1);
+    return ke;
+}
+
+int tn_md_writes(const tn_md *md) { return !md->domain || tn_domain_comm(md->domain)->rank == 0; }
+
+tn_status tn_md_agree(const tn_md *md, tn_status status) { return agree(md, status); }
+
+void tn_md_sum(const tn_md *md, double *v, int n)
+{
+    if (md->domain) tn_comm_sum(tn_domain_comm(md->domain), v, n);
+}
+
+void tn_md_sum_longs(const tn_md *md, long *v, int n)
+{
+    if (md->domain) tn_comm_sum_longs(tn_domain_comm(md->domain), v, n);
+}
+
+void tn_md_broadcast(const tn_md *md, void *data, size_t bytes)
+{
+    if (md->domain) tn_comm_broadcast(tn_domain_comm(md->domain), data, bytes, 0);
+}
+
+tn_status tn_md_whole(const tn_md *md, const tn_system *sys, const tn_system **whole)
+{
+    if (!md->domain) {
+        *whole = sys;
+        return TN_OK;
+    }
+    return tn_domain_whole(md->domain, sys, whole);
+}
+
+void tn_md_crosslink_counts(const tn_md *md, const tn_system *sys, long *total, long *broken)
+{
+    long v[2] = {sys->crosslinks.n, sys->crosslinks.n_broken}; /* a process holds the CLs it owns */
+    tn_md_sum_longs(md, v, 2);
+    *total = v[0], *broken = v[1];
+}
+
+tn_status tn_md_drive_share(tn_md *md, tn_md_drive *drive)
+{
+    if (!md->domain) return TN_OK;
+    md->drive_localized = NULL; /* its entries may have changed: found anew at the next step */
+    const int root = tn_md_writes(md);
+    int n = root ? drive->n : 0;
+    tn_md_broadcast(md, &n, sizeof n);
+    tn_status st = TN_OK;
+    if (!root) { /* the writing process's entries, in its order */
+        tn_md_drive_destroy(drive);
+        const double zero[3] = {0.0, 0.0, 0.0};
+        for (int m = 0; m < n && st == TN_OK; m++) st = tn_md_drive_add(drive, 0, 0u, zero);
+    }
+    TN_TRY(agree(md, st));
+    tn_md_broadcast(md, drive->node, (size_t)n * sizeof *drive->node);
+    tn_md_broadcast(md, drive->axes, (size_t)n * sizeof *drive->axes);
+    tn_md_broadcast(md, drive->velocity, (size_t)n * sizeof *drive->velocity);
+    free(drive->gid);
+    drive->gid = malloc(((size_t)n + 1) * sizeof *drive->gid);
+    st = drive->gid ? TN_OK : tn_error(TN_ERR_NOMEM, "driven nodes");
+    for (int m = 0; st == TN_OK && m < n; m++) drive->gid[m] = drive->node[m]; /* whole index == gid */
+    return agree(md, st);
+}
+
+tn_status tn_md_drive_set_velocities(tn_md *md, tn_system *sys)
+{
+    if (!md->drive) return TN_OK;
+    if (md->domain) TN_TRY(agree(md, localize_drive(md, sys)));
+    apply_drive(md, sys);
+    return TN_OK;
 }
 
 void tn_pressure_diagonal(const tn_system *sys, const tn_forcefield *ff, double p[3])

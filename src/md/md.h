@@ -106,6 +106,42 @@ tn_status tn_md_redecompose(tn_md *md, tn_system *sys);
  * domain (collective); tn_temperature of a serial run. */
 double tn_md_sample_temperature(const tn_md *md, const tn_system *sys);
 
+/* Maxwell-Boltzmann velocities as tn_velocities_init, over the whole sample with a domain (collective: the
+ * momentum removed and the rescaling to exactly T are the whole sample's); tn_velocities_init serially. */
+void tn_md_velocities_init(const tn_md *md, tn_system *sys, double temperature, uint64_t seed);
+
+/* The whole sample's total kinetic energy [eV] (collective with a domain). */
+double tn_md_kinetic_energy(const tn_md *md, const tn_system *sys);
+
+/* ---- Distributed runs: what an experiment needs of the processes (every call is collective with a
+ * domain; without one each is the serial identity) ---- */
+
+/* 1 on the process that writes the run's files and computes the analyses of gathered data (rank 0). */
+int tn_md_writes(const tn_md *md);
+/* An error on every process when any process had one (the one that failed keeps its message). */
+tn_status tn_md_agree(const tn_md *md, tn_status status);
+/* v[0..n) summed over the processes in rank order (at most 256 values), on every process. */
+void tn_md_sum(const tn_md *md, double *v, int n);
+/* Counts summed over the processes (exact), on every process. */
+void tn_md_sum_longs(const tn_md *md, long *v, int n);
+/* rank 0's bytes to every process. */
+void tn_md_broadcast(const tn_md *md, void *data, size_t bytes);
+/* The whole sample in its current state: sys itself without a domain; else gathered, complete on the
+ * writing process and empty on the others (tn_domain_whole). */
+tn_status tn_md_whole(const tn_md *md, const tn_system *sys, const tn_system **whole);
+/* The whole sample's CLs: the number and the broken ones. */
+void tn_md_crosslink_counts(const tn_md *md, const tn_system *sys, long *total, long *broken);
+/* The index of local node i in the whole sample: i without a domain, its gid with one (a scattered sample
+ * has gid == index). */
+static inline long tn_md_whole_index(const tn_md *md, const tn_system *sys, int i) { return md->domain ? sys->gid[i] : i; }
+
+/* A drive made on the writing process with node indices of the whole sample (tn_md_whole) becomes every
+ * process's drive (copied to the others and bound by gid); without a domain nothing changes. */
+tn_status tn_md_drive_share(tn_md *md, tn_md_drive *drive);
+/* md->drive's prescribed velocity components on the nodes this process owns (tn_md_drive_apply of a
+ * serial run). */
+tn_status tn_md_drive_set_velocities(tn_md *md, tn_system *sys);
+
 /* Diagonal of the pressure tensor P_aa = (sum m v_a^2 + W_aa) / V [eV/A^3], W from the last force call
  * (which must have computed the virial), V the box volume. */
 void tn_pressure_diagonal(const tn_system *sys, const tn_forcefield *ff, double p[3]);

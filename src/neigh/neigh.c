@@ -141,7 +141,7 @@ static int stencil_ranges(const tn_neigh *nl, const int n_cells[3], const int pe
     return n;
 }
 
-tn_status tn_neigh_build(tn_neigh *nl, tn_system *sys)
+tn_status tn_neigh_build(tn_neigh *nl, const tn_system *sys)
 {
     const tn_box *box = &sys->box;
     const double r_list = nl->cutoff + nl->skin;

@@ -46,7 +46,7 @@ tn_status tn_neigh_init(tn_neigh *nl, double cutoff, double skin, int n_exclude)
 void tn_neigh_destroy(tn_neigh *nl);
 
 /* Rebuilds the list from the current positions. */
-tn_status tn_neigh_build(tn_neigh *nl, tn_system *sys);
+tn_status tn_neigh_build(tn_neigh *nl, const tn_system *sys);
 
 /* 1 when no list was built, the node count changed, or some node moved more than skin/2 since the build. */
 int tn_neigh_needs_build(const tn_neigh *nl, const tn_system *sys);

@@ -718,7 +718,11 @@ tn_status tn_domain_exchange(tn_domain *d, tn_system *sys)
         sys->n_ghost = 0;
         return TN_OK;
     }
-    if (d->balance) balance_cuts(d, sys); /* from the nodes and ghosts of the last exchange */
+    if (d->balance) { /* from the nodes and the ghosts of the last exchange, all at their current positions (the
+                       * estimate is then the same whatever the layout: a resumed run cuts where the original did) */
+        TN_TRY(tn_domain_forward(d, sys));
+        balance_cuts(d, sys);
+    }
     sys->n_ghost = 0;
     migrate(d, sys);
     return ghosts_anew(d, sys);
@@ -883,6 +887,7 @@ tn_status tn_domain_scatter(tn_domain *d, const tn_system *global, tn_system *lo
     if (tn_comm_any(&d->comm, !layout_ok))
         return tn_error(TN_ERR_INPUT, "domain: the sample's node ids must be 0 .. N-1 and each tube a contiguous node "
                                       "range in order (as tubenet's readers and builders make them)");
+    d->generation++; /* a gathered copy is of the state before */
     tn_system_destroy(local);
     broadcast_header(d, global, local);
     tn_domain_choose_grid(&local->box, P, d->ghost_width, d->dims);

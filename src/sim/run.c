@@ -146,24 +146,8 @@ tn_run_time_split tn_run_times(const tn_run *run)
     return t;
 }
 
-tn_status tn_run_whole(const tn_run *run, const tn_system **whole)
-{
-    if (!run->md->domain) {
-        *whole = run->sys;
-        return TN_OK;
-    }
-    return tn_domain_whole(run->md->domain, run->sys, whole);
-}
+tn_status tn_run_whole(const tn_run *run, const tn_system **whole) { return tn_md_whole(run->md, run->sys, whole); }
 
-int tn_run_writes(const tn_run *run)
-{
-    return !run->md->domain || tn_domain_comm(run->md->domain)->rank == 0;
-}
+int tn_run_writes(const tn_run *run) { return tn_md_writes(run->md); }
 
-tn_status tn_run_agree(const tn_run *run, tn_status st)
-{
-    if (!run->md->domain) return st;
-    if (tn_comm_any(tn_domain_comm(run->md->domain), st != TN_OK) && st == TN_OK)
-        st = tn_error(TN_ERR_IO, "run stopped: another process failed (its message is on its standard error)");
-    return st;
-}
+tn_status tn_run_agree(const tn_run *run, tn_status st) { return tn_md_agree(run->md, st); }
