@@ -8,6 +8,7 @@
 #include "experiments/deform.h"
 #include "ff/standard.h"
 #include "io/checkpoint.h"
+#include "test_deform_stop.h"
 #include "tn_test.h"
 #include <string.h>
 #include <unistd.h>
@@ -193,23 +194,6 @@ static void test_analysis(void)
 }
 
 /* A run interrupted after a checkpoint and resumed from it gives the uninterrupted curve. */
-typedef struct {
-    const char *path;
-    long stop_at;
-} stop_ctx;
-
-static tn_status save_and_maybe_stop(void *v, const tn_system *sys, const tn_deform_state *state)
-{
-    stop_ctx *c = v;
-    void *buf;
-    size_t size;
-    TN_TRY(tn_deform_state_pack(state, &buf, &size));
-    tn_checkpoint_meta meta = {.extra = buf, .extra_size = size};
-    tn_status st = tn_checkpoint_write(c->path, sys, &meta);
-    free(buf);
-    if (st == TN_OK && state->point >= c->stop_at) return tn_error(TN_ERR_INPUT, "stopped for the test");
-    return st;
-}
 
 static void deform_setup(tn_system *sys, tn_forcefield *ff, tn_md *md, tn_deform_options *o)
 {

@@ -16,6 +16,7 @@
 #include "io/checkpoint.h"
 #include "parallel/domain.h"
 #include "sim/context.h"
+#include "test_deform_stop.h"
 #include "sample/crosslink_insert.h"
 #include "test_systems.h"
 #include <string.h>
@@ -201,27 +202,7 @@ static void run_nvt(test_md *r, tn_system *sys, int steps)
     }
 }
 
-
 /* ---- the tension test through the simulation context ---- */
-
-typedef struct {
-    const char *path;
-    long stop_at;
-} stop_ctx;
-
-/* Writes the checkpoint (rank 0: the hook sees the whole sample) and stops the run at point stop_at. */
-static tn_status save_and_stop(void *v, const tn_system *sys, const tn_deform_state *state)
-{
-    stop_ctx *c = v;
-    void *buf;
-    size_t size;
-    TN_TRY(tn_deform_state_pack(state, &buf, &size));
-    tn_checkpoint_meta meta = {.extra = buf, .extra_size = size};
-    tn_status st = tn_checkpoint_write(c->path, sys, &meta);
-    free(buf);
-    if (st == TN_OK && state->point >= c->stop_at) return tn_error(TN_ERR_INPUT, "stopped for the test");
-    return st;
-}
 
 static tn_deform_options tension_options(void)
 {
@@ -276,7 +257,7 @@ static void test_tension(const tn_comm *comm, const tn_system *film, const tn_tp
     if (root) close(mkstemp(path));
     tn_comm_broadcast(comm, path, sizeof path, 0);
     stop_ctx sc = {path, 1000};
-    tn_deform_hooks stop = {.checkpoint = save_and_stop, .checkpoint_ctx = &sc, .checkpoint_every = 2};
+    tn_deform_hooks stop = {.checkpoint = save_and_maybe_stop, .checkpoint_ctx = &sc, .checkpoint_every = 2};
     REQUIRE_OK(tension(comm, &released, table, dt, &stop, &dist, &x_dist));
     sc.stop_at = 4;
     const tn_status st_part = tension(comm, &released, table, dt, &stop, &part, &x_part);
