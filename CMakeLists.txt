@@ -53,18 +53,32 @@ foreach(h ${TUBENET_PUBLIC_HEADERS})
   configure_file(${CMAKE_SOURCE_DIR}/src/${h} ${CMAKE_BINARY_DIR}/include/tubenet/${h} COPYONLY)
 endforeach()
 configure_file(${CMAKE_SOURCE_DIR}/include/tubenet/tubenet.h ${CMAKE_BINARY_DIR}/include/tubenet/tubenet/tubenet.h COPYONLY)
-target_include_directories(tubenet_lib PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
-                           $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/include/tubenet> $<INSTALL_INTERFACE:include>
-                           $<INSTALL_INTERFACE:include/tubenet>)
-target_include_directories(tubenet_lib PRIVATE ${CMAKE_SOURCE_DIR}/src ${RANDOM123_INCLUDE_DIR})
-target_link_libraries(tubenet_lib PUBLIC GSL::gsl m)
-if(TUBENET_OPENMP)
-  target_link_libraries(tubenet_lib PUBLIC OpenMP::OpenMP_C)
+# The shared library libtubenet.so (the same sources, position-independent) serves the Python package
+# (python/tubenet, through ctypes); the command and the tests link the static one. Not in sanitizer builds.
+option(TUBENET_SHARED "Build the shared library libtubenet.so (for the Python package)" ON)
+set(TUBENET_LIBRARIES tubenet_lib)
+if(TUBENET_SHARED AND NOT TUBENET_SANITIZE)
+  add_library(tubenet_shared SHARED ${TUBENET_SOURCES})
+  set_target_properties(tubenet_shared PROPERTIES OUTPUT_NAME tubenet VERSION ${PROJECT_VERSION}
+                        SOVERSION ${PROJECT_VERSION_MAJOR})
+  list(APPEND TUBENET_LIBRARIES tubenet_shared)
 endif()
+foreach(target ${TUBENET_LIBRARIES})
+  target_include_directories(${target} PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include>
+                             $<BUILD_INTERFACE:${CMAKE_BINARY_DIR}/include/tubenet> $<INSTALL_INTERFACE:include>
+                             $<INSTALL_INTERFACE:include/tubenet>)
+  target_include_directories(${target} PRIVATE ${CMAKE_SOURCE_DIR}/src ${RANDOM123_INCLUDE_DIR})
+  target_link_libraries(${target} PUBLIC GSL::gsl m)
+  if(TUBENET_OPENMP)
+    target_link_libraries(${target} PUBLIC OpenMP::OpenMP_C)
+  endif()
+  if(MPI_C_FOUND)
+    target_compile_definitions(${target} PRIVATE TUBENET_HAVE_MPI=1)  # no public header depends on it
+    target_link_libraries(${target} PUBLIC MPI::MPI_C)
+  endif()
+endforeach()
 set(TUBENET_PC_MPI "")
 if(MPI_C_FOUND)
-  target_compile_definitions(tubenet_lib PRIVATE TUBENET_HAVE_MPI=1)  # no public header depends on it
-  target_link_libraries(tubenet_lib PUBLIC MPI::MPI_C)
   foreach(lib ${MPI_C_LIBRARIES})
     string(APPEND TUBENET_PC_MPI " ${lib}")
   endforeach()
@@ -79,7 +93,7 @@ target_link_libraries(tubenet PRIVATE tubenet_lib PkgConfig::INIH)
 
 include(GNUInstallDirs)
 install(TARGETS tubenet RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(TARGETS tubenet_lib ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS ${TUBENET_LIBRARIES} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(FILES ${CMAKE_SOURCE_DIR}/include/tubenet/tubenet.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tubenet)
 foreach(h ${TUBENET_PUBLIC_HEADERS})
   get_filename_component(dir ${h} DIRECTORY)
@@ -91,6 +105,8 @@ if(TUBENET_OPENMP)
 endif()
 configure_file(${CMAKE_SOURCE_DIR}/tubenet.pc.in ${CMAKE_BINARY_DIR}/tubenet.pc @ONLY)
 install(FILES ${CMAKE_BINARY_DIR}/tubenet.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+add_subdirectory(python)
 
 enable_testing()
 add_subdirectory(tests)

@@ -73,6 +73,29 @@ if(MPI_C_FOUND AND NOT TUBENET_SANITIZE)
   endforeach()
 endif()
 
+# The Python package against the command line (release build with the shared library; Debian's python3
+# with numpy, which scripts/install-deps.sh installs).
+if(TARGET tubenet_shared)
+  set(TUBENET_TEST_PYTHON "")
+  foreach(candidate /usr/bin/python3 python3)
+    find_program(python_${candidate} NAMES ${candidate} NO_CACHE)
+    if(python_${candidate} AND NOT TUBENET_TEST_PYTHON)
+      execute_process(COMMAND ${python_${candidate}} -c "import numpy" RESULT_VARIABLE numpy_missing OUTPUT_QUIET ERROR_QUIET)
+      if(NOT numpy_missing)
+        set(TUBENET_TEST_PYTHON ${python_${candidate}})
+      endif()
+    endif()
+  endforeach()
+  if(TUBENET_TEST_PYTHON)
+    add_test(NAME test_python COMMAND ${TUBENET_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_python.py
+             $<TARGET_FILE:tubenet> ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+    set_tests_properties(test_python PROPERTIES LABELS "cli" TIMEOUT 300
+                         ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;TUBENET_CACHE_DIR=${CMAKE_BINARY_DIR}/tpm-cache;OMP_WAIT_POLICY=passive")
+  else()
+    message(WARNING "tubenet: no python3 with numpy: the Python package is not tested (apt install python3-numpy)")
+  endif()
+endif()
+
 # Command-line tests (release build only); tables cached once per build tree.
 if(NOT TUBENET_SANITIZE)
   foreach(case energy library errors hostile resume lammps tpm pullout bundle analyze build recipe deform scaling assembly mpi)
