@@ -4,10 +4,12 @@ the same dependence at full size: E grows with n_CL as the CL network starts to 
 A toy film (the size of `make demo`: 100 nm x 100 nm x 12 nm, 60 nm tubes) is built and self-assembled
 once; then for each CL density it is cross-linked (PL_2), relaxed at 300 K at zero in-plane pressure,
 cooled to 30 K and stretched by 1 % with the modified approach. E is the slope of the stress over
-strain 0.001-0.009 (a toy film at 30 K: the thermal noise of the clip forces is a few MPa). Writes
+strain 0.001-0.004, S_max the peak stress. At this toy size the stress peaks early (near 0.25 % strain,
+where tubes and bundles begin to slide) and E is small and noisy: the trend, not the values, is the
+point; the dissertation's films are 25 times wider with 3-15 times longer tubes. Writes
 DIR/modulus_vs_crosslinks.csv and, with matplotlib (Debian: python3-matplotlib),
-DIR/modulus_vs_crosslinks.png. About 5 min on 2 cores; --quick: 2 densities and
-shorter stages (1-2 min).
+DIR/modulus_vs_crosslinks.png. About 1 min on 2 cores; --quick: 2 densities and
+half-length stages.
 
     PYTHONPATH=build/python python3 examples/python/modulus_vs_crosslinks.py results/python
 """
@@ -44,7 +46,7 @@ with tubenet.Simulation(film, temperature_K=10000, tau_ps=1.0, pistons_nm=(0, 12
     sim.run(int(6000 * scale), every=1000, callback=lambda r: print(f"          step {r['step']:6d}  "
                                                                         f"T {r['temperature_K']:7.0f} K  "
                                                                         f"U_vdW {r['vdw_eV']:9.1f} eV"))
-    sim = tubenet.Simulation(sim.sample, temperature_K=300, tau_ps=0.5, pistons_nm=(0, 12))
+    sim = tubenet.Simulation(sim.sample, temperature_K=300, pistons_nm=(0, 12))
     sim.run(int(2000 * scale))
     assembled = sim.sample
     sim.close()
@@ -60,18 +62,20 @@ for n_cl in densities:
         report = sample.crosslink(n_cl, preset="PL_2", tolerance_A=1.0, seed=args.seed)
         print(f"          {report['inserted']} CLs ({report['linear_density_per_nm']:.3f} /nm"
               f"{'' if report['reached'] else ', target not reached'})")
-    with tubenet.Simulation(sample, temperature_K=300, tau_ps=0.5, barostat="xy", tau_p_ps=1.0) as sim:
-        sim.run(int(4000 * scale))
-        sim2 = tubenet.Simulation(sim.sample, temperature_K=30, tau_ps=0.5, barostat="xy", tau_p_ps=1.0)
-        sim2.run(int(2000 * scale))
+    with tubenet.Simulation(sample, temperature_K=300, barostat="xy") as sim:  # as the demo: tau 1 ps, tau_p 10 ps
+        sim.run(int(6000 * scale))
+        sim2 = tubenet.Simulation(sim.sample, temperature_K=30, barostat="xy")
+        sim2.run(int(4000 * scale))
         ready = sim2.sample
         sim2.close()
     network = ready.analyze(axis=(1, 0, 0))
     result = tubenet.deform(ready, "tension", affine=True, strain_rate_per_ns=1.0, max_strain=0.01, clip_nm=15,
-                            sample_strain=2e-4, temperature_K=30, fit=(0.001, 0.009))
+                            temperature_K=30)  # E over strain 0.001-0.004, as the dissertation fits it
     s = result["summary"]
-    print(f"          E = {s['modulus_GPa']:.4g} GPa, CL cluster spanning x: {network['spanning_x']:.2f} of the mass")
+    print(f"          E = {s['modulus_GPa']:.4g} GPa, S_max = {s['strength_GPa'] * 1e3:.4g} MPa at strain "
+          f"{s['strain_at_strength']:.4f}; CL cluster spanning x: {network['spanning_x']:.2f} of the mass")
     rows.append({"n_cl_per_nm": n_cl, "crosslinks": ready.n_crosslinks, "modulus_GPa": s["modulus_GPa"],
+                 "strength_MPa": s["strength_GPa"] * 1e3, "strain_at_strength": s["strain_at_strength"],
                  "spanning_x_fraction": network["spanning_x"], "partners_per_tube": network["partners_per_tube"],
                  "mean_bundle_size": network["mean_bundle_size"]})
 
@@ -88,10 +92,14 @@ try:
 except ImportError:
     print("no matplotlib: the plot is skipped (Debian: apt install python3-matplotlib)")
 else:
-    fig, ax = plt.subplots(figsize=(5, 3.6), dpi=120)
-    ax.plot([r["n_cl_per_nm"] for r in rows], [r["modulus_GPa"] for r in rows], "o-")
+    fig, ax = plt.subplots(figsize=(5.5, 3.8), dpi=120)
+    n = [r["n_cl_per_nm"] for r in rows]
+    ax.plot(n, [r["modulus_GPa"] for r in rows], "o-", color="tab:blue", label="E")
     ax.set_xlabel("CL density n_CL (1/nm)")
-    ax.set_ylabel("Young's modulus E (GPa)")
+    ax.set_ylabel("Young's modulus E (GPa)", color="tab:blue")
+    right = ax.twinx()
+    right.plot(n, [r["strength_MPa"] for r in rows], "s--", color="tab:red", label="S_max")
+    right.set_ylabel("strength S_max (MPa)", color="tab:red")
     ax.set_title("(26,0) film, 100 nm x 100 nm x 12 nm (toy size)")
     ax.grid(alpha=0.3)
     fig.tight_layout()
