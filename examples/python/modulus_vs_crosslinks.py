@@ -1,14 +1,14 @@
 """Young's modulus of a (26,0) CNT film against its cross-link density, from Python (Section 4.3 studies
 the same dependence at full size: E grows with n_CL as the CL network starts to carry load).
 
-A toy film (the size of `make demo`: 100 nm x 100 nm x 12 nm, 60 nm tubes) is built and self-assembled
+A toy film (that of `make demo`: 150 nm x 150 nm x 12 nm, 100 nm tubes) is built and self-assembled
 once; then for each CL density it is cross-linked (PL_2), relaxed at 300 K at zero in-plane pressure,
 cooled to 30 K and stretched by 1 % with the modified approach. E is the slope of the stress over
 strain 0.001-0.004, S_max the peak stress. At this toy size the stress peaks early (near 0.25 % strain,
 where tubes and bundles begin to slide) and E is small and noisy: the trend, not the values, is the
-point; the dissertation's films are 25 times wider with 3-15 times longer tubes. Writes
+point; the dissertation's films are 17 times wider with 2-10 times longer tubes. Writes
 DIR/modulus_vs_crosslinks.csv and, with matplotlib (Debian: python3-matplotlib),
-DIR/modulus_vs_crosslinks.png. About 1 min on 2 cores; --quick: 2 densities and
+DIR/modulus_vs_crosslinks.png. About 2.5 min on 2 cores; --quick: 2 densities and
 half-length stages.
 
     PYTHONPATH=build/python python3 examples/python/modulus_vs_crosslinks.py results/python
@@ -37,8 +37,8 @@ def stage(name):
 
 
 # ---- the film, built and self-assembled once (as examples/recipes/demo.ini) ----
-stage("build: straight (26,0) tubes dispersed in a 100 nm x 100 nm x 12 nm film")
-film = tubenet.build_film((26, 0), box_nm=(100, 100, 12), length_nm=60, density_g_cm3=0.1, seed=args.seed)
+stage("build: straight (26,0) tubes dispersed in a 150 nm x 150 nm x 12 nm film")
+film = tubenet.build_film((26, 0), box_nm=(150, 150, 12), length_nm=100, density_g_cm3=0.1, seed=args.seed)
 print(f"          {film.n_tubes} tubes, {film.n_nodes} nodes, {film.report['density_g_cm3']:.3f} g/cm^3")
 stage("self-assembly at 10,000 K between pistons")
 with tubenet.Simulation(film, temperature_K=10000, tau_ps=1.0, pistons_nm=(0, 12)) as sim:
@@ -100,7 +100,7 @@ else:
     right = ax.twinx()
     right.plot(n, [r["strength_MPa"] for r in rows], "s--", color="tab:red", label="S_max")
     right.set_ylabel("strength S_max (MPa)", color="tab:red")
-    ax.set_title("(26,0) film, 100 nm x 100 nm x 12 nm (toy size)")
+    ax.set_title("(26,0) film, 150 nm x 150 nm x 12 nm, 100 nm tubes (toy size)")
     ax.grid(alpha=0.3)
     fig.tight_layout()
     png = os.path.join(args.out, "modulus_vs_crosslinks.png")

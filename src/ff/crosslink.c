@@ -93,8 +93,9 @@ static tn_status crosslink_compute(tn_term *self, tn_system *sys, const struct t
     /* Energy and virial summed per chunk of 64 CLs in chunk order: the same for any thread count.
      * Threads each add forces into a buffer of their own, reduced in thread order. */
     /* Threads where the CLs outweigh the thread buffers (about a tenth of a CL's cost per node to clear and
-     * reduce): a film of 1,302 nodes and 630 CLs, not 50,000 CLs in 2.6 million nodes. */
-    const int threads = n_blocks >= 2 && 10L * n_cl >= n && !request->node_energy ? tn_num_threads() : 1;
+     * reduce): a film of 1,302 nodes and 630 CLs, not 50,000 CLs in 2.6 million nodes; and at least 16
+     * chunks (1,024 CLs, a few hundred microseconds), more than the cost of waking the threads. */
+    const int threads = n_blocks >= 16 && 10L * n_cl >= n && !request->node_energy ? tn_num_threads() : 1;
     int bad = -1;
     long broken = 0;
     if (threads == 1) {
