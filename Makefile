@@ -4,7 +4,7 @@ BUILD      ?= build
 ASAN_BUILD ?= build-asan
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 
-.PHONY: all deps build test test-release test-asan fuzz demo demo-tube bench bench-scale bench-mpi clean
+.PHONY: all deps build install test test-release test-asan fuzz demo demo-tube bench bench-scale bench-mpi clean
 
 all: build
 
@@ -14,6 +14,12 @@ deps:
 build: deps
 	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release >/dev/null
 	@cmake --build $(BUILD) -j $(JOBS)
+
+# The command, the libraries, the headers, tubenet.pc and the Python package under PREFIX (Debian's python3
+# then imports tubenet from PREFIX/lib/python3.X/dist-packages).
+PREFIX ?= /usr/local
+install: build
+	cmake --install $(BUILD) --prefix $(PREFIX)
 
 # Release build + every test, then the unit tests again under AddressSanitizer + UBSan.
 test: test-release test-asan

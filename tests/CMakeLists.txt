@@ -88,7 +88,7 @@ if(TARGET tubenet_shared)
   endforeach()
   if(TUBENET_TEST_PYTHON)
     add_test(NAME test_python COMMAND ${TUBENET_TEST_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_python.py
-             $<TARGET_FILE:tubenet> ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+             $<TARGET_FILE:tubenet> ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR} ${TUBENET_PY_INSTALL_DIR})
     set_tests_properties(test_python PROPERTIES LABELS "cli" TIMEOUT 300
                          ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;TUBENET_CACHE_DIR=${CMAKE_BINARY_DIR}/tpm-cache;OMP_WAIT_POLICY=passive")
   else()

@@ -3,7 +3,8 @@ a sample's round trip, its energies and forces (and the forces against finite di
 energy), an NVE run with its callback and a stop from it, the builders, CL insertion, the analyses,
 a tension test against `tubenet deform`, a pullout, bad input raising with the library's message, and
 the package imported after `cmake --install`.
-Usage: test_python.py TUBENET BUILD_DIR SOURCE_DIR (PYTHONPATH: BUILD_DIR/python)."""
+Usage: test_python.py TUBENET BUILD_DIR SOURCE_DIR PY_INSTALL_DIR (PYTHONPATH: BUILD_DIR/python; PY_INSTALL_DIR:
+where `cmake --install` puts the package below the prefix)."""
 import json
 import os
 import subprocess
@@ -14,7 +15,7 @@ import numpy as np
 
 import tubenet
 
-TN, BUILD, SOURCE = sys.argv[1:4]
+TN, BUILD, SOURCE, PY_INSTALL = sys.argv[1:5]
 SAMPLE = os.path.join(SOURCE, "tests", "data", "vdw_film_cl.sample")
 failures = 0
 
@@ -150,7 +151,7 @@ except tubenet.TubenetError as err:
 # ---- installed: import from the installed tree ----
 prefix = os.path.join(tmp, "prefix")
 subprocess.run(["cmake", "--install", BUILD, "--prefix", prefix], check=True, capture_output=True)
-env = dict(os.environ, PYTHONPATH=os.path.join(prefix, "lib", "python3", "dist-packages"))
+env = dict(os.environ, PYTHONPATH=os.path.join(prefix, PY_INSTALL))
 env.pop("TUBENET_LIBRARY", None)
 out = subprocess.run([sys.executable, "-c", "import tubenet, sys; s = tubenet.load(sys.argv[1]); "
                       "print(tubenet.__file__, tubenet._lib._library_path(), s.n_nodes)", SAMPLE],
