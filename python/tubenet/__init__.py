@@ -42,6 +42,15 @@ def _row_dict(names, values):
             for name, v in zip(names, values)}
 
 
+def _vectors(handle, which):
+    """(n_nodes, 3) node vectors of a system handle"""
+    counts = (ctypes.c_long * 6)()
+    lib.tn_api_counts(handle, counts)
+    out = np.zeros((counts[0], 3))
+    check(lib.tn_api_get_vectors(handle, which, _doubles(out)))
+    return out
+
+
 def threads():
     """The number of OpenMP threads the library uses (OMP_NUM_THREADS)."""
     return lib.tn_api_threads()
@@ -90,25 +99,15 @@ class Sample:
         lib.tn_api_counts(self._h, c)
         return list(c)
 
-    @property
-    def n_nodes(self):
-        return self._counts()[0]
+    def _count(index, doc):  # noqa: N805 -- a property factory used in the class body
+        return property(lambda self: self._counts()[index], doc=doc)
 
-    @property
-    def n_tubes(self):
-        return self._counts()[1]
-
-    @property
-    def n_crosslinks(self):
-        return self._counts()[2]
-
-    @property
-    def n_broken_crosslinks(self):
-        return self._counts()[3]
-
-    @property
-    def n_buckled(self):
-        return self._counts()[4]
+    n_nodes = _count(0, "nodes")
+    n_tubes = _count(1, "tubes")
+    n_crosslinks = _count(2, "CLs, intact and broken")
+    n_broken_crosslinks = _count(3, "broken CLs")
+    n_buckled = _count(4, "buckled nodes")
+    del _count
 
     @property
     def box(self):
@@ -131,44 +130,22 @@ class Sample:
         lib.tn_api_tube_type(self._h, ctypes.byref(n1), ctypes.byref(n2), ctypes.byref(r))
         return r.value
 
-    def _vectors(self, which):
-        out = np.zeros((self.n_nodes, 3))
-        check(lib.tn_api_get_vectors(self._h, which, _doubles(out)))
-        return out
-
     def _set_vectors(self, which, values):
         v = np.ascontiguousarray(values, dtype=np.float64)
         if v.shape != (self.n_nodes, 3):
             raise ValueError(f"tubenet: expected an array of shape ({self.n_nodes}, 3), got {v.shape}")
         check(lib.tn_api_set_vectors(self._h, which, _doubles(v)))
 
-    @property
-    def positions(self):
-        """(n_nodes, 3) positions in the box [A] (a copy; assign to move the nodes)"""
-        return self._vectors(_lib.POSITIONS)
+    def _vector(which, doc, settable=False):  # noqa: N805 -- a property factory used in the class body
+        def set_(self, values):
+            self._set_vectors(which, values)
+        return property(lambda self: _vectors(self._h, which), set_ if settable else None, doc=doc)
 
-    @positions.setter
-    def positions(self, values):
-        self._set_vectors(_lib.POSITIONS, values)
-
-    @property
-    def unwrapped_positions(self):
-        """(n_nodes, 3) positions with the periodic images undone [A]"""
-        return self._vectors(_lib.UNWRAPPED)
-
-    @property
-    def velocities(self):
-        """(n_nodes, 3) [A/ps]"""
-        return self._vectors(_lib.VELOCITIES)
-
-    @velocities.setter
-    def velocities(self, values):
-        self._set_vectors(_lib.VELOCITIES, values)
-
-    @property
-    def forces(self):
-        """(n_nodes, 3) forces of the last evaluation [eV/A] (Simulation.forces evaluates them)"""
-        return self._vectors(_lib.FORCES)
+    positions = _vector(_lib.POSITIONS, "(n_nodes, 3) positions in the box [A] (a copy; assign to move the nodes)", True)
+    unwrapped_positions = _vector(_lib.UNWRAPPED, "(n_nodes, 3) positions with the periodic images undone [A]")
+    velocities = _vector(_lib.VELOCITIES, "(n_nodes, 3) velocities [A/ps] (a copy; assignable)", True)
+    forces = _vector(_lib.FORCES, "(n_nodes, 3) forces of the last evaluation [eV/A] (Simulation.forces evaluates them)")
+    del _vector
 
     def nodes(self):
         """dict of per-node arrays: tube, index_in_tube, mass_amu, rest_length_A (of the segment starting
@@ -357,22 +334,12 @@ class Simulation:
     def forces(self):
         """(n_nodes, 3) forces of the current state [eV/A] (evaluated here)."""
         self.evaluate()
-        h = lib.tn_api_sim_system(self._h)
-        counts = (ctypes.c_long * 6)()
-        lib.tn_api_counts(h, counts)
-        out = np.zeros((counts[0], 3))
-        check(lib.tn_api_get_vectors(h, _lib.FORCES, _doubles(out)))
-        return out
+        return _vectors(lib.tn_api_sim_system(self._h), _lib.FORCES)
 
     @property
     def positions(self):
         """(n_nodes, 3) current positions in the box [A]."""
-        h = lib.tn_api_sim_system(self._h)
-        counts = (ctypes.c_long * 6)()
-        lib.tn_api_counts(h, counts)
-        out = np.zeros((counts[0], 3))
-        check(lib.tn_api_get_vectors(h, _lib.POSITIONS, _doubles(out)))
-        return out
+        return _vectors(lib.tn_api_sim_system(self._h), _lib.POSITIONS)
 
     def run(self, steps, every=100, callback=None):
         """steps of velocity Verlet. callback(thermo dict) after every `every` steps and the last; a true
