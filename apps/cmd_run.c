@@ -259,7 +259,7 @@ static int run_stage(const char *path, const run_args *a, recipe *r, int i)
             rc = cli_find_command(s->command)(s->argc, s->argv);
             cli_run_alone(0);
         }
-        tn_comm_broadcast(&comm, &rc, sizeof rc, 0);
+        tn_comm_broadcast_idle(&comm, &rc, sizeof rc, 0); /* the others sleep meanwhile: the cores are rank 0's */
     }
     fflush(stdout);
     if (rc != 0) {

@@ -1,6 +1,7 @@
 #include "parallel/comm.h"
 #include "core/error.h"
 #include <string.h>
+#include <time.h>
 #ifdef TUBENET_HAVE_MPI
 #include <mpi.h>
 #endif
@@ -160,6 +161,31 @@ void tn_comm_broadcast(const tn_comm *comm, void *data, size_t bytes, int root)
         p += chunk;
         bytes -= (size_t)chunk;
     }
+#else
+    (void)comm;
+    (void)data;
+    (void)bytes;
+    (void)root;
+#endif
+}
+
+void tn_comm_broadcast_idle(const tn_comm *comm, void *data, size_t bytes, int root)
+{
+#ifdef TUBENET_HAVE_MPI
+    if (comm->size == 1) return;
+    if (bytes > (1u << 30)) { /* the same on every process: large messages the plain way */
+        tn_comm_broadcast(comm, data, bytes, root);
+        return;
+    }
+    MPI_Request request; /* non-blocking on every process (it matches no blocking broadcast) */
+    MPI_Ibcast(data, (int)bytes, MPI_BYTE, root, MPI_COMM_WORLD, &request);
+    if (comm->rank == root) {
+        MPI_Wait(&request, MPI_STATUS_IGNORE);
+        return;
+    }
+    int done = 0;
+    const struct timespec pause = {0, 1000000}; /* 1 ms */
+    while (MPI_Test(&request, &done, MPI_STATUS_IGNORE), !done) nanosleep(&pause, NULL);
 #else
     (void)comm;
     (void)data;

@@ -43,6 +43,9 @@ long tn_comm_sum_long(const tn_comm *comm, long v);
 int tn_comm_any(const tn_comm *comm, int flag);
 /* rank's bytes to every process. */
 void tn_comm_broadcast(const tn_comm *comm, void *data, size_t bytes, int root);
+/* The same for a long wait (a stage that the root runs alone): the other processes sleep between polls
+ * (about 1 ms) instead of spinning in MPI, so they leave the cores to the root's threads. */
+void tn_comm_broadcast_idle(const tn_comm *comm, void *data, size_t bytes, int root);
 void tn_comm_barrier(const tn_comm *comm);
 /* Ends every process of the run (an error on one rank that the others cannot learn of). */
 _Noreturn void tn_comm_abort(const tn_comm *comm, int code);
