@@ -24,17 +24,15 @@ int tn_comm_launched(void)
     return 0;
 }
 
+#ifdef TUBENET_HAVE_MPI
 static int mpi_running(void)
 {
-#ifdef TUBENET_HAVE_MPI
     int started = 0, done = 0;
     MPI_Initialized(&started);
     MPI_Finalized(&done);
     return started && !done;
-#else
-    return 0;
-#endif
 }
+#endif
 
 int tn_comm_world_rank(void)
 {
