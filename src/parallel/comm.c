@@ -185,10 +185,7 @@ void tn_comm_broadcast_idle(const tn_comm *comm, void *data, size_t bytes, int r
     const struct timespec pause = {0, 1000000}; /* 1 ms */
     while (MPI_Test(&request, &done, MPI_STATUS_IGNORE), !done) nanosleep(&pause, NULL);
 #else
-    (void)comm;
-    (void)data;
-    (void)bytes;
-    (void)root;
+    tn_comm_broadcast(comm, data, bytes, root); /* one process: nothing to send */
 #endif
 }
 
