@@ -131,7 +131,6 @@ tn_status tn_md_redecompose(tn_md *md, tn_system *sys)
     if (st == TN_OK && md->neigh) st = tn_neigh_build(md->neigh, sys);
     md->neigh_seconds += tn_wall_time() - t0;
     md->exchange_pending = 0;
-    if (st == TN_OK && md->drive) st = localize_drive(md, sys);
     return agree(md, st);
 }
 
@@ -335,8 +334,8 @@ static tn_status md_step(tn_md *md, tn_system *sys)
         double c = half_dt_ftm2v / sys->mass[i];
         for (int a = 0; a < 3; a++) sys->vel[i][a] += c * sys->force[i][a];
     }
-    if (md->drive && md->domain) TN_TRY(agree(md, localize_drive(md, sys))); /* the exchange may have moved nodes */
-    if (md->drive) apply_drive(md, sys); /* before the thermostat reads the temperature */
+    if (md->drive) apply_drive(md, sys); /* before the thermostat reads the temperature (the force call found the
+                                          * drive's nodes anew after an exchange) */
 
     if (md->params.thermostat) {
         /* Berendsen: lambda^2 = 1 + (dt / tau) (T_0 / T - 1), limited to [0.25, 4] per step so a cold
