@@ -25,7 +25,7 @@ static const char *md_usage =
 
 typedef struct {
     const char *thermo, *dump, *out, *checkpoint;
-    long steps, run, thermo_every, dump_every, checkpoint_every, seed;
+    long steps, run, thermo_every, dump_every, checkpoint_every, seed, vdw_every;
     int resume, force, quiet, json;
     double init_temp;
     tn_md_params md;
@@ -110,6 +110,11 @@ static const cli_option md_table[] = {
      .arg = "T", .help = "pressure coupling time (default 10ps)"},
     {.name = "compressibility", .kind = CLI_CUSTOM, .parse = parse_compressibility, .arg = "B",
      .help = "beta in 1/GPa or A^3/eV (default 1/GPa)"},
+    {.name = "vdw-every", .kind = CLI_INTEGER, .min = 1, .offset = MD(vdw_every), .arg = "K",
+     .help = "multiple time stepping: the tubular vdW term every K steps with K times its impulse\n"
+             "(impulse r-RESPA, K <= 16; default 1). Its NVE drift and the self-assembly kinetics at\n"
+             "K = 2, 3 are in docs/model.md; log at multiples of K (energies in between carry the\n"
+             "cycle's larger fluctuation)"},
     {.name = "quiet", .kind = CLI_FLAG, .offset = MD(quiet), .help = "no progress line"},
     {.name = "json", .kind = CLI_FLAG, .offset = MD(json),
      .help = "one JSON object on stdout: steps, wall_s, node_steps_per_s, ns_per_day,\n"
@@ -130,7 +135,7 @@ const cli_option *const cmd_md_options[] = {md_table, cli_ff_group, cli_sample_g
 static int parse(int argc, char **argv, md_options *o)
 {
     memset(o, 0, sizeof *o);
-    o->a.thermo_every = 100, o->a.dump_every = 1000, o->a.checkpoint_every = 10000, o->a.seed = 1;
+    o->a.thermo_every = 100, o->a.dump_every = 1000, o->a.checkpoint_every = 10000, o->a.seed = 1, o->a.vdw_every = 1;
     o->a.md = tn_md_default_params();
     cli_ff_args_default(&o->ff);
     cli_sample_options_default(&o->sample_opts);
@@ -144,6 +149,13 @@ static int parse(int argc, char **argv, md_options *o)
     o->have_run = cli_given(&p, "run"), o->have_dt = cli_given(&p, "dt"), o->have_init_temp = cli_given(&p, "init-temp");
     if (cli_given(&p, "steps") == o->have_run) return cli_usage_error("md", "give one of --steps N (last step) or --run N");
     const md_args *a = &o->a;
+    if (a->vdw_every > TN_MD_MAX_VDW_EVERY)
+        return cli_usage_error("md", "--vdw-every %ld: at most %d", a->vdw_every, TN_MD_MAX_VDW_EVERY);
+    o->a.md.vdw_every = (int)a->vdw_every;
+    if (a->vdw_every > 1 && (a->thermo_every % a->vdw_every || (a->dump && a->dump_every % a->vdw_every)))
+        fprintf(stderr, "tubenet md: note: --vdw-every %ld: log rows and frames between the slow steps show the larger "
+                        "energy fluctuation within a cycle; make --thermo-every and --dump-every multiples of %ld\n",
+                a->vdw_every, a->vdw_every);
     if (a->resume && !a->checkpoint) return cli_usage_error("md", "--resume needs --checkpoint FILE");
     if (cli_guard_checkpoint("md", a->checkpoint, a->resume, a->force)) return 1;
     if (cli_check_output("md", "--out", a->out, NULL) || cli_check_output("md", "--checkpoint", a->checkpoint, o->sample) ||

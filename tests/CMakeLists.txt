@@ -44,6 +44,7 @@ tubenet_test(test_deform)
 tubenet_test(test_surface)
 tubenet_test(test_scaling)
 tubenet_test(test_vdw_continuity ${CMAKE_CURRENT_SOURCE_DIR}/data)
+tubenet_test(test_mts ${CMAKE_CURRENT_SOURCE_DIR}/data)
 # A short seeded run of the reader fuzzer (`make fuzz` runs it long under ASan + UBSan).
 tubenet_test(fuzz_readers ${CMAKE_CURRENT_SOURCE_DIR}/data/hostile 1500 60 1)
 tubenet_physics_test(test_tpm_table_full test_tpm_table full)

@@ -1,7 +1,39 @@
 #include "ff/forcefield.h"
 #include "core/util.h"
 #include "core/error.h"
+#include <stdlib.h>
 #include <string.h>
+
+/* The slow term of multiple time stepping (impulse r-RESPA, Tuckerman et al. 1992): on a slow step its
+ * forces go to sys->force times k (the velocity kicks of the step's two half kicks then carry the impulse
+ * k dt F_slow of the k steps it stands for); on an inner step none. Evaluated into a buffer of its own
+ * (sys->force points there meanwhile), so the other terms' sums are those of a plain call. */
+static tn_status compute_slow(tn_forcefield *ff, tn_term *term, tn_system *sys, const struct tn_neigh *neigh,
+                              const tn_ff_request *req, tn_term_result *r)
+{
+    const int n = sys->n_nodes + sys->n_ghost;
+    if (!req->slow_step && !req->energy && !req->node_energy && ff->have_slow_result) {
+        *r = ff->slow_result; /* an inner step: no forces; the energy and virial of the last evaluation */
+        return TN_OK;
+    }
+    TN_TRY(tn_reserve((void **)&ff->slow_force, &ff->cap_slow_force, (size_t)n + 1, sizeof *ff->slow_force,
+                      "slow forces"));
+    if (n > 0) memset(ff->slow_force, 0, (size_t)n * sizeof *ff->slow_force);
+    double(*force)[3] = sys->force;
+    sys->force = ff->slow_force;
+    tn_status st = term->compute(term, sys, neigh, req, r);
+    sys->force = force;
+    TN_TRY(st);
+    ff->slow_result = *r;
+    ff->have_slow_result = 1;
+    if (req->slow_step) {
+        const double k = req->slow_every;
+#pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_NODES)
+        for (int i = 0; i < n; i++)
+            for (int a = 0; a < 3; a++) force[i][a] += k * ff->slow_force[i][a];
+    }
+    return TN_OK;
+}
 
 const char *tn_term_kind_name(tn_term_kind kind)
 {
@@ -24,6 +56,7 @@ tn_status tn_forcefield_add(tn_forcefield *ff, tn_term *term)
 void tn_forcefield_destroy(tn_forcefield *ff)
 {
     for (int t = 0; t < ff->n_terms; t++) ff->terms[t]->destroy(ff->terms[t]);
+    free(ff->slow_force);
     memset(ff, 0, sizeof *ff);
 }
 
@@ -59,7 +92,10 @@ tn_status tn_forcefield_compute(tn_forcefield *ff, tn_system *sys, const struct 
         tn_term_result *r = &ff->results[t];
         memset(r, 0, sizeof *r);
         const double t0 = tn_wall_time();
-        TN_TRY(ff->terms[t]->compute(ff->terms[t], sys, neigh, &req, r));
+        if (req.slow_every > 1 && ff->terms[t]->kind == TN_TERM_VDW)
+            TN_TRY(compute_slow(ff, ff->terms[t], sys, neigh, &req, r));
+        else
+            TN_TRY(ff->terms[t]->compute(ff->terms[t], sys, neigh, &req, r));
         ff->seconds[ff->terms[t]->kind] += tn_wall_time() - t0;
         if (mask) { /* ghosts too: their shares of node energy are their owners' (summed over processes) */
             double sum = 0.0;

@@ -28,6 +28,12 @@ typedef struct {
     int node_energy;  /* add per-node energies to sys->node_energy */
     const unsigned char *energy_mask; /* (owned + ghost nodes) or NULL: with energy, also the energy by kind of the nodes with
                                        * mask 1 (ff->masked_energy), from each term's per-node split */
+    /* Multiple time stepping (impulse r-RESPA, md/md.h vdw_every): with slow_every > 1 the tubular term
+     * (TN_TERM_VDW) is the slow force. slow_step 1: its forces are added times slow_every (the impulse of the
+     * k inner steps it stands for); 0: none are added, and the term is evaluated only for requested energies
+     * (else its energy and virial are those of its last evaluation). slow_every 0 or 1: every term always. */
+    int slow_every;
+    int slow_step;
 } tn_ff_request;
 
 typedef struct {
@@ -58,6 +64,12 @@ typedef struct {
     double virial[3][3];                      /* sum [eV] */
     double seconds[TN_TERM_KIND_COUNT];       /* wall time spent in the terms of each kind, summed over every
                                                * compute since init [s] (the benchmarks' time split) */
+    /* multiple time stepping (tn_ff_request.slow_every): the slow term's forces of one call, and its result
+     * (this process's, before any sum over processes) of its last evaluation */
+    double (*slow_force)[3];
+    size_t cap_slow_force;
+    tn_term_result slow_result;
+    int have_slow_result;
 } tn_forcefield;
 
 void tn_forcefield_init(tn_forcefield *ff);
@@ -67,7 +79,8 @@ void tn_forcefield_destroy(tn_forcefield *ff);
 int tn_forcefield_needs_neighbors(const tn_forcefield *ff);
 int tn_forcefield_has_kind(const tn_forcefield *ff, tn_term_kind kind);
 
-/* Zeroes forces (and node energies when requested), evaluates every term, sums the results. */
+/* Zeroes forces (and node energies when requested), evaluates every term, sums the results; with
+ * request->slow_every > 1 the tubular term as the slow force of multiple time stepping (see tn_ff_request). */
 tn_status tn_forcefield_compute(tn_forcefield *ff, tn_system *sys, const struct tn_neigh *neigh,
                                 const tn_ff_request *request);
 #endif

@@ -12,7 +12,8 @@
 tn_md_params tn_md_default_params(void)
 {
     tn_md_params p = {.dt = 0.005, .thermostat = 0, .target_temperature = 300.0, .tau = 1.0,
-                      .barostat_axes = 0, .target_pressure = 0.0, .tau_p = 10.0, .compressibility = TN_EVA3_GPA};
+                      .barostat_axes = 0, .target_pressure = 0.0, .tau_p = 10.0, .compressibility = TN_EVA3_GPA,
+                      .vdw_every = 1};
     return p;
 }
 
@@ -37,6 +38,8 @@ tn_status tn_md_init(tn_md *md, const tn_md_params *params, tn_forcefield *ff, t
     if (params->barostat_axes && !(params->tau_p > 0.0 && params->compressibility > 0.0))
         return tn_error(TN_ERR_INPUT, "barostat: tau_p %g ps and compressibility %g A^3/eV must be > 0", params->tau_p,
                         params->compressibility);
+    if (params->vdw_every < 0 || params->vdw_every > TN_MD_MAX_VDW_EVERY)
+        return tn_error(TN_ERR_INPUT, "vdw every %d steps: it must be 1 to %d", params->vdw_every, TN_MD_MAX_VDW_EVERY);
     if (tn_forcefield_needs_neighbors(ff) && neigh == NULL)
         return tn_error(TN_ERR_STATE, "the force field needs a neighbour list");
     md->params = *params;
@@ -70,6 +73,15 @@ static tn_status agree(const tn_md *md, tn_status st)
 
 static tn_status localize_drive(tn_md *md, const tn_system *sys);
 
+/* md->request with the multiple time stepping of params.vdw_every: a slow step where the step is a multiple. */
+static tn_ff_request slow_request(const tn_md *md, const tn_system *sys)
+{
+    tn_ff_request request = md->request;
+    request.slow_every = md->params.vdw_every > 1 ? md->params.vdw_every : 1;
+    request.slow_step = request.slow_every > 1 && sys->step % request.slow_every == 0;
+    return request;
+}
+
 /* Forces of a distributed run: ghosts (anew with migration when the list must be rebuilt anywhere, else
  * their positions), the terms, forces on ghosts back to their owners, the terms' sums over processes. */
 static tn_status compute_forces_distributed(tn_md *md, tn_system *sys)
@@ -84,7 +96,7 @@ static tn_status compute_forces_distributed(tn_md *md, tn_system *sys)
     if (st == TN_OK && rebuild && md->neigh) st = tn_neigh_build(md->neigh, sys);
     md->neigh_seconds += tn_wall_time() - t0;
     TN_TRY(agree(md, st));
-    tn_ff_request request = md->request;
+    tn_ff_request request = slow_request(md, sys);
     const int masked = request.energy && request.energy_mask;
     if (masked) { /* the whole sample's mask (by gid) on the owned nodes and the ghosts */
         const int n = sys->n_nodes + sys->n_ghost;
@@ -191,7 +203,8 @@ tn_status tn_md_compute_forces(tn_md *md, tn_system *sys)
         md->neigh_seconds += tn_wall_time() - t0;
         TN_TRY(st);
     }
-    TN_TRY(tn_forcefield_compute(md->ff, sys, md->neigh, &md->request));
+    const tn_ff_request request = slow_request(md, sys);
+    TN_TRY(tn_forcefield_compute(md->ff, sys, md->neigh, &request));
     md->forces_valid = 1;
     return TN_OK;
 }

@@ -5,6 +5,8 @@
 #include "neigh/neigh.h"
 #include <stdint.h>
 
+enum { TN_MD_MAX_VDW_EVERY = 16 };
+
 typedef struct {
     double dt;                  /* time step [ps] */
     int thermostat;             /* 0: NVE, 1: Berendsen velocity rescaling */
@@ -14,6 +16,8 @@ typedef struct {
     double target_pressure;     /* P_0 [eV/A^3] (0 for free-standing films) */
     double tau_p;               /* pressure coupling time [ps] */
     double compressibility;     /* beta [A^3/eV] */
+    int vdw_every;              /* multiple time stepping: the tubular vdW term every vdw_every steps, its impulse
+                                 * vdw_every times (impulse r-RESPA; docs/model.md); 0 or 1: every step */
 } tn_md_params;
 
 /* Default: dt = 5 fs (for 2 nm segments, docs/model.md), NVE, tau = 1 ps; no barostat (when on:
@@ -76,7 +80,10 @@ tn_status tn_md_init(tn_md *md, const tn_md_params *params, tn_forcefield *ff, t
 /* Frees what the integrator allocated (the local drive list of a distributed run). */
 void tn_md_destroy(tn_md *md);
 
-/* Computes forces (and energies per md->request) at the current positions. */
+/* Computes forces (and energies per md->request) at the current positions. With params.vdw_every = k > 1
+ * the tubular term's forces enter times k at steps that are multiples of k and not at the others (the
+ * forces of a state are a function of its positions and step: a run resumed at any step goes on as the
+ * run that wrote the checkpoint). */
 tn_status tn_md_compute_forces(tn_md *md, tn_system *sys);
 
 /* One velocity-Verlet step (+ thermostat). Energies of the new state are in md->ff when
