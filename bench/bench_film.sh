@@ -6,6 +6,9 @@
 #   bundled    ../shared/bench/bundled_film.data (41,157 nodes, self-assembled at 5,000 K), NVT 300 K, 5 fs
 #   26,0 300K  the self-assembled (26,0) film with CLs of bench/film_26_0.ini (built once), 300 K, pistons
 #   26,0 10kK  the same at 10,000 K between pistons (the self-assembly workload)
+# and the last three again with multiple time stepping (md --vdw-every 2: the tubular term every second
+# step with twice its impulse; rows marked "k2"; NVE and kinetics in docs/model.md). LAMMPS's figures are
+# for the tubular term every step: a k2 row's ratio compares different integrators.
 # Usage: bench_film.sh TUBENET [STEPS]     (STEPS per run, default 200)
 set -e
 TN="$(cd "$(dirname "$1")" && pwd)/$(basename "$1")"
@@ -29,7 +32,7 @@ if [ ! -f "$DIR/film_26_0.sample" ]; then
     (cd "$DIR" && "$TN" run film_26_0.ini --force > film_26_0.log 2>&1) || { echo "bench_film: the recipe failed, see $DIR/film_26_0.log" >&2; exit 1; }
 fi
 get() { sed -n "s/.*\"$1\": \([-0-9.eE+]*\).*/\1/p" "$2"; }
-printf "%-10s %3s %12s %9s %8s %8s  %s\n" film thr node-steps/s ns/day "MiB" "LAMMPS" "time split (vdW, bonded, CLs, walls, neighbour, integrator) and chain fallback"
+printf "%-13s %3s %12s %9s %8s %8s  %s\n" film thr node-steps/s ns/day "MiB" "LAMMPS" "time split (vdW, bonded, CLs, walls, neighbour, integrator) and chain fallback"
 run() { # NAME THREADS LAMMPS_FIGURE ARGS...
     name=$1 t=$2 ref=$3
     shift 3
@@ -43,7 +46,7 @@ run() { # NAME THREADS LAMMPS_FIGURE ARGS...
         -v ig="$(get seconds_integrator "$j")" -v fb="$(get vdw_chain_pairwise_fraction "$j")" 'BEGIN {
         tot = v + s + b + c + p + nb + ig; if (tot <= 0) tot = 1
         ratio = ref > 0 ? sprintf("x%.2f", r / ref) : "-"
-        printf "%-10s %3d %12.4g %9.4g %8.0f %8s  vdW %.0f %%, bonded %.0f %%, CLs %.0f %%, walls %.0f %%, neighbour %.1f %%, integrator %.1f %%; fallback %.2f %%\n",
+        printf "%-13s %3d %12.4g %9.4g %8.0f %8s  vdW %.0f %%, bonded %.0f %%, CLs %.0f %%, walls %.0f %%, neighbour %.1f %%, integrator %.1f %%; fallback %.2f %%\n",
                n, t, r, d, m / 1024, ratio, 100 * v / tot, 100 * (s + b) / tot, 100 * c / tot, 100 * p / tot, 100 * nb / tot,
                100 * ig / tot, 100 * fb }'
 }
@@ -61,4 +64,16 @@ for t in 1 2; do
 done
 for t in 1 2; do
     run "26,0 10kK" $t 0 "$DIR/film_26_0.sample" --temp 10000K --tau 0.1ps --init-temp 10000K --pistons 0,12nm
+done
+for t in 1 2; do
+    ref=$([ $t = 1 ] && echo 5.46e5 || echo 9.79e5)
+    run "bundled k2" $t $ref "$SHARED/bundled_film.data" --chirality 10,10 --periodic xy --segment-length 2nm --dt 5fs \
+        --temp 300K --tau 0.1ps --init-temp 300K --vdw-every 2 --thermo-every 100
+done
+for t in 1 2; do
+    run "26,0 300K k2" $t 0 "$DIR/film_26_0.sample" --temp 300K --tau 0.1ps --pistons 0,12nm --vdw-every 2
+done
+for t in 1 2; do
+    run "26,0 10kK k2" $t 0 "$DIR/film_26_0.sample" --temp 10000K --tau 0.1ps --init-temp 10000K --pistons 0,12nm \
+        --vdw-every 2
 done

@@ -215,6 +215,16 @@ resume)
     cmp -s "$W/a.csv" "$W/b.csv" || fail "thermo logs differ: $(diff "$W/a.csv" "$W/b.csv" | head -5)"
     cmp -s "$W/a.dump" "$W/b.dump" || fail "dumps differ"
     [ "$(grep -c . "$W/a.csv")" -eq 10 ] || fail "thermo log should have header + 9 rows"
+    # multiple time stepping: a checkpoint at step 100, between two slow steps of --vdw-every 3, resumes bit for bit
+    F="$(cd "$(dirname "$0")" && pwd)/data/vdw_film_cl.sample"
+    mts="--temp 300K --tau 0.2ps --init-temp 300K --seed 2 --vdw-every 3 --thermo-every 30 --quiet"
+    "$TN" md "$F" --steps 210 $mts --thermo "$W/m1.csv" --out "$W/m1.sample" > /dev/null 2>&1 || fail "straight run, --vdw-every 3"
+    "$TN" md "$F" --steps 100 $mts --thermo "$W/m2.csv" --checkpoint "$W/m2.ckpt" > /dev/null 2>&1 || fail "first part, --vdw-every 3"
+    "$TN" md "$F" --steps 210 $mts --thermo "$W/m2.csv" --checkpoint "$W/m2.ckpt" --resume --out "$W/m2.sample" > /dev/null 2>&1 ||
+        fail "resumed run, --vdw-every 3"
+    cmp -s "$W/m1.sample" "$W/m2.sample" && cmp -s "$W/m1.csv" "$W/m2.csv" || fail "--vdw-every 3: the run resumed at step 100 differs"
+    "$TN" md "$F" --steps 10 --vdw-every 17 --quiet > /dev/null 2> "$W/err" && fail "--vdw-every 17 accepted"
+    grep -q "vdw-every 17: at most 16" "$W/err" || fail "--vdw-every 17: $(cat "$W/err")"
     out=$("$TN" md "$W/a.sample" --steps 10 --json --quiet) || fail "md --json"
     for k in steps wall_s node_steps_per_s stretch_eV bend_eV vdw_eV crosslink_eV total_eV; do
         echo "$out" | grep -q "\"$k\"" || fail "md --json lacks $k: $out"
@@ -399,6 +409,15 @@ mpi)
     x2=$(sed -n 's/^box_hi \([^ ]*\) .*/\1/p' "$W/bar.sample") x1=$(sed -n 's/^box_hi \([^ ]*\) .*/\1/p' "$W/bar1.sample")
     awk -v a="$x1" -v b="$x2" 'BEGIN { exit !(a != 600 && (a - b) ^ 2 < 1e-18 * a * a) }' ||
         fail "barostat box length: serial $x1 A, 2 processes $x2 A"
+    # multiple time stepping: the tubular term every 3rd step, distributed as serially (300 steps: a slow step ends it)
+    v1=$("$TN" md "$S" --run 300 $A --vdw-every 3 --thermo-every 30 --json) || fail "serial md --vdw-every 3"
+    v2=$($M 2 "$TN" md "$S" --run 300 $A --vdw-every 3 --thermo-every 30 --json) || fail "md --vdw-every 3 on 2 processes"
+    for k in potential_eV total_eV temperature_K; do
+        a=$(echo "$v1" | json_get $k) b=$(echo "$v2" | json_get $k)
+        close "$a" "$b" "$(awk -v a="$a" 'BEGIN { print (a < 0 ? -a : a) * 1e-7 }')" || fail "--vdw-every 3 $k: serial $a, 2 processes $b"
+    done
+    a=$(echo "$v1" | json_get total_eV) b=$(echo "$s1" | json_get total_eV)
+    [ "$a" != "$b" ] || fail "--vdw-every 3 ran the plain integrator ($a eV)"
     s4=$($M 4 "$TN" md "$S" --run 300 $A --json) || fail "md on 4 processes"
     a=$(echo "$s1" | json_get total_eV) b=$(echo "$s4" | json_get total_eV)
     close "$a" "$b" "$(awk -v a="$a" 'BEGIN { print (a < 0 ? -a : a) * 1e-7 }')" || fail "total: serial $a, 4 processes $b"
