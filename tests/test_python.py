@@ -90,6 +90,20 @@ with tubenet.Simulation(s, dt_fs=2.0) as sim:
     check(moved.box["step"] == 7840 and not np.array_equal(moved.positions, s.positions), "the state after the run")
 print(f"NVE 2 fs: total energy drift {drift:.2g} of the kinetic energy over 250 steps")
 
+# ---- multiple time stepping: the run of `tubenet md --vdw-every 2` ----
+with tubenet.Simulation(s, dt_fs=4.0, vdw_every=2) as sim:
+    last = sim.run(100, every=50)
+ref = cli_json("md", SAMPLE, "--run", "100", "--dt", "4fs", "--vdw-every", "2", "--thermo-every", "50", "--quiet")
+close(last["total_eV"], ref["total_eV"], 1e-9, "vdw_every=2 against `tubenet md --vdw-every 2`")
+with tubenet.Simulation(s, dt_fs=4.0) as sim:
+    plain = sim.run(100, every=50)
+check(plain["total_eV"] != last["total_eV"], "vdw_every=2 ran the plain integrator")
+try:
+    tubenet.Simulation(s, vdw_every=17)
+    check(False, "vdw_every=17 accepted")
+except ValueError:
+    pass
+
 # ---- builders, CLs, analyses ----
 tube = tubenet.build_tube((10, 10), length_nm=20, segment_nm=1.0)
 check(tube.n_nodes == 21 and tube.n_tubes == 1, f"tube {tube!r}")

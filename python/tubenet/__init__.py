@@ -242,7 +242,7 @@ def build_fiber(chirality, box_nm, length_nm, density_g_cm3=None, n_tubes=None, 
 
 
 def _params(vdw=True, vdw_mode="chain", buckling=True, dt_fs=None, temperature_K=None, tau_ps=1.0, pistons_nm=None,
-            barostat="", tau_p_ps=10.0):
+            barostat="", tau_p_ps=10.0, vdw_every=1):
     if vdw_mode not in ("chain", "segment"):
         raise ValueError("tubenet: vdw_mode is 'chain' or 'segment'")
     if any(a not in "xyz" for a in barostat):
@@ -257,6 +257,9 @@ def _params(vdw=True, vdw_mode="chain", buckling=True, dt_fs=None, temperature_K
         p.pistons, p.piston_lo, p.piston_hi = 1, pistons_nm[0] * 10.0, pistons_nm[1] * 10.0
     p.barostat_axes = sum(1 << "xyz".index(a) for a in set(barostat))
     p.tau_p = tau_p_ps
+    if int(vdw_every) != vdw_every or not 1 <= vdw_every <= 16:
+        raise ValueError("tubenet: vdw_every is an integer from 1 to 16")
+    p.vdw_every = int(vdw_every)
     return p
 
 
@@ -284,12 +287,13 @@ class Simulation:
     temperature_K: a Berendsen thermostat at that temperature (coupling tau_ps); None: NVE. dt_fs None:
     the recommended step for the segment length. vdw_mode: 'chain' (segment-chain form) or 'segment'.
     pistons_nm=(lo, hi): walls bounding a film in z (its self-assembly); barostat: the axes ('xy') of a
-    Berendsen barostat to zero pressure (coupling tau_p_ps)."""
+    Berendsen barostat to zero pressure (coupling tau_p_ps). vdw_every=K: the tubular term every K steps with
+    K times its impulse (multiple time stepping, docs/model.md; log at multiples of K)."""
 
     def __init__(self, sample, vdw=True, vdw_mode="chain", buckling=True, dt_fs=None, temperature_K=None, tau_ps=1.0,
-                 pistons_nm=None, barostat="", tau_p_ps=10.0):
+                 pistons_nm=None, barostat="", tau_p_ps=10.0, vdw_every=1):
         status = ctypes.c_int(0)
-        p = _params(vdw, vdw_mode, buckling, dt_fs, temperature_K, tau_ps, pistons_nm, barostat, tau_p_ps)
+        p = _params(vdw, vdw_mode, buckling, dt_fs, temperature_K, tau_ps, pistons_nm, barostat, tau_p_ps, vdw_every)
         self._h = lib.tn_api_sim_new(sample._h, ctypes.byref(p), ctypes.byref(status))
         check(status.value)
 

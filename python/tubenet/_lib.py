@@ -18,7 +18,8 @@ class SimParams(ctypes.Structure):
     _fields_ = [("vdw", ctypes.c_int), ("segment_segment", ctypes.c_int), ("buckling", ctypes.c_int),
                 ("dt", ctypes.c_double), ("thermostat", ctypes.c_int), ("temperature", ctypes.c_double),
                 ("tau", ctypes.c_double), ("pistons", ctypes.c_int), ("piston_lo", ctypes.c_double),
-                ("piston_hi", ctypes.c_double), ("barostat_axes", ctypes.c_uint), ("tau_p", ctypes.c_double)]
+                ("piston_hi", ctypes.c_double), ("barostat_axes", ctypes.c_uint), ("tau_p", ctypes.c_double),
+                ("vdw_every", ctypes.c_int)]
 
 
 def _library_path():

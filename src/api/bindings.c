@@ -292,7 +292,8 @@ tn_status tn_api_segment_analysis(const tn_system *sys, double gap, int *n, long
 tn_api_sim_params tn_api_sim_default_params(void)
 {
     return (tn_api_sim_params){.vdw = 1, .segment_segment = 0, .buckling = 1, .dt = 0.0, .thermostat = 0,
-                               .temperature = 300.0, .tau = 1.0, .pistons = 0, .barostat_axes = 0, .tau_p = 10.0};
+                               .temperature = 300.0, .tau = 1.0, .pistons = 0, .barostat_axes = 0, .tau_p = 10.0,
+                               .vdw_every = 1};
 }
 
 static tn_sim_config config_of(const tn_api_sim_params *p, char *cache_dir, size_t size)
@@ -313,6 +314,7 @@ static tn_sim_config config_of(const tn_api_sim_params *p, char *cache_dir, size
     }
     c.md.barostat_axes = p->barostat_axes & 7u;
     if (p->tau_p > 0) c.md.tau_p = p->tau_p;
+    c.md.vdw_every = p->vdw_every; /* checked by the integrator's init */
     return c;
 }
 

@@ -83,6 +83,7 @@ typedef struct {
     double piston_lo, piston_hi;
     unsigned barostat_axes;  /* bit a: Berendsen pressure coupling along axis a to zero pressure */
     double tau_p;            /* [ps] */
+    int vdw_every;           /* the tubular term every vdw_every steps (multiple time stepping, md/md.h); 1: every step */
 } tn_api_sim_params;
 tn_api_sim_params tn_api_sim_default_params(void);
 
