@@ -27,7 +27,7 @@ void tn_fnv1a(uint64_t *hash, const void *data, size_t n);
  * small system. Segments: the vdW term and the list build (about 1 us of work per segment and several
  * regions per call): the seven-tube pullout bundle (84 segments) ran 1.8 times slower on 2 threads than
  * on 1 with passive waiting, 1.1 times faster with spinning at twice the CPU time. */
-enum { TN_PAR_MIN_NODES = 4096, TN_PAR_MIN_SEGMENTS = 256 };
+enum { TN_PAR_MIN_NODES = 1024, TN_PAR_MIN_SEGMENTS = 256 };
 
 /* The distinct cells within `reach` of cell c along an axis of n_cells cells, wrapped on a periodic axis and
  * clipped otherwise, into out (2 reach + 1 entries); returns their count. */

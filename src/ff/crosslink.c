@@ -93,9 +93,11 @@ static tn_status crosslink_compute(tn_term *self, tn_system *sys, const struct t
     /* Energy and virial summed per chunk of 64 CLs in chunk order: the same for any thread count.
      * Threads each add forces into a buffer of their own, reduced in thread order. */
     /* Threads where the CLs outweigh the thread buffers (about a tenth of a CL's cost per node to clear and
-     * reduce): a film of 1,302 nodes and 630 CLs, not 50,000 CLs in 2.6 million nodes; and at least 16
-     * chunks (1,024 CLs, a few hundred microseconds), more than the cost of waking the threads. */
-    const int threads = n_blocks >= 16 && 10L * n_cl >= n && !request->node_energy ? tn_num_threads() : 1;
+     * reduce): a film of 1,302 nodes and 630 CLs, not 50,000 CLs in 2.6 million nodes; and at least 8
+     * chunks (512 CLs, about a hundred microseconds) in a system of TN_PAR_MIN_NODES, more than the cost of
+     * waking the threads (a pullout bundle of a hundred nodes stays on one thread). */
+    const int threads = n_blocks >= 8 && n >= TN_PAR_MIN_NODES && 10L * n_cl >= n && !request->node_energy
+                            ? tn_num_threads() : 1;
     int bad = -1;
     long broken = 0;
     if (threads == 1) {
