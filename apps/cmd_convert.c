@@ -5,6 +5,8 @@
 #include "io/lammps.h"
 #include "io/sample.h"
 #include "io/vtk.h"
+#include "sample/replicate.h"
+#include <stdio.h>
 #include <string.h>
 
 static const char *convert_usage =
@@ -14,7 +16,8 @@ static const char *convert_usage =
     "for ParaView (tubes as polylines with radius, CLs as lines), anything else -> sample.\n"
     "With --lammps-input, beside a data file OUT, an input script that runs it with the LAMMPS MESOCNT styles\n"
     "(one chirality and one segment length); a sample's cross-links, which LAMMPS lacks, go to\n"
-    "OUT.crosslinks.csv and a warning.\n\n";
+    "OUT.crosslinks.csv and a warning. With --replicate NX,NY,NZ, OUT holds that many copies of IN side by side\n"
+    "along its periodic axes (e.g. a self-assembled film tiled to a larger lateral size).\n\n";
 
 typedef struct {
     int to, json; /* to: 0 guessed from OUT, 1 sample, 2 lammps-data, 3 vtk */
@@ -22,6 +25,7 @@ typedef struct {
     int no_buckling;
     const char *dump;
     long frame;
+    const char *replicate;
 } convert_args;
 
 static const cli_option convert_table[] = {
@@ -37,6 +41,8 @@ static const cli_option convert_table[] = {
              "data file LAMMPS ran, or the sample), e.g. to analyze a LAMMPS trajectory"},
     {.name = "frame", .kind = CLI_INTEGER, .offset = offsetof(convert_args, frame), .min = -1, .arg = "N",
      .help = "with --dump: the frame, 0 = first (default -1: the last)"},
+    {.name = "replicate", .kind = CLI_TEXT, .offset = offsetof(convert_args, replicate), .arg = "NX,NY,NZ",
+     .help = "NX x NY x NZ copies of IN (after --dump) along its periodic axes, with its CLs, as LAMMPS's replicate"},
     {.name = "json", .kind = CLI_FLAG, .offset = offsetof(convert_args, json), .help = "a JSON summary on stdout"},
     {0}};
 
@@ -105,6 +111,18 @@ int cmd_convert(int argc, char **argv)
         tn_system_destroy(&sys);
         return cli_usage_error("convert", "--frame needs --dump");
     }
+    if (ca.replicate) {
+        int reps[3], used = 0;
+        if (sscanf(ca.replicate, "%d,%d,%d%n", &reps[0], &reps[1], &reps[2], &used) != 3 || ca.replicate[used]) {
+            tn_system_destroy(&sys);
+            return cli_usage_error("convert", "--replicate '%s': three counts NX,NY,NZ, e.g. 5,5,1", ca.replicate);
+        }
+        tn_system copies;
+        tn_status rs = tn_sample_replicate(&sys, reps, &copies);
+        tn_system_destroy(&sys);
+        if (rs != TN_OK) return cli_fail("convert");
+        sys = copies;
+    }
     tn_status st = to_vtk ? tn_vtk_write(out, &sys, 0, NULL, NULL)
                           : to_data ? tn_lammps_data_write(out, &sys) : cli_write_sample(out, &sys);
     if (st == TN_OK && ca.lammps_input) st = write_lammps_input(&ca, out, &sys);
@@ -115,6 +133,7 @@ int cmd_convert(int argc, char **argv)
         cli_json_string(&j, "format", to_vtk ? "vtk" : to_data ? "lammps-data" : "sample");
         cli_json_integer(&j, "tubes", sys.n_tubes);
         cli_json_integer(&j, "nodes", sys.n_nodes);
+        cli_json_integer(&j, "crosslinks", sys.crosslinks.n);
         cli_json_number(&j, "mass_amu", tn_system_total_mass(&sys));
         if (ca.lammps_input) cli_json_string(&j, "lammps_input", ca.lammps_input);
         cli_json_end(&j);

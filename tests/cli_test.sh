@@ -28,6 +28,21 @@ energy)
     [ "$(wc -l < "$W/f.csv")" -eq 4 ] || fail "forces file should have a header and 3 rows"
     out=$("$TN" energy "$W/b.sample" --json --no-buckling) || fail "energy --no-buckling"
     close "$(echo "$out" | json_get bend_eV)" 17.5437 1e-4 || fail "harmonic bend_eV: $out"
+    # convert --replicate: 2 x 3 copies of the cross-linked film (periodic in x, y; CLs across its faces) have
+    # 6 times its energy in every term, to round-off; z (not periodic) and bad counts are refused
+    F="$(cd "$(dirname "$0")" && pwd)/data/vdw_film_cl.sample"
+    rep=$("$TN" convert "$F" "$W/rep.sample" --replicate 2,3,1 --json) || fail "convert --replicate"
+    [ "$(echo "$rep" | json_get nodes)" = 7056 ] && [ "$(echo "$rep" | json_get crosslinks)" = 6720 ] || fail "replicate counts: $rep"
+    one=$("$TN" energy "$F" --json) six=$("$TN" energy "$W/rep.sample" --json) || fail "energy of the copies"
+    for k in stretch_eV bend_eV vdw_eV crosslink_eV; do
+        a=$(echo "$one" | json_get $k) b=$(echo "$six" | json_get $k)
+        close "$(awk -v a="$a" 'BEGIN { printf "%.12g", 6 * a }')" "$b" "$(awk -v a="$a" 'BEGIN { print (a < 0 ? -a : a) * 6e-9 }')" ||
+            fail "replicate: $k $b eV, 6 x $a eV expected"
+    done
+    "$TN" convert "$F" "$W/bad.sample" --replicate 1,1,2 2> "$W/err" && fail "replicate along z accepted"
+    grep -q "not periodic along z" "$W/err" || fail "replicate z: $(cat "$W/err")"
+    "$TN" convert "$F" "$W/bad.sample" --replicate 2,2 2> /dev/null && fail "--replicate 2,2 accepted"
+    "$TN" convert "$F" "$W/bad.sample" --replicate 0,1,1 2> /dev/null && fail "--replicate 0,1,1 accepted"
     ;;
 library)
     # The installed library is usable by a program of its own: cmake --install, pkg-config tubenet, and
