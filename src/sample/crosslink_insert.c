@@ -17,6 +17,16 @@ static double closest_t(const double a[3], const double b[3], const double p[3])
     return t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
 }
 
+/* Order of CL records: first segment, second segment, then the end positions (a total order for distinct CLs). */
+static int compare_crosslinks(const void *pa, const void *pb)
+{
+    const tn_crosslink *a = pa, *b = pb;
+    if (a->seg1_gid != b->seg1_gid) return a->seg1_gid < b->seg1_gid ? -1 : 1;
+    if (a->seg2_gid != b->seg2_gid) return a->seg2_gid < b->seg2_gid ? -1 : 1;
+    if (a->t1 != b->t1) return a->t1 < b->t1 ? -1 : 1;
+    return (a->t2 > b->t2) - (a->t2 < b->t2);
+}
+
 tn_status tn_crosslinks_insert(tn_system *sys, const tn_neigh *nl, const tn_cl_insert_options *o,
                                tn_cl_insert_report *rep)
 {
@@ -89,6 +99,9 @@ tn_status tn_crosslinks_insert(tn_system *sys, const tn_neigh *nl, const tn_cl_i
         since_last = -1;
     }
     free(cum);
+    /* the new CLs in node order: the force term then reads the nodes of consecutive CLs from nearby memory
+     * (random order cost a cache miss per node: 2.6 million nodes hold 62 MB of positions) */
+    qsort(set->items + n_before, (size_t)(set->n - n_before), sizeof *set->items, compare_crosslinks);
     rep->reached = rep->inserted >= rep->target;
     rep->linear_density = total > 0 ? 2.0 * rep->inserted / total : 0.0;
     rep->volume_density = rep->inserted / tn_box_volume(&sys->box);
