@@ -101,7 +101,7 @@ tn_status tn_crosslinks_insert(tn_system *sys, const tn_neigh *nl, const tn_cl_i
     free(cum);
     /* the new CLs in node order: the force term then reads the nodes of consecutive CLs from nearby memory
      * (random order cost a cache miss per node: 2.6 million nodes hold 62 MB of positions) */
-    qsort(set->items + n_before, (size_t)(set->n - n_before), sizeof *set->items, compare_crosslinks);
+    if (set->n > n_before + 1) qsort(set->items + n_before, (size_t)(set->n - n_before), sizeof *set->items, compare_crosslinks);
     rep->reached = rep->inserted >= rep->target;
     rep->linear_density = total > 0 ? 2.0 * rep->inserted / total : 0.0;
     rep->volume_density = rep->inserted / tn_box_volume(&sys->box);
