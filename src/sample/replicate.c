@@ -52,35 +52,44 @@ static tn_status fill(const tn_system *in, const int reps[3], tn_system *out)
         TN_TRY(tn_crosslinks_add_params(&out->crosslinks, cls->names[p], &cls->params[p], &index));
         if (index != p) return tn_error(TN_ERR_STATE, "replicate: CL parameter set %s at %d, not %d", cls->names[p], index, p);
     }
-    for (long c = 0; c < copies; c++) {
+    /* per CL, once: the copy offset of its second segment, where that lies at the minimum image of the first
+     * one (a CL across a periodic face of the original joins two neighbouring copies) */
+    int(*offset)[3] = malloc(((size_t)cls->n + 1) * sizeof *offset);
+    if (!offset) return tn_error(TN_ERR_NOMEM, "replicate: %d CLs", cls->n);
+    for (int m = 0; m < cls->n; m++) {
+        const tn_crosslink *cl = &cls->items[m];
+        const int i1 = tn_system_local_index(in, cl->seg1_gid), i2 = tn_system_local_index(in, cl->seg2_gid);
+        if (i1 < 0 || i2 < 0) {
+            free(offset);
+            return tn_error(TN_ERR_STATE, "replicate: CL %d joins nodes %ld, %ld that the sample lacks", m, cl->seg1_gid,
+                            cl->seg2_gid);
+        }
+        double u1[3], u2[3], d[3];
+        tn_system_unwrapped(in, i1, u1);
+        tn_system_unwrapped(in, i2, u2);
+        for (int a = 0; a < 3; a++) d[a] = u2[a] - u1[a];
+        tn_box_min_image(&in->box, d);
+        for (int a = 0; a < 3; a++) offset[m][a] = (int)lround((u1[a] + d[a] - u2[a]) * in->box.inv_length[a]);
+    }
+    for (long c = 0; c < copies && st == TN_OK; c++) { /* copy after copy: the CLs stay in node order */
         const int cell[3] = {(int)(c % reps[0]), (int)(c / reps[0] % reps[1]), (int)(c / ((long)reps[0] * reps[1]))};
         const double shift[3] = {cell[0] * in->box.length[0], cell[1] * in->box.length[1], cell[2] * in->box.length[2]};
-        for (int m = 0; m < cls->n; m++) {
+        for (int m = 0; m < cls->n && st == TN_OK; m++) {
             tn_crosslink cl = cls->items[m];
-            const int i1 = tn_system_local_index(in, cl.seg1_gid), i2 = tn_system_local_index(in, cl.seg2_gid);
-            if (i1 < 0 || i2 < 0) return tn_error(TN_ERR_STATE, "replicate: CL %d joins nodes %ld, %ld that the sample lacks", m,
-                                                  cl.seg1_gid, cl.seg2_gid);
-            /* the second segment in the copy where it lies at the minimum image of the first one's copy: a CL
-             * across a periodic face of the original joins two neighbouring copies */
-            double u1[3], u2[3], d[3];
-            tn_system_unwrapped(in, i1, u1);
-            tn_system_unwrapped(in, i2, u2);
-            for (int a = 0; a < 3; a++) d[a] = u2[a] - u1[a];
-            tn_box_min_image(&in->box, d);
             long c2 = 0, stride = 1;
             for (int a = 0; a < 3; a++) {
-                const int offset = (int)lround((u1[a] + d[a] - u2[a]) * in->box.inv_length[a]);
-                const int k = ((cell[a] + offset) % reps[a] + reps[a]) % reps[a];
-                c2 += stride * k;
+                c2 += stride * (((cell[a] + offset[m][a]) % reps[a] + reps[a]) % reps[a]);
                 stride *= reps[a];
             }
-            cl.seg1_gid = i1 + c * n;
-            cl.seg2_gid = i2 + c2 * n;
+            cl.seg1_gid += c * n; /* gid == index (checked) */
+            cl.seg2_gid += c2 * n;
             if (cl.broken)
                 for (int a = 0; a < 3; a++) cl.break_pos[a] += shift[a];
-            TN_TRY(tn_crosslinks_add(&out->crosslinks, &cl));
+            st = tn_crosslinks_add(&out->crosslinks, &cl);
         }
     }
+    free(offset);
+    TN_TRY(st);
     out->crosslinks.n_broken = cls->n_broken * copies;
     out->step = in->step;
     out->time = in->time;
