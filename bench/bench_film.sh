@@ -9,7 +9,13 @@
 # and the last three again with multiple time stepping (md --vdw-every 2: the tubular term every second
 # step with twice its impulse; rows marked "k2"; NVE and kinetics in docs/model.md). LAMMPS's figures are
 # for the tubular term every step: a k2 row's ratio compares different integrators.
-# Usage: bench_film.sh TUBENET [STEPS]     (STEPS per run, default 200)
+# and rows "k3" (every third step) where KS in the environment lists 3 (default KS="2 3").
+# The machines of this kind differ by up to ~35 % between sessions, so LAMMPS's stored figures only compare
+# within the session they were measured in. BASELINE=/path/to/tubenet, a build of commit 2a86935 (the
+# code the issue 14 table measured beside LAMMPS: 1.89/1.68 times LAMMPS on the reference film at 1/2
+# threads, 1.04/1.07 on the bundled film), runs those two films first; the "cal." column then gives the
+# ratio to LAMMPS on today's machine, LAMMPS's figure scaled by the baseline's rate today over its rate then.
+# Usage: [KS="2 3"] [BASELINE=old/tubenet] bench_film.sh TUBENET [STEPS]     (STEPS per run, default 200)
 set -e
 TN="$(cd "$(dirname "$1")" && pwd)/$(basename "$1")"
 STEPS="${2:-200}"
@@ -32,48 +38,73 @@ if [ ! -f "$DIR/film_26_0.sample" ]; then
     (cd "$DIR" && "$TN" run film_26_0.ini --force > film_26_0.log 2>&1) || { echo "bench_film: the recipe failed, see $DIR/film_26_0.log" >&2; exit 1; }
 fi
 get() { sed -n "s/.*\"$1\": \([-0-9.eE+]*\).*/\1/p" "$2"; }
-printf "%-13s %3s %12s %9s %8s %8s  %s\n" film thr node-steps/s ns/day "MiB" "LAMMPS" "time split (vdW, bonded, CLs, walls, neighbour, integrator) and chain fallback"
-run() { # NAME THREADS LAMMPS_FIGURE ARGS...
-    name=$1 t=$2 ref=$3
-    shift 3
+KS="${KS:-2 3}"
+BIN="$TN"
+rate_of() { # THREADS ARGS...: node-steps/s of BIN
+    t=$1
+    shift
+    OMP_NUM_THREADS=$t "$BIN" md "$@" --run "$STEPS" --quiet --json > "$DIR/md.json" 2> /dev/null
+    get node_steps_per_s "$DIR/md.json"
+}
+REF_ARGS="$DIR/film.data --chirality 10,10 --periodic xy --dt 10fs --temp 300K --tau 0.1ps --init-temp 300K"
+BUN_ARGS="$SHARED/bundled_film.data --chirality 10,10 --periodic xy --segment-length 2nm --dt 5fs --temp 300K --tau 0.1ps --init-temp 300K"
+# LAMMPS figures (../shared/bench/README.md) and the baseline's rates measured beside them (issue 14)
+LREF1=1.24e6 LREF2=2.37e6 LBUN1=5.46e5 LBUN2=9.79e5
+CREF1="" CREF2="" CBUN1="" CBUN2=""
+if [ -n "$BASELINE" ]; then
+    BIN="$BASELINE"
+    b1=$(rate_of 1 $REF_ARGS) b2=$(rate_of 2 $REF_ARGS) c1=$(rate_of 1 $BUN_ARGS) c2=$(rate_of 2 $BUN_ARGS)
+    BIN="$TN"
+    CREF1=$(awk -v b="$b1" 'BEGIN { print 1.24e6 * b / 2.35e6 }') CREF2=$(awk -v b="$b2" 'BEGIN { print 2.37e6 * b / 3.99e6 }')
+    CBUN1=$(awk -v b="$c1" 'BEGIN { print 5.46e5 * b / 5.67e5 }') CBUN2=$(awk -v b="$c2" 'BEGIN { print 9.79e5 * b / 1.05e6 }')
+    printf "baseline (%s) today: reference %s / %s, bundled %s / %s node-steps/s at 1 / 2 threads\n" "$BASELINE" "$b1" "$b2" "$c1" "$c2"
+    printf "(then, beside LAMMPS: 2.35e6 / 3.99e6 and 5.67e5 / 1.05e6): LAMMPS today estimated at %.3g / %.3g and %.3g / %.3g\n" \
+        "$CREF1" "$CREF2" "$CBUN1" "$CBUN2"
+fi
+printf "%-13s %3s %12s %9s %8s %8s %6s  %s\n" film thr node-steps/s ns/day "MiB" "LAMMPS" "cal." "time split (vdW, bonded, CLs, walls, neighbour, integrator) and chain fallback"
+run() { # NAME THREADS LAMMPS_FIGURE CALIBRATED_FIGURE ARGS...
+    name=$1 t=$2 ref=$3 cal=$4
+    shift 4
     OMP_NUM_THREADS=$t /usr/bin/time -v "$TN" md "$@" --run "$STEPS" --quiet --json > "$DIR/md.json" 2> "$DIR/time.log"
     j="$DIR/md.json"
     rate=$(get node_steps_per_s "$j") nsd=$(get ns_per_day "$j")
     rss=$(sed -n 's/.*Maximum resident set size (kbytes): \([0-9]*\).*/\1/p' "$DIR/time.log")
-    awk -v n="$name" -v t="$t" -v r="$rate" -v d="$nsd" -v m="$rss" -v ref="$ref" -v w="$(get wall_s "$j")" \
+    awk -v n="$name" -v t="$t" -v r="$rate" -v d="$nsd" -v m="$rss" -v ref="$ref" -v cal="${cal:-0}" -v w="$(get wall_s "$j")" \
         -v v="$(get seconds_vdw "$j")" -v s="$(get seconds_stretch "$j")" -v b="$(get seconds_bend "$j")" \
         -v c="$(get seconds_crosslink "$j")" -v p="$(get seconds_wall "$j")" -v nb="$(get seconds_neighbour "$j")" \
         -v ig="$(get seconds_integrator "$j")" -v fb="$(get vdw_chain_pairwise_fraction "$j")" 'BEGIN {
         tot = v + s + b + c + p + nb + ig; if (tot <= 0) tot = 1
         ratio = ref > 0 ? sprintf("x%.2f", r / ref) : "-"
-        printf "%-13s %3d %12.4g %9.4g %8.0f %8s  vdW %.0f %%, bonded %.0f %%, CLs %.0f %%, walls %.0f %%, neighbour %.1f %%, integrator %.1f %%; fallback %.2f %%\n",
-               n, t, r, d, m / 1024, ratio, 100 * v / tot, 100 * (s + b) / tot, 100 * c / tot, 100 * p / tot, 100 * nb / tot,
+        calr = cal > 0 ? sprintf("x%.2f", r / cal) : "-"
+        printf "%-13s %3d %12.4g %9.4g %8.0f %8s %6s  vdW %.0f %%, bonded %.0f %%, CLs %.0f %%, walls %.0f %%, neighbour %.1f %%, integrator %.1f %%; fallback %.2f %%\n",
+               n, t, r, d, m / 1024, ratio, calr, 100 * v / tot, 100 * (s + b) / tot, 100 * c / tot, 100 * p / tot, 100 * nb / tot,
                100 * ig / tot, 100 * fb }'
 }
 for t in 1 2; do
-    ref=$([ $t = 1 ] && echo 1.24e6 || echo 2.37e6)     # ../shared/bench/README.md
-    run reference $t $ref "$DIR/film.data" --chirality 10,10 --periodic xy --dt 10fs --temp 300K --tau 0.1ps --init-temp 300K
+    if [ $t = 1 ]; then ref=$LREF1 cal=$CREF1; else ref=$LREF2 cal=$CREF2; fi
+    run reference $t $ref "$cal" $REF_ARGS
 done
 for t in 1 2; do
-    ref=$([ $t = 1 ] && echo 5.46e5 || echo 9.79e5)
-    run bundled $t $ref "$SHARED/bundled_film.data" --chirality 10,10 --periodic xy --segment-length 2nm --dt 5fs \
-        --temp 300K --tau 0.1ps --init-temp 300K
+    if [ $t = 1 ]; then ref=$LBUN1 cal=$CBUN1; else ref=$LBUN2 cal=$CBUN2; fi
+    run bundled $t $ref "$cal" $BUN_ARGS
 done
 for t in 1 2; do
-    run "26,0 300K" $t 0 "$DIR/film_26_0.sample" --temp 300K --tau 0.1ps --pistons 0,12nm
+    run "26,0 300K" $t 0 "" "$DIR/film_26_0.sample" --temp 300K --tau 0.1ps --pistons 0,12nm
 done
 for t in 1 2; do
-    run "26,0 10kK" $t 0 "$DIR/film_26_0.sample" --temp 10000K --tau 0.1ps --init-temp 10000K --pistons 0,12nm
+    run "26,0 10kK" $t 0 "" "$DIR/film_26_0.sample" --temp 10000K --tau 0.1ps --init-temp 10000K --pistons 0,12nm
 done
-for t in 1 2; do
-    ref=$([ $t = 1 ] && echo 5.46e5 || echo 9.79e5)
-    run "bundled k2" $t $ref "$SHARED/bundled_film.data" --chirality 10,10 --periodic xy --segment-length 2nm --dt 5fs \
-        --temp 300K --tau 0.1ps --init-temp 300K --vdw-every 2 --thermo-every 100
-done
-for t in 1 2; do
-    run "26,0 300K k2" $t 0 "$DIR/film_26_0.sample" --temp 300K --tau 0.1ps --pistons 0,12nm --vdw-every 2
-done
-for t in 1 2; do
-    run "26,0 10kK k2" $t 0 "$DIR/film_26_0.sample" --temp 10000K --tau 0.1ps --init-temp 10000K --pistons 0,12nm \
-        --vdw-every 2
+for k in $KS; do
+    for t in 1 2; do
+        if [ $t = 1 ]; then ref=$LBUN1 cal=$CBUN1; else ref=$LBUN2 cal=$CBUN2; fi
+        run "bundled k$k" $t $ref "$cal" $BUN_ARGS --vdw-every $k --thermo-every $((100 * k))
+    done
+    for t in 1 2; do
+        run "26,0 300K k$k" $t 0 "" "$DIR/film_26_0.sample" --temp 300K --tau 0.1ps --pistons 0,12nm --vdw-every $k \
+            --thermo-every $((100 * k))
+    done
+    for t in 1 2; do
+        run "26,0 10kK k$k" $t 0 "" "$DIR/film_26_0.sample" --temp 10000K --tau 0.1ps --init-temp 10000K --pistons 0,12nm \
+            --vdw-every $k --thermo-every $((100 * k))
+    done
 done

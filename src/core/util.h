@@ -28,6 +28,10 @@ void tn_fnv1a(uint64_t *hash, const void *data, size_t n);
  * regions per call): the seven-tube pullout bundle (84 segments) ran 1.8 times slower on 2 threads than
  * on 1 with passive waiting, 1.1 times faster with spinning at twice the CPU time. */
 enum { TN_PAR_MIN_NODES = 1024, TN_PAR_MIN_SEGMENTS = 256 };
+/* Streaming loops of a few nanoseconds per node (kicks, drift, wrap, the kinetic energy, the displacement
+ * check of the list): on this 2-core kind of machine a region costs about 3.5 us (an empty one with two
+ * threads took 3.6 us, the same loop on one thread 1.7 us), so they pay from a few thousand nodes on. */
+enum { TN_PAR_MIN_STREAM = 4096 };
 
 /* The distinct cells within `reach` of cell c along an axis of n_cells cells, wrapped on a periodic axis and
  * clipped otherwise, into out (2 reach + 1 entries); returns their count. */

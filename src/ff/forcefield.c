@@ -28,7 +28,7 @@ static tn_status compute_slow(tn_forcefield *ff, tn_term *term, tn_system *sys, 
     ff->have_slow_result = 1;
     if (req->slow_step) {
         const double k = req->slow_every;
-#pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_NODES)
+#pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_STREAM)
         for (int i = 0; i < n; i++)
             for (int a = 0; a < 3; a++) force[i][a] += k * ff->slow_force[i][a];
     }

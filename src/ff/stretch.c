@@ -32,7 +32,7 @@ static tn_status stretch_compute(tn_term *self, tn_system *sys, const struct tn_
     /* Pass 1: per segment (i, next[i]) of an owned node i: a segment belongs to the process that owns its
      * first node (its forces on ghosts go back to their owners, parallel/domain.h). */
     n_blocks = (n_owned + TN_BLOCK - 1) / TN_BLOCK;
-#pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_NODES)
+#pragma omp parallel for schedule(static, 1) if (n >= TN_PAR_MIN_NODES)
     for (int b = 0; b < n_blocks; b++) {
         tn_block_sum sum = {0};
         int hi = (b + 1) * TN_BLOCK < n_owned ? (b + 1) * TN_BLOCK : n_owned;

@@ -6,7 +6,9 @@
 #include "core/util.h"
 #include <stddef.h>
 
-enum { TN_BLOCK = 1024 };  /* elements per accumulation block */
+/* Elements per accumulation block; the blocks are dealt to the threads in turn (schedule(static, 1)):
+ * with 1,024 a film of 1,302 nodes had two blocks and one thread did four fifths of the work. */
+enum { TN_BLOCK = 128 };
 
 typedef struct {
     double energy;

@@ -836,7 +836,8 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
         int i = nl->segment_node[s], j = sys->next[i];
         double v[3] = {sys->pos[j][0] - sys->pos[i][0], sys->pos[j][1] - sys->pos[i][1], sys->pos[j][2] - sys->pos[i][2]};
         tn_box_min_image(&sys->box, v);
-        longest = fmax(longest, dot3(v, v));
+        const double v2 = dot3(v, v);
+        if (v2 > longest) longest = v2; /* comparisons, not fmax: a libm call each at -O3 (NaN rules) */
         const int row = nl->offset[s + 1] - nl->offset[s];
         if (row > max_row) max_row = row;
         seg_geom *g = &d->geom[s];
@@ -844,10 +845,15 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
             g->vec[a] = v[a];
             g->center[a] = sys->pos[i][a] + 0.5 * v[a];
         }
-        g->ell = half_diagonal(sqrt(dot3(v, v)), radius);
-        g->length = 2.0 * sqrt(fmax(g->ell * g->ell - radius * radius, 0.0));
+        g->ell = half_diagonal(sqrt(v2), radius);
+        const double half2 = g->ell * g->ell - radius * radius;
+        g->length = half2 > 0.0 ? 2.0 * sqrt(half2) : 0.0;
         for (int a = 0; a < 3; a++)
-            if (sys->box.periodic[a]) outside = fmax(outside, fmax(sys->box.lo[a] - g->center[a], g->center[a] - sys->box.hi[a]));
+            if (sys->box.periodic[a]) {
+                const double below = sys->box.lo[a] - g->center[a], above = g->center[a] - sys->box.hi[a];
+                if (below > outside) outside = below;
+                if (above > outside) outside = above;
+            }
         d->ids[s] = (seg_ids){i, j, sys->tube[i], sys->k[i], 0, (sys->prev[i] < 0) | (sys->next[j] < 0) << 1, 1, 0};
     }
     double needed = 2.0 * half_diagonal(sqrt(longest), radius) + table->params.r_cut + TPM_SKIN_IN_WEIGHTS + TPM_MEMBER_MARGIN;
@@ -892,30 +898,33 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
     TN_TRY(tn_reserve((void **)&d->node_kink, &d->cap_node_kink, (size_t)n, sizeof *d->node_kink, "vdw kinks"));
     const int chain_mode = d->mode == TN_VDW_SEGMENT_CHAIN;
     const double half_inv_radius = 0.5 / d->kink_radius;
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (int i = 0; i < n; i++) {
-        const int ip = sys->prev[i], in = sys->next[i];
-        d->node_kink[i] = 0.0;
-        if (!chain_mode || ip < 0 || in < 0) continue;
-        const int sp = nl->segment_of_node[ip], sn = nl->segment_of_node[i];
-        const double *u = d->geom[sp].vec, *v = d->geom[sn].vec; /* (i - ip) and (in - i) */
-        const double l0 = 0.5 * (sys->length0[ip] + sys->length0[i]), x0 = l0 * half_inv_radius;
-        /* below the buckling curvature (tan^2(psi/2) <= x0^2, the common case) without a root:
-         * |u||v| (1 - x0^2) <= (u.v) (1 + x0^2) */
-        const double uv = dot3(u, v), a = 1.0 - x0 * x0, b = 1.0 + x0 * x0;
-        if (uv > 0.0 && a > 0.0 && dot3(u, u) * dot3(v, v) * a * a <= uv * uv * b * b) continue;
-        double cosine = -uv / sqrt(dot3(u, u) * dot3(v, v)), dK_dc;
-        d->node_kink[i] = node_kink(cosine, l0, d->kink_radius, &dK_dc);
-    }
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (int s = 0; s < ns; s++) {
-        const int i = nl->segment_node[s];
-        d->ids[s].kinked = d->node_kink[i] > 0.0 || d->node_kink[sys->next[i]] > 0.0;
-        int near_face = 0; /* ghosts lie where their owners have them, wrapped into the box like every node */
-        for (int a = 0; a < 3; a++)
-            near_face |= sys->box.periodic[a] && (d->geom[s].center[a] - sys->box.lo[a] < face_reach ||
-                                                  sys->box.hi[a] - d->geom[s].center[a] < face_reach);
-        d->ids[s].near_face = near_face;
+#pragma omp parallel num_threads(threads)
+    { /* one region for the kinks and the segment flags (a region costs microseconds, the loops not many more) */
+#pragma omp for schedule(static)
+        for (int i = 0; i < n; i++) {
+            const int ip = sys->prev[i], in = sys->next[i];
+            d->node_kink[i] = 0.0;
+            if (!chain_mode || ip < 0 || in < 0) continue;
+            const int sp = nl->segment_of_node[ip], sn = nl->segment_of_node[i];
+            const double *u = d->geom[sp].vec, *v = d->geom[sn].vec; /* (i - ip) and (in - i) */
+            const double l0 = 0.5 * (sys->length0[ip] + sys->length0[i]), x0 = l0 * half_inv_radius;
+            /* below the buckling curvature (tan^2(psi/2) <= x0^2, the common case) without a root:
+             * |u||v| (1 - x0^2) <= (u.v) (1 + x0^2) */
+            const double uv = dot3(u, v), a = 1.0 - x0 * x0, b = 1.0 + x0 * x0;
+            if (uv > 0.0 && a > 0.0 && dot3(u, u) * dot3(v, v) * a * a <= uv * uv * b * b) continue;
+            double cosine = -uv / sqrt(dot3(u, u) * dot3(v, v)), dK_dc;
+            d->node_kink[i] = node_kink(cosine, l0, d->kink_radius, &dK_dc);
+        }
+#pragma omp for schedule(static)
+        for (int s = 0; s < ns; s++) {
+            const int i = nl->segment_node[s];
+            d->ids[s].kinked = d->node_kink[i] > 0.0 || d->node_kink[sys->next[i]] > 0.0;
+            int near_face = 0; /* ghosts lie where their owners have them, wrapped into the box like every node */
+            for (int a = 0; a < 3; a++)
+                near_face |= sys->box.periodic[a] && (d->geom[s].center[a] - sys->box.lo[a] < face_reach ||
+                                                      sys->box.hi[a] - d->geom[s].center[a] < face_reach);
+            d->ids[s].near_face = near_face;
+        }
     }
     visit_ctx ctx = {.table = table, .k = &d->constants, .sys = sys, .radius = radius, .r_cut = table->params.r_cut,
                      .r_skin = d->r_skin, .geom = d->geom, .ids = d->ids,
@@ -948,14 +957,16 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
         if (acc->node_energy) memset(acc->node_energy, 0, (size_t)n * sizeof(double));
         /* a fixed assignment (bitwise reproducible per thread count): one block of consecutive segments */
         for (int s = d->block[tid]; s < d->block[tid + 1]; s++) d->segment_energy[s] = visit(&ctx, nl, mode, acc, s);
+        /* Reduce the thread buffers in thread order (bitwise reproducible for a given thread count), in the
+         * same region (the barrier of the loop below waits for every visit first). */
+#pragma omp barrier
+#pragma omp for schedule(static)
+        for (int i = 0; i < n; i++)
+            for (int t = 0; t < team; t++) {
+                for (int a = 0; a < 3; a++) sys->force[i][a] += d->acc[t].force[3 * i + a];
+                if (request->node_energy) sys->node_energy[i] += d->acc[t].node_energy[i];
+            }
     }
-    /* Reduce the thread buffers in thread order (bitwise reproducible for a given thread count). */
-#pragma omp parallel for schedule(static) num_threads(threads)
-    for (int i = 0; i < n; i++)
-        for (int t = 0; t < team; t++) {
-            for (int a = 0; a < 3; a++) sys->force[i][a] += d->acc[t].force[3 * i + a];
-            if (request->node_energy) sys->node_energy[i] += d->acc[t].node_energy[i];
-        }
     memset(&d->stats, 0, sizeof d->stats);
     for (int t = 0; t < team; t++) {
         d->stats.chain_visits += d->acc[t].stats.chain_visits;

@@ -16,7 +16,7 @@ static tn_status wall_compute(tn_term *self, tn_system *sys, const struct tn_nei
     const tn_wall_params *p = self->data;
     const int a = p->axis, n = sys->n_nodes;
     double energy = 0.0, w = 0.0;
-#pragma omp parallel for schedule(static) reduction(+ : energy, w) if (n >= TN_PAR_MIN_NODES)
+#pragma omp parallel for schedule(static) reduction(+ : energy, w) if (n >= TN_PAR_MIN_STREAM)
     for (int i = 0; i < n; i++) {
         double reach = sys->types[sys->type[i]].radius + p->range;
         double share = 0.5 * (sys->length0[i] + (sys->prev[i] >= 0 ? sys->length0[sys->prev[i]] : 0.0));

@@ -214,7 +214,7 @@ tn_status tn_md_compute_forces(tn_md *md, tn_system *sys)
 static tn_status check_forces(const tn_md *md, tn_system *sys)
 {
     int bad = -1;
-#pragma omp parallel for schedule(static) if (sys->n_nodes >= TN_PAR_MIN_NODES)
+#pragma omp parallel for schedule(static) if (sys->n_nodes >= TN_PAR_MIN_STREAM)
     for (int i = 0; i < sys->n_nodes; i++)
         if (!isfinite(sys->force[i][0] + sys->force[i][1] + sys->force[i][2])) {
 #pragma omp atomic write
@@ -324,13 +324,13 @@ static tn_status md_step(tn_md *md, tn_system *sys)
     int n = sys->n_nodes;
 
     /* Half kick + drift (driven components move at their prescribed velocity). */
-#pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_NODES)
+#pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_STREAM)
     for (int i = 0; i < n; i++) {
         double c = half_dt_ftm2v / sys->mass[i];
         for (int a = 0; a < 3; a++) sys->vel[i][a] += c * sys->force[i][a];
     }
     if (md->drive) apply_drive(md, sys);
-#pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_NODES)
+#pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_STREAM)
     for (int i = 0; i < n; i++) {
         for (int a = 0; a < 3; a++) sys->pos[i][a] += dt * sys->vel[i][a];
         tn_box_wrap(&sys->box, sys->pos[i], sys->image[i]);
@@ -342,7 +342,7 @@ static tn_status md_step(tn_md *md, tn_system *sys)
     n = sys->n_nodes; /* a distributed run may have migrated nodes */
 
     /* Second half kick. */
-#pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_NODES)
+#pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_STREAM)
     for (int i = 0; i < n; i++) {
         double c = half_dt_ftm2v / sys->mass[i];
         for (int a = 0; a < 3; a++) sys->vel[i][a] += c * sys->force[i][a];
@@ -361,7 +361,7 @@ static tn_status md_step(tn_md *md, tn_system *sys)
             if (lambda2 < 0.25) lambda2 = 0.25;
             if (lambda2 > 4.0) lambda2 = 4.0;
             double lambda = sqrt(lambda2);
-#pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_NODES)
+#pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_STREAM)
             for (int i = 0; i < n; i++)
                 for (int a = 0; a < 3; a++) sys->vel[i][a] = v_cm[a] + lambda * (sys->vel[i][a] - v_cm[a]);
         }

@@ -183,7 +183,7 @@ void tn_system_unwrapped(const tn_system *sys, int i, double out[3])
 
 void tn_system_wrap(tn_system *sys)
 {
-#pragma omp parallel for schedule(static) if (sys->n_nodes >= TN_PAR_MIN_NODES)
+#pragma omp parallel for schedule(static) if (sys->n_nodes >= TN_PAR_MIN_STREAM)
     for (int i = 0; i < sys->n_nodes; i++) tn_box_wrap(&sys->box, sys->pos[i], sys->image[i]);
 }
 
@@ -206,7 +206,7 @@ double tn_system_kinetic_energy(const tn_system *sys)
     int nblocks = (sys->n_nodes + BLOCK - 1) / BLOCK;
     double *block_sums = tn_calloc((size_t)nblocks, sizeof *block_sums, "kinetic energy");
     if (block_sums == NULL) return NAN;
-#pragma omp parallel for schedule(static) if (sys->n_nodes >= TN_PAR_MIN_NODES)
+#pragma omp parallel for schedule(static) if (sys->n_nodes >= TN_PAR_MIN_STREAM)
     for (int b = 0; b < nblocks; b++) {
         int hi = (b + 1) * BLOCK < sys->n_nodes ? (b + 1) * BLOCK : sys->n_nodes;
         double s = 0.0;

@@ -322,7 +322,7 @@ int tn_neigh_needs_build(const tn_neigh *nl, const tn_system *sys)
     if (nl->n_builds == 0 || n != nl->n_nodes_built) return 1;
     const double limit2 = 0.25 * nl->skin * nl->skin;
     int moved = 0;
-#pragma omp parallel for schedule(static) reduction(| : moved) if (n >= TN_PAR_MIN_NODES)
+#pragma omp parallel for schedule(static) reduction(| : moved) if (n >= TN_PAR_MIN_STREAM)
     for (int i = 0; i < n; i++) {
         double u[3];
         tn_system_unwrapped(sys, i, u);
