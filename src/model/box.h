@@ -31,18 +31,20 @@ static inline double tn_round_nearest(double x)
 #endif
 }
 
-/* Minimum-image difference along periodic axes: d <- d - L rint(d / L). */
+/* Minimum-image difference along periodic axes: d <- d - L rint(d / L); nothing to do (the common case:
+ * bonds, CLs, neighbours) where |d| is at most L / 2. */
 static inline void tn_box_min_image(const tn_box *box, double d[3])
 {
     for (int a = 0; a < 3; a++)
-        if (box->periodic[a]) d[a] -= box->length[a] * tn_round_nearest(d[a] * box->inv_length[a]);
+        if (box->periodic[a] && fabs(d[a]) > 0.5 * box->length[a])
+            d[a] -= box->length[a] * tn_round_nearest(d[a] * box->inv_length[a]);
 }
 
 /* Wraps x into [lo, hi) along periodic axes, updating the image counter. */
 static inline void tn_box_wrap(const tn_box *box, double x[3], int image[3])
 {
     for (int a = 0; a < 3; a++) {
-        if (!box->periodic[a]) continue;
+        if (!box->periodic[a] || (x[a] >= box->lo[a] && x[a] < box->hi[a])) continue; /* inside: most nodes */
         double shift = floor((x[a] - box->lo[a]) / box->length[a]);
         /* a position that is not finite or absurdly far (a blow-up) stays as it is, for the neighbour list
          * to report it, instead of overflowing the int image counter */
