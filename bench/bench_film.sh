@@ -15,7 +15,7 @@
 # code the issue 14 table measured beside LAMMPS: 1.89/1.68 times LAMMPS on the reference film at 1/2
 # threads, 1.04/1.07 on the bundled film), runs those two films first; the "cal." column then gives the
 # ratio to LAMMPS on today's machine, LAMMPS's figure scaled by the baseline's rate today over its rate then.
-# Usage: [KS="2 3"] [BASELINE=old/tubenet] bench_film.sh TUBENET [STEPS]     (STEPS per run, default 200)
+# Usage: [KS="2 3"] [BASELINE=old/tubenet] bench_film.sh TUBENET [STEPS]     (STEPS per run, default 200; 15 x STEPS on the (26,0) film)
 set -e
 TN="$(cd "$(dirname "$1")" && pwd)/$(basename "$1")"
 STEPS="${2:-200}"
@@ -65,7 +65,9 @@ printf "%-13s %3s %12s %9s %8s %8s %6s  %s\n" film thr node-steps/s ns/day "MiB"
 run() { # NAME THREADS LAMMPS_FIGURE CALIBRATED_FIGURE ARGS...
     name=$1 t=$2 ref=$3 cal=$4
     shift 4
-    OMP_NUM_THREADS=$t /usr/bin/time -v "$TN" md "$@" --run "$STEPS" --quiet --json > "$DIR/md.json" 2> "$DIR/time.log"
+    n_steps=$STEPS
+    case "$name" in 26,0*) n_steps=$((15 * STEPS)) ;; esac # 1,302 nodes: 200 steps are a tenth of a second
+    OMP_NUM_THREADS=$t /usr/bin/time -v "$TN" md "$@" --run "$n_steps" --quiet --json > "$DIR/md.json" 2> "$DIR/time.log"
     j="$DIR/md.json"
     rate=$(get node_steps_per_s "$j") nsd=$(get ns_per_day "$j")
     rss=$(sed -n 's/.*Maximum resident set size (kbytes): \([0-9]*\).*/\1/p' "$DIR/time.log")
