@@ -478,6 +478,7 @@ static tn_status build_correction_a(tn_tpm_table *t, const double *known, int n_
         t->a_knot_h[n++] = h;
     }
     t->n_a_knots = n;
+    t->a_knot_inv_step = (n - 1) / (t->a_knot_h[n - 1] - t->a_knot_h[0]);
     tn_status st = TN_OK;
     if (known && n_known == n) {
         memcpy(t->a_knot_value, known, (size_t)n * sizeof *known);
@@ -507,8 +508,12 @@ double tn_tpm_correction_a(const tn_tpm_table *t, double h, double *da_dh)
         if (da_dh) *da_dh = 0.0;
         return h <= t->a_knot_h[0] ? t->a_knot_value[0] : t->a_knot_value[n - 1];
     }
-    int j = 0; /* the interval knot[j] < h <= knot[j + 1]: a count without branches (h varies at random) */
-    for (int k = 1; k < n - 1; k++) j += h > t->a_knot_h[k];
+    /* the interval knot[j] < h <= knot[j + 1]: the knots are nearly uniform (h_eq inserted), so a guess
+     * from the mean spacing is at most one or two knots off */
+    const double guess = (h - t->a_knot_h[0]) * t->a_knot_inv_step;
+    int j = guess < n - 2 ? (int)guess : n - 2; /* also NaN (no conversion), which then gives NaN as before */
+    while (j > 0 && h <= t->a_knot_h[j]) j--;
+    while (j < n - 2 && h > t->a_knot_h[j + 1]) j++;
     double w = t->a_knot_h[j + 1] - t->a_knot_h[j], u = (h - t->a_knot_h[j]) / w, u2 = u * u, u3 = u2 * u;
     double y0 = t->a_knot_value[j], y1 = t->a_knot_value[j + 1];
     double m0 = t->a_knot_slope[j] * w, m1 = t->a_knot_slope[j + 1] * w;

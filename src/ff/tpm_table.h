@@ -29,6 +29,7 @@ typedef struct {
     /* Correction A(h) of the segment-infinite tube approximation (spec 3.2): PCHIP through 21 knots. */
     int n_a_knots;
     double a_knot_h[21], a_knot_value[21], a_knot_slope[21];
+    double a_knot_inv_step;  /* (n - 1) / (last - first knot): a first guess of the interval [1/A] */
     /* G(h, X) = int_0^X u_inf(sqrt(h^2 + s^2)) ds (spec 3.3), held as the tail T(h, t) = int_X^X_max on
      * X = X_min(h) + t (X_max(h) - X_min(h)) and the whole integral g_total(h) = T(h, 0) [eV]. */
     tn_bicubic g_table;
