@@ -10,7 +10,7 @@
 # step with twice its impulse; rows marked "k2"; NVE and kinetics in docs/model.md). LAMMPS's figures are
 # for the tubular term every step: a k2 row's ratio compares different integrators.
 # and rows "k3" (every third step) where KS in the environment lists 3 (default KS="2 3").
-# The machines of this kind differ by up to ~35 % between sessions, so LAMMPS's stored figures only compare
+# The machines of this kind differ by up to 2x between sessions, so LAMMPS's stored figures only compare
 # within the session they were measured in. BASELINE=/path/to/tubenet, a build of commit 2a86935 (the
 # code the issue 14 table measured beside LAMMPS: 1.89/1.68 times LAMMPS on the reference film at 1/2
 # threads, 1.04/1.07 on the bundled film), runs those two films first; the "cal." column then gives the
@@ -50,16 +50,18 @@ REF_ARGS="$DIR/film.data --chirality 10,10 --periodic xy --dt 10fs --temp 300K -
 BUN_ARGS="$SHARED/bundled_film.data --chirality 10,10 --periodic xy --segment-length 2nm --dt 5fs --temp 300K --tau 0.1ps --init-temp 300K"
 # LAMMPS figures (../shared/bench/README.md) and the baseline's rates measured beside them (issue 14)
 LREF1=1.24e6 LREF2=2.37e6 LBUN1=5.46e5 LBUN2=9.79e5
+TREF1=2.35e6 TREF2=3.99e6 TBUN1=5.67e5 TBUN2=1.05e6
+scaled() { awk -v l="$1" -v now="$2" -v then="$3" 'BEGIN { print l * now / then }'; } # LAMMPS x now / then
 CREF1="" CREF2="" CBUN1="" CBUN2=""
 if [ -n "$BASELINE" ]; then
     BIN="$BASELINE"
     b1=$(rate_of 1 $REF_ARGS) b2=$(rate_of 2 $REF_ARGS) c1=$(rate_of 1 $BUN_ARGS) c2=$(rate_of 2 $BUN_ARGS)
     BIN="$TN"
-    CREF1=$(awk -v b="$b1" 'BEGIN { print 1.24e6 * b / 2.35e6 }') CREF2=$(awk -v b="$b2" 'BEGIN { print 2.37e6 * b / 3.99e6 }')
-    CBUN1=$(awk -v b="$c1" 'BEGIN { print 5.46e5 * b / 5.67e5 }') CBUN2=$(awk -v b="$c2" 'BEGIN { print 9.79e5 * b / 1.05e6 }')
+    CREF1=$(scaled $LREF1 "$b1" $TREF1) CREF2=$(scaled $LREF2 "$b2" $TREF2)
+    CBUN1=$(scaled $LBUN1 "$c1" $TBUN1) CBUN2=$(scaled $LBUN2 "$c2" $TBUN2)
     printf "baseline (%s) today: reference %s / %s, bundled %s / %s node-steps/s at 1 / 2 threads\n" "$BASELINE" "$b1" "$b2" "$c1" "$c2"
-    printf "(then, beside LAMMPS: 2.35e6 / 3.99e6 and 5.67e5 / 1.05e6): LAMMPS today estimated at %.3g / %.3g and %.3g / %.3g\n" \
-        "$CREF1" "$CREF2" "$CBUN1" "$CBUN2"
+    printf "(then, beside LAMMPS: %s / %s and %s / %s): LAMMPS today estimated at %.3g / %.3g and %.3g / %.3g\n" \
+        $TREF1 $TREF2 $TBUN1 $TBUN2 "$CREF1" "$CREF2" "$CBUN1" "$CBUN2"
 fi
 printf "%-13s %3s %12s %9s %8s %8s %6s  %s\n" film thr node-steps/s ns/day "MiB" "LAMMPS" "cal." "time split (vdW, bonded, CLs, walls, neighbour, integrator) and chain fallback"
 run() { # NAME THREADS LAMMPS_FIGURE CALIBRATED_FIGURE ARGS...

@@ -958,7 +958,7 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
         /* a fixed assignment (bitwise reproducible per thread count): one block of consecutive segments */
         for (int s = d->block[tid]; s < d->block[tid + 1]; s++) d->segment_energy[s] = visit(&ctx, nl, mode, acc, s);
         /* Reduce the thread buffers in thread order (bitwise reproducible for a given thread count), in the
-         * same region (the barrier of the loop below waits for every visit first). */
+         * same region, once the barrier has seen every visit done. */
 #pragma omp barrier
 #pragma omp for schedule(static)
         for (int i = 0; i < n; i++)
