@@ -6,6 +6,13 @@
 #include <math.h>
 #include <stdlib.h>
 
+/* Unit vector, length and inverse length of segment (j, next[j]) for every node j with a next node (owned
+ * or ghost): each segment's minimum image, root and division once per call, not once for each of its two
+ * triplets. */
+typedef struct {
+    double e[3], length, inv_length;
+} segment_frame;
+
 typedef struct {
     tn_bend_params params;
     double (*node_forces)[3][3];  /* (n) forces of the triplet centred on node i: on prev, on i, on next */
@@ -13,6 +20,8 @@ typedef struct {
     size_t cap_forces, cap_energy;
     tn_block_sum *blocks;
     size_t cap_blocks;
+    segment_frame *frames; /* (n) */
+    size_t cap_frames;
 } bend_data;
 
 tn_bend_params tn_bend_default_params(void)
@@ -62,90 +71,109 @@ static tn_status bend_compute(tn_term *self, tn_system *sys, const struct tn_nei
     int n = sys->n_nodes + sys->n_ghost;
     TN_TRY(tn_reserve((void **)&d->node_forces, &d->cap_forces, (size_t)n, sizeof *d->node_forces, "bend"));
     TN_TRY(tn_reserve((void **)&d->node_energy, &d->cap_energy, (size_t)n, sizeof *d->node_energy, "bend"));
-    int n_blocks = (n + TN_BLOCK - 1) / TN_BLOCK;
-    TN_TRY(tn_reserve((void **)&d->blocks, &d->cap_blocks, (size_t)n_blocks, sizeof *d->blocks, "bend"));
+    TN_TRY(tn_reserve((void **)&d->frames, &d->cap_frames, (size_t)n, sizeof *d->frames, "bend"));
+    const int n_owned = sys->n_nodes, n_blocks = (n_owned + TN_BLOCK - 1) / TN_BLOCK;
+    TN_TRY(tn_reserve((void **)&d->blocks, &d->cap_blocks, (size_t)(n_blocks > 0 ? n_blocks : 1), sizeof *d->blocks,
+                      "bend"));
     const int want_sums = request->energy || request->virial;
-    const int n_owned = sys->n_nodes;
     const tn_bend_params *params = &d->params;
+    segment_frame *frames = d->frames;
     int degenerate = -1;
 
-    /* Pass 1: per internal owned node, the three forces of its triplet (a triplet belongs to the process
-     * that owns its centre; its forces on ghosts go back to their owners, parallel/domain.h). */
-    n_blocks = (n_owned + TN_BLOCK - 1) / TN_BLOCK;
-#pragma omp parallel for schedule(static, 1) if (n >= TN_PAR_MIN_NODES)
-    for (int b = 0; b < n_blocks; b++) {
-        tn_block_sum sum = {0};
-        int hi = (b + 1) * TN_BLOCK < n_owned ? (b + 1) * TN_BLOCK : n_owned;
-        for (int i = b * TN_BLOCK; i < hi; i++) {
-            int p = sys->prev[i], q = sys->next[i];
-            if (p < 0 || q < 0) {
-                sys->buckled[i] = 0;
-                continue;
-            }
-            double u[3], v[3];
-            for (int a = 0; a < 3; a++) {
-                u[a] = sys->pos[p][a] - sys->pos[i][a];
-                v[a] = sys->pos[q][a] - sys->pos[i][a];
-            }
-            tn_box_min_image(&sys->box, u);
+    /* One region, three loops (a region costs microseconds; the loops of a small film not many more). */
+#pragma omp parallel if (n >= TN_PAR_MIN_NODES)
+    {
+        /* Pass 0: the segment frames. */
+#pragma omp for schedule(static)
+        for (int j = 0; j < n; j++) {
+            const int q = sys->next[j];
+            if (q < 0) continue;
+            double v[3] = {sys->pos[q][0] - sys->pos[j][0], sys->pos[q][1] - sys->pos[j][1], sys->pos[q][2] - sys->pos[j][2]};
             tn_box_min_image(&sys->box, v);
-            double lu = sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]);
-            double lv = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-            if (!(lu > 1e-10 && lv > 1e-10)) {
-#pragma omp atomic write
-                degenerate = i;
-                continue;
-            }
-            const double inv_lu = 1.0 / lu, inv_lv = 1.0 / lv;
-            double uh[3] = {u[0] * inv_lu, u[1] * inv_lu, u[2] * inv_lu}, vh[3] = {v[0] * inv_lv, v[1] * inv_lv, v[2] * inv_lv};
-            double c = uh[0] * vh[0] + uh[1] * vh[1] + uh[2] * vh[2];
-            if (c > 1.0) c = 1.0;
-            if (c < -1.0) c = -1.0;
-            double l0 = 0.5 * (sys->length0[p] + sys->length0[i]);
-            double dU_dc;
-            int buckled;
-            double energy = triplet_energy(params, sys->types[sys->type[i]].k_bnd, l0, c, &dU_dc, &buckled);
-            sys->buckled[i] = (unsigned char)buckled;
-            double (*f)[3] = d->node_forces[i];
-            for (int a = 0; a < 3; a++) {
-                f[0][a] = -dU_dc * (vh[a] - c * uh[a]) * inv_lu;  /* F = -dU/dc grad c */
-                f[2][a] = -dU_dc * (uh[a] - c * vh[a]) * inv_lv;
-                f[1][a] = -(f[0][a] + f[2][a]);
-            }
-            d->node_energy[i] = energy;
-            if (want_sums) {
-                sum.energy += energy;
-                tn_virial_add(sum.virial, u, f[0]);
-                tn_virial_add(sum.virial, v, f[2]);
-            }
+            const double length = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+            frames[j].length = length;
+            if (!(length > 1e-10)) continue; /* reported by the triplets that use it */
+            const double inv = 1.0 / length;
+            frames[j].inv_length = inv;
+            for (int a = 0; a < 3; a++) frames[j].e[a] = v[a] * inv;
         }
-        d->blocks[b] = sum;
+        /* Pass 1: per internal owned node, the three forces of its triplet (a triplet belongs to the process
+         * that owns its centre; its forces on ghosts go back to their owners, parallel/domain.h). Blocks of
+         * consecutive nodes in one piece per thread, as the passes before and after. */
+#pragma omp for schedule(static)
+        for (int b = 0; b < n_blocks; b++) {
+            tn_block_sum sum = {0};
+            int hi = (b + 1) * TN_BLOCK < n_owned ? (b + 1) * TN_BLOCK : n_owned;
+            for (int i = b * TN_BLOCK; i < hi; i++) {
+                int p = sys->prev[i], q = sys->next[i];
+                if (p < 0 || q < 0) {
+                    sys->buckled[i] = 0;
+                    continue;
+                }
+                /* u = x_p - x_i along -e_p, v = x_q - x_i along e_i */
+                const segment_frame *fu = &frames[p], *fv = &frames[i];
+                const double lu = fu->length, lv = fv->length;
+                if (!(lu > 1e-10 && lv > 1e-10)) {
+#pragma omp atomic write
+                    degenerate = i;
+                    continue;
+                }
+                const double inv_lu = fu->inv_length, inv_lv = fv->inv_length;
+                const double uh[3] = {-fu->e[0], -fu->e[1], -fu->e[2]}, *vh = fv->e;
+                double c = uh[0] * vh[0] + uh[1] * vh[1] + uh[2] * vh[2];
+                if (c > 1.0) c = 1.0;
+                if (c < -1.0) c = -1.0;
+                double l0 = 0.5 * (sys->length0[p] + sys->length0[i]);
+                double dU_dc;
+                int buckled;
+                double energy = triplet_energy(params, sys->types[sys->type[i]].k_bnd, l0, c, &dU_dc, &buckled);
+                sys->buckled[i] = (unsigned char)buckled;
+                double (*f)[3] = d->node_forces[i];
+                for (int a = 0; a < 3; a++) {
+                    f[0][a] = -dU_dc * (vh[a] - c * uh[a]) * inv_lu;  /* F = -dU/dc grad c */
+                    f[2][a] = -dU_dc * (uh[a] - c * vh[a]) * inv_lv;
+                    f[1][a] = -(f[0][a] + f[2][a]);
+                }
+                d->node_energy[i] = energy;
+                if (want_sums) {
+                    const double u[3] = {uh[0] * lu, uh[1] * lu, uh[2] * lu}, v[3] = {vh[0] * lv, vh[1] * lv, vh[2] * lv};
+                    sum.energy += energy;
+                    tn_virial_add(sum.virial, u, f[0]);
+                    tn_virial_add(sum.virial, v, f[2]);
+                }
+            }
+            d->blocks[b] = sum;
+        }
+        /* Pass 2: gather, node i is the "next" of prev[i]'s triplet and the "prev" of next[i]'s; not after a
+         * degenerate triplet (the call fails below with the forces untouched). Every thread reads the flag
+         * after the barrier of pass 1, so all or none take the loop. */
+        int failed;
+#pragma omp atomic read
+        failed = degenerate;
+#pragma omp for schedule(static)
+        for (int i = 0; i < (failed >= 0 ? 0 : n); i++) {
+            int p = sys->prev[i], q = sys->next[i];
+            double f[3] = {0.0, 0.0, 0.0}, e = 0.0;
+            /* (unsigned) j < n_owned: j >= 0 and owned, in one comparison */
+            if (p >= 0 && q >= 0 && i < n_owned) {
+                for (int a = 0; a < 3; a++) f[a] += d->node_forces[i][1][a];
+                e += 0.5 * d->node_energy[i];
+            }
+            if ((unsigned)p < (unsigned)n_owned && sys->prev[p] >= 0) {
+                for (int a = 0; a < 3; a++) f[a] += d->node_forces[p][2][a];
+                e += 0.25 * d->node_energy[p];
+            }
+            if ((unsigned)q < (unsigned)n_owned && sys->next[q] >= 0) {
+                for (int a = 0; a < 3; a++) f[a] += d->node_forces[q][0][a];
+                e += 0.25 * d->node_energy[q];
+            }
+            for (int a = 0; a < 3; a++) sys->force[i][a] += f[a];
+            if (request->node_energy) sys->node_energy[i] += e;
+        }
     }
     if (degenerate >= 0)
         return tn_error(TN_ERR_RANGE, "bend: a segment at node %ld (tube %d) has zero length",
                         sys->gid[degenerate], sys->tube[degenerate]);
-
-    /* Pass 2: gather, node i is the "next" of prev[i]'s triplet and the "prev" of next[i]'s. */
-#pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_NODES)
-    for (int i = 0; i < n; i++) {
-        int p = sys->prev[i], q = sys->next[i];
-        double f[3] = {0.0, 0.0, 0.0}, e = 0.0;
-        /* (unsigned) j < n_owned: j >= 0 and owned, in one comparison */
-        if (p >= 0 && q >= 0 && i < n_owned) {
-            for (int a = 0; a < 3; a++) f[a] += d->node_forces[i][1][a];
-            e += 0.5 * d->node_energy[i];
-        }
-        if ((unsigned)p < (unsigned)n_owned && sys->prev[p] >= 0) {
-            for (int a = 0; a < 3; a++) f[a] += d->node_forces[p][2][a];
-            e += 0.25 * d->node_energy[p];
-        }
-        if ((unsigned)q < (unsigned)n_owned && sys->next[q] >= 0) {
-            for (int a = 0; a < 3; a++) f[a] += d->node_forces[q][0][a];
-            e += 0.25 * d->node_energy[q];
-        }
-        for (int a = 0; a < 3; a++) sys->force[i][a] += f[a];
-        if (request->node_energy) sys->node_energy[i] += e;
-    }
     if (want_sums) tn_block_sums_reduce(d->blocks, n_blocks, result);
     return TN_OK;
 }
@@ -157,6 +185,7 @@ static void bend_destroy(tn_term *self)
         free(d->node_forces);
         free(d->node_energy);
         free(d->blocks);
+        free(d->frames);
         free(d);
     }
     free(self);

@@ -6,9 +6,12 @@
 #include "core/util.h"
 #include <stddef.h>
 
-/* Elements per accumulation block; the blocks are dealt to the threads in turn (schedule(static, 1)):
- * with 1,024 a film of 1,302 nodes had two blocks and one thread did four fifths of the work. */
-enum { TN_BLOCK = 128 };
+/* Elements per accumulation block. The blocks go to the threads in consecutive runs (schedule(static)), as
+ * the nodes of every other loop of a step do, so a thread works on the nodes whose positions and forces
+ * are already in its core's cache: dealt in turn (schedule(static, 1)), the bending term of a 1,302-node
+ * film took as long on two threads as on one (24 of 26 us). With 1,024 per block that film had two blocks
+ * and one thread did four fifths of the work; with 64 its 21 blocks split 11 / 10. */
+enum { TN_BLOCK = 64 };
 
 typedef struct {
     double energy;
