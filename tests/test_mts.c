@@ -6,7 +6,8 @@
  *    and the fluctuation falls as dt^2 (halving dt at the same k divides it by more than 2.5), with no trend
  *    and the momentum conserved;
  *  - a run stopped between two slow steps and continued from its positions, velocities and step (a fresh
- *    integrator, as after a checkpoint) goes on as the uninterrupted run.
+ *    integrator, as after a checkpoint) goes on as the uninterrupted run;
+ *  - the list is rebuilt at slow steps only, and the run is bitwise that with a list rebuilt every step.
  * Usage: test_mts DATA_DIR */
 #include "core/error.h"
 #include "io/sample.h"
@@ -187,6 +188,52 @@ static void test_continue_between_slow_steps(void)
     tn_system_destroy(&b);
 }
 
+/* The list is checked and rebuilt only at the slow steps (the inner steps do not read it), and that does
+ * not change the run: with a skin of 0.05 A (rebuilds every few steps) the positions after 120 steps at
+ * k = 3 are bitwise those of a run whose list is rebuilt before every step. */
+static void test_list_at_slow_steps(void)
+{
+    const int k = 3, steps = 120;
+    tn_system a, b;
+    read_film(&a);
+    read_film(&b);
+    tn_velocities_init(&a, 600.0, 5);
+    tn_velocities_init(&b, 600.0, 5);
+    test_md ra, rb;
+    init_run(&ra, &a, 0.004, k);
+    init_run(&rb, &b, 0.004, k);
+    tn_neigh_destroy(&ra.nl);
+    tn_neigh_destroy(&rb.nl);
+    REQUIRE_OK(tn_neigh_init(&ra.nl, tn_vdw_tpm_list_cutoff(&table, &a), 0.05, TN_TPM_OWN_TUBE_EXCLUSION));
+    REQUIRE_OK(tn_neigh_init(&rb.nl, tn_vdw_tpm_list_cutoff(&table, &b), 0.05, TN_TPM_OWN_TUBE_EXCLUSION));
+    ra.md.request.energy = rb.md.request.energy = 0; /* no energies: the inner steps skip the vdW term */
+    ra.md.request.virial = rb.md.request.virial = 0;
+    REQUIRE_OK(tn_md_compute_forces(&ra.md, &a)); /* the forces of the start (a slow or an inner step) */
+    REQUIRE_OK(tn_md_compute_forces(&rb.md, &b));
+    long inner_builds = 0, slow_builds = 0;
+    for (int s = 1; s <= steps; s++) {
+        const long before = ra.nl.n_builds;
+        REQUIRE_OK(tn_md_step(&ra.md, &a));
+        if (a.step % k) inner_builds += ra.nl.n_builds - before; /* the forces of step a.step were formed */
+        else slow_builds += ra.nl.n_builds - before;
+        REQUIRE_OK(tn_neigh_build(&rb.nl, &b)); /* the reference: a fresh list before every step */
+        REQUIRE_OK(tn_md_step(&rb.md, &b));
+    }
+    int same = a.step == b.step;
+    for (int i = 0; i < a.n_nodes && same; i++)
+        same = memcmp(a.pos[i], b.pos[i], sizeof a.pos[i]) == 0 && memcmp(a.vel[i], b.vel[i], sizeof a.vel[i]) == 0;
+    printf("  k = %d, skin 0.05 A, %d steps: %ld rebuilds at slow steps, %ld at inner steps; positions and velocities "
+           "%s those of a list rebuilt every step\n",
+           k, steps, slow_builds, inner_builds, same ? "bitwise" : "NOT");
+    CHECK(inner_builds == 0, "%ld list builds at inner steps", inner_builds);
+    CHECK(slow_builds >= 2, "only %ld rebuilds at slow steps: the skin does not exercise the check", slow_builds);
+    CHECK(same, "the run differs from one with a list rebuilt every step");
+    test_md_destroy(&ra);
+    test_md_destroy(&rb);
+    tn_system_destroy(&a);
+    tn_system_destroy(&b);
+}
+
 static void test_refusal(void)
 {
     tn_system sys;
@@ -215,6 +262,7 @@ int main(int argc, char **argv)
     test_impulse();
     test_nve();
     test_continue_between_slow_steps();
+    test_list_at_slow_steps();
     test_refusal();
     tn_tpm_table_free(&table);
     return tn_test_report("test_mts");

@@ -8,11 +8,21 @@
  * forces go to sys->force times k (the velocity kicks of the step's two half kicks then carry the impulse
  * k dt F_slow of the k steps it stands for); on an inner step none. Evaluated into a buffer of its own
  * (sys->force points there meanwhile), so the other terms' sums are those of a plain call. */
+static int skips_slow(const tn_forcefield *ff, const tn_ff_request *req)
+{
+    return !req->slow_step && !req->energy && !req->node_energy && ff->have_slow_result;
+}
+
+static int is_slow(const tn_term *term, const tn_ff_request *req)
+{
+    return req->slow_every > 1 && term->kind == TN_TERM_VDW;
+}
+
 static tn_status compute_slow(tn_forcefield *ff, tn_term *term, tn_system *sys, const struct tn_neigh *neigh,
                               const tn_ff_request *req, tn_term_result *r)
 {
     const int n = sys->n_nodes + sys->n_ghost;
-    if (!req->slow_step && !req->energy && !req->node_energy && ff->have_slow_result) {
+    if (skips_slow(ff, req)) {
         *r = ff->slow_result; /* an inner step: no forces; the energy and virial of the last evaluation */
         return TN_OK;
     }
@@ -67,6 +77,13 @@ int tn_forcefield_needs_neighbors(const tn_forcefield *ff)
     return 0;
 }
 
+int tn_forcefield_reads_neighbors(const tn_forcefield *ff, const tn_ff_request *request)
+{
+    for (int t = 0; t < ff->n_terms; t++)
+        if (ff->terms[t]->needs_neighbors && !(is_slow(ff->terms[t], request) && skips_slow(ff, request))) return 1;
+    return 0;
+}
+
 int tn_forcefield_has_kind(const tn_forcefield *ff, tn_term_kind kind)
 {
     for (int t = 0; t < ff->n_terms; t++)
@@ -92,7 +109,7 @@ tn_status tn_forcefield_compute(tn_forcefield *ff, tn_system *sys, const struct 
         tn_term_result *r = &ff->results[t];
         memset(r, 0, sizeof *r);
         const double t0 = tn_wall_time();
-        if (req.slow_every > 1 && ff->terms[t]->kind == TN_TERM_VDW)
+        if (is_slow(ff->terms[t], &req))
             TN_TRY(compute_slow(ff, ff->terms[t], sys, neigh, &req, r));
         else
             TN_TRY(ff->terms[t]->compute(ff->terms[t], sys, neigh, &req, r));

@@ -77,6 +77,10 @@ void tn_forcefield_init(tn_forcefield *ff);
 tn_status tn_forcefield_add(tn_forcefield *ff, tn_term *term);
 void tn_forcefield_destroy(tn_forcefield *ff);
 int tn_forcefield_needs_neighbors(const tn_forcefield *ff);
+/* Whether tn_forcefield_compute with this request evaluates a term that reads the neighbour list: not on an
+ * inner step of multiple time stepping without energies (the slow term is skipped; its list need not be
+ * current then). */
+int tn_forcefield_reads_neighbors(const tn_forcefield *ff, const tn_ff_request *request);
 int tn_forcefield_has_kind(const tn_forcefield *ff, tn_term_kind kind);
 
 /* Zeroes forces (and node energies when requested), evaluates every term, sums the results; with

@@ -197,13 +197,15 @@ static void apply_drive(const tn_md *md, tn_system *sys)
 tn_status tn_md_compute_forces(tn_md *md, tn_system *sys)
 {
     if (md->domain) return compute_forces_distributed(md, sys);
-    if (md->neigh) {
+    const tn_ff_request request = slow_request(md, sys);
+    /* The list is checked (and rebuilt) only where a term reads it: with multiple time stepping at the slow
+     * steps. The check compares with the positions of the last build, so the steps between need none. */
+    if (md->neigh && tn_forcefield_reads_neighbors(md->ff, &request)) {
         const double t0 = tn_wall_time();
         tn_status st = tn_neigh_update(md->neigh, sys, NULL);
         md->neigh_seconds += tn_wall_time() - t0;
         TN_TRY(st);
     }
-    const tn_ff_request request = slow_request(md, sys);
     TN_TRY(tn_forcefield_compute(md->ff, sys, md->neigh, &request));
     md->forces_valid = 1;
     return TN_OK;
