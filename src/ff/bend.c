@@ -30,19 +30,19 @@ tn_bend_params tn_bend_default_params(void)
     return p;
 }
 
-/* Energy and dU/dc of one triplet. */
-static double triplet_energy(const tn_bend_params *p, double k_bnd, double l0, double c, double *dU_dc,
-                             int *buckled)
+/* Energy and dU/dc of one triplet; half_inv_rcr = 1 / (2 R_cr). */
+static double triplet_energy(const tn_bend_params *p, double half_inv_rcr, double k_bnd, double l0, double c,
+                             double *dU_dc, int *buckled)
 {
     const double harmonic_prefactor = 2.0 * k_bnd / l0;
     if (p->buckling) {
-        /* psi_c = 2 atan(x), x = L0 / (2 R_cr): cos(psi_c) = (1 - x^2) / (1 + x^2) without trigonometry */
-        double x = l0 / (2.0 * p->critical_radius), cos_psi_c = (1.0 - x * x) / (1.0 + x * x);
-        if (c >= -cos_psi_c) {  /* psi >= psi_c: buckled branch, Eq. 2.11 */
+        /* psi_c = 2 atan(x), x = L0 / (2 R_cr): cos(psi_c) = (1 - x^2) / (1 + x^2); psi >= psi_c where
+         * c >= -cos(psi_c), that is c (1 + x^2) + 1 - x^2 >= 0 (no trigonometry, no division) */
+        const double x = l0 * half_inv_rcr, x2 = x * x;
+        if (c * (1.0 + x2) + (1.0 - x2) >= 0.0) { /* buckled branch, Eq. 2.11 */
             double psi_c = 2.0 * atan(x);
             double k_bcl = p->buckling_number * k_bnd / p->critical_radius;
-            double shift = (k_bnd / p->critical_radius) *
-                           (p->buckling_number * psi_c - l0 / (2.0 * p->critical_radius));
+            double shift = (k_bnd / p->critical_radius) * (p->buckling_number * psi_c - x);
             double s2 = 1.0 - c * c;
             if (s2 < 1e-24) s2 = 1e-24;  /* c -> 1: a fully folded chain */
             *dU_dc = k_bcl / sqrt(s2);   /* d psi / dc = 1 / sqrt(1 - c^2) */
@@ -52,15 +52,16 @@ static double triplet_energy(const tn_bend_params *p, double k_bnd, double l0, d
     }
     double one_minus_c = 1.0 - c;
     if (one_minus_c < 1e-12) one_minus_c = 1e-12;
-    *dU_dc = harmonic_prefactor * 2.0 / (one_minus_c * one_minus_c);
+    const double inv = 1.0 / one_minus_c;
+    *dU_dc = harmonic_prefactor * 2.0 * inv * inv;
     *buckled = 0;
-    return harmonic_prefactor * (1.0 + c) / one_minus_c;
+    return harmonic_prefactor * (1.0 + c) * inv;
 }
 
 double tn_bend_energy(const tn_bend_params *params, double k_bnd, double l0, double psi, int *buckled)
 {
     double dU_dc;
-    return triplet_energy(params, k_bnd, l0, cos(TN_PI - psi), &dU_dc, buckled);
+    return triplet_energy(params, 0.5 / params->critical_radius, k_bnd, l0, cos(TN_PI - psi), &dU_dc, buckled);
 }
 
 static tn_status bend_compute(tn_term *self, tn_system *sys, const struct tn_neigh *neigh,
@@ -75,8 +76,9 @@ static tn_status bend_compute(tn_term *self, tn_system *sys, const struct tn_nei
     const int n_owned = sys->n_nodes, n_blocks = (n_owned + TN_BLOCK - 1) / TN_BLOCK;
     TN_TRY(tn_reserve((void **)&d->blocks, &d->cap_blocks, (size_t)(n_blocks > 0 ? n_blocks : 1), sizeof *d->blocks,
                       "bend"));
-    const int want_sums = request->energy || request->virial;
+    const int want_sums = request->energy || request->virial, node_e = request->node_energy;
     const tn_bend_params *params = &d->params;
+    const double half_inv_rcr = 0.5 / params->critical_radius;
     segment_frame *frames = d->frames;
     int degenerate = -1;
 
@@ -126,7 +128,8 @@ static tn_status bend_compute(tn_term *self, tn_system *sys, const struct tn_nei
                 double l0 = 0.5 * (sys->length0[p] + sys->length0[i]);
                 double dU_dc;
                 int buckled;
-                double energy = triplet_energy(params, sys->types[sys->type[i]].k_bnd, l0, c, &dU_dc, &buckled);
+                const double k_bnd = sys->types[sys->type[i]].k_bnd;
+                double energy = triplet_energy(params, half_inv_rcr, k_bnd, l0, c, &dU_dc, &buckled);
                 sys->buckled[i] = (unsigned char)buckled;
                 double (*f)[3] = d->node_forces[i];
                 for (int a = 0; a < 3; a++) {
@@ -157,18 +160,18 @@ static tn_status bend_compute(tn_term *self, tn_system *sys, const struct tn_nei
             /* (unsigned) j < n_owned: j >= 0 and owned, in one comparison */
             if (p >= 0 && q >= 0 && i < n_owned) {
                 for (int a = 0; a < 3; a++) f[a] += d->node_forces[i][1][a];
-                e += 0.5 * d->node_energy[i];
+                if (node_e) e += 0.5 * d->node_energy[i];
             }
             if ((unsigned)p < (unsigned)n_owned && sys->prev[p] >= 0) {
                 for (int a = 0; a < 3; a++) f[a] += d->node_forces[p][2][a];
-                e += 0.25 * d->node_energy[p];
+                if (node_e) e += 0.25 * d->node_energy[p];
             }
             if ((unsigned)q < (unsigned)n_owned && sys->next[q] >= 0) {
                 for (int a = 0; a < 3; a++) f[a] += d->node_forces[q][0][a];
-                e += 0.25 * d->node_energy[q];
+                if (node_e) e += 0.25 * d->node_energy[q];
             }
             for (int a = 0; a < 3; a++) sys->force[i][a] += f[a];
-            if (request->node_energy) sys->node_energy[i] += e;
+            if (node_e) sys->node_energy[i] += e;
         }
     }
     if (degenerate >= 0)
