@@ -90,7 +90,8 @@ static tn_status bend_compute(tn_term *self, tn_system *sys, const struct tn_nei
         for (int j = 0; j < n; j++) {
             const int q = sys->next[j];
             if (q < 0) continue;
-            double v[3] = {sys->pos[q][0] - sys->pos[j][0], sys->pos[q][1] - sys->pos[j][1], sys->pos[q][2] - sys->pos[j][2]};
+            double v[3] = {sys->pos[q][0] - sys->pos[j][0], sys->pos[q][1] - sys->pos[j][1],
+                           sys->pos[q][2] - sys->pos[j][2]};
             tn_box_min_image(&sys->box, v);
             const double length = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
             frames[j].length = length;
@@ -139,7 +140,8 @@ static tn_status bend_compute(tn_term *self, tn_system *sys, const struct tn_nei
                 }
                 d->node_energy[i] = energy;
                 if (want_sums) {
-                    const double u[3] = {uh[0] * lu, uh[1] * lu, uh[2] * lu}, v[3] = {vh[0] * lv, vh[1] * lv, vh[2] * lv};
+                    const double u[3] = {uh[0] * lu, uh[1] * lu, uh[2] * lu};
+                    const double v[3] = {vh[0] * lv, vh[1] * lv, vh[2] * lv};
                     sum.energy += energy;
                     tn_virial_add(sum.virial, u, f[0]);
                     tn_virial_add(sum.virial, v, f[2]);

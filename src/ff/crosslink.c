@@ -45,38 +45,75 @@ typedef struct {
     size_t cap_blocks;
 } crosslink_data;
 
+/* CL m of length r (gradient grad, nodes at x) into force and the block sums; marks it broken past r_c. */
+static void crosslink_apply(tn_system *sys, int m, double r, const int nodes[4], const double x[4][3],
+                            const double grad[4][3], const tn_ff_request *request, double (*force)[3],
+                            tn_block_sum *sum, long *broken)
+{
+    tn_crosslink *cl = &sys->crosslinks.items[m];
+    const tn_cl_params *p = &sys->crosslinks.params[cl->param];
+    if (r >= p->r_cut) { /* Section 2.2: a CL breaks when its length passes r_c */
+        cl->broken = 1;
+        cl->break_step = sys->step;
+        for (int k = 0; k < 3; k++) cl->break_pos[k] = 0.25 * (x[0][k] + x[1][k] + x[2][k] + x[3][k]);
+        (*broken)++;
+        return;
+    }
+    double dphi, phi = tn_cl_potential(p, r, &dphi);
+    for (int n = 0; n < 4; n++) {
+        double f[3] = {-dphi * grad[n][0], -dphi * grad[n][1], -dphi * grad[n][2]};
+        for (int k = 0; k < 3; k++) force[nodes[n]][k] += f[k];
+        if (request->virial) {
+            double d[3] = {x[n][0] - x[0][0], x[n][1] - x[0][1], x[n][2] - x[0][2]};
+            tn_virial_add(sum->virial, d, f);
+        }
+        if (request->node_energy) sys->node_energy[nodes[n]] += 0.25 * phi; /* serial blocks only */
+    }
+    sum->energy += phi;
+}
+
 /* The CLs of one block into force (n x 3) and its sums; a CL whose length passed r_c is marked broken.
+ * The unbroken CLs go in pairs through the bond length (its roots and divisions form one long chain of
+ * dependent operations: two chains side by side keep the pipeline busy), in CL order as one by one.
  * Returns the index of a CL with degenerate geometry, or -1. */
 static int crosslink_block(tn_system *sys, int lo, int hi, const tn_ff_request *request, double (*force)[3],
                            tn_block_sum *sum, long *broken)
 {
     tn_crosslink_set *set = &sys->crosslinks;
-    for (int m = lo; m < hi; m++) {
-        tn_crosslink *cl = &set->items[m];
-        if (cl->broken) continue;
-        int nodes[4];
-        double x[4][3], grad[4][3];
-        double r = cl_length(sys, cl, nodes, x, grad);
-        if (r < 0.0) return m;
-        const tn_cl_params *p = &set->params[cl->param];
-        if (r >= p->r_cut) { /* Section 2.2: a CL breaks when its length passes r_c */
-            cl->broken = 1;
-            cl->break_step = sys->step;
-            for (int k = 0; k < 3; k++) cl->break_pos[k] = 0.25 * (x[0][k] + x[1][k] + x[2][k] + x[3][k]);
-            (*broken)++;
-            continue;
-        }
-        double dphi, phi = tn_cl_potential(p, r, &dphi);
-        for (int n = 0; n < 4; n++) {
-            double f[3] = {-dphi * grad[n][0], -dphi * grad[n][1], -dphi * grad[n][2]};
-            for (int k = 0; k < 3; k++) force[nodes[n]][k] += f[k];
-            if (request->virial) {
-                double d[3] = {x[n][0] - x[0][0], x[n][1] - x[0][1], x[n][2] - x[0][2]};
-                tn_virial_add(sum->virial, d, f);
+    for (int m = lo; m < hi;) {
+        int idx[2], nodes[2][4], found = 0;
+        double x[2][4][3], grad[2][4][3], r[2];
+        for (; m < hi && found < 2; m++) {
+            const tn_crosslink *cl = &set->items[m];
+            if (cl->broken) continue;
+            if (!cl_geometry(sys, cl, nodes[found], x[found])) {
+                if (found == 0) return m;
+                break; /* the first goes on below; m is reported next round */
             }
-            if (request->node_energy) sys->node_energy[nodes[n]] += 0.25 * phi; /* serial blocks only */
+            idx[found++] = m;
         }
-        sum->energy += phi;
+        if (found == 0) break;
+        const tn_cl_params *p[2];
+        double R1[2], R2[2], t1[2], t2[2];
+        for (int k = 0; k < found; k++) {
+            const tn_crosslink *cl = &set->items[idx[k]];
+            p[k] = &set->params[cl->param];
+            R1[k] = sys->types[sys->type[nodes[k][0]]].radius;
+            R2[k] = sys->types[sys->type[nodes[k][2]]].radius;
+            t1[k] = cl->t1;
+            t2[k] = cl->t2;
+        }
+        if (found == 2) {
+            const double *const xs[2] = {&x[0][0][0], &x[1][0][0]};
+            tn_cl_bond_length_pair(p, R1, R2, xs, t1, t2, grad, r);
+        } else {
+            r[0] = tn_cl_bond_length(p[0], R1[0], R2[0], x[0][0], x[0][1], x[0][2], x[0][3], t1[0], t2[0], grad[0]);
+        }
+        for (int k = 0; k < found; k++) {
+            if (r[k] < 0.0) return idx[k];
+            crosslink_apply(sys, idx[k], r[k], nodes[k], (const double(*)[3])x[k], (const double(*)[3])grad[k], request,
+                            force, sum, broken);
+        }
     }
     return -1;
 }
