@@ -708,19 +708,23 @@ static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, th
         if (py) mid[1] -= ly * tn_round_nearest(mid[1] * iy);
         if (pz) mid[2] -= lz * tn_round_nearest(mid[2] * iz);
         const double d_hi = reach + g->ell, d_mem = d_hi + TPM_MEMBER_MARGIN, d2 = dot3(mid, mid);
-        if (d2 >= d_mem * d_mem) continue;
-        if (c->own_tube_check && c->ids[t].tube == tube_s &&
-            tn_system_index_distance(sys, c->ids[t].node_a, i1) <= TN_TPM_OWN_TUBE_EXCLUSION)
-            continue;
-        candidate *m = &cand[nm++];
+        /* The record is written at cand[nm] either way and kept by counting it: whether a partner is a
+         * member is a coin toss in a film (a branch on it was mispredicted about three times a visit in the
+         * (26,0) bench film, by callgrind's branch simulation; skipping it made the bundled film 10 % faster). */
+        candidate *m = &cand[nm];
         m->t = t;
         m->dist = d2; /* squared until the member is made (most are in chains without weight) */
         m->d_hi = d_hi;
         m->weighted = d2 < d_hi * d_hi;
         for (int a = 0; a < 3; a++) m->mid[a] = mid[a];
+        int keep = d2 < d_mem * d_mem;
+        if (c->own_tube_check && keep && c->ids[t].tube == tube_s &&
+            tn_system_index_distance(sys, c->ids[t].node_a, i1) <= TN_TPM_OWN_TUBE_EXCLUSION)
+            keep = 0;
 #if defined(__GNUC__)
         __builtin_prefetch(&c->ids[t]); /* read by the grouping below */
 #endif
+        nm += keep;
     }
     if (nm == 0) return 0.0;
     if (!c->tube_order) { /* rows are sorted by segment index; runs need (tube, k) order */
