@@ -54,8 +54,9 @@ static tn_status stretch_compute(tn_term *self, tn_system *sys, const struct tn_
                 double l0 = sys->length0[i];
                 double strain = (length - l0) / l0;
                 double tension = k_str * strain;           /* dU/dL, Eq. 2.5 */
+                const double tension_per_length = tension / length; /* one division, not one per component */
                 double f_first[3];
-                for (int a = 0; a < 3; a++) f_first[a] = tension * dr[a] / length;
+                for (int a = 0; a < 3; a++) f_first[a] = tension_per_length * dr[a];
                 for (int a = 0; a < 3; a++) d->force_on_first[i][a] = f_first[a];
                 double energy = 0.5 * k_str * l0 * strain * strain;
                 d->segment_energy[i] = energy;
