@@ -106,29 +106,33 @@ static void test_gradients(void)
     CHECK(balance < 1e-13, "zero total force and torque violated: %.2e", balance);
 }
 
-/* tn_cl_bond_length_pair gives bitwise the lengths and gradients of two tn_cl_bond_length calls: pairs of
- * the same and of different models, unequal radii and gammas, and pairs with a degenerate S-S geometry
- * (the partner's CL point on this segment's axis: -1) in either lane. */
-static void test_pairs(void)
+/* tn_cl_bond_lengths gives bitwise the lengths and gradients of tn_cl_bond_length one by one: batches of 1 to
+ * TN_CL_LANES CLs of the same and of different models, unequal radii and gammas, and batches with a
+ * degenerate S-S geometry (the partner's CL point on this segment's axis: -1) in any lane. */
+static void test_batches(void)
 {
     const double radii[2] = {10.1847, 6.78478};
     int same = 1, degenerate = 0, checked = 0;
     for (int c = 0; c < 400; c++) {
-        double x[2][12], t1[2], t2[2], R1[2], R2[2];
-        tn_cl_params params[2];
-        for (int l = 0; l < 2; l++) {
+        enum { L = TN_CL_LANES };
+        const int n = 1 + c % L;
+        double x[L][12], t1[L], t2[L], R1[L], R2[L];
+        tn_cl_params params[L];
+        for (int l = 0; l < n; l++) {
             double u[4];
+            const uint64_t id = (uint64_t)(L * c + l);
             for (int q = 0; q < 3; q++) {
-                tn_rng_uniform4(7, TN_RNG_CROSSLINK, (uint64_t)(2 * c + l), (uint64_t)q, u);
+                tn_rng_uniform4(7, TN_RNG_CROSSLINK, id, (uint64_t)q, u);
                 for (int k = 0; k < 4; k++) x[l][4 * q + k] = 8.0 * (u[k] - 0.5);
             }
-            R1[l] = radii[c & 1], R2[l] = radii[(c >> 1) & 1];
+            R1[l] = radii[(c + l) & 1], R2[l] = radii[((c + l) >> 1) & 1];
             x[l][2] -= 10, x[l][5] += 10, x[l][8] -= 10, x[l][11] += 10;
             x[l][6] += R1[l] + R2[l] + 3, x[l][9] += R1[l] + R2[l] + 3;
-            tn_rng_uniform4(7, TN_RNG_CROSSLINK, (uint64_t)(2 * c + l), 9, u);
-            params[l] = (tn_cl_params){.gbm = (tn_gbm)((c >> (2 + l)) & 1), .gamma = 0.5 + 20 * u[2]};
+            tn_rng_uniform4(7, TN_RNG_CROSSLINK, id, 9, u);
+            /* the same model in a batch except in every fifth batch */
+            params[l] = (tn_cl_params){.gbm = (tn_gbm)(((c >> 2) + (c % 5 == 0 ? l : 0)) & 1), .gamma = 0.5 + 20 * u[2]};
             t1[l] = u[0], t2[l] = u[1];
-            if (c % 7 == 3 + l) { /* segment 2 through the CL point of segment 1: degenerate for S-S */
+            if ((c + 3 * l) % 11 == 5) { /* segment 2 through the CL point of segment 1: degenerate for S-S */
                 for (int k = 0; k < 3; k++) {
                     double at = x[l][k] + t1[l] * (x[l][3 + k] - x[l][k]);
                     x[l][6 + k] = at - t2[l] * 20.0 * (k == 2);
@@ -136,20 +140,21 @@ static void test_pairs(void)
                 }
             }
         }
-        const tn_cl_params *p[2] = {&params[0], &params[1]};
-        const double *xs[2] = {x[0], x[1]};
-        double grad2[2][4][3], r2[2], grad1[4][3];
-        tn_cl_bond_length_pair(p, R1, R2, xs, t1, t2, grad2, r2);
-        for (int l = 0; l < 2; l++) {
+        const tn_cl_params *p[L];
+        const double *xs[L];
+        for (int l = 0; l < n; l++) p[l] = &params[l], xs[l] = x[l];
+        double grad_n[L][4][3], r_n[L], grad1[4][3];
+        tn_cl_bond_lengths(n, p, R1, R2, xs, t1, t2, grad_n, r_n);
+        for (int l = 0; l < n; l++) {
             double r1 = tn_cl_bond_length(p[l], R1[l], R2[l], x[l], x[l] + 3, x[l] + 6, x[l] + 9, t1[l], t2[l], grad1);
             degenerate += r1 == -1.0;
-            same &= memcmp(&r1, &r2[l], sizeof r1) == 0 && (r1 == -1.0 || memcmp(grad1, grad2[l], sizeof grad1) == 0);
+            same &= memcmp(&r1, &r_n[l], sizeof r1) == 0 && (r1 == -1.0 || memcmp(grad1, grad_n[l], sizeof grad1) == 0);
             checked++;
         }
     }
-    printf("  pairs of CLs: %d lengths and gradients (%d degenerate) bitwise those of one by one: %s\n", checked,
-           degenerate, same ? "yes" : "NO");
-    CHECK(same, "tn_cl_bond_length_pair differs from tn_cl_bond_length");
+    printf("  batches of 1 to %d CLs: %d lengths and gradients (%d degenerate) bitwise those of one by one: %s\n",
+           TN_CL_LANES, checked, degenerate, same ? "yes" : "NO");
+    CHECK(same, "tn_cl_bond_lengths differs from tn_cl_bond_length");
     CHECK(degenerate >= 20, "only %d degenerate geometries: the test does not reach the one-by-one path", degenerate);
 }
 
@@ -158,6 +163,6 @@ int main(void)
     test_potential();
     test_parallel_reduction();
     test_gradients();
-    test_pairs();
+    test_batches();
     return tn_test_report("test_crosslink_bond");
 }

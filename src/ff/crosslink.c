@@ -73,28 +73,28 @@ static void crosslink_apply(tn_system *sys, int m, double r, const int nodes[4],
 }
 
 /* The CLs of one block into force (n x 3) and its sums; a CL whose length passed r_c is marked broken.
- * The unbroken CLs go in pairs through the bond length (its roots and divisions form one long chain of
- * dependent operations: two chains side by side keep the pipeline busy), in CL order as one by one.
- * Returns the index of a CL with degenerate geometry, or -1. */
+ * The unbroken CLs go TN_CL_LANES at a time through the bond length (its roots and divisions form one long
+ * chain of dependent operations: several chains side by side keep the pipeline busy), in CL order as one
+ * by one. Returns the index of a CL with degenerate geometry, or -1. */
 static int crosslink_block(tn_system *sys, int lo, int hi, const tn_ff_request *request, double (*force)[3],
                            tn_block_sum *sum, long *broken)
 {
     tn_crosslink_set *set = &sys->crosslinks;
     for (int m = lo; m < hi;) {
-        int idx[2], nodes[2][4], found = 0;
-        double x[2][4][3], grad[2][4][3], r[2];
-        for (; m < hi && found < 2; m++) {
+        int idx[TN_CL_LANES], nodes[TN_CL_LANES][4], found = 0, bad = -1;
+        double x[TN_CL_LANES][4][3], grad[TN_CL_LANES][4][3], r[TN_CL_LANES];
+        for (; m < hi && found < TN_CL_LANES; m++) {
             const tn_crosslink *cl = &set->items[m];
             if (cl->broken) continue;
             if (!cl_geometry(sys, cl, nodes[found], x[found])) {
-                if (found == 0) return m;
-                break; /* the first goes on below; m is reported next round */
+                bad = m; /* after the ones before it */
+                break;
             }
             idx[found++] = m;
         }
-        if (found == 0) break;
-        const tn_cl_params *p[2];
-        double R1[2], R2[2], t1[2], t2[2];
+        const tn_cl_params *p[TN_CL_LANES];
+        const double *xs[TN_CL_LANES];
+        double R1[TN_CL_LANES], R2[TN_CL_LANES], t1[TN_CL_LANES], t2[TN_CL_LANES];
         for (int k = 0; k < found; k++) {
             const tn_crosslink *cl = &set->items[idx[k]];
             p[k] = &set->params[cl->param];
@@ -102,18 +102,15 @@ static int crosslink_block(tn_system *sys, int lo, int hi, const tn_ff_request *
             R2[k] = sys->types[sys->type[nodes[k][2]]].radius;
             t1[k] = cl->t1;
             t2[k] = cl->t2;
+            xs[k] = &x[k][0][0];
         }
-        if (found == 2) {
-            const double *const xs[2] = {&x[0][0][0], &x[1][0][0]};
-            tn_cl_bond_length_pair(p, R1, R2, xs, t1, t2, grad, r);
-        } else {
-            r[0] = tn_cl_bond_length(p[0], R1[0], R2[0], x[0][0], x[0][1], x[0][2], x[0][3], t1[0], t2[0], grad[0]);
-        }
+        if (found > 0) tn_cl_bond_lengths(found, p, R1, R2, xs, t1, t2, grad, r);
         for (int k = 0; k < found; k++) {
             if (r[k] < 0.0) return idx[k];
             crosslink_apply(sys, idx[k], r[k], nodes[k], (const double(*)[3])x[k], (const double(*)[3])grad[k], request,
                             force, sum, broken);
         }
+        if (bad >= 0) return bad;
     }
     return -1;
 }

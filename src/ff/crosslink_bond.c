@@ -58,21 +58,32 @@ double tn_cl_bond_length(const tn_cl_params *p, double R1, double R2, const doub
 }
 
 #if defined(__GNUC__)
-/* Two CLs side by side (REAL = two lanes). */
-typedef double lanes __attribute__((vector_size(16)));
-static inline lanes lanes_sqrt(lanes x) { return (lanes){sqrt(x[0]), sqrt(x[1])}; }
+#pragma GCC diagnostic ignored "-Wpsabi" /* vectors wider than SSE by value: static inline functions only */
+/* TN_CL_LANES CLs side by side (REAL = a vector of lanes). */
+typedef double lanes __attribute__((vector_size(8 * TN_CL_LANES)));
+static inline lanes lanes_sqrt(lanes x)
+{
+    for (int c = 0; c < TN_CL_LANES; c++) x[c] = sqrt(x[c]);
+    return x;
+}
 static inline lanes lanes_dot3(const lanes a[3], const lanes b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+static inline int lanes_below(lanes x, double limit)
+{
+    int any = 0;
+    for (int c = 0; c < TN_CL_LANES; c++) any |= x[c] < limit;
+    return any;
+}
 /* 1 / B; B = 0 (a lane the degenerate test sends to the one-CL path, or the C-C branch, which does not read
  * n_i) gives inf there */
 #define REAL lanes
-#define SEG_FRAME seg_frame2
-#define FRAME frame2
-#define NORMAL normal2
-#define FN bond_length2
+#define SEG_FRAME seg_frame_lanes
+#define FRAME frame_lanes
+#define NORMAL normal_lanes
+#define FN bond_length_lanes
 #define SQRT(x) lanes_sqrt(x)
 #define DOT3(a, b) lanes_dot3(a, b)
 #define INV_NONZERO(B) (1.0 / (B))
-#define DEGENERATE(B1, B2) ((B1)[0] < 1e-9 || (B1)[1] < 1e-9 || (B2)[0] < 1e-9 || (B2)[1] < 1e-9)
+#define DEGENERATE(B1, B2) (lanes_below(B1, 1e-9) || lanes_below(B2, 1e-9))
 #include "ff/crosslink_bond_body.h"
 #undef REAL
 #undef SEG_FRAME
@@ -85,27 +96,30 @@ static inline lanes lanes_dot3(const lanes a[3], const lanes b[3]) { return a[0]
 #undef DEGENERATE
 #endif
 
-void tn_cl_bond_length_pair(const tn_cl_params *const p[2], const double R1[2], const double R2[2],
-                            const double *const x[2], const double t1[2], const double t2[2], double grad[2][4][3],
-                            double r[2])
+void tn_cl_bond_lengths(int n, const tn_cl_params *const p[], const double R1[], const double R2[],
+                        const double *const x[], const double t1[], const double t2[], double grad[][4][3], double r[])
 {
 #if defined(__GNUC__)
-    if (p[0]->gbm == p[1]->gbm) {
-        lanes nodes[4][3], g2[4][3], r2;
-        for (int n = 0; n < 4; n++)
-            for (int k = 0; k < 3; k++) nodes[n][k] = (lanes){x[0][3 * n + k], x[1][3 * n + k]};
-        const lanes g = {p[0]->gamma, p[1]->gamma}, Ra = {R1[0], R1[1]}, Rb = {R2[0], R2[1]};
-        const lanes ta = {t1[0], t1[1]}, tb = {t2[0], t2[1]};
-        if (!bond_length2(p[0]->gbm, g, Ra, Rb, nodes[0], nodes[1], nodes[2], nodes[3], ta, tb, g2, &r2)) {
-            for (int c = 0; c < 2; c++) {
-                r[c] = r2[c];
-                for (int n = 0; n < 4; n++)
-                    for (int k = 0; k < 3; k++) grad[c][n][k] = g2[n][k][c];
+    int same = n > 1;
+    for (int c = 1; c < n; c++) same &= p[c]->gbm == p[0]->gbm;
+    if (same) { /* the unused lanes repeat the first CL */
+        lanes nodes[4][3], gl[4][3], rl, g, Ra, Rb, ta, tb;
+        for (int c = 0; c < TN_CL_LANES; c++) {
+            const int from = c < n ? c : 0;
+            for (int m = 0; m < 4; m++)
+                for (int k = 0; k < 3; k++) nodes[m][k][c] = x[from][3 * m + k];
+            g[c] = p[from]->gamma, Ra[c] = R1[from], Rb[c] = R2[from], ta[c] = t1[from], tb[c] = t2[from];
+        }
+        if (!bond_length_lanes(p[0]->gbm, g, Ra, Rb, nodes[0], nodes[1], nodes[2], nodes[3], ta, tb, gl, &rl)) {
+            for (int c = 0; c < n; c++) {
+                r[c] = rl[c];
+                for (int m = 0; m < 4; m++)
+                    for (int k = 0; k < 3; k++) grad[c][m][k] = gl[m][k][c];
             }
             return;
         }
     }
 #endif
-    for (int c = 0; c < 2; c++) /* different models, a degenerate lane, or no vector extension: one by one */
+    for (int c = 0; c < n; c++) /* different models, a degenerate lane, or no vector extension: one by one */
         r[c] = tn_cl_bond_length(p[c], R1[c], R2[c], x[c], x[c] + 3, x[c] + 6, x[c] + 9, t1[c], t2[c], grad[c]);
 }

@@ -20,10 +20,11 @@ double tn_cl_potential2(const tn_cl_params *p, double r, double *dphi_dr, double
  * is degenerate (a partner's CL point on the other segment's axis, B_i -> 0, errata). */
 double tn_cl_bond_length(const tn_cl_params *p, double R1, double R2, const double r11[3], const double r12[3],
                          const double r21[3], const double r22[3], double t1, double t2, double grad[4][3]);
-/* The lengths and gradients of two CLs at once (x[c]: the 4 nodes of CL c, 12 values), bitwise those of
- * tn_cl_bond_length: two CLs side by side keep the pipeline busy through each one's long chain of
- * dependent roots and divisions. */
-void tn_cl_bond_length_pair(const tn_cl_params *const p[2], const double R1[2], const double R2[2],
-                            const double *const x[2], const double t1[2], const double t2[2], double grad[2][4][3],
-                            double r[2]);
+/* CLs per call of tn_cl_bond_lengths. */
+enum { TN_CL_LANES = 4 };
+/* The lengths and gradients of n <= TN_CL_LANES CLs at once (x[c]: the 4 nodes of CL c, 12 values), bitwise
+ * those of tn_cl_bond_length: CLs side by side in vector lanes keep the pipeline busy through each one's
+ * long chain of dependent roots and divisions. */
+void tn_cl_bond_lengths(int n, const tn_cl_params *const p[], const double R1[], const double R2[],
+                        const double *const x[], const double t1[], const double t2[], double grad[][4][3], double r[]);
 #endif
