@@ -149,14 +149,11 @@ static tn_status bend_compute(tn_term *self, tn_system *sys, const struct tn_nei
             }
             d->blocks[b] = sum;
         }
-        /* Pass 2: gather, node i is the "next" of prev[i]'s triplet and the "prev" of next[i]'s; not after a
-         * degenerate triplet (the call fails below with the forces untouched). Every thread reads the flag
-         * after the barrier of pass 1, so all or none take the loop. */
-        int failed;
-#pragma omp atomic read
-        failed = degenerate;
+        /* Pass 2: gather, node i is the "next" of prev[i]'s triplet and the "prev" of next[i]'s; none after a
+         * degenerate triplet (the call fails below with the forces untouched). */
+        const int gather = tn_shared_flag(&degenerate) < 0 ? n : 0;
 #pragma omp for schedule(static)
-        for (int i = 0; i < (failed >= 0 ? 0 : n); i++) {
+        for (int i = 0; i < gather; i++) {
             int p = sys->prev[i], q = sys->next[i];
             double f[3] = {0.0, 0.0, 0.0}, e = 0.0;
             /* (unsigned) j < n_owned: j >= 0 and owned, in one comparison */

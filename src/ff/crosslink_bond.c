@@ -39,16 +39,7 @@ double tn_cl_potential(const tn_cl_params *p, double r, double *dphi_dr)
 #define DOT3(a, b) dot3(a, b)
 #define INV_NONZERO(B) ((B) > 0.0 ? 1.0 / (B) : 1.0)
 #define DEGENERATE(B1, B2) ((B1) < 1e-9 || (B2) < 1e-9)
-#include "ff/crosslink_bond_body.h"
-#undef REAL
-#undef SEG_FRAME
-#undef FRAME
-#undef NORMAL
-#undef FN
-#undef SQRT
-#undef DOT3
-#undef INV_NONZERO
-#undef DEGENERATE
+#include "ff/crosslink_bond_body.h" /* undefines them */
 
 double tn_cl_bond_length(const tn_cl_params *p, double R1, double R2, const double r11[3], const double r12[3],
                          const double r21[3], const double r22[3], double t1, double t2, double grad[4][3])
@@ -84,16 +75,7 @@ static inline int lanes_below(lanes x, double limit)
 #define DOT3(a, b) lanes_dot3(a, b)
 #define INV_NONZERO(B) (1.0 / (B))
 #define DEGENERATE(B1, B2) (lanes_below(B1, 1e-9) || lanes_below(B2, 1e-9))
-#include "ff/crosslink_bond_body.h"
-#undef REAL
-#undef SEG_FRAME
-#undef FRAME
-#undef NORMAL
-#undef FN
-#undef SQRT
-#undef DOT3
-#undef INV_NONZERO
-#undef DEGENERATE
+#include "ff/crosslink_bond_body.h" /* undefines them */
 #endif
 
 void tn_cl_bond_lengths(int n, const tn_cl_params *const p[], const double R1[], const double R2[],

@@ -6,7 +6,7 @@
  *   INV_NONZERO(B)                        1 / B, and 1 where B = 0,
  *   DEGENERATE(B1, B2)                    whether any B_i < 1e-9.
  * FN(gbm, g, R1, R2, r11, r12, r21, r22, t1, t2, grad, r): *r the length, grad[k] = dr/d(node k);
- * returns nonzero (and leaves *r) where the S-S geometry is degenerate. */
+ * returns nonzero (and leaves *r) where the S-S geometry is degenerate. The macros are undefined at the end. */
 /* Per segment: axis point r_i (Eq. 2.45), unit axis l_i, length L_i. */
 typedef struct {
     REAL r[3], l[3], L;
@@ -113,3 +113,12 @@ static inline int FN(int gbm, REAL g, REAL R1, REAL R2, const REAL r11[3], const
     *r = rh;
     return 0;
 }
+#undef REAL
+#undef SEG_FRAME
+#undef FRAME
+#undef NORMAL
+#undef FN
+#undef SQRT
+#undef DOT3
+#undef INV_NONZERO
+#undef DEGENERATE

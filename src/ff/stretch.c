@@ -68,14 +68,11 @@ static tn_status stretch_compute(tn_term *self, tn_system *sys, const struct tn_
             }
             d->blocks[b] = sum;
         }
-        /* Pass 2: each node gathers its two segments (no write conflicts, fixed order); not after a collapsed
-         * segment (the call fails below with the forces untouched). Every thread reads the flag after the
-         * barrier of pass 1, so all or none take the loop. */
-        int failed;
-#pragma omp atomic read
-        failed = collapsed;
+        /* Pass 2: each node gathers its two segments (no write conflicts, fixed order), unless a segment
+         * collapsed (then the call fails with the forces untouched) */
+        const int n_gather = tn_shared_flag(&collapsed) >= 0 ? 0 : n;
 #pragma omp for schedule(static)
-        for (int i = 0; i < (failed >= 0 ? 0 : n); i++) {
+        for (int i = 0; i < n_gather; i++) {
             int p = sys->prev[i];
             double f[3] = {0.0, 0.0, 0.0};
             const int own_first = sys->next[i] >= 0 && i < n_owned, own_prev = (unsigned)p < (unsigned)n_owned;

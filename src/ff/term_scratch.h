@@ -21,6 +21,16 @@ typedef struct {
 /* Adds the block sums in block order into result. */
 void tn_block_sums_reduce(const tn_block_sum *blocks, int n_blocks, tn_term_result *result);
 
+/* A flag that threads of a region set with `omp atomic write`, read after a barrier: every thread reads
+ * the same value, so all or none of them take a worksharing loop that depends on it. */
+static inline int tn_shared_flag(const int *flag)
+{
+    int value;
+#pragma omp atomic read
+    value = *flag;
+    return value;
+}
+
 /* virial += d (outer) f */
 static inline void tn_virial_add(double virial[3][3], const double d[3], const double f[3])
 {
