@@ -45,10 +45,11 @@ typedef struct {
     size_t cap_blocks;
 } crosslink_data;
 
-/* CL m of length r (gradient grad, nodes at x) into force and the block sums; marks it broken past r_c. */
-static void crosslink_apply(tn_system *sys, int m, double r, const int nodes[4], const double x[4][3],
-                            const double grad[4][3], const tn_ff_request *request, double (*force)[3],
-                            tn_block_sum *sum, long *broken)
+/* CL m of length r (gradient grad, nodes at x; potential phi and dphi/dr) into force and the block sums;
+ * marks it broken past r_c. */
+static void crosslink_apply(tn_system *sys, int m, double r, double phi, double dphi, const int nodes[4],
+                            const double x[4][3], const double grad[4][3], const tn_ff_request *request,
+                            double (*force)[3], tn_block_sum *sum, long *broken)
 {
     tn_crosslink *cl = &sys->crosslinks.items[m];
     const tn_cl_params *p = &sys->crosslinks.params[cl->param];
@@ -59,7 +60,6 @@ static void crosslink_apply(tn_system *sys, int m, double r, const int nodes[4],
         (*broken)++;
         return;
     }
-    double dphi, phi = tn_cl_potential(p, r, &dphi);
     for (int n = 0; n < 4; n++) {
         double f[3] = {-dphi * grad[n][0], -dphi * grad[n][1], -dphi * grad[n][2]};
         for (int k = 0; k < 3; k++) force[nodes[n]][k] += f[k];
@@ -105,10 +105,15 @@ static int crosslink_block(tn_system *sys, int lo, int hi, const tn_ff_request *
             xs[k] = &x[k][0][0];
         }
         if (found > 0) tn_cl_bond_lengths(found, p, R1, R2, xs, t1, t2, grad, r);
+        double phi[TN_CL_LANES], dphi[TN_CL_LANES]; /* the batch's potentials together: their exponentials overlap */
+        for (int k = 0; k < found; k++) {
+            dphi[k] = 0.0;
+            phi[k] = r[k] >= 0.0 ? tn_cl_potential(p[k], r[k], &dphi[k]) : 0.0;
+        }
         for (int k = 0; k < found; k++) {
             if (r[k] < 0.0) return idx[k];
-            crosslink_apply(sys, idx[k], r[k], nodes[k], (const double(*)[3])x[k], (const double(*)[3])grad[k], request,
-                            force, sum, broken);
+            crosslink_apply(sys, idx[k], r[k], phi[k], dphi[k], nodes[k], (const double(*)[3])x[k],
+                            (const double(*)[3])grad[k], request, force, sum, broken);
         }
         if (bad >= 0) return bad;
     }
