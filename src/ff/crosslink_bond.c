@@ -64,8 +64,6 @@ static inline int lanes_below(lanes x, double limit)
     for (int c = 0; c < TN_CL_LANES; c++) any |= x[c] < limit;
     return any;
 }
-/* 1 / B; B = 0 (a lane the degenerate test sends to the one-CL path, or the C-C branch, which does not read
- * n_i) gives inf there */
 #define REAL lanes
 #define SEG_FRAME seg_frame_lanes
 #define FRAME frame_lanes
@@ -73,6 +71,8 @@ static inline int lanes_below(lanes x, double limit)
 #define FN bond_length_lanes
 #define SQRT(x) lanes_sqrt(x)
 #define DOT3(a, b) lanes_dot3(a, b)
+/* 1 / B; B = 0 (a lane the degenerate test sends to the one-CL path, or the C-C branch, which does not read
+ * n_i) gives inf there */
 #define INV_NONZERO(B) (1.0 / (B))
 #define DEGENERATE(B1, B2) (lanes_below(B1, 1e-9) || lanes_below(B2, 1e-9))
 #include "ff/crosslink_bond_body.h" /* undefines them */

@@ -4,20 +4,22 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* The slow term of multiple time stepping (impulse r-RESPA, Tuckerman et al. 1992): on a slow step its
- * forces go to sys->force times k (the velocity kicks of the step's two half kicks then carry the impulse
- * k dt F_slow of the k steps it stands for); on an inner step none. Evaluated into a buffer of its own
- * (sys->force points there meanwhile), so the other terms' sums are those of a plain call. */
+/* Whether this call skips the slow term (an inner step without energies, once it was evaluated). */
 static int skips_slow(const tn_forcefield *ff, const tn_ff_request *req)
 {
     return !req->slow_step && !req->energy && !req->node_energy && ff->have_slow_result;
 }
 
+/* The slow term of multiple time stepping: the tubular vdW term where vdw_every > 1. */
 static int is_slow(const tn_term *term, const tn_ff_request *req)
 {
     return req->slow_every > 1 && term->kind == TN_TERM_VDW;
 }
 
+/* The slow term of multiple time stepping (impulse r-RESPA, Tuckerman et al. 1992): on a slow step its
+ * forces go to sys->force times k (the velocity kicks of the step's two half kicks then carry the impulse
+ * k dt F_slow of the k steps it stands for); on an inner step none. Evaluated into a buffer of its own
+ * (sys->force points there meanwhile), so the other terms' sums are those of a plain call. */
 static tn_status compute_slow(tn_forcefield *ff, tn_term *term, tn_system *sys, const struct tn_neigh *neigh,
                               const tn_ff_request *req, tn_term_result *r)
 {
