@@ -7,7 +7,11 @@
 #include "md/md.h"
 #include "neigh/neigh.h"
 #include "test_systems.h"
+#include "core/util.h"
 #include <string.h>
+#ifdef _OPENMP
+#include <omp.h>
+#endif
 
 static tn_tpm_table table;
 
@@ -55,6 +59,41 @@ static void make_contact_system(tn_system *sys, int periodic)
 
 static tn_vdw_mode mode = TN_VDW_SEGMENT_CHAIN;
 static const char *mode_name(void) { return mode == TN_VDW_SEGMENT_CHAIN ? "segment-chain" : "segment-segment"; }
+
+/* Five layers of six wavy tubes of 10 segments, crossing from layer to layer, in contact (periodic box). */
+static void make_layered_system(tn_system *sys)
+{
+    tn_box box = make_box(240.0, 1, 1, 0);
+    tn_system_init(sys, &box);
+    int type;
+    REQUIRE_OK(tn_system_add_type(sys, 10, 10, &type));
+    double pos[11][3], l0[11];
+    for (int t = 0; t < 30; t++) {
+        const int layer = t / 6, row = t % 6;
+        for (int j = 0; j < 11; j++) {
+            const double along = 20.0 + 20.0 * j, across = 20.0 + 17.5 * row + 0.6 * sin(0.9 * j + t);
+            pos[j][0] = layer % 2 ? across : along;
+            pos[j][1] = layer % 2 ? along : across;
+            pos[j][2] = 20.0 + 17.2 * layer + 0.4 * cos(1.3 * j + 0.5 * t);
+            l0[j] = 20.0;
+        }
+        REQUIRE_OK(tn_system_add_tube(sys, type, 11, (const double(*)[3])pos, NULL, NULL, l0));
+    }
+}
+
+/* The vdW energy and forces (into sys->force) of sys with a term and list of their own. */
+static double vdw_energy_of_new_term(tn_system *sys)
+{
+    tn_term *term;
+    REQUIRE_OK(tn_vdw_tpm_create(&table, mode, &term));
+    tn_neigh nl;
+    REQUIRE_OK(tn_neigh_init(&nl, tn_vdw_tpm_list_cutoff(&table, sys), 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
+    REQUIRE_OK(tn_neigh_build(&nl, sys));
+    const double e = vdw_energy(term, sys, &nl);
+    tn_neigh_destroy(&nl);
+    term->destroy(term);
+    return e;
+}
 
 static void test_fd_and_balance(void)
 {
@@ -500,6 +539,69 @@ static void test_end_against_side(void)
     CHECK(lowest > -0.5, "end against a side: chain energy down to %g eV (must stay repulsive or weak)", lowest);
 }
 
+/* Forces on 1 and 2 threads: the visits are split into two blocks whose force buffers are summed, so the
+ * forces agree to round-off and the energy (a fixed-order sum of the visits) bitwise. And the term run from
+ * each thread of an enclosing region, on a system of its own (fewer segments than a region pays for): its
+ * loops must bind to a team of their own, not split across the outer team. */
+static void test_threads(void)
+{
+#ifdef _OPENMP
+    tn_system sys;
+    make_layered_system(&sys);
+    tn_term *term;
+    REQUIRE_OK(tn_vdw_tpm_create(&table, mode, &term));
+    tn_neigh nl;
+    REQUIRE_OK(tn_neigh_init(&nl, tn_vdw_tpm_list_cutoff(&table, &sys), 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
+    REQUIRE_OK(tn_neigh_build(&nl, &sys));
+    CHECK(nl.n_segments >= TN_PAR_MIN_SEGMENTS, "%d segments: too few for two threads", nl.n_segments);
+    const int n = sys.n_nodes, saved = omp_get_max_threads();
+    double(*force1)[3] = malloc((size_t)n * sizeof *force1);
+    double energy[2], fscale = 0.0, worst = 0.0;
+    tn_vdw_chain_stats stats[2];
+    for (int threads = 1; threads <= 2; threads++) {
+        omp_set_num_threads(threads);
+        energy[threads - 1] = vdw_energy(term, &sys, &nl);
+        stats[threads - 1] = tn_vdw_tpm_chain_stats(term);
+        if (threads == 1) memcpy(force1, sys.force, (size_t)n * sizeof *force1);
+    }
+    omp_set_num_threads(saved);
+    for (int i = 0; i < n; i++)
+        for (int a = 0; a < 3; a++) {
+            fscale = fmax(fscale, fabs(force1[i][a]));
+            worst = fmax(worst, fabs(force1[i][a] - sys.force[i][a]));
+        }
+    printf("  %s, %d segments on 1 and 2 threads: E = %.10f / %.10f eV, force difference %.1e of max |F| %.3g eV/A\n",
+           mode_name(), nl.n_segments, energy[0], energy[1], fscale > 0 ? worst / fscale : 0.0, fscale);
+    CHECK(energy[0] < -1.0 && fscale > 0.0, "the chains must interact (E = %g eV)", energy[0]);
+    CHECK(energy[0] == energy[1], "energy %.17g on 1 thread, %.17g on 2", energy[0], energy[1]);
+    CHECK(worst <= 1e-12 * fscale, "forces differ by %.2e of max |F| between 1 and 2 threads", worst / fscale);
+    CHECK(stats[0].chain_visits == stats[1].chain_visits && stats[0].chain_fallback == stats[1].chain_fallback,
+          "chain visits %ld / %ld, fallbacks %ld / %ld", stats[0].chain_visits, stats[1].chain_visits,
+          stats[0].chain_fallback, stats[1].chain_fallback);
+    free(force1);
+    tn_neigh_destroy(&nl);
+    term->destroy(term);
+    tn_system_destroy(&sys);
+
+    tn_system one;
+    make_contact_system(&one, 1);
+    const double e_alone = vdw_energy_of_new_term(&one);
+    int differ = 0;
+#pragma omp parallel num_threads(2) reduction(+ : differ)
+    {
+        tn_system mine;
+        make_contact_system(&mine, 1);
+        const double e = vdw_energy_of_new_term(&mine);
+        differ += e != e_alone || memcmp(mine.force, one.force, (size_t)one.n_nodes * sizeof *one.force) != 0;
+        tn_system_destroy(&mine);
+    }
+    printf("  %s, from the threads of an enclosing region: %s\n", mode_name(),
+           differ ? "DIFFERENT" : "bitwise the same");
+    CHECK(differ == 0, "%d threads of an enclosing region got other forces than one call alone", differ);
+    tn_system_destroy(&one);
+#endif
+}
+
 int main(int argc, char **argv)
 {
     int full = argc > 1 && strcmp(argv[1], "full") == 0;
@@ -513,6 +615,7 @@ int main(int argc, char **argv)
         test_periodic_images();
         test_nve_pair(full ? 20000 : 2000);
         test_continuity();
+        test_threads();
     }
     tn_tpm_table_free(&table);
     return tn_test_report(full ? "test_vdw full" : "test_vdw");

@@ -35,6 +35,23 @@ tn_status tn_reserve(void **buf, size_t *cap, size_t count, size_t elem_size, co
 
 enum { SUM_BLOCK = 2048 };
 
+typedef struct {
+    const double *values;
+    size_t n;
+    double *block_sums;
+} block_sum_call;
+
+static void sum_blocks(void *arg, int lo, int hi)
+{
+    const block_sum_call *c = arg;
+    for (size_t b = (size_t)lo; b < (size_t)hi; b++) {
+        double s = 0.0;
+        size_t end = (b + 1) * SUM_BLOCK < c->n ? (b + 1) * SUM_BLOCK : c->n;
+        for (size_t i = b * SUM_BLOCK; i < end; i++) s += c->values[i];
+        c->block_sums[b] = s;
+    }
+}
+
 double tn_sum_fixed(const double *values, size_t n)
 {
     size_t nblocks = (n + SUM_BLOCK - 1) / SUM_BLOCK;
@@ -55,13 +72,8 @@ double tn_sum_fixed(const double *values, size_t n)
         }
         return total;
     }
-#pragma omp parallel for schedule(static) if (n >= 4 * TN_PAR_MIN_NODES)
-    for (size_t b = 0; b < nblocks; b++) {
-        double s = 0.0;
-        size_t hi = (b + 1) * SUM_BLOCK < n ? (b + 1) * SUM_BLOCK : n;
-        for (size_t i = b * SUM_BLOCK; i < hi; i++) s += values[i];
-        block_sums[b] = s;
-    }
+    block_sum_call c = {values, n, block_sums};
+    tn_parallel_ranges((int)nblocks, 4 * TN_PAR_MIN_NODES / SUM_BLOCK, sum_blocks, &c);
     double total = 0.0;
     for (size_t b = 0; b < nblocks; b++) total += block_sums[b];
     if (block_sums != stack_sums) free(block_sums);
@@ -86,6 +98,53 @@ int tn_num_threads(void)
 #else
     return 1;
 #endif
+}
+
+void tn_parallel(int threads, void (*body)(void *arg), void *arg)
+{
+#ifdef _OPENMP
+    /* Inside a thread of another region (the CL fit's starts) the body's loops must bind to a team of
+     * their own: a nested region, inactive, of one thread. */
+    if (threads > 1 || omp_in_parallel()) {
+#pragma omp parallel num_threads(threads)
+        body(arg);
+        return;
+    }
+#endif
+    (void)threads;
+    body(arg);
+}
+
+void tn_thread_range(int n, int *lo, int *hi)
+{
+    const int team = tn_team_size(), t = tn_thread_index();
+    int share = n / team, extra = n % team; /* the first `extra` threads take one more, as libgomp does */
+    *lo = t * share + (t < extra ? t : extra);
+    *hi = *lo + share + (t < extra);
+}
+
+typedef struct {
+    int n;
+    void (*body)(void *, int, int);
+    void *arg;
+} ranges_call;
+
+static void ranges_body(void *p)
+{
+    const ranges_call *c = p;
+    int lo, hi;
+    tn_thread_range(c->n, &lo, &hi);
+    c->body(c->arg, lo, hi);
+}
+
+void tn_parallel_ranges(int n, int min_parallel, void (*body)(void *arg, int lo, int hi), void *arg)
+{
+    if (n >= min_parallel && tn_num_threads() > 1) {
+        ranges_call c = {n, body, arg};
+        tn_parallel(tn_num_threads(), ranges_body, &c);
+    } else if (n > 0) {
+        body(arg, 0, n);
+    }
 }
 
 int tn_team_size(void)

@@ -37,6 +37,21 @@ enum { TN_PAR_MIN_STREAM = 4096 };
  * clipped otherwise, into out (2 reach + 1 entries); returns their count. */
 int tn_cell_neighbours(int c, int n_cells, int periodic, int reach, int *out);
 
+/* Runs body(arg) on every thread of one parallel region of `threads` threads (the body's loops are orphaned
+ * `omp for`s, split among them), or calls it once, with no region at all, when threads <= 1. libgomp ends
+ * every region and every barrier, a team of one's too, with a futex wake: a system call, 1.1 us on this
+ * kind of machine (a VM whose kernel isolates page tables), so a region with an `if` clause that is false
+ * costs as much as a real one. On one thread the 1,302-node (26,0) film made 23 such calls per step.
+ * Called from a thread of an active region, it opens a nested region of one thread (the body's loops bind
+ * to that team, not to the enclosing one). */
+void tn_parallel(int threads, void (*body)(void *arg), void *arg);
+/* The share [*lo, *hi) of n items that `omp for schedule(static)` gives this thread of the team (all of
+ * them outside a region): the nodes of every loop of a step stay with the same thread. */
+void tn_thread_range(int n, int *lo, int *hi);
+/* Calls body(arg, lo, hi) on this thread's range of [0, n) in one region when n >= min_parallel and more
+ * than one thread is in use, else once on [0, n) with no region. */
+void tn_parallel_ranges(int n, int min_parallel, void (*body)(void *arg, int lo, int hi), void *arg);
+
 /* Number of OpenMP threads in use (1 without OpenMP). */
 int tn_num_threads(void);
 /* Inside a parallel region: the threads of the team and this thread's index (1 and 0 outside or without OpenMP). */

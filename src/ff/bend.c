@@ -64,6 +64,113 @@ double tn_bend_energy(const tn_bend_params *params, double k_bnd, double l0, dou
     return triplet_energy(params, 0.5 / params->critical_radius, k_bnd, l0, cos(TN_PI - psi), &dU_dc, buckled);
 }
 
+typedef struct {
+    tn_system *sys;
+    bend_data *d;
+    int n, n_owned, n_blocks, want_sums, node_e;
+    int degenerate; /* the centre of a triplet with a zero-length segment, or -1 */
+} bend_pass;
+
+/* The three passes in one region (tn_parallel: none on one thread). */
+static void bend_passes(void *arg)
+{
+    bend_pass *pass = arg;
+    tn_system *sys = pass->sys;
+    bend_data *d = pass->d;
+    const int n = pass->n, n_owned = pass->n_owned, n_blocks = pass->n_blocks, want_sums = pass->want_sums,
+              node_e = pass->node_e;
+    const tn_bend_params *params = &d->params;
+    const double half_inv_rcr = 0.5 / params->critical_radius;
+    segment_frame *frames = d->frames;
+    /* Pass 0: the segment frames. */
+#pragma omp for schedule(static)
+    for (int j = 0; j < n; j++) {
+        const int q = sys->next[j];
+        if (q < 0) continue;
+        double v[3] = {sys->pos[q][0] - sys->pos[j][0], sys->pos[q][1] - sys->pos[j][1],
+                       sys->pos[q][2] - sys->pos[j][2]};
+        tn_box_min_image(&sys->box, v);
+        const double length = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+        frames[j].length = length;
+        if (!(length > 1e-10)) continue; /* reported by the triplets that use it */
+        const double inv = 1.0 / length;
+        frames[j].inv_length = inv;
+        for (int a = 0; a < 3; a++) frames[j].e[a] = v[a] * inv;
+    }
+    /* Pass 1: per internal owned node, the three forces of its triplet (a triplet belongs to the process
+     * that owns its centre; its forces on ghosts go back to their owners, parallel/domain.h). Blocks of
+     * consecutive nodes in one piece per thread, as the passes before and after. */
+#pragma omp for schedule(static)
+    for (int b = 0; b < n_blocks; b++) {
+        tn_block_sum sum = {0};
+        int hi = (b + 1) * TN_BLOCK < n_owned ? (b + 1) * TN_BLOCK : n_owned;
+        for (int i = b * TN_BLOCK; i < hi; i++) {
+            int p = sys->prev[i], q = sys->next[i];
+            if (p < 0 || q < 0) {
+                sys->buckled[i] = 0;
+                continue;
+            }
+            /* u = x_p - x_i along -e_p, v = x_q - x_i along e_i */
+            const segment_frame *fu = &frames[p], *fv = &frames[i];
+            const double lu = fu->length, lv = fv->length;
+            if (!(lu > 1e-10 && lv > 1e-10)) {
+#pragma omp atomic write
+                pass->degenerate = i;
+                continue;
+            }
+            const double inv_lu = fu->inv_length, inv_lv = fv->inv_length;
+            const double uh[3] = {-fu->e[0], -fu->e[1], -fu->e[2]}, *vh = fv->e;
+            double c = uh[0] * vh[0] + uh[1] * vh[1] + uh[2] * vh[2];
+            if (c > 1.0) c = 1.0;
+            if (c < -1.0) c = -1.0;
+            double l0 = 0.5 * (sys->length0[p] + sys->length0[i]);
+            double dU_dc;
+            int buckled;
+            const double k_bnd = sys->types[sys->type[i]].k_bnd;
+            double energy = triplet_energy(params, half_inv_rcr, k_bnd, l0, c, &dU_dc, &buckled);
+            sys->buckled[i] = (unsigned char)buckled;
+            double (*f)[3] = d->node_forces[i];
+            for (int a = 0; a < 3; a++) {
+                f[0][a] = -dU_dc * (vh[a] - c * uh[a]) * inv_lu;  /* F = -dU/dc grad c */
+                f[2][a] = -dU_dc * (uh[a] - c * vh[a]) * inv_lv;
+                f[1][a] = -(f[0][a] + f[2][a]);
+            }
+            d->node_energy[i] = energy;
+            if (want_sums) {
+                const double u[3] = {uh[0] * lu, uh[1] * lu, uh[2] * lu};
+                const double v[3] = {vh[0] * lv, vh[1] * lv, vh[2] * lv};
+                sum.energy += energy;
+                tn_virial_add(sum.virial, u, f[0]);
+                tn_virial_add(sum.virial, v, f[2]);
+            }
+        }
+        d->blocks[b] = sum;
+    }
+    /* Pass 2: gather, node i is the "next" of prev[i]'s triplet and the "prev" of next[i]'s; none after a
+     * degenerate triplet (the call fails below with the forces untouched). */
+    const int gather = tn_shared_flag(&pass->degenerate) < 0 ? n : 0;
+#pragma omp for schedule(static)
+    for (int i = 0; i < gather; i++) {
+        int p = sys->prev[i], q = sys->next[i];
+        double f[3] = {0.0, 0.0, 0.0}, e = 0.0;
+        /* (unsigned) j < n_owned: j >= 0 and owned, in one comparison */
+        if (p >= 0 && q >= 0 && i < n_owned) {
+            for (int a = 0; a < 3; a++) f[a] += d->node_forces[i][1][a];
+            if (node_e) e += 0.5 * d->node_energy[i];
+        }
+        if ((unsigned)p < (unsigned)n_owned && sys->prev[p] >= 0) {
+            for (int a = 0; a < 3; a++) f[a] += d->node_forces[p][2][a];
+            if (node_e) e += 0.25 * d->node_energy[p];
+        }
+        if ((unsigned)q < (unsigned)n_owned && sys->next[q] >= 0) {
+            for (int a = 0; a < 3; a++) f[a] += d->node_forces[q][0][a];
+            if (node_e) e += 0.25 * d->node_energy[q];
+        }
+        for (int a = 0; a < 3; a++) sys->force[i][a] += f[a];
+        if (node_e) sys->node_energy[i] += e;
+    }
+}
+
 static tn_status bend_compute(tn_term *self, tn_system *sys, const struct tn_neigh *neigh,
                               const tn_ff_request *request, tn_term_result *result)
 {
@@ -76,107 +183,14 @@ static tn_status bend_compute(tn_term *self, tn_system *sys, const struct tn_nei
     const int n_owned = sys->n_nodes, n_blocks = (n_owned + TN_BLOCK - 1) / TN_BLOCK;
     TN_TRY(tn_reserve((void **)&d->blocks, &d->cap_blocks, (size_t)(n_blocks > 0 ? n_blocks : 1), sizeof *d->blocks,
                       "bend"));
-    const int want_sums = request->energy || request->virial, node_e = request->node_energy;
-    const tn_bend_params *params = &d->params;
-    const double half_inv_rcr = 0.5 / params->critical_radius;
-    segment_frame *frames = d->frames;
-    int degenerate = -1;
 
-    /* One region, three loops (a region costs microseconds; the loops of a small film not many more). */
-#pragma omp parallel if (n >= TN_PAR_MIN_NODES)
-    {
-        /* Pass 0: the segment frames. */
-#pragma omp for schedule(static)
-        for (int j = 0; j < n; j++) {
-            const int q = sys->next[j];
-            if (q < 0) continue;
-            double v[3] = {sys->pos[q][0] - sys->pos[j][0], sys->pos[q][1] - sys->pos[j][1],
-                           sys->pos[q][2] - sys->pos[j][2]};
-            tn_box_min_image(&sys->box, v);
-            const double length = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-            frames[j].length = length;
-            if (!(length > 1e-10)) continue; /* reported by the triplets that use it */
-            const double inv = 1.0 / length;
-            frames[j].inv_length = inv;
-            for (int a = 0; a < 3; a++) frames[j].e[a] = v[a] * inv;
-        }
-        /* Pass 1: per internal owned node, the three forces of its triplet (a triplet belongs to the process
-         * that owns its centre; its forces on ghosts go back to their owners, parallel/domain.h). Blocks of
-         * consecutive nodes in one piece per thread, as the passes before and after. */
-#pragma omp for schedule(static)
-        for (int b = 0; b < n_blocks; b++) {
-            tn_block_sum sum = {0};
-            int hi = (b + 1) * TN_BLOCK < n_owned ? (b + 1) * TN_BLOCK : n_owned;
-            for (int i = b * TN_BLOCK; i < hi; i++) {
-                int p = sys->prev[i], q = sys->next[i];
-                if (p < 0 || q < 0) {
-                    sys->buckled[i] = 0;
-                    continue;
-                }
-                /* u = x_p - x_i along -e_p, v = x_q - x_i along e_i */
-                const segment_frame *fu = &frames[p], *fv = &frames[i];
-                const double lu = fu->length, lv = fv->length;
-                if (!(lu > 1e-10 && lv > 1e-10)) {
-#pragma omp atomic write
-                    degenerate = i;
-                    continue;
-                }
-                const double inv_lu = fu->inv_length, inv_lv = fv->inv_length;
-                const double uh[3] = {-fu->e[0], -fu->e[1], -fu->e[2]}, *vh = fv->e;
-                double c = uh[0] * vh[0] + uh[1] * vh[1] + uh[2] * vh[2];
-                if (c > 1.0) c = 1.0;
-                if (c < -1.0) c = -1.0;
-                double l0 = 0.5 * (sys->length0[p] + sys->length0[i]);
-                double dU_dc;
-                int buckled;
-                const double k_bnd = sys->types[sys->type[i]].k_bnd;
-                double energy = triplet_energy(params, half_inv_rcr, k_bnd, l0, c, &dU_dc, &buckled);
-                sys->buckled[i] = (unsigned char)buckled;
-                double (*f)[3] = d->node_forces[i];
-                for (int a = 0; a < 3; a++) {
-                    f[0][a] = -dU_dc * (vh[a] - c * uh[a]) * inv_lu;  /* F = -dU/dc grad c */
-                    f[2][a] = -dU_dc * (uh[a] - c * vh[a]) * inv_lv;
-                    f[1][a] = -(f[0][a] + f[2][a]);
-                }
-                d->node_energy[i] = energy;
-                if (want_sums) {
-                    const double u[3] = {uh[0] * lu, uh[1] * lu, uh[2] * lu};
-                    const double v[3] = {vh[0] * lv, vh[1] * lv, vh[2] * lv};
-                    sum.energy += energy;
-                    tn_virial_add(sum.virial, u, f[0]);
-                    tn_virial_add(sum.virial, v, f[2]);
-                }
-            }
-            d->blocks[b] = sum;
-        }
-        /* Pass 2: gather, node i is the "next" of prev[i]'s triplet and the "prev" of next[i]'s; none after a
-         * degenerate triplet (the call fails below with the forces untouched). */
-        const int gather = tn_shared_flag(&degenerate) < 0 ? n : 0;
-#pragma omp for schedule(static)
-        for (int i = 0; i < gather; i++) {
-            int p = sys->prev[i], q = sys->next[i];
-            double f[3] = {0.0, 0.0, 0.0}, e = 0.0;
-            /* (unsigned) j < n_owned: j >= 0 and owned, in one comparison */
-            if (p >= 0 && q >= 0 && i < n_owned) {
-                for (int a = 0; a < 3; a++) f[a] += d->node_forces[i][1][a];
-                if (node_e) e += 0.5 * d->node_energy[i];
-            }
-            if ((unsigned)p < (unsigned)n_owned && sys->prev[p] >= 0) {
-                for (int a = 0; a < 3; a++) f[a] += d->node_forces[p][2][a];
-                if (node_e) e += 0.25 * d->node_energy[p];
-            }
-            if ((unsigned)q < (unsigned)n_owned && sys->next[q] >= 0) {
-                for (int a = 0; a < 3; a++) f[a] += d->node_forces[q][0][a];
-                if (node_e) e += 0.25 * d->node_energy[q];
-            }
-            for (int a = 0; a < 3; a++) sys->force[i][a] += f[a];
-            if (node_e) sys->node_energy[i] += e;
-        }
-    }
-    if (degenerate >= 0)
+    bend_pass c = {.sys = sys, .d = d, .n = n, .n_owned = n_owned, .n_blocks = n_blocks,
+                   .want_sums = request->energy || request->virial, .node_e = request->node_energy, .degenerate = -1};
+    tn_parallel(n >= TN_PAR_MIN_NODES ? tn_num_threads() : 1, bend_passes, &c);
+    if (c.degenerate >= 0)
         return tn_error(TN_ERR_RANGE, "bend: a segment at node %ld (tube %d) has zero length",
-                        sys->gid[degenerate], sys->tube[degenerate]);
-    if (want_sums) tn_block_sums_reduce(d->blocks, n_blocks, result);
+                        sys->gid[c.degenerate], sys->tube[c.degenerate]);
+    if (c.want_sums) tn_block_sums_reduce(d->blocks, n_blocks, result);
     return TN_OK;
 }
 

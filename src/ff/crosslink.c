@@ -37,10 +37,20 @@ double tn_crosslink_length(const tn_system *sys, int m)
     return cl_length(sys, &sys->crosslinks.items[m], nodes, x, grad);
 }
 
-/* Scratch of the term: per-thread force buffers and the block sums of energy and virial. */
+enum { CL_CHUNK = 64 }; /* CLs per partial sum */
+
+/* A thread's CLs broken in this call and its lowest degenerate CL (n_cl if none). */
+typedef struct {
+    long broken;
+    int worst;
+} cl_counts;
+
+/* Scratch of the term: per-thread force buffers and counts, and the block sums of energy and virial. */
 typedef struct {
     double *thread_force; /* (threads * n * 3) */
     size_t cap_force;
+    cl_counts *thread_counts; /* (threads) */
+    size_t cap_counts;
     tn_block_sum *blocks;
     size_t cap_blocks;
 } crosslink_data;
@@ -120,14 +130,49 @@ static int crosslink_block(tn_system *sys, int lo, int hi, const tn_ff_request *
     return -1;
 }
 
+typedef struct {
+    tn_system *sys;
+    crosslink_data *d;
+    const tn_ff_request *request;
+    int n, n_cl, n_blocks;
+    int team;
+} cl_pass;
+
+/* The CLs in chunks on the threads, each into a force buffer of its own, then the buffers reduced in
+ * thread order: one region. */
+static void crosslink_passes(void *arg)
+{
+    cl_pass *pass = arg;
+    crosslink_data *d = pass->d;
+    tn_system *sys = pass->sys;
+    const int n = pass->n, n_cl = pass->n_cl, tid = tn_thread_index(), team = tn_team_size();
+    double(*force)[3] = (double(*)[3])(d->thread_force + (size_t)tid * n * 3);
+    memset(force, 0, (size_t)n * sizeof *force);
+    long broken = 0;
+    int worst = n_cl;
+#pragma omp for schedule(static) nowait
+    for (int b = 0; b < pass->n_blocks; b++) {
+        d->blocks[b] = (tn_block_sum){0};
+        int hi = (b + 1) * CL_CHUNK < n_cl ? (b + 1) * CL_CHUNK : n_cl;
+        int m = crosslink_block(sys, b * CL_CHUNK, hi, pass->request, force, &d->blocks[b], &broken);
+        if (m >= 0 && m < worst) worst = m;
+    }
+    d->thread_counts[tid] = (cl_counts){broken, worst};
+    if (tid == 0) pass->team = team;
+#pragma omp barrier
+#pragma omp for schedule(static)
+    for (int i = 0; i < n; i++)
+        for (int t = 0; t < team; t++)
+            for (int k = 0; k < 3; k++) sys->force[i][k] += d->thread_force[((size_t)t * n + i) * 3 + k];
+}
+
 static tn_status crosslink_compute(tn_term *self, tn_system *sys, const struct tn_neigh *neigh,
                                    const tn_ff_request *request, tn_term_result *result)
 {
     (void)neigh;
     crosslink_data *d = self->data;
     tn_crosslink_set *set = &sys->crosslinks;
-    enum { CHUNK = 64 }; /* CLs per partial sum */
-    const int n_cl = set->n, n = sys->n_nodes + sys->n_ghost, n_blocks = (n_cl + CHUNK - 1) / CHUNK;
+    const int n_cl = set->n, n = sys->n_nodes + sys->n_ghost, n_blocks = (n_cl + CL_CHUNK - 1) / CL_CHUNK;
     TN_TRY(tn_reserve((void **)&d->blocks, &d->cap_blocks, (size_t)n_blocks + 1, sizeof *d->blocks, "cross-links"));
     /* Energy and virial summed per chunk of 64 CLs in chunk order: the same for any thread count.
      * Threads each add forces into a buffer of their own, reduced in thread order. */
@@ -142,31 +187,21 @@ static tn_status crosslink_compute(tn_term *self, tn_system *sys, const struct t
     if (threads == 1) {
         for (int b = 0; b < n_blocks && bad < 0; b++) {
             d->blocks[b] = (tn_block_sum){0};
-            int hi = (b + 1) * CHUNK < n_cl ? (b + 1) * CHUNK : n_cl;
-            bad = crosslink_block(sys, b * CHUNK, hi, request, sys->force, &d->blocks[b], &broken);
+            int hi = (b + 1) * CL_CHUNK < n_cl ? (b + 1) * CL_CHUNK : n_cl;
+            bad = crosslink_block(sys, b * CL_CHUNK, hi, request, sys->force, &d->blocks[b], &broken);
         }
     } else {
         TN_TRY(tn_reserve((void **)&d->thread_force, &d->cap_force, (size_t)threads * n * 3, sizeof(double),
                           "cross-link thread forces"));
-        int team = 1, worst = n_cl;
-#pragma omp parallel num_threads(threads) reduction(+ : broken) reduction(min : worst)
-        {
-#pragma omp single
-            team = tn_team_size();
-            double (*force)[3] = (double(*)[3])(d->thread_force + (size_t)tn_thread_index() * n * 3);
-            memset(force, 0, (size_t)n * sizeof *force);
-#pragma omp for schedule(static)
-            for (int b = 0; b < n_blocks; b++) {
-                d->blocks[b] = (tn_block_sum){0};
-                int hi = (b + 1) * CHUNK < n_cl ? (b + 1) * CHUNK : n_cl;
-                int m = crosslink_block(sys, b * CHUNK, hi, request, force, &d->blocks[b], &broken);
-                if (m >= 0 && m < worst) worst = m;
-            }
+        TN_TRY(tn_reserve((void **)&d->thread_counts, &d->cap_counts, (size_t)threads, sizeof *d->thread_counts,
+                          "cross-link thread counts"));
+        cl_pass pass = {sys, d, request, n, n_cl, n_blocks, 1};
+        tn_parallel(threads, crosslink_passes, &pass);
+        int worst = n_cl;
+        for (int t = 0; t < pass.team; t++) {
+            broken += d->thread_counts[t].broken;
+            if (d->thread_counts[t].worst < worst) worst = d->thread_counts[t].worst;
         }
-#pragma omp parallel for schedule(static) num_threads(threads)
-        for (int i = 0; i < n; i++)
-            for (int t = 0; t < team; t++)
-                for (int k = 0; k < 3; k++) sys->force[i][k] += d->thread_force[((size_t)t * n + i) * 3 + k];
         bad = worst < n_cl ? worst : -1;
     }
     set->n_broken += broken;
@@ -182,6 +217,7 @@ static void crosslink_destroy(tn_term *self)
     crosslink_data *d = self->data;
     if (d) {
         free(d->thread_force);
+        free(d->thread_counts);
         free(d->blocks);
         free(d);
     }

@@ -16,6 +16,19 @@ static int is_slow(const tn_term *term, const tn_ff_request *req)
     return req->slow_every > 1 && term->kind == TN_TERM_VDW;
 }
 
+typedef struct {
+    double (*force)[3];
+    double (*slow_force)[3];
+    double k;
+} slow_add;
+
+static void add_slow_forces(void *arg, int lo, int hi)
+{
+    const slow_add *s = arg;
+    for (int i = lo; i < hi; i++)
+        for (int a = 0; a < 3; a++) s->force[i][a] += s->k * s->slow_force[i][a];
+}
+
 /* The slow term of multiple time stepping (impulse r-RESPA, Tuckerman et al. 1992): on a slow step its
  * forces go to sys->force times k (the velocity kicks of the step's two half kicks then carry the impulse
  * k dt F_slow of the k steps it stands for); on an inner step none. Evaluated into a buffer of its own
@@ -39,10 +52,8 @@ static tn_status compute_slow(tn_forcefield *ff, tn_term *term, tn_system *sys, 
     ff->slow_result = *r;
     ff->have_slow_result = 1;
     if (req->slow_step) {
-        const double k = req->slow_every;
-#pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_STREAM)
-        for (int i = 0; i < n; i++)
-            for (int a = 0; a < 3; a++) force[i][a] += k * ff->slow_force[i][a];
+        slow_add add = {force, ff->slow_force, req->slow_every};
+        tn_parallel_ranges(n, TN_PAR_MIN_STREAM, add_slow_forces, &add);
     }
     return TN_OK;
 }

@@ -64,6 +64,11 @@ typedef struct {
     int *chain_node;
     size_t cap_chain;
     tn_vdw_chain_stats stats;
+    /* this thread's share of the call's whole-list results: squared longest segment, farthest centre
+     * beyond a periodic face [A], longest list row, whether its segments are in (tube, k) order, and
+     * whether its scratch could not grow */
+    double longest, outside;
+    int max_row, in_order, failed;
 } thread_acc;
 
 typedef struct {
@@ -794,6 +799,167 @@ static void balance_blocks(const tn_neigh *nl, int team, int *block)
     block[team] = ns;
 }
 
+/* One force call's work on the threads of one region (tn_parallel: none on one thread). */
+typedef struct {
+    vdw_data *d;
+    tn_system *sys;
+    const tn_neigh *nl;
+    const tn_ff_request *request;
+    int n, ns, has_rings;
+    int team;            /* the threads that really ran (fewer than asked when OMP_DYNAMIC is on) */
+    int range_error;     /* the longest segment needs more than the list's range */
+    int failed;          /* a thread's scratch could not grow */
+    double longest;      /* squared longest segment [A^2] */
+} vdw_pass;
+
+static tn_status reserve_thread_scratch(thread_acc *acc, int max_row)
+{
+    TN_TRY(tn_reserve((void **)&acc->members, &acc->cap_members, (size_t)max_row + 1, sizeof *acc->members,
+                      "vdw members"));
+    TN_TRY(tn_reserve((void **)&acc->candidates, &acc->cap_candidates, (size_t)max_row + 1, sizeof *acc->candidates,
+                      "vdw members"));
+    const size_t old_cap = acc->cap_chain;
+    TN_TRY(tn_reserve((void **)&acc->chain_pos, &acc->cap_chain, 2 * ((size_t)max_row + 2), sizeof *acc->chain_pos,
+                      "vdw chain"));
+    if (acc->cap_chain != old_cap || !acc->chain_node) {
+        int *grown = realloc(acc->chain_node, acc->cap_chain * sizeof *acc->chain_node);
+        if (!grown) return tn_error(TN_ERR_NOMEM, "vdw chain nodes");
+        acc->chain_node = grown;
+    }
+    return TN_OK;
+}
+
+static void vdw_passes(void *arg)
+{
+    vdw_pass *pass = arg;
+    vdw_data *d = pass->d;
+    tn_system *sys = pass->sys;
+    const tn_neigh *nl = pass->nl;
+    const tn_tpm_table *table = d->table;
+    const double radius = table->params.radius;
+    const int n = pass->n, ns = pass->ns, tid = tn_thread_index(), team = tn_team_size();
+    thread_acc *acc = &d->acc[tid];
+    /* The segment records; this thread's longest segment (the list must reach every member, spec 3.7.3),
+     * longest list row and how far a segment centre lies beyond a periodic face [A]. */
+    double longest = 0.0, outside = 0.0;
+    int max_row = 0;
+#pragma omp for schedule(static) nowait
+    for (int s = 0; s < ns; s++) {
+        int i = nl->segment_node[s], j = sys->next[i];
+        double v[3] = {sys->pos[j][0] - sys->pos[i][0], sys->pos[j][1] - sys->pos[i][1], sys->pos[j][2] - sys->pos[i][2]};
+        tn_box_min_image(&sys->box, v);
+        const double v2 = dot3(v, v);
+        if (v2 > longest) longest = v2; /* comparisons, not fmax: a libm call each at -O3 (NaN rules) */
+        const int row = nl->offset[s + 1] - nl->offset[s];
+        if (row > max_row) max_row = row;
+        seg_geom *g = &d->geom[s];
+        for (int a = 0; a < 3; a++) {
+            g->vec[a] = v[a];
+            g->center[a] = sys->pos[i][a] + 0.5 * v[a];
+        }
+        g->ell = half_diagonal(sqrt(v2), radius);
+        const double half2 = g->ell * g->ell - radius * radius;
+        g->length = half2 > 0.0 ? 2.0 * sqrt(half2) : 0.0;
+        for (int a = 0; a < 3; a++)
+            if (sys->box.periodic[a]) {
+                const double below = sys->box.lo[a] - g->center[a], above = g->center[a] - sys->box.hi[a];
+                if (below > outside) outside = below;
+                if (above > outside) outside = above;
+            }
+        d->ids[s] = (seg_ids){i, j, sys->tube[i], sys->k[i], 0, (sys->prev[i] < 0) | (sys->next[j] < 0) << 1, 1, 0};
+    }
+    acc->longest = longest, acc->outside = outside, acc->max_row = max_row;
+#pragma omp barrier
+    /* Every thread takes the whole list's maxima from the partials (the same values, the same decisions) */
+    for (int t = 0; t < team; t++) {
+        if (d->acc[t].longest > longest) longest = d->acc[t].longest;
+        if (d->acc[t].outside > outside) outside = d->acc[t].outside;
+        if (d->acc[t].max_row > max_row) max_row = d->acc[t].max_row;
+    }
+    const double needed =
+        2.0 * half_diagonal(sqrt(longest), radius) + table->params.r_cut + TPM_SKIN_IN_WEIGHTS + TPM_MEMBER_MARGIN;
+    if (tid == 0) pass->longest = longest, pass->range_error = needed > nl->cutoff, pass->team = team;
+    if (needed > nl->cutoff) return; /* every thread leaves here (reported by the caller) */
+    acc->failed = reserve_thread_scratch(acc, max_row) != TN_OK; /* a thread's block may hold any row */
+    acc->force = d->thread_forces + (size_t)tid * n * 3;
+    acc->node_energy = pass->request->node_energy ? d->thread_node_energy + (size_t)tid * n : NULL;
+    memset(acc->virial, 0, sizeof acc->virial);
+    memset(&acc->stats, 0, sizeof acc->stats);
+    acc->want_virial = pass->request->virial;
+    memset(acc->force, 0, (size_t)n * 3 * sizeof(double)); /* each thread clears its own buffer */
+    if (acc->node_energy) memset(acc->node_energy, 0, (size_t)n * sizeof(double));
+    /* Every centre lies within `outside` of the box (positions are wrapped each step: about half a segment).
+     * A segment whose centre is farther than face_reach from every periodic face finds each partner within
+     * the list range in the image of the partner's stored centre (any other image lies L away, beyond the
+     * box): its row needs no minimum image. */
+    const double face_reach = nl->cutoff + nl->skin + 2.0 * outside + 1.0;
+    /* Kink measure of every node (the chain blend of visit_chain; the cosine is that of the bending term,
+     * from the minimum-image segment vectors above), and a flag per segment. */
+    const int chain_mode = d->mode == TN_VDW_SEGMENT_CHAIN;
+    const double half_inv_radius = 0.5 / d->kink_radius;
+#pragma omp for schedule(static)
+    for (int i = 0; i < n; i++) {
+        const int ip = sys->prev[i], in = sys->next[i];
+        d->node_kink[i] = 0.0;
+        if (!chain_mode || ip < 0 || in < 0) continue;
+        const int sp = nl->segment_of_node[ip], sn = nl->segment_of_node[i];
+        const double *u = d->geom[sp].vec, *v = d->geom[sn].vec; /* (i - ip) and (in - i) */
+        const double l0 = 0.5 * (sys->length0[ip] + sys->length0[i]), x0 = l0 * half_inv_radius;
+        /* below the buckling curvature (tan^2(psi/2) <= x0^2, the common case) without a root:
+         * |u||v| (1 - x0^2) <= (u.v) (1 + x0^2) */
+        const double uv = dot3(u, v), a = 1.0 - x0 * x0, b = 1.0 + x0 * x0;
+        if (uv > 0.0 && a > 0.0 && dot3(u, u) * dot3(v, v) * a * a <= uv * uv * b * b) continue;
+        double cosine = -uv / sqrt(dot3(u, u) * dot3(v, v)), dK_dc;
+        d->node_kink[i] = node_kink(cosine, l0, d->kink_radius, &dK_dc);
+    }
+    /* The segment flags, and whether the segment indices increase with (tube, k): rows sorted by segment
+     * index are then in run order. Rows sorted by gid (a sub-domain with ghosts) are when gid order is:
+     * owned nodes and ghosts each come in gid order, and (tube, k) increasing along each block shows it (a
+     * distributed sample numbers its nodes along tubes). */
+    int in_order = 1;
+#pragma omp for schedule(static) nowait
+    for (int s = 0; s < ns; s++) {
+        const int i = nl->segment_node[s];
+        d->ids[s].kinked = d->node_kink[i] > 0.0 || d->node_kink[sys->next[i]] > 0.0;
+        int near_face = 0; /* ghosts lie where their owners have them, wrapped into the box like every node */
+        for (int a = 0; a < 3; a++)
+            near_face |= sys->box.periodic[a] && (d->geom[s].center[a] - sys->box.lo[a] < face_reach ||
+                                                  sys->box.hi[a] - d->geom[s].center[a] < face_reach);
+        d->ids[s].near_face = near_face;
+        if (s == 0 || (nl->rows_by_gid && i >= sys->n_nodes && nl->segment_node[s - 1] < sys->n_nodes))
+            continue; /* the first ghost segment starts a block of its own */
+        const seg_ids *x = &d->ids[s - 1], *y = &d->ids[s];
+        in_order &= x->tube < y->tube || (x->tube == y->tube && x->k < y->k);
+    }
+    acc->in_order = in_order;
+#pragma omp single
+    balance_blocks(nl, team, d->block); /* its barrier: every flag, kink and partial written */
+    int failed = 0;
+    for (int t = 0; t < team; t++) in_order &= d->acc[t].in_order, failed |= d->acc[t].failed;
+    if (failed) {
+        if (tid == 0) pass->failed = 1;
+        return; /* every thread leaves here */
+    }
+    visit_ctx ctx = {.table = table, .k = &d->constants, .sys = sys, .radius = radius, .r_cut = table->params.r_cut,
+                     .r_skin = d->r_skin, .geom = d->geom, .ids = d->ids,
+                     .own_tube_check = nl->n_exclude < TN_TPM_OWN_TUBE_EXCLUSION, .has_rings = pass->has_rings,
+                     .tube_order = in_order, .runs_by_index = in_order && !pass->has_rings && !nl->rows_by_gid,
+                     .node_kink = d->node_kink, .kink_radius = d->kink_radius};
+    /* a fixed assignment (bitwise reproducible per thread count): one block of consecutive segments */
+    const tn_vdw_mode mode = d->mode;
+    for (int s = d->block[tid]; s < d->block[tid + 1]; s++) d->segment_energy[s] = visit(&ctx, nl, mode, acc, s);
+    /* Reduce the thread buffers in thread order (bitwise reproducible for a given thread count), once the
+     * barrier has seen every visit done. */
+    const int node_energy = pass->request->node_energy;
+#pragma omp barrier
+#pragma omp for schedule(static)
+    for (int i = 0; i < n; i++)
+        for (int t = 0; t < team; t++) {
+            for (int a = 0; a < 3; a++) sys->force[i][a] += d->acc[t].force[3 * i + a];
+            if (node_energy) sys->node_energy[i] += d->acc[t].node_energy[i];
+        }
+}
+
 static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neigh *nl, const tn_ff_request *request,
                              tn_term_result *result)
 {
@@ -831,146 +997,30 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
         d->cap_geom = (size_t)ns;
     }
     TN_TRY(tn_reserve((void **)&d->ids, &d->cap_ids, (size_t)ns, sizeof *d->ids, "vdw segments"));
-    /* The segment records, the longest segment (the list must reach every member, spec 3.7.3), the longest
-     * list row and how far a segment centre lies beyond a periodic face [A]. */
-    double longest = 0.0, outside = 0.0;
-    int max_row = 0;
-#pragma omp parallel for schedule(static) num_threads(threads) reduction(max : longest, outside, max_row)
-    for (int s = 0; s < ns; s++) {
-        int i = nl->segment_node[s], j = sys->next[i];
-        double v[3] = {sys->pos[j][0] - sys->pos[i][0], sys->pos[j][1] - sys->pos[i][1], sys->pos[j][2] - sys->pos[i][2]};
-        tn_box_min_image(&sys->box, v);
-        const double v2 = dot3(v, v);
-        if (v2 > longest) longest = v2; /* comparisons, not fmax: a libm call each at -O3 (NaN rules) */
-        const int row = nl->offset[s + 1] - nl->offset[s];
-        if (row > max_row) max_row = row;
-        seg_geom *g = &d->geom[s];
-        for (int a = 0; a < 3; a++) {
-            g->vec[a] = v[a];
-            g->center[a] = sys->pos[i][a] + 0.5 * v[a];
-        }
-        g->ell = half_diagonal(sqrt(v2), radius);
-        const double half2 = g->ell * g->ell - radius * radius;
-        g->length = half2 > 0.0 ? 2.0 * sqrt(half2) : 0.0;
-        for (int a = 0; a < 3; a++)
-            if (sys->box.periodic[a]) {
-                const double below = sys->box.lo[a] - g->center[a], above = g->center[a] - sys->box.hi[a];
-                if (below > outside) outside = below;
-                if (above > outside) outside = above;
-            }
-        d->ids[s] = (seg_ids){i, j, sys->tube[i], sys->k[i], 0, (sys->prev[i] < 0) | (sys->next[j] < 0) << 1, 1, 0};
-    }
-    double needed = 2.0 * half_diagonal(sqrt(longest), radius) + table->params.r_cut + TPM_SKIN_IN_WEIGHTS + TPM_MEMBER_MARGIN;
-    if (needed > nl->cutoff) {
+    TN_TRY(tn_reserve((void **)&d->node_kink, &d->cap_node_kink, (size_t)n, sizeof *d->node_kink, "vdw kinks"));
+    TN_TRY(tn_reserve((void **)&d->block, &d->cap_block, (size_t)threads + 1, sizeof *d->block, "vdw blocks"));
+    vdw_pass pass = {.d = d, .sys = sys, .nl = nl, .request = request, .n = n, .ns = ns, .team = 1};
+    for (int t = 0; t < sys->n_tubes && !pass.has_rings; t++) pass.has_rings = sys->tubes[t].closed;
+    tn_parallel(threads, vdw_passes, &pass);
+    if (pass.range_error) {
         int worst = 0; /* the longest segment, for the message */
         for (int s = 0; s < ns; s++)
-            if (dot3(d->geom[s].vec, d->geom[s].vec) >= longest) {
+            if (dot3(d->geom[s].vec, d->geom[s].vec) >= pass.longest) {
                 worst = nl->segment_node[s];
                 break;
             }
+        const double needed = 2.0 * half_diagonal(sqrt(pass.longest), radius) + table->params.r_cut +
+                              TPM_SKIN_IN_WEIGHTS + TPM_MEMBER_MARGIN;
         return tn_error(TN_ERR_RANGE,
                         "vdw (step %ld): the segment from node %ld (tube %d, node %d of it) is stretched to %.3g A (rest "
                         "length %.3g A) and needs a neighbour range of %.4g A, the list has %.4g A: the dynamics blew up "
                         "(time step too long, or a force out of range)",
-                        sys->step, sys->gid[worst], sys->tube[worst], sys->k[worst], sqrt(longest), sys->length0[worst],
-                        needed, nl->cutoff);
+                        sys->step, sys->gid[worst], sys->tube[worst], sys->k[worst], sqrt(pass.longest),
+                        sys->length0[worst], needed, nl->cutoff);
     }
-    for (int t = 0; t < threads; t++) {
-        thread_acc *acc = &d->acc[t];
-        TN_TRY(tn_reserve((void **)&acc->members, &acc->cap_members, (size_t)max_row + 1, sizeof *acc->members,
-                          "vdw members"));
-        TN_TRY(tn_reserve((void **)&acc->candidates, &acc->cap_candidates, (size_t)max_row + 1, sizeof *acc->candidates,
-                          "vdw members"));
-        TN_TRY(tn_reserve((void **)&acc->chain_pos, &acc->cap_chain, 2 * ((size_t)max_row + 2), sizeof *acc->chain_pos,
-                          "vdw chain"));
-        int *grown = realloc(acc->chain_node, ((size_t)max_row + 2) * sizeof *acc->chain_node);
-        if (!grown) return tn_error(TN_ERR_NOMEM, "vdw chain nodes");
-        acc->chain_node = grown;
-        acc->force = d->thread_forces + (size_t)t * n * 3;
-        acc->node_energy = request->node_energy ? d->thread_node_energy + (size_t)t * n : NULL;
-        memset(acc->virial, 0, sizeof acc->virial);
-        memset(&acc->stats, 0, sizeof acc->stats);
-        acc->want_virial = request->virial;
-    }
-    /* Every centre lies within `outside` of the box (positions are wrapped each step: about half a segment).
-     * A segment whose centre is farther than face_reach from every periodic face finds each partner within
-     * the list range in the image of the partner's stored centre (any other image lies L away, beyond the
-     * box): its row needs no minimum image. */
-    const double face_reach = nl->cutoff + nl->skin + 2.0 * outside + 1.0;
-    /* Kink measure of every node (the chain blend of visit_chain; the cosine is that of the bending term,
-     * from the minimum-image segment vectors above), and a flag per segment. */
-    TN_TRY(tn_reserve((void **)&d->node_kink, &d->cap_node_kink, (size_t)n, sizeof *d->node_kink, "vdw kinks"));
-    const int chain_mode = d->mode == TN_VDW_SEGMENT_CHAIN;
-    const double half_inv_radius = 0.5 / d->kink_radius;
-#pragma omp parallel num_threads(threads)
-    { /* one region for the kinks and the segment flags (a region costs microseconds, the loops not many more) */
-#pragma omp for schedule(static)
-        for (int i = 0; i < n; i++) {
-            const int ip = sys->prev[i], in = sys->next[i];
-            d->node_kink[i] = 0.0;
-            if (!chain_mode || ip < 0 || in < 0) continue;
-            const int sp = nl->segment_of_node[ip], sn = nl->segment_of_node[i];
-            const double *u = d->geom[sp].vec, *v = d->geom[sn].vec; /* (i - ip) and (in - i) */
-            const double l0 = 0.5 * (sys->length0[ip] + sys->length0[i]), x0 = l0 * half_inv_radius;
-            /* below the buckling curvature (tan^2(psi/2) <= x0^2, the common case) without a root:
-             * |u||v| (1 - x0^2) <= (u.v) (1 + x0^2) */
-            const double uv = dot3(u, v), a = 1.0 - x0 * x0, b = 1.0 + x0 * x0;
-            if (uv > 0.0 && a > 0.0 && dot3(u, u) * dot3(v, v) * a * a <= uv * uv * b * b) continue;
-            double cosine = -uv / sqrt(dot3(u, u) * dot3(v, v)), dK_dc;
-            d->node_kink[i] = node_kink(cosine, l0, d->kink_radius, &dK_dc);
-        }
-#pragma omp for schedule(static)
-        for (int s = 0; s < ns; s++) {
-            const int i = nl->segment_node[s];
-            d->ids[s].kinked = d->node_kink[i] > 0.0 || d->node_kink[sys->next[i]] > 0.0;
-            int near_face = 0; /* ghosts lie where their owners have them, wrapped into the box like every node */
-            for (int a = 0; a < 3; a++)
-                near_face |= sys->box.periodic[a] && (d->geom[s].center[a] - sys->box.lo[a] < face_reach ||
-                                                      sys->box.hi[a] - d->geom[s].center[a] < face_reach);
-            d->ids[s].near_face = near_face;
-        }
-    }
-    visit_ctx ctx = {.table = table, .k = &d->constants, .sys = sys, .radius = radius, .r_cut = table->params.r_cut,
-                     .r_skin = d->r_skin, .geom = d->geom, .ids = d->ids,
-                     .own_tube_check = nl->n_exclude < TN_TPM_OWN_TUBE_EXCLUSION, .tube_order = 1,
-                     .node_kink = d->node_kink, .kink_radius = d->kink_radius};
-    for (int t = 0; t < sys->n_tubes && !ctx.has_rings; t++) ctx.has_rings = sys->tubes[t].closed;
-    /* Rows sorted by segment index are in run order when index order is (tube, k) order. Rows sorted by gid
-     * (a sub-domain with ghosts) are when gid order is: owned nodes and ghosts each come in gid order, and
-     * (tube, k) increasing along each block shows it (a distributed sample numbers its nodes along tubes). */
-    for (int s = 1; s < ns && ctx.tube_order; s++) {
-        if (nl->rows_by_gid && nl->segment_node[s] >= sys->n_nodes && nl->segment_node[s - 1] < sys->n_nodes)
-            continue; /* the first ghost segment starts a block of its own */
-        const seg_ids *x = &d->ids[s - 1], *y = &d->ids[s];
-        ctx.tube_order = x->tube < y->tube || (x->tube == y->tube && x->k < y->k);
-    }
-    ctx.runs_by_index = ctx.tube_order && !ctx.has_rings && !nl->rows_by_gid;
-    const tn_vdw_mode mode = d->mode;
-    int team = 1; /* the threads that really ran (fewer than asked when OMP_DYNAMIC is on) */
-    TN_TRY(tn_reserve((void **)&d->block, &d->cap_block, (size_t)threads + 1, sizeof *d->block, "vdw blocks"));
-#pragma omp parallel num_threads(threads)
-    {
-        const int tid = tn_thread_index();
-#pragma omp single
-        {
-            team = tn_team_size();
-            balance_blocks(nl, team, d->block);
-        }
-        thread_acc *acc = &d->acc[tid];
-        memset(acc->force, 0, (size_t)n * 3 * sizeof(double)); /* each thread clears its own buffer */
-        if (acc->node_energy) memset(acc->node_energy, 0, (size_t)n * sizeof(double));
-        /* a fixed assignment (bitwise reproducible per thread count): one block of consecutive segments */
-        for (int s = d->block[tid]; s < d->block[tid + 1]; s++) d->segment_energy[s] = visit(&ctx, nl, mode, acc, s);
-        /* Reduce the thread buffers in thread order (bitwise reproducible for a given thread count), in the
-         * same region, once the barrier has seen every visit done. */
-#pragma omp barrier
-#pragma omp for schedule(static)
-        for (int i = 0; i < n; i++)
-            for (int t = 0; t < team; t++) {
-                for (int a = 0; a < 3; a++) sys->force[i][a] += d->acc[t].force[3 * i + a];
-                if (request->node_energy) sys->node_energy[i] += d->acc[t].node_energy[i];
-            }
-    }
+    if (pass.failed)
+        return tn_error(TN_ERR_NOMEM, "vdw: cannot grow the thread scratch for the list rows of %d segments", ns);
+    const int team = pass.team;
     memset(&d->stats, 0, sizeof d->stats);
     for (int t = 0; t < team; t++) {
         d->stats.chain_visits += d->acc[t].stats.chain_visits;

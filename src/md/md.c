@@ -211,17 +211,63 @@ tn_status tn_md_compute_forces(tn_md *md, tn_system *sys)
     return TN_OK;
 }
 
+/* The streaming loops of a step over the nodes [lo, hi) of a thread (tn_parallel_ranges: one region, or
+ * none on a small sample or one thread). */
+typedef struct {
+    tn_system *sys;
+    double c;       /* kicks: dt / 2 in force-to-velocity units; drift: dt */
+    double v_cm[3]; /* thermostat: the centre-of-mass velocity and the scaling factor */
+    double lambda;
+    int bad; /* a node with a non-finite force, or -1 */
+} node_loop;
+
+static void kick(void *arg, int lo, int hi)
+{
+    node_loop *l = arg;
+    tn_system *sys = l->sys;
+    for (int i = lo; i < hi; i++) {
+        const double c = l->c / sys->mass[i];
+        for (int a = 0; a < 3; a++) sys->vel[i][a] += c * sys->force[i][a];
+    }
+}
+
+static void drift(void *arg, int lo, int hi)
+{
+    node_loop *l = arg;
+    tn_system *sys = l->sys;
+    for (int i = lo; i < hi; i++) {
+        for (int a = 0; a < 3; a++) sys->pos[i][a] += l->c * sys->vel[i][a];
+        tn_box_wrap(&sys->box, sys->pos[i], sys->image[i]);
+    }
+}
+
+/* Berendsen: velocities relative to the centre of mass scaled by lambda. */
+static void scale_velocities(void *arg, int lo, int hi)
+{
+    node_loop *l = arg;
+    tn_system *sys = l->sys;
+    for (int i = lo; i < hi; i++)
+        for (int a = 0; a < 3; a++) sys->vel[i][a] = l->v_cm[a] + l->lambda * (sys->vel[i][a] - l->v_cm[a]);
+}
+
+static void find_non_finite_force(void *arg, int lo, int hi)
+{
+    node_loop *l = arg;
+    const tn_system *sys = l->sys;
+    for (int i = lo; i < hi; i++)
+        if (!isfinite(sys->force[i][0] + sys->force[i][1] + sys->force[i][2])) {
+#pragma omp atomic write
+            l->bad = i;
+        }
+}
+
 /* Non-finite forces stop the run; the terms are then evaluated one by one (the run is over, the forces
  * no longer matter) to name the term that produced them. */
 static tn_status check_forces(const tn_md *md, tn_system *sys)
 {
-    int bad = -1;
-#pragma omp parallel for schedule(static) if (sys->n_nodes >= TN_PAR_MIN_STREAM)
-    for (int i = 0; i < sys->n_nodes; i++)
-        if (!isfinite(sys->force[i][0] + sys->force[i][1] + sys->force[i][2])) {
-#pragma omp atomic write
-            bad = i;
-        }
+    node_loop loop = {.sys = sys, .bad = -1};
+    tn_parallel_ranges(sys->n_nodes, TN_PAR_MIN_STREAM, find_non_finite_force, &loop);
+    const int bad = loop.bad;
     if (bad < 0) return TN_OK;
     const char *culprit = "an unknown term";
     for (int t = 0; t < md->ff->n_terms; t++) {
@@ -326,17 +372,11 @@ static tn_status md_step(tn_md *md, tn_system *sys)
     int n = sys->n_nodes;
 
     /* Half kick + drift (driven components move at their prescribed velocity). */
-#pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_STREAM)
-    for (int i = 0; i < n; i++) {
-        double c = half_dt_ftm2v / sys->mass[i];
-        for (int a = 0; a < 3; a++) sys->vel[i][a] += c * sys->force[i][a];
-    }
+    node_loop loop = {.sys = sys, .c = half_dt_ftm2v};
+    tn_parallel_ranges(n, TN_PAR_MIN_STREAM, kick, &loop);
     if (md->drive) apply_drive(md, sys);
-#pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_STREAM)
-    for (int i = 0; i < n; i++) {
-        for (int a = 0; a < 3; a++) sys->pos[i][a] += dt * sys->vel[i][a];
-        tn_box_wrap(&sys->box, sys->pos[i], sys->image[i]);
-    }
+    loop.c = dt;
+    tn_parallel_ranges(n, TN_PAR_MIN_STREAM, drift, &loop);
     sys->step++;
     sys->time += dt;
     TN_TRY(tn_md_compute_forces(md, sys));
@@ -344,11 +384,8 @@ static tn_status md_step(tn_md *md, tn_system *sys)
     n = sys->n_nodes; /* a distributed run may have migrated nodes */
 
     /* Second half kick. */
-#pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_STREAM)
-    for (int i = 0; i < n; i++) {
-        double c = half_dt_ftm2v / sys->mass[i];
-        for (int a = 0; a < 3; a++) sys->vel[i][a] += c * sys->force[i][a];
-    }
+    loop.c = half_dt_ftm2v;
+    tn_parallel_ranges(n, TN_PAR_MIN_STREAM, kick, &loop);
     if (md->drive) apply_drive(md, sys); /* before the thermostat reads the temperature (the force call found the
                                           * drive's nodes anew after an exchange) */
 
@@ -357,15 +394,13 @@ static tn_status md_step(tn_md *md, tn_system *sys)
          * start or a hot spike cannot blow up the scaling. Only the velocities relative to the centre of
          * mass are scaled (the drift of the whole sample is not heat: scaling it would amplify round-off
          * momentum of a sample at rest exponentially). */
-        double v_cm[3], t = temperature_and_drift(md, sys, 1, v_cm);
+        const double t = temperature_and_drift(md, sys, 1, loop.v_cm);
         if (t > 0.0) {
             double lambda2 = 1.0 + (dt / md->params.tau) * (md->params.target_temperature / t - 1.0);
             if (lambda2 < 0.25) lambda2 = 0.25;
             if (lambda2 > 4.0) lambda2 = 4.0;
-            double lambda = sqrt(lambda2);
-#pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_STREAM)
-            for (int i = 0; i < n; i++)
-                for (int a = 0; a < 3; a++) sys->vel[i][a] = v_cm[a] + lambda * (sys->vel[i][a] - v_cm[a]);
+            loop.lambda = sqrt(lambda2);
+            tn_parallel_ranges(n, TN_PAR_MIN_STREAM, scale_velocities, &loop);
         }
     }
     if (md->drive) apply_drive(md, sys);

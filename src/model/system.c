@@ -181,11 +181,13 @@ void tn_system_unwrapped(const tn_system *sys, int i, double out[3])
     for (int a = 0; a < 3; a++) out[a] = sys->pos[i][a] + sys->image[i][a] * sys->box.length[a];
 }
 
-void tn_system_wrap(tn_system *sys)
+static void wrap_nodes(void *arg, int lo, int hi)
 {
-#pragma omp parallel for schedule(static) if (sys->n_nodes >= TN_PAR_MIN_STREAM)
-    for (int i = 0; i < sys->n_nodes; i++) tn_box_wrap(&sys->box, sys->pos[i], sys->image[i]);
+    tn_system *sys = arg;
+    for (int i = lo; i < hi; i++) tn_box_wrap(&sys->box, sys->pos[i], sys->image[i]);
 }
+
+void tn_system_wrap(tn_system *sys) { tn_parallel_ranges(sys->n_nodes, TN_PAR_MIN_STREAM, wrap_nodes, sys); }
 
 int tn_system_segment_count(const tn_system *sys)
 {
@@ -199,26 +201,40 @@ double tn_system_total_mass(const tn_system *sys)
     return tn_sum_fixed(sys->mass, (size_t)sys->n_nodes);
 }
 
-double tn_system_kinetic_energy(const tn_system *sys)
+enum { KINETIC_BLOCK = 2048 };
+
+typedef struct {
+    const tn_system *sys;
+    double *block_sums;
+} kinetic_sums;
+
+static void kinetic_blocks(void *arg, int lo, int hi)
 {
-    /* Blocks of fixed size summed in order: bitwise independent of the thread count. */
-    enum { BLOCK = 2048 };
-    int nblocks = (sys->n_nodes + BLOCK - 1) / BLOCK;
-    double *block_sums = tn_calloc((size_t)nblocks, sizeof *block_sums, "kinetic energy");
-    if (block_sums == NULL) return NAN;
-#pragma omp parallel for schedule(static) if (sys->n_nodes >= TN_PAR_MIN_STREAM)
-    for (int b = 0; b < nblocks; b++) {
-        int hi = (b + 1) * BLOCK < sys->n_nodes ? (b + 1) * BLOCK : sys->n_nodes;
+    const kinetic_sums *k = arg;
+    const tn_system *sys = k->sys;
+    for (int b = lo; b < hi; b++) {
+        int end = (b + 1) * KINETIC_BLOCK < sys->n_nodes ? (b + 1) * KINETIC_BLOCK : sys->n_nodes;
         double s = 0.0;
-        for (int i = b * BLOCK; i < hi; i++) {
+        for (int i = b * KINETIC_BLOCK; i < end; i++) {
             const double *v = sys->vel[i];
             s += 0.5 * sys->mass[i] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
         }
-        block_sums[b] = s;
+        k->block_sums[b] = s;
     }
+}
+
+double tn_system_kinetic_energy(const tn_system *sys)
+{
+    /* Blocks of fixed size summed in order: bitwise independent of the thread count. */
+    const int nblocks = (sys->n_nodes + KINETIC_BLOCK - 1) / KINETIC_BLOCK;
+    double one_block, *block_sums =
+                          nblocks <= 1 ? &one_block : tn_calloc((size_t)nblocks, sizeof *block_sums, "kinetic energy");
+    if (block_sums == NULL) return NAN;
+    kinetic_sums k = {sys, block_sums};
+    tn_parallel_ranges(nblocks, TN_PAR_MIN_STREAM / KINETIC_BLOCK, kinetic_blocks, &k);
     double total = 0.0;
     for (int b = 0; b < nblocks; b++) total += block_sums[b];
-    free(block_sums);
+    if (block_sums != &one_block) free(block_sums);
     return total * TN_MVV2E;
 }
 

@@ -316,24 +316,40 @@ tn_status tn_neigh_build(tn_neigh *nl, const tn_system *sys)
     return TN_OK;
 }
 
-int tn_neigh_needs_build(const tn_neigh *nl, const tn_system *sys)
+typedef struct {
+    const tn_neigh *nl;
+    const tn_system *sys;
+    int moved;
+} displacement_check;
+
+static void check_displacements(void *arg, int lo, int hi)
 {
-    int n = sys->n_nodes + sys->n_ghost;
-    if (nl->n_builds == 0 || n != nl->n_nodes_built) return 1;
-    const double limit2 = 0.25 * nl->skin * nl->skin;
+    displacement_check *c = arg;
+    const double limit2 = 0.25 * c->nl->skin * c->nl->skin;
     int moved = 0;
-#pragma omp parallel for schedule(static) reduction(| : moved) if (n >= TN_PAR_MIN_STREAM)
-    for (int i = 0; i < n; i++) {
+    for (int i = lo; i < hi; i++) {
         double u[3];
-        tn_system_unwrapped(sys, i, u);
+        tn_system_unwrapped(c->sys, i, u);
         double d2 = 0.0;
         for (int a = 0; a < 3; a++) {
-            double d = u[a] - nl->reference[i][a];
+            double d = u[a] - c->nl->reference[i][a];
             d2 += d * d;
         }
         moved |= d2 > limit2;
     }
-    return moved;
+    if (moved) {
+#pragma omp atomic write
+        c->moved = 1;
+    }
+}
+
+int tn_neigh_needs_build(const tn_neigh *nl, const tn_system *sys)
+{
+    int n = sys->n_nodes + sys->n_ghost;
+    if (nl->n_builds == 0 || n != nl->n_nodes_built) return 1;
+    displacement_check c = {nl, sys, 0};
+    tn_parallel_ranges(n, TN_PAR_MIN_STREAM, check_displacements, &c);
+    return c.moved;
 }
 
 tn_status tn_neigh_update(tn_neigh *nl, tn_system *sys, int *rebuilt)

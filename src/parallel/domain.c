@@ -322,14 +322,24 @@ static void reserve_links(tn_domain *d, int n)
 }
 
 /* prev/next of every local node from the gids of its tube neighbours (-1 where that node is not here). */
+typedef struct {
+    const tn_domain *d;
+    tn_system *sys;
+} link_pass;
+
+static void link_range(void *arg, int lo, int hi)
+{
+    const link_pass *l = arg;
+    for (int i = lo; i < hi; i++) {
+        l->sys->prev[i] = l->d->prev_gid[i] >= 0 ? tn_system_local_index(l->sys, l->d->prev_gid[i]) : -1;
+        l->sys->next[i] = l->d->next_gid[i] >= 0 ? tn_system_local_index(l->sys, l->d->next_gid[i]) : -1;
+    }
+}
+
 static void link_nodes(tn_domain *d, tn_system *sys)
 {
-    const int n = sys->n_nodes + sys->n_ghost;
-#pragma omp parallel for schedule(static) if (n >= TN_PAR_MIN_NODES)
-    for (int i = 0; i < n; i++) {
-        sys->prev[i] = d->prev_gid[i] >= 0 ? tn_system_local_index(sys, d->prev_gid[i]) : -1;
-        sys->next[i] = d->next_gid[i] >= 0 ? tn_system_local_index(sys, d->next_gid[i]) : -1;
-    }
+    link_pass l = {d, sys};
+    tn_parallel_ranges(sys->n_nodes + sys->n_ghost, TN_PAR_MIN_NODES, link_range, &l);
 }
 
 /* Replaces the local CL list by recs[0..n) (sorted here by their index in the sample). */
