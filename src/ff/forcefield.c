@@ -58,6 +58,18 @@ static tn_status compute_slow(tn_forcefield *ff, tn_term *term, tn_system *sys, 
     return TN_OK;
 }
 
+typedef struct {
+    tn_system *sys;
+    int node_energy;
+} zero_call;
+
+static void zero_forces(void *arg, int lo, int hi)
+{
+    const zero_call *z = arg;
+    memset(z->sys->force + lo, 0, (size_t)(hi - lo) * sizeof *z->sys->force);
+    if (z->node_energy) memset(z->sys->node_energy + lo, 0, (size_t)(hi - lo) * sizeof *z->sys->node_energy);
+}
+
 const char *tn_term_kind_name(tn_term_kind kind)
 {
     static const char *names[TN_TERM_KIND_COUNT] = {"stretch", "bend", "vdw", "crosslink", "wall"};
@@ -111,8 +123,8 @@ tn_status tn_forcefield_compute(tn_forcefield *ff, tn_system *sys, const struct 
     const unsigned char *mask = request->energy ? request->energy_mask : NULL;
     tn_ff_request req = *request;
     if (mask) req.node_energy = 1; /* the masked sums come from the per-node split */
-    if (n > 0) memset(sys->force, 0, (size_t)n * sizeof *sys->force);
-    if (req.node_energy && n > 0) memset(sys->node_energy, 0, (size_t)n * sizeof *sys->node_energy);
+    zero_call zero = {sys, req.node_energy};
+    tn_parallel_ranges(n, TN_PAR_MIN_STREAM, zero_forces, &zero); /* each thread its nodes of every loop after */
     memset(ff->energy, 0, sizeof ff->energy);
     memset(ff->masked_energy, 0, sizeof ff->masked_energy);
     memset(ff->virial, 0, sizeof ff->virial);

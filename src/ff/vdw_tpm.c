@@ -786,7 +786,11 @@ static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, th
  * neighbours along tubes, so a block also keeps its partners' records in cache. */
 static void balance_blocks(const tn_neigh *nl, int team, int *block)
 {
-    enum { FIXED_COST = 8 }; /* partner reads a visit costs besides its row */
+    /* A visit's cost besides its row, in partners: timed visit by visit (rdtsc, one call), a visit cost
+     * 93 cycles per partner and 4 besides on the reference film (2.6 partners a row). With 8 the first half
+     * of that film (2.9 partners a row against 2.3) took 1.29 times the second's time on two threads; with
+     * 1: 1.05 there, 1.01 on the bundled and the (26,0) films. */
+    enum { FIXED_COST = 1 };
     const int ns = nl->n_segments;
     const double total = (double)nl->offset[ns] + (double)FIXED_COST * ns;
     block[0] = 0;

@@ -294,8 +294,8 @@ static tn_status check_forces(const tn_md *md, tn_system *sys)
  * (a moving clip layer is not heat). */
 static double temperature_and_drift(const tn_md *md, const tn_system *sys, int use_drive, double v_cm[3])
 {
-    double p[3], mass = tn_system_total_mass(sys), ke = tn_system_kinetic_energy(sys);
-    tn_system_momentum(sys, p);
+    double p[3], mass, ke;
+    if (tn_system_kinetic_sums(sys, &mass, &ke, p) != TN_OK) return NAN; /* (out of memory) */
     if (md && md->domain) { /* of the whole sample */
         double driven = 0.0, n_driven = 0.0;
         const int with_drive = use_drive && md->drive && md->drive->n > 0;

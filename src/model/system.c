@@ -201,11 +201,12 @@ double tn_system_total_mass(const tn_system *sys)
     return tn_sum_fixed(sys->mass, (size_t)sys->n_nodes);
 }
 
+/* Blocks of fixed size (that of tn_sum_fixed) summed in order: bitwise independent of the thread count. */
 enum { KINETIC_BLOCK = 2048 };
 
 typedef struct {
     const tn_system *sys;
-    double *block_sums;
+    double (*block_sums)[5]; /* mass, twice the kinetic energy / mass-velocity units, momentum */
 } kinetic_sums;
 
 static void kinetic_blocks(void *arg, int lo, int hi)
@@ -214,35 +215,45 @@ static void kinetic_blocks(void *arg, int lo, int hi)
     const tn_system *sys = k->sys;
     for (int b = lo; b < hi; b++) {
         int end = (b + 1) * KINETIC_BLOCK < sys->n_nodes ? (b + 1) * KINETIC_BLOCK : sys->n_nodes;
-        double s = 0.0;
+        double s[5] = {0.0, 0.0, 0.0, 0.0, 0.0};
         for (int i = b * KINETIC_BLOCK; i < end; i++) {
-            const double *v = sys->vel[i];
-            s += 0.5 * sys->mass[i] * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+            const double *v = sys->vel[i], m = sys->mass[i];
+            s[0] += m;
+            s[1] += 0.5 * m * (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+            for (int a = 0; a < 3; a++) s[2 + a] += m * v[a];
         }
-        k->block_sums[b] = s;
+        memcpy(k->block_sums[b], s, sizeof s);
     }
+}
+
+tn_status tn_system_kinetic_sums(const tn_system *sys, double *mass, double *kinetic, double p[3])
+{
+    const int nblocks = (sys->n_nodes + KINETIC_BLOCK - 1) / KINETIC_BLOCK;
+    double one_block[1][5], (*block_sums)[5] = nblocks <= 1 ? one_block : tn_calloc((size_t)nblocks, sizeof *block_sums,
+                                                                                       "kinetic energy");
+    if (block_sums == NULL) return TN_ERR_NOMEM;
+    kinetic_sums k = {sys, block_sums};
+    tn_parallel_ranges(nblocks, TN_PAR_MIN_STREAM / KINETIC_BLOCK, kinetic_blocks, &k);
+    double total[5] = {0.0, 0.0, 0.0, 0.0, 0.0};
+    for (int b = 0; b < nblocks; b++)
+        for (int c = 0; c < 5; c++) total[c] += block_sums[b][c];
+    if (block_sums != one_block) free(block_sums);
+    if (mass) *mass = total[0];
+    if (kinetic) *kinetic = total[1] * TN_MVV2E;
+    if (p)
+        for (int a = 0; a < 3; a++) p[a] = total[2 + a];
+    return TN_OK;
 }
 
 double tn_system_kinetic_energy(const tn_system *sys)
 {
-    /* Blocks of fixed size summed in order: bitwise independent of the thread count. */
-    const int nblocks = (sys->n_nodes + KINETIC_BLOCK - 1) / KINETIC_BLOCK;
-    double one_block, *block_sums =
-                          nblocks <= 1 ? &one_block : tn_calloc((size_t)nblocks, sizeof *block_sums, "kinetic energy");
-    if (block_sums == NULL) return NAN;
-    kinetic_sums k = {sys, block_sums};
-    tn_parallel_ranges(nblocks, TN_PAR_MIN_STREAM / KINETIC_BLOCK, kinetic_blocks, &k);
-    double total = 0.0;
-    for (int b = 0; b < nblocks; b++) total += block_sums[b];
-    if (block_sums != &one_block) free(block_sums);
-    return total * TN_MVV2E;
+    double kinetic;
+    return tn_system_kinetic_sums(sys, NULL, &kinetic, NULL) == TN_OK ? kinetic : NAN;
 }
 
 void tn_system_momentum(const tn_system *sys, double p[3])
 {
-    p[0] = p[1] = p[2] = 0.0;
-    for (int i = 0; i < sys->n_nodes; i++)
-        for (int a = 0; a < 3; a++) p[a] += sys->mass[i] * sys->vel[i][a];
+    if (tn_system_kinetic_sums(sys, NULL, NULL, p) != TN_OK) p[0] = p[1] = p[2] = NAN;
 }
 
 tn_status tn_system_check_finite(const tn_system *sys, const char *where)

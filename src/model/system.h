@@ -92,6 +92,9 @@ int tn_system_segment_count(const tn_system *sys);
 double tn_system_total_mass(const tn_system *sys);
 double tn_system_kinetic_energy(const tn_system *sys);
 void tn_system_momentum(const tn_system *sys, double p[3]);
+/* Total mass [amu], kinetic energy [eV] and momentum [amu A/ps] in one pass (any of them NULL); the
+ * three functions above give the same values bitwise. */
+tn_status tn_system_kinetic_sums(const tn_system *sys, double *mass, double *kinetic, double p[3]);
 
 /* Capacity for `needed` nodes (owned + ghost) in every node array. */
 tn_status tn_system_reserve_nodes(tn_system *sys, int needed);
