@@ -149,7 +149,7 @@ static void bend_passes(void *arg)
     /* Pass 2: gather, node i is the "next" of prev[i]'s triplet and the "prev" of next[i]'s; none after a
      * degenerate triplet (the call fails below with the forces untouched). */
     const int gather = tn_shared_flag(&pass->degenerate) < 0 ? n : 0;
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait /* the region's end waits */
     for (int i = 0; i < gather; i++) {
         int p = sys->prev[i], q = sys->next[i];
         double f[3] = {0.0, 0.0, 0.0}, e = 0.0;

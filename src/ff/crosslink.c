@@ -160,7 +160,7 @@ static void crosslink_passes(void *arg)
     d->thread_counts[tid] = (cl_counts){broken, worst};
     if (tid == 0) pass->team = team;
 #pragma omp barrier
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait /* the region's end waits */
     for (int i = 0; i < n; i++)
         for (int t = 0; t < team; t++)
             for (int k = 0; k < 3; k++) sys->force[i][k] += d->thread_force[((size_t)t * n + i) * 3 + k];

@@ -66,7 +66,7 @@ static void stretch_passes(void *arg)
     /* Pass 2: each node gathers its two segments (no write conflicts, fixed order), unless a segment
      * collapsed (then the call fails with the forces untouched) */
     const int n_gather = tn_shared_flag(&c->collapsed) >= 0 ? 0 : c->n;
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait /* the region's end waits */
     for (int i = 0; i < n_gather; i++) {
         int p = sys->prev[i];
         double f[3] = {0.0, 0.0, 0.0};

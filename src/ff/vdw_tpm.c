@@ -956,7 +956,7 @@ static void vdw_passes(void *arg)
      * barrier has seen every visit done. */
     const int node_energy = pass->request->node_energy;
 #pragma omp barrier
-#pragma omp for schedule(static)
+#pragma omp for schedule(static) nowait /* the region's end waits */
     for (int i = 0; i < n; i++)
         for (int t = 0; t < team; t++) {
             for (int a = 0; a < 3; a++) sys->force[i][a] += d->acc[t].force[3 * i + a];
