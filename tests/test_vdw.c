@@ -2,7 +2,9 @@
  * and torque, virial, NVE of two parallel (10,10) tubes released at a 4 A gap, periodic images.
  * Usage: test_vdw [full] (full: production tables and the long NVE run). */
 #include "core/error.h"
+#include "ff/bend.h"
 #include "ff/standard.h"
+#include "ff/stretch.h"
 #include "ff/vdw_tpm.h"
 #include "md/md.h"
 #include "neigh/neigh.h"
@@ -60,15 +62,15 @@ static void make_contact_system(tn_system *sys, int periodic)
 static tn_vdw_mode mode = TN_VDW_SEGMENT_CHAIN;
 static const char *mode_name(void) { return mode == TN_VDW_SEGMENT_CHAIN ? "segment-chain" : "segment-segment"; }
 
-/* Five layers of six wavy tubes of 10 segments, crossing from layer to layer, in contact (periodic box). */
-static void make_layered_system(tn_system *sys)
+/* Layers of six wavy tubes of 10 segments, crossing from layer to layer, in contact (periodic box). */
+static void make_layered_system(tn_system *sys, int layers)
 {
     tn_box box = make_box(240.0, 1, 1, 0);
     tn_system_init(sys, &box);
     int type;
     REQUIRE_OK(tn_system_add_type(sys, 10, 10, &type));
     double pos[11][3], l0[11];
-    for (int t = 0; t < 30; t++) {
+    for (int t = 0; t < 6 * layers; t++) {
         const int layer = t / 6, row = t % 6;
         for (int j = 0; j < 11; j++) {
             const double along = 20.0 + 20.0 * j, across = 20.0 + 17.5 * row + 0.6 * sin(0.9 * j + t);
@@ -547,7 +549,7 @@ static void test_threads(void)
 {
 #ifdef _OPENMP
     tn_system sys;
-    make_layered_system(&sys);
+    make_layered_system(&sys, 5);
     tn_term *term;
     REQUIRE_OK(tn_vdw_tpm_create(&table, mode, &term));
     tn_neigh nl;
@@ -602,6 +604,56 @@ static void test_threads(void)
 #endif
 }
 
+/* The force field runs the parallel parts of consecutive terms in one region: the forces, energies and
+ * virial are bitwise those of the terms computed one after the other (each body adds at its thread's
+ * nodes, in term order). */
+static void test_shared_region(void)
+{
+#ifdef _OPENMP
+    tn_system sys;
+    make_layered_system(&sys, 18); /* 1,188 nodes: every term asks for the threads */
+    tn_forcefield ff;
+    tn_forcefield_init(&ff);
+    tn_term *stretch, *bend, *vdw;
+    const tn_bend_params bp = tn_bend_default_params();
+    REQUIRE_OK(tn_stretch_create(&stretch));
+    REQUIRE_OK(tn_bend_create(&bp, &bend));
+    REQUIRE_OK(tn_vdw_tpm_create(&table, mode, &vdw));
+    REQUIRE_OK(tn_forcefield_add(&ff, stretch));
+    REQUIRE_OK(tn_forcefield_add(&ff, bend));
+    REQUIRE_OK(tn_forcefield_add(&ff, vdw));
+    tn_neigh nl;
+    REQUIRE_OK(tn_neigh_init(&nl, tn_vdw_tpm_list_cutoff(&table, &sys), 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
+    REQUIRE_OK(tn_neigh_build(&nl, &sys));
+    const int n = sys.n_nodes, saved = omp_get_max_threads();
+    omp_set_num_threads(2);
+    const tn_ff_request req = {.energy = 1, .virial = 1};
+    REQUIRE_OK(tn_forcefield_compute(&ff, &sys, &nl, &req));
+    double(*shared)[3] = malloc((size_t)n * sizeof *shared);
+    memcpy(shared, sys.force, (size_t)n * sizeof *shared);
+    memset(sys.force, 0, (size_t)n * sizeof *sys.force);
+    double energy = 0.0, virial[3][3] = {{0}};
+    for (int t = 0; t < ff.n_terms; t++) {
+        tn_term_result r = {0};
+        REQUIRE_OK(ff.terms[t]->compute(ff.terms[t], &sys, &nl, &req, &r));
+        energy += r.energy;
+        for (int a = 0; a < 3; a++)
+            for (int b = 0; b < 3; b++) virial[a][b] += r.virial[a][b];
+    }
+    omp_set_num_threads(saved);
+    const int same = memcmp(shared, sys.force, (size_t)n * sizeof *shared) == 0;
+    printf("  %s, %d nodes, stretching + bending + vdW in one region on 2 threads: E = %.10f eV, forces %s\n",
+           mode_name(), n, ff.potential_energy, same ? "bitwise those of the terms one by one" : "DIFFERENT");
+    CHECK(same, "the shared region's forces differ from the terms computed one by one");
+    CHECK(ff.potential_energy == energy, "energy %.17g vs %.17g", ff.potential_energy, energy);
+    CHECK(memcmp(ff.virial, virial, sizeof virial) == 0, "the virial differs");
+    free(shared);
+    tn_neigh_destroy(&nl);
+    tn_forcefield_destroy(&ff);
+    tn_system_destroy(&sys);
+#endif
+}
+
 int main(int argc, char **argv)
 {
     int full = argc > 1 && strcmp(argv[1], "full") == 0;
@@ -616,6 +668,7 @@ int main(int argc, char **argv)
         test_nve_pair(full ? 20000 : 2000);
         test_continuity();
         test_threads();
+        test_shared_region();
     }
     tn_tpm_table_free(&table);
     return tn_test_report(full ? "test_vdw full" : "test_vdw");

@@ -13,7 +13,17 @@ typedef struct {
     double e[3], length, inv_length;
 } segment_frame;
 
+struct bend_data;
+/* One force call: what its parallel part needs. */
 typedef struct {
+    tn_system *sys;
+    struct bend_data *d;
+    int n, n_owned, n_blocks, want_sums, node_e;
+    int degenerate; /* the centre of a triplet with a zero-length segment, or -1 */
+} bend_pass;
+
+typedef struct bend_data {
+    bend_pass pass;
     tn_bend_params params;
     double (*node_forces)[3][3];  /* (n) forces of the triplet centred on node i: on prev, on i, on next */
     double *node_energy;          /* (n) bending energy of the triplet centred on i [eV] */
@@ -64,17 +74,10 @@ double tn_bend_energy(const tn_bend_params *params, double k_bnd, double l0, dou
     return triplet_energy(params, 0.5 / params->critical_radius, k_bnd, l0, cos(TN_PI - psi), &dU_dc, buckled);
 }
 
-typedef struct {
-    tn_system *sys;
-    bend_data *d;
-    int n, n_owned, n_blocks, want_sums, node_e;
-    int degenerate; /* the centre of a triplet with a zero-length segment, or -1 */
-} bend_pass;
-
-/* The three passes in one region (tn_parallel: none on one thread). */
-static void bend_passes(void *arg)
+/* The three passes, on every thread of a region (or alone). */
+static void bend_body(tn_term *self)
 {
-    bend_pass *pass = arg;
+    bend_pass *pass = &((bend_data *)self->data)->pass;
     tn_system *sys = pass->sys;
     bend_data *d = pass->d;
     const int n = pass->n, n_owned = pass->n_owned, n_blocks = pass->n_blocks, want_sums = pass->want_sums,
@@ -171,8 +174,8 @@ static void bend_passes(void *arg)
     }
 }
 
-static tn_status bend_compute(tn_term *self, tn_system *sys, const struct tn_neigh *neigh,
-                              const tn_ff_request *request, tn_term_result *result)
+static tn_status bend_begin(tn_term *self, tn_system *sys, const struct tn_neigh *neigh,
+                            const tn_ff_request *request, int *threads)
 {
     (void)neigh;
     bend_data *d = self->data;
@@ -183,14 +186,20 @@ static tn_status bend_compute(tn_term *self, tn_system *sys, const struct tn_nei
     const int n_owned = sys->n_nodes, n_blocks = (n_owned + TN_BLOCK - 1) / TN_BLOCK;
     TN_TRY(tn_reserve((void **)&d->blocks, &d->cap_blocks, (size_t)(n_blocks > 0 ? n_blocks : 1), sizeof *d->blocks,
                       "bend"));
+    d->pass = (bend_pass){.sys = sys, .d = d, .n = n, .n_owned = n_owned, .n_blocks = n_blocks,
+                          .want_sums = request->energy || request->virial, .node_e = request->node_energy,
+                          .degenerate = -1};
+    *threads = n >= TN_PAR_MIN_NODES ? tn_num_threads() : 1;
+    return TN_OK;
+}
 
-    bend_pass c = {.sys = sys, .d = d, .n = n, .n_owned = n_owned, .n_blocks = n_blocks,
-                   .want_sums = request->energy || request->virial, .node_e = request->node_energy, .degenerate = -1};
-    tn_parallel(n >= TN_PAR_MIN_NODES ? tn_num_threads() : 1, bend_passes, &c);
-    if (c.degenerate >= 0)
+static tn_status bend_end(tn_term *self, tn_system *sys, tn_term_result *result)
+{
+    const bend_pass *c = &((bend_data *)self->data)->pass;
+    if (c->degenerate >= 0)
         return tn_error(TN_ERR_RANGE, "bend: a segment at node %ld (tube %d) has zero length",
-                        sys->gid[c.degenerate], sys->tube[c.degenerate]);
-    if (c.want_sums) tn_block_sums_reduce(d->blocks, n_blocks, result);
+                        sys->gid[c->degenerate], sys->tube[c->degenerate]);
+    if (c->want_sums) tn_block_sums_reduce(c->d->blocks, c->n_blocks, result);
     return TN_OK;
 }
 
@@ -222,7 +231,10 @@ tn_status tn_bend_create(const tn_bend_params *params, tn_term **term)
     d->params = *params;
     t->name = "bend";
     t->kind = TN_TERM_BEND;
-    t->compute = bend_compute;
+    t->compute = tn_term_compute_split;
+    t->begin = bend_begin;
+    t->body = bend_body;
+    t->end = bend_end;
     t->destroy = bend_destroy;
     t->data = d;
     *term = t;

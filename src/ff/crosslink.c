@@ -45,8 +45,20 @@ typedef struct {
     int worst;
 } cl_counts;
 
-/* Scratch of the term: per-thread force buffers and counts, and the block sums of energy and virial. */
+struct crosslink_data;
+/* One force call: what its part on the threads needs. */
 typedef struct {
+    tn_system *sys;
+    struct crosslink_data *d;
+    const tn_ff_request *request;
+    int n, n_cl, n_blocks;
+    int threads; /* asked for: 1 runs the CLs alone, straight into sys->force */
+    int team;    /* that ran */
+} cl_pass;
+
+/* Scratch of the term: per-thread force buffers and counts, and the block sums of energy and virial. */
+typedef struct crosslink_data {
+    cl_pass pass;
     double *thread_force; /* (threads * n * 3) */
     size_t cap_force;
     cl_counts *thread_counts; /* (threads) */
@@ -130,19 +142,31 @@ static int crosslink_block(tn_system *sys, int lo, int hi, const tn_ff_request *
     return -1;
 }
 
-typedef struct {
-    tn_system *sys;
-    crosslink_data *d;
-    const tn_ff_request *request;
-    int n, n_cl, n_blocks;
-    int team;
-} cl_pass;
-
-/* The CLs in chunks on the threads, each into a force buffer of its own, then the buffers reduced in
- * thread order: one region. */
-static void crosslink_passes(void *arg)
+/* The CLs on one thread, straight into sys->force, in chunk order; stops at a degenerate CL. */
+static void crosslink_alone(cl_pass *pass)
 {
-    cl_pass *pass = arg;
+    crosslink_data *d = pass->d;
+    const int n_cl = pass->n_cl;
+    long broken = 0;
+    int bad = -1;
+    for (int b = 0; b < pass->n_blocks && bad < 0; b++) {
+        d->blocks[b] = (tn_block_sum){0};
+        int hi = (b + 1) * CL_CHUNK < n_cl ? (b + 1) * CL_CHUNK : n_cl;
+        bad = crosslink_block(pass->sys, b * CL_CHUNK, hi, pass->request, pass->sys->force, &d->blocks[b], &broken);
+    }
+    d->thread_counts[0] = (cl_counts){broken, bad >= 0 ? bad : n_cl};
+    pass->team = 1;
+}
+
+/* On every thread of a region: the CLs in chunks, each thread into a force buffer of its own, then the
+ * buffers reduced in thread order. */
+static void crosslink_body(tn_term *self)
+{
+    cl_pass *pass = &((crosslink_data *)self->data)->pass;
+    if (pass->threads == 1) {
+        crosslink_alone(pass);
+        return;
+    }
     crosslink_data *d = pass->d;
     tn_system *sys = pass->sys;
     const int n = pass->n, n_cl = pass->n_cl, tid = tn_thread_index(), team = tn_team_size();
@@ -166,13 +190,12 @@ static void crosslink_passes(void *arg)
             for (int k = 0; k < 3; k++) sys->force[i][k] += d->thread_force[((size_t)t * n + i) * 3 + k];
 }
 
-static tn_status crosslink_compute(tn_term *self, tn_system *sys, const struct tn_neigh *neigh,
-                                   const tn_ff_request *request, tn_term_result *result)
+static tn_status crosslink_begin(tn_term *self, tn_system *sys, const struct tn_neigh *neigh,
+                                 const tn_ff_request *request, int *threads)
 {
     (void)neigh;
     crosslink_data *d = self->data;
-    tn_crosslink_set *set = &sys->crosslinks;
-    const int n_cl = set->n, n = sys->n_nodes + sys->n_ghost, n_blocks = (n_cl + CL_CHUNK - 1) / CL_CHUNK;
+    const int n_cl = sys->crosslinks.n, n = sys->n_nodes + sys->n_ghost, n_blocks = (n_cl + CL_CHUNK - 1) / CL_CHUNK;
     TN_TRY(tn_reserve((void **)&d->blocks, &d->cap_blocks, (size_t)n_blocks + 1, sizeof *d->blocks, "cross-links"));
     /* Energy and virial summed per chunk of 64 CLs in chunk order: the same for any thread count.
      * Threads each add forces into a buffer of their own, reduced in thread order. */
@@ -180,35 +203,32 @@ static tn_status crosslink_compute(tn_term *self, tn_system *sys, const struct t
      * reduce): a film of 1,302 nodes and 630 CLs, not 50,000 CLs in 2.6 million nodes; and at least 8
      * chunks (512 CLs, about a hundred microseconds) in a system of TN_PAR_MIN_NODES, more than the cost of
      * waking the threads (a pullout bundle of a hundred nodes stays on one thread). */
-    const int threads = n_blocks >= 8 && n >= TN_PAR_MIN_NODES && 10L * n_cl >= n && !request->node_energy
-                            ? tn_num_threads() : 1;
-    int bad = -1;
-    long broken = 0;
-    if (threads == 1) {
-        for (int b = 0; b < n_blocks && bad < 0; b++) {
-            d->blocks[b] = (tn_block_sum){0};
-            int hi = (b + 1) * CL_CHUNK < n_cl ? (b + 1) * CL_CHUNK : n_cl;
-            bad = crosslink_block(sys, b * CL_CHUNK, hi, request, sys->force, &d->blocks[b], &broken);
-        }
-    } else {
-        TN_TRY(tn_reserve((void **)&d->thread_force, &d->cap_force, (size_t)threads * n * 3, sizeof(double),
+    *threads = n_blocks >= 8 && n >= TN_PAR_MIN_NODES && 10L * n_cl >= n && !request->node_energy ? tn_num_threads() : 1;
+    TN_TRY(tn_reserve((void **)&d->thread_counts, &d->cap_counts, (size_t)*threads, sizeof *d->thread_counts,
+                      "cross-link thread counts"));
+    if (*threads > 1)
+        TN_TRY(tn_reserve((void **)&d->thread_force, &d->cap_force, (size_t)*threads * n * 3, sizeof(double),
                           "cross-link thread forces"));
-        TN_TRY(tn_reserve((void **)&d->thread_counts, &d->cap_counts, (size_t)threads, sizeof *d->thread_counts,
-                          "cross-link thread counts"));
-        cl_pass pass = {sys, d, request, n, n_cl, n_blocks, 1};
-        tn_parallel(threads, crosslink_passes, &pass);
-        int worst = n_cl;
-        for (int t = 0; t < pass.team; t++) {
-            broken += d->thread_counts[t].broken;
-            if (d->thread_counts[t].worst < worst) worst = d->thread_counts[t].worst;
-        }
-        bad = worst < n_cl ? worst : -1;
+    d->pass = (cl_pass){sys, d, request, n, n_cl, n_blocks, *threads, 1};
+    return TN_OK;
+}
+
+static tn_status crosslink_end(tn_term *self, tn_system *sys, tn_term_result *result)
+{
+    crosslink_data *d = self->data;
+    tn_crosslink_set *set = &sys->crosslinks;
+    const cl_pass *pass = &d->pass;
+    long broken = 0;
+    int worst = pass->n_cl;
+    for (int t = 0; t < pass->team; t++) {
+        broken += d->thread_counts[t].broken;
+        if (d->thread_counts[t].worst < worst) worst = d->thread_counts[t].worst;
     }
     set->n_broken += broken;
-    if (bad >= 0)
-        return tn_error(TN_ERR_RANGE, "cross-link %d: degenerate geometry (segments from nodes %ld and %ld)", bad,
-                        set->items[bad].seg1_gid, set->items[bad].seg2_gid);
-    tn_block_sums_reduce(d->blocks, n_blocks, result);
+    if (worst < pass->n_cl)
+        return tn_error(TN_ERR_RANGE, "cross-link %d: degenerate geometry (segments from nodes %ld and %ld)", worst,
+                        set->items[worst].seg1_gid, set->items[worst].seg2_gid);
+    tn_block_sums_reduce(d->blocks, pass->n_blocks, result);
     return TN_OK;
 }
 
@@ -236,7 +256,10 @@ tn_status tn_crosslink_term_create(tn_term **term)
     t->data = d;
     t->name = "crosslink";
     t->kind = TN_TERM_CROSSLINK;
-    t->compute = crosslink_compute;
+    t->compute = tn_term_compute_split;
+    t->begin = crosslink_begin;
+    t->body = crosslink_body;
+    t->end = crosslink_end;
     t->destroy = crosslink_destroy;
     *term = t;
     return TN_OK;

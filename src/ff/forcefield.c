@@ -70,6 +70,81 @@ static void zero_forces(void *arg, int lo, int hi)
     if (z->node_energy) memset(z->sys->node_energy + lo, 0, (size_t)(hi - lo) * sizeof *z->sys->node_energy);
 }
 
+static void term_body(void *arg)
+{
+    tn_term *term = arg;
+    term->body(term);
+}
+
+tn_status tn_term_compute_split(tn_term *self, tn_system *sys, const struct tn_neigh *neigh,
+                                const tn_ff_request *request, tn_term_result *result)
+{
+    int threads = 1;
+    TN_TRY(self->begin(self, sys, neigh, request, &threads));
+    tn_parallel(threads, term_body, self);
+    return self->end(self, sys, result);
+}
+
+/* Terms whose parallel parts share one region: their indices, the time each begin took, and (the master
+ * thread's clock) when each body was done. */
+typedef struct {
+    tn_forcefield *ff;
+    int count;
+    int index[TN_FF_MAX_TERMS];
+    double begin_seconds[TN_FF_MAX_TERMS], done[TN_FF_MAX_TERMS];
+} term_group;
+
+static void group_bodies(void *arg)
+{
+    term_group *g = arg;
+    for (int k = 0; k < g->count; k++) {
+        tn_term *term = g->ff->terms[g->index[k]];
+        term->body(term);
+        if (tn_thread_index() == 0) g->done[k] = tn_wall_time();
+    }
+}
+
+/* A term's result into the sums (and, with a mask, the masked energy of its per-node split). */
+static void add_result(tn_forcefield *ff, const tn_system *sys, const unsigned char *mask, int t, double *masked_so_far)
+{
+    const tn_term_result *r = &ff->results[t];
+    const int n = sys->n_nodes + sys->n_ghost;
+    if (mask) { /* ghosts too: their shares of node energy are their owners' (summed over processes) */
+        double sum = 0.0;
+        for (int i = 0; i < n; i++)
+            if (mask[i]) sum += sys->node_energy[i];
+        ff->masked_energy[ff->terms[t]->kind] += sum - *masked_so_far;
+        *masked_so_far = sum;
+    }
+    ff->energy[ff->terms[t]->kind] += r->energy;
+    ff->potential_energy += r->energy;
+    for (int a = 0; a < 3; a++)
+        for (int b = 0; b < 3; b++) ff->virial[a][b] += r->virial[a][b];
+}
+
+/* The bodies of the group's terms in one region, then their ends in term order. The time split: a term
+ * is charged its begin, end and the master thread's time in its body (the last one the join too). */
+static tn_status run_group(term_group *g, tn_system *sys)
+{
+    if (g->count == 0) return TN_OK;
+    tn_forcefield *ff = g->ff;
+    const double t0 = tn_wall_time();
+    tn_parallel(tn_num_threads(), group_bodies, g);
+    g->done[g->count - 1] = tn_wall_time();
+    tn_status status = TN_OK;
+    for (int k = 0; k < g->count; k++) {
+        const int t = g->index[k];
+        tn_term *term = ff->terms[t];
+        const double te = tn_wall_time();
+        tn_status st = term->end(term, sys, &ff->results[t]);
+        ff->seconds[term->kind] += g->begin_seconds[k] + (g->done[k] - (k ? g->done[k - 1] : t0)) + tn_wall_time() - te;
+        if (st == TN_OK && status == TN_OK) add_result(ff, sys, NULL, t, NULL);
+        if (status == TN_OK) status = st;
+    }
+    g->count = 0;
+    return status;
+}
+
 const char *tn_term_kind_name(tn_term_kind kind)
 {
     static const char *names[TN_TERM_KIND_COUNT] = {"stretch", "bend", "vdw", "crosslink", "wall"};
@@ -130,26 +205,39 @@ tn_status tn_forcefield_compute(tn_forcefield *ff, tn_system *sys, const struct 
     memset(ff->virial, 0, sizeof ff->virial);
     ff->potential_energy = 0.0;
     double masked_so_far = 0.0; /* node energies accumulate over the terms */
+    /* Consecutive terms with a split compute whose parallel parts want threads share one region (not with a
+     * mask: it reads each term's node energies in turn; not the slow term, evaluated into a buffer of its own). */
+    term_group group = {.ff = ff};
     for (int t = 0; t < ff->n_terms; t++) {
+        tn_term *term = ff->terms[t];
         tn_term_result *r = &ff->results[t];
         memset(r, 0, sizeof *r);
-        const double t0 = tn_wall_time();
-        if (is_slow(ff->terms[t], &req))
-            TN_TRY(compute_slow(ff, ff->terms[t], sys, neigh, &req, r));
-        else
-            TN_TRY(ff->terms[t]->compute(ff->terms[t], sys, neigh, &req, r));
-        ff->seconds[ff->terms[t]->kind] += tn_wall_time() - t0;
-        if (mask) { /* ghosts too: their shares of node energy are their owners' (summed over processes) */
-            double sum = 0.0;
-            for (int i = 0; i < n; i++)
-                if (mask[i]) sum += sys->node_energy[i];
-            ff->masked_energy[ff->terms[t]->kind] += sum - masked_so_far;
-            masked_so_far = sum;
+        double t0 = tn_wall_time(), begin_seconds = 0.0;
+        if (!mask && term->begin && !is_slow(term, &req)) {
+            int threads = 1;
+            TN_TRY(term->begin(term, sys, neigh, &req, &threads));
+            begin_seconds = tn_wall_time() - t0;
+            if (threads > 1) {
+                group.index[group.count] = t;
+                group.begin_seconds[group.count++] = begin_seconds;
+                continue;
+            }
+            TN_TRY(run_group(&group, sys));
+            t0 = tn_wall_time();
+            tn_parallel(1, term_body, term); /* on its own: one thread, no region */
+            TN_TRY(term->end(term, sys, r));
+        } else {
+            /* an inner step's slow term adds no forces: the group goes on past it */
+            if (!(is_slow(term, &req) && skips_slow(ff, &req))) TN_TRY(run_group(&group, sys));
+            t0 = tn_wall_time();
+            if (is_slow(term, &req))
+                TN_TRY(compute_slow(ff, term, sys, neigh, &req, r));
+            else
+                TN_TRY(term->compute(term, sys, neigh, &req, r));
         }
-        ff->energy[ff->terms[t]->kind] += r->energy;
-        ff->potential_energy += r->energy;
-        for (int a = 0; a < 3; a++)
-            for (int b = 0; b < 3; b++) ff->virial[a][b] += r->virial[a][b];
+        ff->seconds[term->kind] += begin_seconds + tn_wall_time() - t0;
+        add_result(ff, sys, mask, t, &masked_so_far);
     }
+    TN_TRY(run_group(&group, sys));
     return TN_OK;
 }

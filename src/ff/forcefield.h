@@ -50,7 +50,21 @@ struct tn_term {
                          const tn_ff_request *request, tn_term_result *result);
     void (*destroy)(tn_term *self);   /* frees data and the term itself */
     void *data;
+    /* Optional, compute in three parts, so that the force field runs the parallel parts of consecutive
+     * terms in one OpenMP region (one fork and join for them all: with libgomp each costs two system calls,
+     * a few microseconds a term on this kind of machine). begin: the serial set-up, and the threads the
+     * parallel part asks for (1: it runs on its own, with no region). body: run by every thread of the
+     * region; it writes sys->force and sys->node_energy only at the nodes of its thread's share of
+     * [0, n_nodes + n_ghost) under schedule(static) (so bodies need no barrier between them) and reads
+     * no other term's results. end: the serial rest (errors, sums). compute may be tn_term_compute_split. */
+    tn_status (*begin)(tn_term *self, tn_system *sys, const struct tn_neigh *neigh, const tn_ff_request *request,
+                       int *threads);
+    void (*body)(tn_term *self);
+    tn_status (*end)(tn_term *self, tn_system *sys, tn_term_result *result);
 };
+/* begin, the body in a region of its own (or none on one thread), end. */
+tn_status tn_term_compute_split(tn_term *self, tn_system *sys, const struct tn_neigh *neigh,
+                                const tn_ff_request *request, tn_term_result *result);
 
 enum { TN_FF_MAX_TERMS = 8 };
 

@@ -5,7 +5,17 @@
 #include <math.h>
 #include <stdlib.h>
 
+struct stretch_data;
+/* One force call: what its parallel part needs. */
 typedef struct {
+    tn_system *sys;
+    struct stretch_data *d;
+    int n, n_owned, n_blocks, want_sums, node_energy;
+    int collapsed; /* a zero-length segment's first node, or -1 */
+} stretch_pass;
+
+typedef struct stretch_data {
+    stretch_pass pass;
     double (*force_on_first)[3];  /* (n) force of segment (i, next[i]) on node i [eV/A] */
     double *segment_energy;       /* (n) [eV] */
     size_t cap_force, cap_energy;
@@ -13,17 +23,10 @@ typedef struct {
     size_t cap_blocks;
 } stretch_data;
 
-typedef struct {
-    tn_system *sys;
-    stretch_data *d;
-    int n, n_owned, n_blocks, want_sums, node_energy;
-    int collapsed; /* a zero-length segment's first node, or -1 */
-} stretch_pass;
-
-/* Both passes in one region (tn_parallel: none on one thread). */
-static void stretch_passes(void *arg)
+/* Both passes, on every thread of a region (or alone). */
+static void stretch_body(tn_term *self)
 {
-    stretch_pass *c = arg;
+    stretch_pass *c = &((stretch_data *)self->data)->pass;
     tn_system *sys = c->sys;
     stretch_data *d = c->d;
     const int n_owned = c->n_owned;
@@ -85,27 +88,34 @@ static void stretch_passes(void *arg)
     }
 }
 
-static tn_status stretch_compute(tn_term *self, tn_system *sys, const struct tn_neigh *neigh,
-                                 const tn_ff_request *request, tn_term_result *result)
+static tn_status stretch_begin(tn_term *self, tn_system *sys, const struct tn_neigh *neigh,
+                               const tn_ff_request *request, int *threads)
 {
     (void)neigh;
     stretch_data *d = self->data;
     int n = sys->n_nodes + sys->n_ghost;
     TN_TRY(tn_reserve((void **)&d->force_on_first, &d->cap_force, (size_t)n, sizeof *d->force_on_first,
-                              "stretch"));
+                      "stretch"));
     TN_TRY(tn_reserve((void **)&d->segment_energy, &d->cap_energy, (size_t)n, sizeof *d->segment_energy,
-                              "stretch"));
+                      "stretch"));
     int n_blocks = (n + TN_BLOCK - 1) / TN_BLOCK;
     TN_TRY(tn_reserve((void **)&d->blocks, &d->cap_blocks, (size_t)n_blocks, sizeof *d->blocks, "stretch"));
     const int n_owned = sys->n_nodes;
-    stretch_pass c = {.sys = sys, .d = d, .n = n, .n_owned = n_owned, .n_blocks = (n_owned + TN_BLOCK - 1) / TN_BLOCK,
-                      .want_sums = request->energy || request->virial, .node_energy = request->node_energy,
-                      .collapsed = -1};
-    tn_parallel(n >= TN_PAR_MIN_NODES ? tn_num_threads() : 1, stretch_passes, &c);
-    if (c.collapsed >= 0)
+    d->pass = (stretch_pass){.sys = sys, .d = d, .n = n, .n_owned = n_owned,
+                             .n_blocks = (n_owned + TN_BLOCK - 1) / TN_BLOCK,
+                             .want_sums = request->energy || request->virial, .node_energy = request->node_energy,
+                             .collapsed = -1};
+    *threads = n >= TN_PAR_MIN_NODES ? tn_num_threads() : 1;
+    return TN_OK;
+}
+
+static tn_status stretch_end(tn_term *self, tn_system *sys, tn_term_result *result)
+{
+    const stretch_pass *c = &((stretch_data *)self->data)->pass;
+    if (c->collapsed >= 0)
         return tn_error(TN_ERR_RANGE, "stretch: segment starting at node %ld (tube %d) has zero length",
-                        sys->gid[c.collapsed], sys->tube[c.collapsed]);
-    if (c.want_sums) tn_block_sums_reduce(d->blocks, c.n_blocks, result);
+                        sys->gid[c->collapsed], sys->tube[c->collapsed]);
+    if (c->want_sums) tn_block_sums_reduce(c->d->blocks, c->n_blocks, result);
     return TN_OK;
 }
 
@@ -132,7 +142,10 @@ tn_status tn_stretch_create(tn_term **term)
     }
     t->name = "stretch";
     t->kind = TN_TERM_STRETCH;
-    t->compute = stretch_compute;
+    t->compute = tn_term_compute_split;
+    t->begin = stretch_begin;
+    t->body = stretch_body;
+    t->end = stretch_end;
     t->destroy = stretch_destroy;
     t->data = d;
     *term = t;

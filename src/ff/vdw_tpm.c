@@ -71,7 +71,22 @@ typedef struct {
     int max_row, in_order, failed;
 } thread_acc;
 
+struct vdw_data;
+/* One force call: what its part on the threads needs, and what it found. */
 typedef struct {
+    struct vdw_data *d;
+    tn_system *sys;
+    const tn_neigh *nl;
+    const tn_ff_request *request;
+    int n, ns, has_rings;
+    int team;            /* the threads that really ran (fewer than asked when OMP_DYNAMIC is on) */
+    int range_error;     /* the longest segment needs more than the list's range */
+    int failed;          /* a thread's scratch could not grow */
+    double longest;      /* squared longest segment [A^2] */
+} vdw_pass;
+
+typedef struct vdw_data {
+    vdw_pass pass;
     const tn_tpm_table *table;
     tn_vdw_mode mode;
     double r_skin;
@@ -803,19 +818,6 @@ static void balance_blocks(const tn_neigh *nl, int team, int *block)
     block[team] = ns;
 }
 
-/* One force call's work on the threads of one region (tn_parallel: none on one thread). */
-typedef struct {
-    vdw_data *d;
-    tn_system *sys;
-    const tn_neigh *nl;
-    const tn_ff_request *request;
-    int n, ns, has_rings;
-    int team;            /* the threads that really ran (fewer than asked when OMP_DYNAMIC is on) */
-    int range_error;     /* the longest segment needs more than the list's range */
-    int failed;          /* a thread's scratch could not grow */
-    double longest;      /* squared longest segment [A^2] */
-} vdw_pass;
-
 static tn_status reserve_thread_scratch(thread_acc *acc, int max_row)
 {
     TN_TRY(tn_reserve((void **)&acc->members, &acc->cap_members, (size_t)max_row + 1, sizeof *acc->members,
@@ -833,9 +835,10 @@ static tn_status reserve_thread_scratch(thread_acc *acc, int max_row)
     return TN_OK;
 }
 
-static void vdw_passes(void *arg)
+/* On every thread of a region (or alone): the segment records, kinks and flags, the visits, the reduction. */
+static void vdw_body(tn_term *self)
 {
-    vdw_pass *pass = arg;
+    vdw_pass *pass = &((vdw_data *)self->data)->pass;
     vdw_data *d = pass->d;
     tn_system *sys = pass->sys;
     const tn_neigh *nl = pass->nl;
@@ -964,8 +967,8 @@ static void vdw_passes(void *arg)
         }
 }
 
-static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neigh *nl, const tn_ff_request *request,
-                             tn_term_result *result)
+static tn_status vdw_begin(tn_term *self, tn_system *sys, const struct tn_neigh *nl, const tn_ff_request *request,
+                           int *threads_wanted)
 {
     vdw_data *d = self->data;
     const tn_tpm_table *table = d->table;
@@ -1003,9 +1006,21 @@ static tn_status vdw_compute(tn_term *self, tn_system *sys, const struct tn_neig
     TN_TRY(tn_reserve((void **)&d->ids, &d->cap_ids, (size_t)ns, sizeof *d->ids, "vdw segments"));
     TN_TRY(tn_reserve((void **)&d->node_kink, &d->cap_node_kink, (size_t)n, sizeof *d->node_kink, "vdw kinks"));
     TN_TRY(tn_reserve((void **)&d->block, &d->cap_block, (size_t)threads + 1, sizeof *d->block, "vdw blocks"));
-    vdw_pass pass = {.d = d, .sys = sys, .nl = nl, .request = request, .n = n, .ns = ns, .team = 1};
-    for (int t = 0; t < sys->n_tubes && !pass.has_rings; t++) pass.has_rings = sys->tubes[t].closed;
-    tn_parallel(threads, vdw_passes, &pass);
+    d->pass = (vdw_pass){.d = d, .sys = sys, .nl = nl, .request = request, .n = n, .ns = ns, .team = 1};
+    for (int t = 0; t < sys->n_tubes && !d->pass.has_rings; t++) d->pass.has_rings = sys->tubes[t].closed;
+    *threads_wanted = threads;
+    return TN_OK;
+}
+
+static tn_status vdw_end(tn_term *self, tn_system *sys, tn_term_result *result)
+{
+    vdw_data *d = self->data;
+    const vdw_pass pass = d->pass;
+    const tn_neigh *nl = pass.nl;
+    const tn_ff_request *request = pass.request;
+    const tn_tpm_table *table = d->table;
+    const double radius = table->params.radius;
+    const int ns = pass.ns;
     if (pass.range_error) {
         int worst = 0; /* the longest segment, for the message */
         for (int s = 0; s < ns; s++)
@@ -1105,7 +1120,10 @@ tn_status tn_vdw_tpm_create(const tn_tpm_table *table, tn_vdw_mode mode, tn_term
     t->name = "vdw";
     t->kind = TN_TERM_VDW;
     t->needs_neighbors = 1;
-    t->compute = vdw_compute;
+    t->compute = tn_term_compute_split;
+    t->begin = vdw_begin;
+    t->body = vdw_body;
+    t->end = vdw_end;
     t->destroy = vdw_destroy;
     t->data = d;
     *term = t;
