@@ -235,6 +235,7 @@ tn_status tn_bend_create(const tn_bend_params *params, tn_term **term)
     t->begin = bend_begin;
     t->body = bend_body;
     t->end = bend_end;
+    t->body_splits = 1;
     t->destroy = bend_destroy;
     t->data = d;
     *term = t;

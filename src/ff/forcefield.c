@@ -217,7 +217,7 @@ tn_status tn_forcefield_compute(tn_forcefield *ff, tn_system *sys, const struct 
             int threads = 1;
             TN_TRY(term->begin(term, sys, neigh, &req, &threads));
             begin_seconds = tn_wall_time() - t0;
-            if (threads > 1) {
+            if (threads > 1 || (term->body_splits && group.count > 0)) {
                 group.index[group.count] = t;
                 group.begin_seconds[group.count++] = begin_seconds;
                 continue;

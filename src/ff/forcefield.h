@@ -59,6 +59,8 @@ struct tn_term {
      * no other term's results. end: the serial rest (errors, sums). compute may be tn_term_compute_split. */
     tn_status (*begin)(tn_term *self, tn_system *sys, const struct tn_neigh *neigh, const tn_ff_request *request,
                        int *threads);
+    int body_splits; /* the body splits its work over any team, also where begin asked for one thread: it then
+                      * joins the region of the terms before it rather than running alone */
     void (*body)(tn_term *self);
     tn_status (*end)(tn_term *self, tn_system *sys, tn_term_result *result);
 };

@@ -146,6 +146,7 @@ tn_status tn_stretch_create(tn_term **term)
     t->begin = stretch_begin;
     t->body = stretch_body;
     t->end = stretch_end;
+    t->body_splits = 1;
     t->destroy = stretch_destroy;
     t->data = d;
     *term = t;

@@ -10,18 +10,23 @@ tn_wall_params tn_wall_default_params(int axis, double lo, double hi)
 }
 
 typedef struct {
-    const tn_wall_params *p;
+    tn_wall_params p;
     tn_system *sys;
-    int node_energy;
-    double (*sums)[2]; /* per thread: energy and W_aa */
-} wall_pass;
+    int node_energy, threads;
+    double (*sums)[2]; /* (threads) energy and W_aa of each thread's nodes */
+    size_t cap_sums;
+} wall_data;
 
-static void wall_nodes(void *arg, int lo, int hi)
+/* On every thread of a region (or alone): this thread's share of the nodes. */
+static void wall_body(tn_term *self)
 {
-    const wall_pass *w = arg;
-    const tn_wall_params *p = w->p;
+    const wall_data *w = self->data;
+    const tn_wall_params *p = &w->p;
     tn_system *sys = w->sys;
     const int a = p->axis;
+    int lo, hi; /* the share of the owned nodes and ghosts every body has (ghosts feel no wall) */
+    tn_thread_range(sys->n_nodes + sys->n_ghost, &lo, &hi);
+    if (hi > sys->n_nodes) hi = sys->n_nodes;
     double energy = 0.0, load = 0.0;
     for (int i = lo; i < hi; i++) {
         double reach = sys->types[sys->type[i]].radius + p->range;
@@ -50,29 +55,38 @@ static void wall_nodes(void *arg, int lo, int hi)
     w->sums[tn_thread_index()][1] = load;
 }
 
-static tn_status wall_compute(tn_term *self, tn_system *sys, const struct tn_neigh *neigh, const tn_ff_request *request,
-                              tn_term_result *result)
+static tn_status wall_begin(tn_term *self, tn_system *sys, const struct tn_neigh *neigh, const tn_ff_request *request,
+                            int *threads)
 {
     (void)neigh;
-    const tn_wall_params *p = self->data;
-    const int threads = tn_num_threads();
-    double one[1][2] = {{0.0, 0.0}}, (*sums)[2] = threads > 1 ? tn_calloc((size_t)threads, sizeof *sums, "walls") : one;
-    if (!sums) return TN_ERR_NOMEM;
-    wall_pass w = {p, sys, request->node_energy, sums};
-    tn_parallel_ranges(sys->n_nodes, TN_PAR_MIN_STREAM, wall_nodes, &w);
+    wall_data *w = self->data;
+    *threads = sys->n_nodes >= TN_PAR_MIN_STREAM ? tn_num_threads() : 1;
+    TN_TRY(tn_reserve((void **)&w->sums, &w->cap_sums, (size_t)tn_num_threads(), sizeof *w->sums, "walls"));
+    for (int t = 0; t < tn_num_threads(); t++) w->sums[t][0] = w->sums[t][1] = 0.0;
+    w->sys = sys;
+    w->node_energy = request->node_energy;
+    w->threads = tn_num_threads();
+    return TN_OK;
+}
+
+static tn_status wall_end(tn_term *self, tn_system *sys, tn_term_result *result)
+{
+    (void)sys;
+    const wall_data *w = self->data;
     double energy = 0.0, load = 0.0; /* the threads' sums in thread order */
-    for (int t = 0; t < threads; t++) energy += sums[t][0], load += sums[t][1];
-    if (sums != one) free(sums);
+    for (int t = 0; t < w->threads; t++) energy += w->sums[t][0], load += w->sums[t][1];
     result->energy = energy;
     for (int b = 0; b < 3; b++)
         for (int c = 0; c < 3; c++) result->virial[b][c] = 0.0;
-    result->virial[p->axis][p->axis] = load;
+    result->virial[w->p.axis][w->p.axis] = load;
     return TN_OK;
 }
 
 static void wall_destroy(tn_term *self)
 {
-    free(self->data);
+    wall_data *w = self->data;
+    if (w) free(w->sums);
+    free(w);
     free(self);
 }
 
@@ -82,17 +96,21 @@ tn_status tn_wall_create(const tn_wall_params *p, tn_term **term)
         return tn_error(TN_ERR_INPUT, "pistons: axis %d, walls %g..%g A, stiffness %g eV/A^3, range %g A", p->axis, p->lo,
                         p->hi, p->stiffness, p->range);
     tn_term *t = calloc(1, sizeof *t);
-    tn_wall_params *d = malloc(sizeof *d);
+    wall_data *d = calloc(1, sizeof *d);
     if (!t || !d) {
         free(t);
         free(d);
         return tn_error(TN_ERR_NOMEM, "wall term");
     }
-    *d = *p;
+    d->p = *p;
     t->name = "wall";
     t->kind = TN_TERM_WALL;
     t->needs_neighbors = 0;
-    t->compute = wall_compute;
+    t->compute = tn_term_compute_split;
+    t->begin = wall_begin;
+    t->body = wall_body;
+    t->end = wall_end;
+    t->body_splits = 1;
     t->destroy = wall_destroy;
     t->data = d;
     *term = t;
