@@ -210,6 +210,19 @@ static void test_thread_independence(void)
     CHECK(ffa.potential_energy == ffb.potential_energy, "energy %.17g vs %.17g", ffa.potential_energy, ffb.potential_energy);
     CHECK(memcmp(ffa.virial, ffb.virial, sizeof ffa.virial) == 0, "virial differs between 1 and 2 threads");
     CHECK(ke1 == ke2, "kinetic energy %.17g vs %.17g", ke1, ke2);
+    /* the one-pass sums: those of the three functions, and the same on 1 and 2 threads */
+    double mass[2], kinetic[2], p[2][3];
+    for (int threads = 1; threads <= 2; threads++) {
+        omp_set_num_threads(threads);
+        REQUIRE_OK(tn_system_kinetic_sums(&b, &mass[threads - 1], &kinetic[threads - 1], p[threads - 1]));
+    }
+    omp_set_num_threads(saved);
+    double p_alone[3];
+    tn_system_momentum(&b, p_alone);
+    CHECK(b.n_nodes > 4096 && mass[0] == mass[1] && kinetic[0] == kinetic[1] && memcmp(p[0], p[1], sizeof p[0]) == 0,
+          "kinetic sums of %d nodes differ between 1 and 2 threads", b.n_nodes);
+    CHECK(mass[1] == tn_system_total_mass(&b) && kinetic[1] == ke2 && memcmp(p[1], p_alone, sizeof p_alone) == 0,
+          "the one-pass kinetic sums differ from tn_system_total_mass / kinetic_energy / momentum");
     tn_forcefield_destroy(&ffa);
     tn_forcefield_destroy(&ffb);
     tn_system_destroy(&a);

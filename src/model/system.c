@@ -228,16 +228,17 @@ static void kinetic_blocks(void *arg, int lo, int hi)
 
 tn_status tn_system_kinetic_sums(const tn_system *sys, double *mass, double *kinetic, double p[3])
 {
+    enum { STACK_BLOCKS = 64 }; /* 131,072 nodes without an allocation */
     const int nblocks = (sys->n_nodes + KINETIC_BLOCK - 1) / KINETIC_BLOCK;
-    double one_block[1][5], (*block_sums)[5] = nblocks <= 1 ? one_block : tn_calloc((size_t)nblocks, sizeof *block_sums,
-                                                                                       "kinetic energy");
+    double stack_sums[STACK_BLOCKS][5], (*block_sums)[5] = stack_sums;
+    if (nblocks > STACK_BLOCKS) block_sums = tn_calloc((size_t)nblocks, sizeof *block_sums, "kinetic energy");
     if (block_sums == NULL) return TN_ERR_NOMEM;
     kinetic_sums k = {sys, block_sums};
     tn_parallel_ranges(nblocks, TN_PAR_MIN_STREAM / KINETIC_BLOCK, kinetic_blocks, &k);
     double total[5] = {0.0, 0.0, 0.0, 0.0, 0.0};
     for (int b = 0; b < nblocks; b++)
         for (int c = 0; c < 5; c++) total[c] += block_sums[b][c];
-    if (block_sums != one_block) free(block_sums);
+    if (block_sums != stack_sums) free(block_sums);
     if (mass) *mass = total[0];
     if (kinetic) *kinetic = total[1] * TN_MVV2E;
     if (p)
