@@ -197,10 +197,51 @@ static void test_forcefield_sum(void)
     tn_system_destroy(&sys);
 }
 
+/* A zero-length segment stops the bonded terms with an error naming its node, on one thread and in the
+ * force field's shared region alike, and leaves no non-finite force behind. */
+static void test_zero_length_segment(void)
+{
+    tn_box box = make_box(600.0, 1, 1, 1);
+    tn_system sys;
+    make_random_chains(&sys, &box, 12, 100, 20.0, 10, 10, 0.2, 0.02, 9); /* 1,200 nodes: the shared region */
+    const int bad = 3 * 100 + 41;                                        /* tube 3, node 41 */
+    for (int a = 0; a < 3; a++) sys.pos[bad + 1][a] = sys.pos[bad][a];
+    const tn_ff_request req = {.energy = 1};
+    for (int with_bend = 0; with_bend < 2; with_bend++)
+        for (int shared = 0; shared < 2; shared++) {
+            tn_forcefield ff;
+            tn_forcefield_init(&ff);
+            tn_term *term;
+            const tn_bend_params bp = tn_bend_default_params();
+            if (with_bend) REQUIRE_OK(tn_bend_create(&bp, &term));
+            else REQUIRE_OK(tn_stretch_create(&term));
+            REQUIRE_OK(tn_forcefield_add(&ff, term));
+            tn_status st;
+            if (shared) {
+                st = tn_forcefield_compute(&ff, &sys, NULL, &req);
+            } else {
+                tn_term_result r = {0};
+                memset(sys.force, 0, (size_t)sys.n_nodes * sizeof *sys.force);
+                st = term->compute(term, &sys, NULL, &req, &r);
+            }
+            const char *msg = tn_last_error();
+            int finite = 1;
+            for (int i = 0; i < sys.n_nodes; i++)
+                for (int a = 0; a < 3; a++) finite &= isfinite(sys.force[i][a]);
+            printf("  zero-length segment, %s %s: %s\n", term->name, shared ? "in the force field" : "alone", msg);
+            CHECK(st == TN_ERR_RANGE, "%s: status %s", term->name, tn_status_name(st));
+            CHECK(strstr(msg, "zero length") && strstr(msg, "tube 3"), "%s: message '%s'", term->name, msg);
+            CHECK(finite, "%s left non-finite forces", term->name);
+            tn_forcefield_destroy(&ff);
+        }
+    tn_system_destroy(&sys);
+}
+
 int main(void)
 {
     test_checkpoints();
     test_fd_random_chains();
     test_forcefield_sum();
+    test_zero_length_segment();
     return tn_test_report("test_bonded");
 }

@@ -196,11 +196,7 @@ static tn_status bend_begin(tn_term *self, tn_system *sys, const struct tn_neigh
 static tn_status bend_end(tn_term *self, tn_system *sys, tn_term_result *result)
 {
     const bend_pass *c = &((bend_data *)self->data)->pass;
-    if (c->degenerate >= 0)
-        return tn_error(TN_ERR_RANGE, "bend: a segment at node %ld (tube %d) has zero length",
-                        sys->gid[c->degenerate], sys->tube[c->degenerate]);
-    if (c->want_sums) tn_block_sums_reduce(c->d->blocks, c->n_blocks, result);
-    return TN_OK;
+    return tn_bonded_end("bend", sys, c->degenerate, c->want_sums, c->d->blocks, c->n_blocks, result);
 }
 
 static void bend_destroy(tn_term *self)

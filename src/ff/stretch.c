@@ -112,11 +112,7 @@ static tn_status stretch_begin(tn_term *self, tn_system *sys, const struct tn_ne
 static tn_status stretch_end(tn_term *self, tn_system *sys, tn_term_result *result)
 {
     const stretch_pass *c = &((stretch_data *)self->data)->pass;
-    if (c->collapsed >= 0)
-        return tn_error(TN_ERR_RANGE, "stretch: segment starting at node %ld (tube %d) has zero length",
-                        sys->gid[c->collapsed], sys->tube[c->collapsed]);
-    if (c->want_sums) tn_block_sums_reduce(c->d->blocks, c->n_blocks, result);
-    return TN_OK;
+    return tn_bonded_end("stretch", sys, c->collapsed, c->want_sums, c->d->blocks, c->n_blocks, result);
 }
 
 static void stretch_destroy(tn_term *self)

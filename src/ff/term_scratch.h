@@ -21,6 +21,11 @@ typedef struct {
 /* Adds the block sums in block order into result. */
 void tn_block_sums_reduce(const tn_block_sum *blocks, int n_blocks, tn_term_result *result);
 
+/* The end of a bonded term's call: an error naming the node of a zero-length segment (bad >= 0), else the
+ * block sums into result when they were asked for. */
+tn_status tn_bonded_end(const char *term, const tn_system *sys, int bad, int want_sums, const tn_block_sum *blocks,
+                        int n_blocks, tn_term_result *result);
+
 /* A flag that threads of a region set with `omp atomic write`, read after a barrier: every thread reads
  * the same value, so all or none of them take a worksharing loop that depends on it. */
 static inline int tn_shared_flag(const int *flag)
