@@ -801,11 +801,14 @@ static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, th
  * neighbours along tubes, so a block also keeps its partners' records in cache. */
 static void balance_blocks(const tn_neigh *nl, int team, int *block)
 {
-    /* A visit's cost besides its row, in partners: timed visit by visit (rdtsc, one call), a visit cost
-     * 93 cycles per partner and 4 besides on the reference film (2.6 partners a row). With 8 the first half
-     * of that film (2.9 partners a row against 2.3) took 1.29 times the second's time on two threads; with
-     * 1: 1.05 there, 1.01 on the bundled and the (26,0) films. */
-    enum { FIXED_COST = 1 };
+    /* A visit's cost besides its row, in partners. Timed visit by visit (rdtsc, one thread), a visit cost 93
+     * cycles a partner and 4 besides on the reference film (2.6 partners a row): with 8 the first half of
+     * that film (2.9 partners a row against 2.3) took 1.29 times the second's time on two threads, with 1
+     * 1.05 times. On two threads the (26,0) film's halves balance at 8 to 16 instead (its second half's
+     * visits slow down on two threads, whichever thread takes them: not understood). 4 is the compromise:
+     * against 1, the reference film's vdW time on two threads +2 %, the (26,0) film's -3 %, the bundled
+     * film's the same. */
+    enum { FIXED_COST = 4 };
     const int ns = nl->n_segments;
     const double total = (double)nl->offset[ns] + (double)FIXED_COST * ns;
     block[0] = 0;
