@@ -2,6 +2,7 @@
  * momentum, time-reversibility; Berendsen thermostat reaches its target; bitwise independence of
  * the thread count. */
 #include "core/error.h"
+#include "core/util.h"
 #include "ff/standard.h"
 #include "md/md.h"
 #include "test_systems.h"
@@ -257,6 +258,31 @@ static void test_blow_up_message(void)
     tn_system_destroy(&sys);
 }
 
+/* tn_thread_range gives each thread the share of `omp for schedule(static)` (the shared force region relies
+ * on it: a body that splits its nodes by hand, the walls', must write where the others' loops do). */
+static void test_thread_range(void)
+{
+#ifdef _OPENMP
+    int mismatches = 0;
+    for (int threads = 1; threads <= 3; threads++)
+        for (int n = 0; n < 50; n++) {
+#pragma omp parallel num_threads(threads) reduction(+ : mismatches)
+            {
+                int lo, hi, first = -1, last = -2;
+                tn_thread_range(n, &lo, &hi);
+#pragma omp for schedule(static)
+                for (int i = 0; i < n; i++) {
+                    if (first < 0) first = i;
+                    last = i;
+                }
+                mismatches += hi > lo ? (first != lo || last != hi - 1) : first >= 0;
+            }
+        }
+    printf("  tn_thread_range against schedule(static), 1-3 threads, 0-49 items: %d mismatches\n", mismatches);
+    CHECK(mismatches == 0, "tn_thread_range differs from schedule(static) in %d cases", mismatches);
+#endif
+}
+
 int main(void)
 {
     test_blow_up_message();
@@ -264,5 +290,6 @@ int main(void)
     test_time_reversibility();
     test_thermostat();
     test_thread_independence();
+    test_thread_range();
     return tn_test_report("test_dynamics");
 }
