@@ -804,10 +804,10 @@ static void balance_blocks(const tn_neigh *nl, int team, int *block)
     /* A visit's cost besides its row, in partners. Timed visit by visit (rdtsc, one thread), a visit cost 93
      * cycles a partner and 4 besides on the reference film (2.6 partners a row): with 8 the first half of
      * that film (2.9 partners a row against 2.3) took 1.29 times the second's time on two threads, with 1
-     * 1.05 times. On two threads the (26,0) film's halves balance at 8 to 16 instead (its second half's
-     * visits slow down on two threads, whichever thread takes them: not understood). 4 is the compromise:
-     * against 1, the reference film's vdW time on two threads +2 %, the (26,0) film's -3 %, the bundled
-     * film's the same. */
+     * 1.05 times. The (26,0) film's visits cost more besides their rows (818 cycles for 5.8 partners: its
+     * chains' quadratures), and its two blocks balance at 8 to 16 (with 1 the second block took 198 us and
+     * the first 176, whichever thread took which). 4 is the compromise: against 1, the reference film's vdW
+     * time on two threads +2 %, the (26,0) film's -3 %, the bundled film's the same. */
     enum { FIXED_COST = 4 };
     const int ns = nl->n_segments;
     const double total = (double)nl->offset[ns] + (double)FIXED_COST * ns;
