@@ -83,6 +83,7 @@ typedef struct {
     int range_error;     /* the longest segment needs more than the list's range */
     int failed;          /* a thread's scratch could not grow */
     double longest;      /* squared longest segment [A^2] */
+    double needed;       /* the list range it needs [A] */
 } vdw_pass;
 
 typedef struct vdw_data {
@@ -888,7 +889,10 @@ static void vdw_body(tn_term *self)
     }
     const double needed =
         2.0 * half_diagonal(sqrt(longest), radius) + table->params.r_cut + TPM_SKIN_IN_WEIGHTS + TPM_MEMBER_MARGIN;
-    if (tid == 0) pass->longest = longest, pass->range_error = needed > nl->cutoff, pass->team = team;
+    if (tid == 0) {
+        pass->longest = longest, pass->needed = needed;
+        pass->range_error = needed > nl->cutoff, pass->team = team;
+    }
     if (needed > nl->cutoff) return; /* every thread leaves here (reported by the caller) */
     acc->failed = reserve_thread_scratch(acc, max_row) != TN_OK; /* a thread's block may hold any row */
     acc->force = d->thread_forces + (size_t)tid * n * 3;
@@ -1021,8 +1025,6 @@ static tn_status vdw_end(tn_term *self, tn_system *sys, tn_term_result *result)
     const vdw_pass pass = d->pass;
     const tn_neigh *nl = pass.nl;
     const tn_ff_request *request = pass.request;
-    const tn_tpm_table *table = d->table;
-    const double radius = table->params.radius;
     const int ns = pass.ns;
     if (pass.range_error) {
         int worst = 0; /* the longest segment, for the message */
@@ -1031,14 +1033,12 @@ static tn_status vdw_end(tn_term *self, tn_system *sys, tn_term_result *result)
                 worst = nl->segment_node[s];
                 break;
             }
-        const double needed = 2.0 * half_diagonal(sqrt(pass.longest), radius) + table->params.r_cut +
-                              TPM_SKIN_IN_WEIGHTS + TPM_MEMBER_MARGIN;
         return tn_error(TN_ERR_RANGE,
                         "vdw (step %ld): the segment from node %ld (tube %d, node %d of it) is stretched to %.3g A (rest "
                         "length %.3g A) and needs a neighbour range of %.4g A, the list has %.4g A: the dynamics blew up "
                         "(time step too long, or a force out of range)",
                         sys->step, sys->gid[worst], sys->tube[worst], sys->k[worst], sqrt(pass.longest),
-                        sys->length0[worst], needed, nl->cutoff);
+                        sys->length0[worst], pass.needed, nl->cutoff);
     }
     if (pass.failed)
         return tn_error(TN_ERR_NOMEM, "vdw: cannot grow the thread scratch for the list rows of %d segments", ns);

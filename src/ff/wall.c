@@ -60,12 +60,12 @@ static tn_status wall_begin(tn_term *self, tn_system *sys, const struct tn_neigh
 {
     (void)neigh;
     wall_data *w = self->data;
-    *threads = sys->n_nodes >= TN_PAR_MIN_STREAM ? tn_num_threads() : 1;
-    TN_TRY(tn_reserve((void **)&w->sums, &w->cap_sums, (size_t)tn_num_threads(), sizeof *w->sums, "walls"));
-    for (int t = 0; t < tn_num_threads(); t++) w->sums[t][0] = w->sums[t][1] = 0.0;
+    w->threads = tn_num_threads(); /* the most a region shared with other terms may have */
+    *threads = sys->n_nodes >= TN_PAR_MIN_STREAM ? w->threads : 1;
+    TN_TRY(tn_reserve((void **)&w->sums, &w->cap_sums, (size_t)w->threads, sizeof *w->sums, "walls"));
+    for (int t = 0; t < w->threads; t++) w->sums[t][0] = w->sums[t][1] = 0.0;
     w->sys = sys;
     w->node_energy = request->node_energy;
-    w->threads = tn_num_threads();
     return TN_OK;
 }
 

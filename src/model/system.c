@@ -206,7 +206,7 @@ enum { KINETIC_BLOCK = 2048 };
 
 typedef struct {
     const tn_system *sys;
-    double (*block_sums)[5]; /* mass, twice the kinetic energy / mass-velocity units, momentum */
+    double (*block_sums)[5]; /* per block: mass, kinetic energy (mass-velocity units), momentum */
 } kinetic_sums;
 
 static void kinetic_blocks(void *arg, int lo, int hi)
