@@ -604,6 +604,24 @@ static void test_threads(void)
 #endif
 }
 
+/* tn_ff_node_work of test_shared_region: how often each node was seen, its force then, the team size. */
+typedef struct {
+    const tn_system *sys;
+    int *count;
+    double (*force)[3];
+    int team;
+} seen_call;
+
+static void record_forces(void *arg, int lo, int hi)
+{
+    seen_call *s = arg;
+    for (int i = lo; i < hi; i++) {
+        s->count[i]++;
+        memcpy(s->force[i], s->sys->force[i], sizeof s->force[i]);
+    }
+    if (tn_thread_index() == 0) s->team = tn_team_size();
+}
+
 /* The force field runs the parallel parts of consecutive terms in one region: the forces, energies and
  * virial are bitwise those of the terms computed one after the other (each body adds at its thread's
  * nodes, in term order). */
@@ -647,6 +665,35 @@ static void test_shared_region(void)
     CHECK(same, "the shared region's forces differ from the terms computed one by one");
     CHECK(ff.potential_energy == energy, "energy %.17g vs %.17g", ff.potential_energy, energy);
     CHECK(memcmp(ff.virial, virial, sizeof virial) == 0, "the virial differs");
+
+    /* The integrator's node work in the last region (tn_forcefield_compute_then): every node once, on the
+     * thread that wrote its forces, seeing them final; forces that held garbage before are cleared (in the
+     * region; with an energy mask, where every term runs alone, before the first term and the work after). */
+    unsigned char *all = malloc((size_t)n);
+    memset(all, 1, (size_t)n);
+    const tn_ff_request masked = {.energy = 1, .virial = 1, .energy_mask = all};
+    for (int variant = 0; variant < 2; variant++) {
+        seen_call seen = {&sys, calloc((size_t)n, sizeof *seen.count), malloc((size_t)n * sizeof *seen.force), 0};
+        tn_ff_node_work work = {.after = record_forces, .arg = &seen, .min_parallel = 1};
+        for (int i = 0; i < n; i++) sys.force[i][0] = sys.force[i][1] = sys.force[i][2] = 1e300;
+        omp_set_num_threads(2);
+        REQUIRE_OK(tn_forcefield_compute_then(&ff, &sys, &nl, variant ? &masked : &req, &work));
+        omp_set_num_threads(saved);
+        int once = 1;
+        for (int i = 0; i < n; i++) once &= seen.count[i] == 1;
+        const int final = memcmp(seen.force, shared, (size_t)n * sizeof *shared) == 0 &&
+                          memcmp(sys.force, shared, (size_t)n * sizeof *shared) == 0;
+        printf("  %s, node work after the forces (%s): every node once %s, on %d threads, forces %s\n", mode_name(),
+               variant ? "masked energies, terms alone" : "in the shared region", once ? "yes" : "NO", seen.team,
+               final ? "final" : "NOT FINAL");
+        CHECK(once, "the node work did not see every node once");
+        CHECK(seen.team == 2, "the node work ran on %d threads, 2 asked", seen.team);
+        CHECK(final, "the node work saw other forces than the force call's");
+        CHECK(ff.potential_energy == energy, "energy %.17g vs %.17g with the node work", ff.potential_energy, energy);
+        free(seen.count);
+        free(seen.force);
+    }
+    free(all);
     free(shared);
     tn_neigh_destroy(&nl);
     tn_forcefield_destroy(&ff);

@@ -86,21 +86,33 @@ tn_status tn_term_compute_split(tn_term *self, tn_system *sys, const struct tn_n
 }
 
 /* Terms whose parallel parts share one region: their indices, the time each begin took, and (the master
- * thread's clock) when each body was done. */
+ * thread's clock) when each body was done; the clearing of the forces before the bodies (each thread its
+ * share) where no term ran before, and the caller's node work after them in the call's last region. */
 typedef struct {
     tn_forcefield *ff;
     int count;
     int index[TN_FF_MAX_TERMS];
     double begin_seconds[TN_FF_MAX_TERMS], done[TN_FF_MAX_TERMS];
+    int n;               /* nodes, ghosts included */
+    const zero_call *zero; /* NULL: the forces are already cleared */
+    tn_ff_node_work *work; /* NULL: none in this region */
 } term_group;
 
 static void group_bodies(void *arg)
 {
     term_group *g = arg;
+    int lo, hi;
+    tn_thread_range(g->n, &lo, &hi);
+    if (g->zero && hi > lo) zero_forces((void *)g->zero, lo, hi);
     for (int k = 0; k < g->count; k++) {
         tn_term *term = g->ff->terms[g->index[k]];
         term->body(term);
         if (tn_thread_index() == 0) g->done[k] = tn_wall_time();
+    }
+    if (g->work) {
+        const double t0 = tn_wall_time();
+        g->work->after(g->work->arg, lo, hi);
+        if (tn_thread_index() == 0) g->work->after_seconds = tn_wall_time() - t0;
     }
 }
 
@@ -130,7 +142,9 @@ static tn_status run_group(term_group *g, tn_system *sys)
     tn_forcefield *ff = g->ff;
     const double t0 = tn_wall_time();
     tn_parallel(tn_num_threads(), group_bodies, g);
-    g->done[g->count - 1] = tn_wall_time();
+    /* the last term is charged the join too, not the master's node work */
+    g->done[g->count - 1] = tn_wall_time() - (g->work ? g->work->after_seconds : 0.0);
+    g->zero = NULL;
     tn_status status = TN_OK;
     for (int k = 0; k < g->count; k++) {
         const int t = g->index[k];
@@ -191,15 +205,31 @@ int tn_forcefield_has_kind(const tn_forcefield *ff, tn_term_kind kind)
     return 0;
 }
 
+/* The forces cleared where the first region to write them did not (a term computed on its own comes first). */
+static void clear_forces(term_group *g)
+{
+    if (!g->zero) return;
+    tn_parallel_ranges(g->n, TN_PAR_MIN_STREAM, zero_forces, (void *)g->zero);
+    g->zero = NULL;
+}
+
 tn_status tn_forcefield_compute(tn_forcefield *ff, tn_system *sys, const struct tn_neigh *neigh,
                                 const tn_ff_request *request)
+{
+    return tn_forcefield_compute_then(ff, sys, neigh, request, NULL);
+}
+
+tn_status tn_forcefield_compute_then(tn_forcefield *ff, tn_system *sys, const struct tn_neigh *neigh,
+                                     const tn_ff_request *request, tn_ff_node_work *work)
 {
     int n = sys->n_nodes + sys->n_ghost;
     const unsigned char *mask = request->energy ? request->energy_mask : NULL;
     tn_ff_request req = *request;
     if (mask) req.node_energy = 1; /* the masked sums come from the per-node split */
-    zero_call zero = {sys, req.node_energy};
-    tn_parallel_ranges(n, TN_PAR_MIN_STREAM, zero_forces, &zero); /* each thread its nodes of every loop after */
+    const zero_call zero = {sys, req.node_energy};
+    /* Each thread clears its nodes in the first region (every loop after keeps them with it). */
+    term_group group = {.ff = ff, .n = n, .zero = &zero};
+    if (work) work->after_seconds = 0.0;
     memset(ff->energy, 0, sizeof ff->energy);
     memset(ff->masked_energy, 0, sizeof ff->masked_energy);
     memset(ff->virial, 0, sizeof ff->virial);
@@ -207,7 +237,6 @@ tn_status tn_forcefield_compute(tn_forcefield *ff, tn_system *sys, const struct 
     double masked_so_far = 0.0; /* node energies accumulate over the terms */
     /* Consecutive terms with a split compute whose parallel parts want threads share one region (not with a
      * mask: it reads each term's node energies in turn; not the slow term, evaluated into a buffer of its own). */
-    term_group group = {.ff = ff};
     for (int t = 0; t < ff->n_terms; t++) {
         tn_term *term = ff->terms[t];
         tn_term_result *r = &ff->results[t];
@@ -223,12 +252,16 @@ tn_status tn_forcefield_compute(tn_forcefield *ff, tn_system *sys, const struct 
                 continue;
             }
             TN_TRY(run_group(&group, sys));
+            clear_forces(&group);
             t0 = tn_wall_time();
             tn_parallel(1, term_body, term); /* on its own: one thread, no region */
             TN_TRY(term->end(term, sys, r));
         } else {
             /* an inner step's slow term adds no forces: the group goes on past it */
-            if (!(is_slow(term, &req) && skips_slow(ff, &req))) TN_TRY(run_group(&group, sys));
+            if (!(is_slow(term, &req) && skips_slow(ff, &req))) {
+                TN_TRY(run_group(&group, sys));
+                clear_forces(&group);
+            }
             t0 = tn_wall_time();
             if (is_slow(term, &req))
                 TN_TRY(compute_slow(ff, term, sys, neigh, &req, r));
@@ -238,6 +271,15 @@ tn_status tn_forcefield_compute(tn_forcefield *ff, tn_system *sys, const struct 
         ff->seconds[term->kind] += begin_seconds + tn_wall_time() - t0;
         add_result(ff, sys, mask, t, &masked_so_far);
     }
-    TN_TRY(run_group(&group, sys));
+    if (group.count > 0) {
+        group.work = work; /* the last region: the node work joins it */
+        return run_group(&group, sys);
+    }
+    clear_forces(&group); /* no term wrote forces */
+    if (work) {
+        const double t0 = tn_wall_time();
+        tn_parallel_ranges(n, work->min_parallel, work->after, work->arg);
+        work->after_seconds = tn_wall_time() - t0;
+    }
     return TN_OK;
 }

@@ -103,4 +103,21 @@ int tn_forcefield_has_kind(const tn_forcefield *ff, tn_term_kind kind);
  * request->slow_every > 1 the tubular term as the slow force of multiple time stepping (see tn_ff_request). */
 tn_status tn_forcefield_compute(tn_forcefield *ff, tn_system *sys, const struct tn_neigh *neigh,
                                 const tn_ff_request *request);
+
+/* Work on the nodes once their forces are final (the integrator's second half kick): after(arg, lo, hi) is
+ * called by every thread of the force call's last region with its share [lo, hi) of [0, n_nodes + n_ghost)
+ * under schedule(static), once the bodies of every term are done on that thread (its nodes' forces are
+ * then complete: each body writes only its thread's share). Where the last term runs on its own, after
+ * runs in a region of its own (tn_parallel_ranges from min_parallel nodes). It runs before the terms' ends:
+ * on an error the forces it saw are not valid (the call then fails). A barrier in after is allowed (every
+ * thread of the team calls it). after_seconds gets the master thread's time in after, which the terms'
+ * time split leaves out [s]. */
+typedef struct {
+    void (*after)(void *arg, int lo, int hi);
+    void *arg;
+    int min_parallel;
+    double after_seconds;
+} tn_ff_node_work;
+tn_status tn_forcefield_compute_then(tn_forcefield *ff, tn_system *sys, const struct tn_neigh *neigh,
+                                     const tn_ff_request *request, tn_ff_node_work *work);
 #endif

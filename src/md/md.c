@@ -194,9 +194,10 @@ static void apply_drive(const tn_md *md, tn_system *sys)
     }
 }
 
-tn_status tn_md_compute_forces(tn_md *md, tn_system *sys)
+/* The list updated where the call reads it, then the forces, then `work` (may be NULL) on the nodes in the
+ * force call's last region (tn_forcefield_compute_then). One process. */
+static tn_status compute_forces_then(tn_md *md, tn_system *sys, tn_ff_node_work *work)
 {
-    if (md->domain) return compute_forces_distributed(md, sys);
     const tn_ff_request request = slow_request(md, sys);
     /* The list is checked (and rebuilt) only where a term reads it: with multiple time stepping at the slow
      * steps. The check compares with the positions of the last build, so the steps between need none. */
@@ -206,9 +207,15 @@ tn_status tn_md_compute_forces(tn_md *md, tn_system *sys)
         md->neigh_seconds += tn_wall_time() - t0;
         TN_TRY(st);
     }
-    TN_TRY(tn_forcefield_compute(md->ff, sys, md->neigh, &request));
+    TN_TRY(tn_forcefield_compute_then(md->ff, sys, md->neigh, &request, work));
     md->forces_valid = 1;
     return TN_OK;
+}
+
+tn_status tn_md_compute_forces(tn_md *md, tn_system *sys)
+{
+    if (md->domain) return compute_forces_distributed(md, sys);
+    return compute_forces_then(md, sys, NULL);
 }
 
 /* The streaming loops of a step over the nodes [lo, hi) of a thread (tn_parallel_ranges: one region, or
@@ -216,6 +223,7 @@ tn_status tn_md_compute_forces(tn_md *md, tn_system *sys)
 typedef struct {
     tn_system *sys;
     double c;       /* kicks: dt / 2 in force-to-velocity units; drift: dt */
+    double dt;      /* kick_drift's drift: dt */
     double v_cm[3]; /* thermostat: the centre-of-mass velocity and the scaling factor */
     double lambda;
     int bad; /* a node with a non-finite force, or -1 */
@@ -228,6 +236,20 @@ static void kick(void *arg, int lo, int hi)
     for (int i = lo; i < hi; i++) {
         const double c = l->c / sys->mass[i];
         for (int a = 0; a < 3; a++) sys->vel[i][a] += c * sys->force[i][a];
+    }
+}
+
+static void kick_drift(void *arg, int lo, int hi)
+{
+    node_loop *l = arg;
+    tn_system *sys = l->sys;
+    for (int i = lo; i < hi; i++) {
+        const double c = l->c / sys->mass[i];
+        for (int a = 0; a < 3; a++) {
+            sys->vel[i][a] += c * sys->force[i][a];
+            sys->pos[i][a] += l->dt * sys->vel[i][a];
+        }
+        tn_box_wrap(&sys->box, sys->pos[i], sys->image[i]);
     }
 }
 
@@ -261,14 +283,31 @@ static void find_non_finite_force(void *arg, int lo, int hi)
         }
 }
 
-/* Non-finite forces stop the run; the terms are then evaluated one by one (the run is over, the forces
- * no longer matter) to name the term that produced them. */
+/* The second half kick of a thread's nodes, in the force call's region as soon as their forces are final
+ * (their cache lines stay with the thread that wrote them), and the check for non-finite forces. */
+static void check_and_kick(void *arg, int lo, int hi)
+{
+    node_loop *l = arg;
+    tn_system *sys = l->sys;
+    if (hi > sys->n_nodes) hi = sys->n_nodes; /* (one process: no ghosts) */
+    find_non_finite_force(arg, lo, hi);
+    kick(arg, lo, hi);
+}
+
+static tn_status report_non_finite_force(const tn_md *md, tn_system *sys, int bad);
+
+/* Non-finite forces stop the run. */
 static tn_status check_forces(const tn_md *md, tn_system *sys)
 {
     node_loop loop = {.sys = sys, .bad = -1};
     tn_parallel_ranges(sys->n_nodes, TN_PAR_MIN_STREAM, find_non_finite_force, &loop);
-    const int bad = loop.bad;
-    if (bad < 0) return TN_OK;
+    return loop.bad < 0 ? TN_OK : report_non_finite_force(md, sys, loop.bad);
+}
+
+/* The terms are evaluated one by one (the run is over, the forces no longer matter) to name the term that
+ * produced the non-finite force on node bad. */
+static tn_status report_non_finite_force(const tn_md *md, tn_system *sys, int bad)
+{
     const char *culprit = "an unknown term";
     for (int t = 0; t < md->ff->n_terms; t++) {
         memset(sys->force, 0, (size_t)sys->n_nodes * sizeof *sys->force);
@@ -373,19 +412,34 @@ static tn_status md_step(tn_md *md, tn_system *sys)
 
     /* Half kick + drift (driven components move at their prescribed velocity). */
     node_loop loop = {.sys = sys, .c = half_dt_ftm2v};
-    tn_parallel_ranges(n, TN_PAR_MIN_STREAM, kick, &loop);
-    if (md->drive) apply_drive(md, sys);
-    loop.c = dt;
-    tn_parallel_ranges(n, TN_PAR_MIN_STREAM, drift, &loop);
+    if (md->drive) {
+        tn_parallel_ranges(n, TN_PAR_MIN_STREAM, kick, &loop);
+        apply_drive(md, sys);
+        loop.c = dt;
+        tn_parallel_ranges(n, TN_PAR_MIN_STREAM, drift, &loop);
+    } else {
+        /* Threaded from TN_PAR_MIN_NODES, where the force call's terms are, not TN_PAR_MIN_STREAM: each thread
+         * then moves the nodes whose forces and velocities it wrote (read by the one thread instead, the other
+         * thread's half of them crossed between the cores: 13.8 us a step for the 1,302-node (26,0) film on
+         * two threads, 3.9 us on one). */
+        loop.dt = dt;
+        tn_parallel_ranges(n, TN_PAR_MIN_NODES, kick_drift, &loop);
+    }
     sys->step++;
     sys->time += dt;
-    TN_TRY(tn_md_compute_forces(md, sys));
-    TN_TRY(agree(md, check_forces(md, sys)));
-    n = sys->n_nodes; /* a distributed run may have migrated nodes */
-
-    /* Second half kick. */
     loop.c = half_dt_ftm2v;
-    tn_parallel_ranges(n, TN_PAR_MIN_STREAM, kick, &loop);
+    if (md->domain) {
+        TN_TRY(tn_md_compute_forces(md, sys));
+        TN_TRY(agree(md, check_forces(md, sys)));
+        n = sys->n_nodes; /* a distributed run may have migrated nodes */
+        /* Second half kick. */
+        tn_parallel_ranges(n, TN_PAR_MIN_STREAM, kick, &loop);
+    } else { /* the second half kick in the force call's last region */
+        tn_ff_node_work work = {.after = check_and_kick, .arg = &loop, .min_parallel = TN_PAR_MIN_STREAM};
+        loop.bad = -1;
+        TN_TRY(compute_forces_then(md, sys, &work));
+        if (loop.bad >= 0) return report_non_finite_force(md, sys, loop.bad);
+    }
     if (md->drive) apply_drive(md, sys); /* before the thermostat reads the temperature (the force call found the
                                           * drive's nodes anew after an exchange) */
 
