@@ -45,8 +45,7 @@ typedef struct {
     int node_a, node_b, tube, k;
     int kinked;   /* a node has a kink measure K > 0 */
     int tube_end; /* bit 0: node_a ends its tube (no prev), bit 1: node_b does (no next) */
-    int near_face; /* the centre lies within list range + a segment of a periodic face: partners need the minimum image */
-    int unused;
+    int unused[2];
 } seg_ids;
 
 /* Per-thread accumulators, each on cache lines of its own (the counters and the virial are written on
@@ -65,10 +64,10 @@ typedef struct {
     size_t cap_chain;
     tn_vdw_chain_stats stats;
     /* this thread's share of the call's whole-list results: squared longest segment, farthest centre
-     * beyond a periodic face [A], longest list row, whether its segments are in (tube, k) order, and
-     * whether its scratch could not grow */
+     * beyond a periodic face [A], whether its segments are in (tube, k) order, and whether its scratch
+     * could not grow */
     double longest, outside;
-    int max_row, in_order, failed;
+    int in_order, failed;
 } thread_acc;
 
 struct vdw_data;
@@ -108,8 +107,6 @@ typedef struct vdw_data {
     size_t cap_geom, cap_ids;
     thread_acc *acc;
     int n_acc;
-    int *block;                  /* (threads + 1): the segments of thread t are block[t] .. block[t + 1] - 1 */
-    size_t cap_block;
 } vdw_data;
 
 /* Everything a visit needs. */
@@ -127,6 +124,7 @@ typedef struct {
     int runs_by_index;              /* tube order and no rings: a run continues only at the next segment index */
     const double *node_kink;        /* per node: kink measure K (node_kink()) */
     double kink_radius;             /* R_cr [A] */
+    double face_reach;              /* a centre within this of a periodic face needs the minimum image [A] */
 } visit_ctx;
 
 static double half_diagonal(double length, double radius) { return sqrt(0.25 * length * length + radius * radius); }
@@ -710,7 +708,10 @@ static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, th
     const double ell_s = gs->ell, reach = ell_s + c->r_cut + c->r_skin;
     /* minimum image of the centre differences: the periodic axes and their lengths, hoisted */
     const tn_box *box = &sys->box;
-    const int near_face = c->ids[s].near_face;
+    /* the centre lies within list range + a segment of a periodic face: partners need the minimum image */
+    int near_face = 0; /* ghosts lie where their owners have them, wrapped into the box like every node */
+    for (int a = 0; a < 3; a++)
+        near_face |= box->periodic[a] && (cs[a] - box->lo[a] < c->face_reach || box->hi[a] - cs[a] < c->face_reach);
     const int px = near_face && box->periodic[0], py = near_face && box->periodic[1], pz = near_face && box->periodic[2];
     const double lx = box->length[0], ly = box->length[1], lz = box->length[2];
     const double ix = box->inv_length[0], iy = box->inv_length[1], iz = box->inv_length[2];
@@ -796,11 +797,12 @@ static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, th
     return energy;
 }
 
-/* Splits the segments into `team` blocks of consecutive segments of about equal cost, the cost of a visit
+/* The segments split into `team` blocks of consecutive segments of about equal cost, the cost of a visit
  * taken as its list row plus a fixed part (a function of the list alone: the assignment, and with it the
- * order of the force sums, is the same for the same state and thread count). Consecutive segments are
- * neighbours along tubes, so a block also keeps its partners' records in cache. */
-static void balance_blocks(const tn_neigh *nl, int team, int *block)
+ * order of the force sums, is the same for the same state and thread count): the first segment of block t
+ * (0 < t < team). Consecutive segments are neighbours along tubes, so a block also keeps its partners'
+ * records in cache. */
+static int block_start(const tn_neigh *nl, int team, int t)
 {
     /* A visit's cost besides its row, in partners. Timed visit by visit (rdtsc, one thread), a visit cost 93
      * cycles a partner and 4 besides on the reference film (2.6 partners a row): with 8 the first half of
@@ -811,15 +813,16 @@ static void balance_blocks(const tn_neigh *nl, int team, int *block)
      * time on two threads +2 %, the (26,0) film's -3 %, the bundled film's the same. */
     enum { FIXED_COST = 4 };
     const int ns = nl->n_segments;
-    const double total = (double)nl->offset[ns] + (double)FIXED_COST * ns;
-    block[0] = 0;
-    int s = 0;
-    for (int t = 1; t < team; t++) {
-        const double target = total * t / team;
-        while (s < ns && (double)nl->offset[s + 1] + (double)FIXED_COST * (s + 1) <= target) s++;
-        block[t] = s;
+    const double total = (double)nl->offset[ns] + (double)FIXED_COST * ns, target = total * t / team;
+    int lo = 0, hi = ns; /* the first s whose cost up to s + 1 exceeds the target (ns: none) */
+    while (lo < hi) {
+        const int mid = lo + (hi - lo) / 2;
+        if ((double)nl->offset[mid + 1] + (double)FIXED_COST * (mid + 1) <= target)
+            lo = mid + 1;
+        else
+            hi = mid;
     }
-    block[team] = ns;
+    return lo;
 }
 
 static tn_status reserve_thread_scratch(thread_acc *acc, int max_row)
@@ -839,7 +842,37 @@ static tn_status reserve_thread_scratch(thread_acc *acc, int max_row)
     return TN_OK;
 }
 
-/* On every thread of a region (or alone): the segment records, kinks and flags, the visits, the reduction. */
+/* Kink measure of node i (node_kink) from its two segment vectors u = x_i - x_prev and v = x_next - x_i
+ * (minimum image); 0 below the buckling curvature without a root. */
+static double kink_of(const tn_system *sys, int i, const double u[3], const double v[3], double half_inv_radius,
+                      double kink_radius)
+{
+    const int ip = sys->prev[i];
+    const double l0 = 0.5 * (sys->length0[ip] + sys->length0[i]), x0 = l0 * half_inv_radius;
+    /* below the buckling curvature (tan^2(psi/2) <= x0^2, the common case): |u||v| (1 - x0^2) <= (u.v) (1 + x0^2) */
+    const double uv = dot3(u, v), a = 1.0 - x0 * x0, b = 1.0 + x0 * x0;
+    if (uv > 0.0 && a > 0.0 && dot3(u, u) * dot3(v, v) * a * a <= uv * uv * b * b) return 0.0;
+    double dK_dc;
+    return node_kink(-uv / sqrt(dot3(u, u) * dot3(v, v)), l0, kink_radius, &dK_dc);
+}
+
+/* The minimum-image vector x_j - x_i. */
+static inline void segment_vector(const tn_system *sys, int i, int j, double v[3])
+{
+    for (int a = 0; a < 3; a++) v[a] = sys->pos[j][a] - sys->pos[i][a];
+    tn_box_min_image(&sys->box, v);
+}
+
+/* The first segment of this thread's block of visits and the first after it, found by each thread itself
+ * (block_start bisects: its cost function increases with s), so no thread waits for a shared split. */
+static void own_block(const tn_neigh *nl, int team, int tid, int *first, int *end)
+{
+    *first = tid == 0 ? 0 : block_start(nl, team, tid);
+    *end = tid + 1 == team ? nl->n_segments : block_start(nl, team, tid + 1);
+}
+
+/* On every thread of a region (or alone): the segment records, kinks and flags, the visits, the reduction.
+ * Two barriers: the records before the visits, the visits before the reduction. */
 static void vdw_body(tn_term *self)
 {
     vdw_pass *pass = &((vdw_data *)self->data)->pass;
@@ -850,19 +883,47 @@ static void vdw_body(tn_term *self)
     const double radius = table->params.radius;
     const int n = pass->n, ns = pass->ns, tid = tn_thread_index(), team = tn_team_size();
     thread_acc *acc = &d->acc[tid];
-    /* The segment records; this thread's longest segment (the list must reach every member, spec 3.7.3),
-     * longest list row and how far a segment centre lies beyond a periodic face [A]. */
+    /* This thread's block of visits (a function of the list alone) and its scratch for their rows. */
+    int first, end, max_row = 0;
+    own_block(nl, team, tid, &first, &end);
+    for (int s = first; s < end; s++)
+        if (nl->offset[s + 1] - nl->offset[s] > max_row) max_row = nl->offset[s + 1] - nl->offset[s];
+    acc->failed = reserve_thread_scratch(acc, max_row) != TN_OK;
+    acc->force = d->thread_forces + (size_t)tid * n * 3;
+    acc->node_energy = pass->request->node_energy ? d->thread_node_energy + (size_t)tid * n : NULL;
+    memset(acc->virial, 0, sizeof acc->virial);
+    memset(&acc->stats, 0, sizeof acc->stats);
+    acc->want_virial = pass->request->virial;
+    memset(acc->force, 0, (size_t)n * 3 * sizeof(double)); /* each thread clears its own buffer */
+    if (acc->node_energy) memset(acc->node_energy, 0, (size_t)n * sizeof(double));
+    /* The segment records; this thread's longest segment (the list must reach every member, spec 3.7.3) and
+     * how far a segment centre lies beyond a periodic face [A]; the kink measure of the segment's first node
+     * and the kink flag (the chain blend of visit_chain; the cosine is that of the bending term, from the
+     * same minimum-image segment vectors), and whether the segment indices increase with (tube, k): rows
+     * sorted by segment index are then in run order. Rows sorted by gid (a sub-domain with ghosts) are when
+     * gid order is: owned nodes and ghosts each come in gid order, and (tube, k) increasing along each block
+     * shows it (a distributed sample numbers its nodes along tubes). Each segment's own record only: the
+     * vectors of the neighbouring segments a kink needs are formed again here, so no thread waits for
+     * another's records before the visits. */
+    const int chain_mode = d->mode == TN_VDW_SEGMENT_CHAIN;
+    const double half_inv_radius = 0.5 / d->kink_radius;
     double longest = 0.0, outside = 0.0;
-    int max_row = 0;
+    int in_order = 1;
+    /* the next segment's vector and its first node's kink measure, formed for this one's kink flag, carried
+     * to the next iteration (a thread's segments are consecutive: most vectors and measures are formed once) */
+    int carry_node = -1;
+    double carry_v[3] = {0, 0, 0}, carry_kink = 0.0;
 #pragma omp for schedule(static) nowait
     for (int s = 0; s < ns; s++) {
-        int i = nl->segment_node[s], j = sys->next[i];
-        double v[3] = {sys->pos[j][0] - sys->pos[i][0], sys->pos[j][1] - sys->pos[i][1], sys->pos[j][2] - sys->pos[i][2]};
-        tn_box_min_image(&sys->box, v);
+        const int i = nl->segment_node[s], j = sys->next[i];
+        const int carried = carry_node == i;
+        double v[3];
+        if (carried)
+            memcpy(v, carry_v, sizeof v);
+        else
+            segment_vector(sys, i, j, v);
         const double v2 = dot3(v, v);
         if (v2 > longest) longest = v2; /* comparisons, not fmax: a libm call each at -O3 (NaN rules) */
-        const int row = nl->offset[s + 1] - nl->offset[s];
-        if (row > max_row) max_row = row;
         seg_geom *g = &d->geom[s];
         for (int a = 0; a < 3; a++) {
             g->vec[a] = v[a];
@@ -877,91 +938,57 @@ static void vdw_body(tn_term *self)
                 if (below > outside) outside = below;
                 if (above > outside) outside = above;
             }
-        d->ids[s] = (seg_ids){i, j, sys->tube[i], sys->k[i], 0, (sys->prev[i] < 0) | (sys->next[j] < 0) << 1, 1, 0};
+        double kink_i = carried ? carry_kink : 0.0, kink_j = 0.0;
+        if (!carried && chain_mode && sys->prev[i] >= 0) {
+            double u[3];
+            segment_vector(sys, sys->prev[i], i, u);
+            kink_i = kink_of(sys, i, u, v, half_inv_radius, d->kink_radius);
+        }
+        const int jn = sys->next[j];
+        carry_node = -1;
+        if (jn >= 0) { /* node j's own segment writes its measure; here only the flag */
+            segment_vector(sys, j, jn, carry_v);
+            if (chain_mode) kink_j = kink_of(sys, j, v, carry_v, half_inv_radius, d->kink_radius);
+            carry_node = j, carry_kink = kink_j;
+        }
+        d->node_kink[i] = kink_i;
+        if (jn < 0) d->node_kink[j] = 0.0; /* a tube's last node starts no segment */
+        d->ids[s] = (seg_ids){i, j, sys->tube[i], sys->k[i], kink_i > 0.0 || kink_j > 0.0,
+                              (sys->prev[i] < 0) | (jn < 0) << 1, {0, 0}};
+        if (s == 0 || (nl->rows_by_gid && i >= sys->n_nodes && nl->segment_node[s - 1] < sys->n_nodes))
+            continue; /* the first ghost segment starts a block of its own */
+        const int h = nl->segment_node[s - 1];
+        in_order &= sys->tube[h] < sys->tube[i] || (sys->tube[h] == sys->tube[i] && sys->k[h] < sys->k[i]);
     }
-    acc->longest = longest, acc->outside = outside, acc->max_row = max_row;
+    acc->longest = longest, acc->outside = outside, acc->in_order = in_order;
 #pragma omp barrier
-    /* Every thread takes the whole list's maxima from the partials (the same values, the same decisions) */
+    /* Every thread takes the whole list's results from the partials (the same values, the same decisions) */
+    int failed = 0;
     for (int t = 0; t < team; t++) {
         if (d->acc[t].longest > longest) longest = d->acc[t].longest;
         if (d->acc[t].outside > outside) outside = d->acc[t].outside;
-        if (d->acc[t].max_row > max_row) max_row = d->acc[t].max_row;
+        in_order &= d->acc[t].in_order, failed |= d->acc[t].failed;
     }
     const double needed =
         2.0 * half_diagonal(sqrt(longest), radius) + table->params.r_cut + TPM_SKIN_IN_WEIGHTS + TPM_MEMBER_MARGIN;
     if (tid == 0) {
         pass->longest = longest, pass->needed = needed;
-        pass->range_error = needed > nl->cutoff, pass->team = team;
+        pass->range_error = needed > nl->cutoff, pass->team = team, pass->failed = failed;
     }
-    if (needed > nl->cutoff) return; /* every thread leaves here (reported by the caller) */
-    acc->failed = reserve_thread_scratch(acc, max_row) != TN_OK; /* a thread's block may hold any row */
-    acc->force = d->thread_forces + (size_t)tid * n * 3;
-    acc->node_energy = pass->request->node_energy ? d->thread_node_energy + (size_t)tid * n : NULL;
-    memset(acc->virial, 0, sizeof acc->virial);
-    memset(&acc->stats, 0, sizeof acc->stats);
-    acc->want_virial = pass->request->virial;
-    memset(acc->force, 0, (size_t)n * 3 * sizeof(double)); /* each thread clears its own buffer */
-    if (acc->node_energy) memset(acc->node_energy, 0, (size_t)n * sizeof(double));
+    if (needed > nl->cutoff || failed) return; /* every thread leaves here (reported by the caller) */
     /* Every centre lies within `outside` of the box (positions are wrapped each step: about half a segment).
      * A segment whose centre is farther than face_reach from every periodic face finds each partner within
      * the list range in the image of the partner's stored centre (any other image lies L away, beyond the
      * box): its row needs no minimum image. */
     const double face_reach = nl->cutoff + nl->skin + 2.0 * outside + 1.0;
-    /* Kink measure of every node (the chain blend of visit_chain; the cosine is that of the bending term,
-     * from the minimum-image segment vectors above), and a flag per segment. */
-    const int chain_mode = d->mode == TN_VDW_SEGMENT_CHAIN;
-    const double half_inv_radius = 0.5 / d->kink_radius;
-#pragma omp for schedule(static)
-    for (int i = 0; i < n; i++) {
-        const int ip = sys->prev[i], in = sys->next[i];
-        d->node_kink[i] = 0.0;
-        if (!chain_mode || ip < 0 || in < 0) continue;
-        const int sp = nl->segment_of_node[ip], sn = nl->segment_of_node[i];
-        const double *u = d->geom[sp].vec, *v = d->geom[sn].vec; /* (i - ip) and (in - i) */
-        const double l0 = 0.5 * (sys->length0[ip] + sys->length0[i]), x0 = l0 * half_inv_radius;
-        /* below the buckling curvature (tan^2(psi/2) <= x0^2, the common case) without a root:
-         * |u||v| (1 - x0^2) <= (u.v) (1 + x0^2) */
-        const double uv = dot3(u, v), a = 1.0 - x0 * x0, b = 1.0 + x0 * x0;
-        if (uv > 0.0 && a > 0.0 && dot3(u, u) * dot3(v, v) * a * a <= uv * uv * b * b) continue;
-        double cosine = -uv / sqrt(dot3(u, u) * dot3(v, v)), dK_dc;
-        d->node_kink[i] = node_kink(cosine, l0, d->kink_radius, &dK_dc);
-    }
-    /* The segment flags, and whether the segment indices increase with (tube, k): rows sorted by segment
-     * index are then in run order. Rows sorted by gid (a sub-domain with ghosts) are when gid order is:
-     * owned nodes and ghosts each come in gid order, and (tube, k) increasing along each block shows it (a
-     * distributed sample numbers its nodes along tubes). */
-    int in_order = 1;
-#pragma omp for schedule(static) nowait
-    for (int s = 0; s < ns; s++) {
-        const int i = nl->segment_node[s];
-        d->ids[s].kinked = d->node_kink[i] > 0.0 || d->node_kink[sys->next[i]] > 0.0;
-        int near_face = 0; /* ghosts lie where their owners have them, wrapped into the box like every node */
-        for (int a = 0; a < 3; a++)
-            near_face |= sys->box.periodic[a] && (d->geom[s].center[a] - sys->box.lo[a] < face_reach ||
-                                                  sys->box.hi[a] - d->geom[s].center[a] < face_reach);
-        d->ids[s].near_face = near_face;
-        if (s == 0 || (nl->rows_by_gid && i >= sys->n_nodes && nl->segment_node[s - 1] < sys->n_nodes))
-            continue; /* the first ghost segment starts a block of its own */
-        const seg_ids *x = &d->ids[s - 1], *y = &d->ids[s];
-        in_order &= x->tube < y->tube || (x->tube == y->tube && x->k < y->k);
-    }
-    acc->in_order = in_order;
-#pragma omp single
-    balance_blocks(nl, team, d->block); /* its barrier: every flag, kink and partial written */
-    int failed = 0;
-    for (int t = 0; t < team; t++) in_order &= d->acc[t].in_order, failed |= d->acc[t].failed;
-    if (failed) {
-        if (tid == 0) pass->failed = 1;
-        return; /* every thread leaves here */
-    }
     visit_ctx ctx = {.table = table, .k = &d->constants, .sys = sys, .radius = radius, .r_cut = table->params.r_cut,
                      .r_skin = d->r_skin, .geom = d->geom, .ids = d->ids,
                      .own_tube_check = nl->n_exclude < TN_TPM_OWN_TUBE_EXCLUSION, .has_rings = pass->has_rings,
                      .tube_order = in_order, .runs_by_index = in_order && !pass->has_rings && !nl->rows_by_gid,
-                     .node_kink = d->node_kink, .kink_radius = d->kink_radius};
+                     .node_kink = d->node_kink, .kink_radius = d->kink_radius, .face_reach = face_reach};
     /* a fixed assignment (bitwise reproducible per thread count): one block of consecutive segments */
     const tn_vdw_mode mode = d->mode;
-    for (int s = d->block[tid]; s < d->block[tid + 1]; s++) d->segment_energy[s] = visit(&ctx, nl, mode, acc, s);
+    for (int s = first; s < end; s++) d->segment_energy[s] = visit(&ctx, nl, mode, acc, s);
     /* Reduce the thread buffers in thread order (bitwise reproducible for a given thread count), once the
      * barrier has seen every visit done. */
     const int node_energy = pass->request->node_energy;
@@ -1012,7 +1039,6 @@ static tn_status vdw_begin(tn_term *self, tn_system *sys, const struct tn_neigh 
     }
     TN_TRY(tn_reserve((void **)&d->ids, &d->cap_ids, (size_t)ns, sizeof *d->ids, "vdw segments"));
     TN_TRY(tn_reserve((void **)&d->node_kink, &d->cap_node_kink, (size_t)n, sizeof *d->node_kink, "vdw kinks"));
-    TN_TRY(tn_reserve((void **)&d->block, &d->cap_block, (size_t)threads + 1, sizeof *d->block, "vdw blocks"));
     d->pass = (vdw_pass){.d = d, .sys = sys, .nl = nl, .request = request, .n = n, .ns = ns, .team = 1};
     for (int t = 0; t < sys->n_tubes && !d->pass.has_rings; t++) d->pass.has_rings = sys->tubes[t].closed;
     *threads_wanted = threads;
@@ -1094,7 +1120,6 @@ static void vdw_destroy(tn_term *self)
             free(d->acc[t].chain_node);
         }
         free(d->acc);
-        free(d->block);
         free(d->thread_forces);
         free(d->thread_node_energy);
         free(d->segment_energy);
