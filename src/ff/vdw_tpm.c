@@ -844,7 +844,7 @@ static tn_status reserve_thread_scratch(thread_acc *acc, int max_row)
 
 /* Kink measure of node i (node_kink) from its two segment vectors u = x_i - x_prev and v = x_next - x_i
  * (minimum image); 0 below the buckling curvature without a root. */
-static double kink_of(const tn_system *sys, int i, const double u[3], const double v[3], double half_inv_radius,
+static inline double kink_of(const tn_system *sys, int i, const double u[3], const double v[3], double half_inv_radius,
                       double kink_radius)
 {
     const int ip = sys->prev[i];
