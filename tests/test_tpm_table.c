@@ -106,6 +106,37 @@ static void test_coarse_tables_and_cache(void)
     CHECK(memcmp(built.g_table.node, cached.g_table.node, (size_t)built.g_table.nx * built.g_table.ny * sizeof *built.g_table.node) == 0,
           "cached G table differs");
     tn_tpm_table_free(&cached);
+    /* G lookups report the table cells they read (the vdW term asks for them again at a segment's next
+     * visit): the same values as without, -1 where a tail reads nothing, else the row of h. */
+    {
+        const tn_bicubic *g = &built.g_table;
+        const long n_nodes = (long)g->nx * g->ny;
+        int same = 1, in_range = 1, rows = 1, none = 1, found = 0;
+        for (int k = 0; k < 2000; k++) {
+            const double h = 1.02 * built.h_max * (k % 97) / 96.0, x1 = -30.0 + 0.037 * k, x2 = x1 + 5.0 + (k % 13);
+            double a[3], b[3];
+            long cells[2];
+            const double u = tn_tpm_g_difference(&built, h, x1, x2, &a[0], &a[1], &a[2]);
+            const double v = tn_tpm_g_difference_cells(&built, h, x1, x2, &b[0], &b[1], &b[2], cells);
+            same &= u == v && memcmp(a, b, sizeof a) == 0;
+            for (int q = 0; q < 2; q++) {
+                if (h >= built.h_max) {
+                    none &= cells[q] == -1;
+                } else if (cells[q] >= 0) {
+                    const long row = (long)(h * g->inv_dx) < g->nx - 2 ? (long)(h * g->inv_dx) : g->nx - 2;
+                    in_range &= cells[q] + g->ny + 1 < n_nodes;
+                    rows &= cells[q] / g->ny == row;
+                    found++;
+                }
+            }
+        }
+        long far[2];
+        double d[3];
+        tn_tpm_g_difference_cells(&built, 5.0, 1e3, 2e3, &d[0], &d[1], &d[2], far);
+        CHECK(same, "G differences with cells differ from those without");
+        CHECK(none && far[0] == -1 && far[1] == -1, "a lookup that reads no table reported a cell");
+        CHECK(found > 1000 && in_range && rows, "G cells: %d found, in range %d, in the row of h %d", found, in_range, rows);
+    }
     /* Corrupt the file: detected and rebuilt, never trusted. */
     FILE *f = fopen(path, "r+b");
     fseek(f, 4096, SEEK_SET);

@@ -123,22 +123,34 @@ static inline double tn_bicubic_eval(const tn_bicubic *s, double x, double y, do
     return value;
 }
 
-/* Asks the memory system for the nodes tn_bicubic_eval(s, x, y) will read (a hint, no effect on results):
- * the tables are tens of MB, and issuing the loads of several evaluations before computing any lets
- * their cache misses overlap. */
-static inline void tn_bicubic_prefetch(const tn_bicubic *s, double x, double y)
+/* The first of the four nodes tn_bicubic_eval(s, x, y) reads (i ny + j, clamped to the grid as the
+ * evaluation clamps). */
+static inline size_t tn_bicubic_cell(const tn_bicubic *s, double x, double y)
 {
-#if defined(__GNUC__)
     double u = (x - s->x0) * s->inv_dx, v = (y - s->y0) * s->inv_dy;
     u = u > 0.0 ? (u < s->nx - 2 ? u : s->nx - 2) : 0.0; /* also NaN -> 0 */
     v = v > 0.0 ? (v < s->ny - 2 ? v : s->ny - 2) : 0.0;
-    const size_t k = (size_t)u * (size_t)s->ny + (size_t)v;
+    return (size_t)u * (size_t)s->ny + (size_t)v;
+}
+
+/* Asks the memory system for the four nodes from cell k of tn_bicubic_cell (a hint, no effect on results). */
+static inline void tn_bicubic_prefetch_cell(const tn_bicubic *s, size_t k)
+{
+#if defined(__GNUC__)
     __builtin_prefetch(s->node[k]);
     __builtin_prefetch(s->node[k + 1]);
     __builtin_prefetch(s->node[k + s->ny]);
     __builtin_prefetch(s->node[k + s->ny + 1]);
 #else
-    (void)s, (void)x, (void)y;
+    (void)s, (void)k;
 #endif
+}
+
+/* Asks the memory system for the nodes tn_bicubic_eval(s, x, y) will read (a hint, no effect on results):
+ * the tables are tens of MB, and issuing the loads of several evaluations before computing any lets
+ * their cache misses overlap. */
+static inline void tn_bicubic_prefetch(const tn_bicubic *s, double x, double y)
+{
+    tn_bicubic_prefetch_cell(s, tn_bicubic_cell(s, x, y));
 }
 #endif

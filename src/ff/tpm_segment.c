@@ -136,6 +136,7 @@ static void parallel_infinite(const tn_tpm_table *t, const double r1[3], const d
     }
     double length = sqrt(dot3(e, e));
     for (int a = 0; a < 3; a++) e[a] /= length;
+    out->g_cell[0] = out->g_cell[1] = -1;
     double du, h = line_distance(c1, c, dir, n);
     double u = tn_tpm_u_inf(t, h, &du);
     out->energy = length * u;
@@ -155,6 +156,7 @@ static void parallel_semi(const tn_tpm_table *t, const double r1[3], const doubl
     for (int a = 0; a < 3; a++) e[a] = r2[a] - r1[a];
     double length = sqrt(dot3(e, e));
     for (int a = 0; a < 3; a++) e[a] /= length;
+    out->g_cell[0] = out->g_cell[1] = -1;
     double sum = 0.0, sum_dx = 0.0, g1[3] = {0, 0, 0}, g2[3] = {0, 0, 0}, hs[20], xs[20], ns[20][3];
     for (int q = 0; q < 20; q++) { /* the table arguments first: their cache misses overlap */
         double theta = 0.5 * (1.0 + gl20_x[q]), p[3];
@@ -197,7 +199,8 @@ static void general_infinite(const tn_tpm_table *t, const tn_tpm_constants *k, c
     }
     corrections cr;
     corrections_at(t, k, &g, &cr);
-    double gh, gx1, gx2, dg = tn_tpm_g_difference(t, g.h, cr.c_a * g.xi1, cr.c_a * g.xi2, &gh, &gx1, &gx2);
+    double gh, gx1, gx2,
+        dg = tn_tpm_g_difference_cells(t, g.h, cr.c_a * g.xi1, cr.c_a * g.xi2, &gh, &gx1, &gx2, out->g_cell);
     partials p;
     const double inv_ca = 1.0 / cr.c_a, cu_ca = cr.c_u * inv_ca;
     p.u = cu_ca * dg;
@@ -219,6 +222,7 @@ static void general_semi(const tn_tpm_table *t, const tn_tpm_constants *k, const
         parallel_semi(t, r1, r2, end, dir, raw, out);
         return;
     }
+    out->g_cell[0] = out->g_cell[1] = -1;
     corrections cr;
     corrections_at(t, k, &g, &cr);
     double eta_e = (end[0] - g.o2[0]) * dir[0] + (end[1] - g.o2[1]) * dir[1] + (end[2] - g.o2[2]) * dir[2];
@@ -299,6 +303,7 @@ static void blended(segment_fn general, segment_fn parallel, const tn_tpm_table 
     tn_tpm_result g, q;
     general(t, k, r1, r2, p, dir, &g);
     parallel(t, k, r1, r2, p, dir, &q);
+    out->g_cell[0] = g.g_cell[0], out->g_cell[1] = g.g_cell[1];
     double du = g.energy - q.energy;
     out->energy = w * g.energy + (1 - w) * q.energy;
     out->u_e = w * g.u_e + (1 - w) * q.u_e;

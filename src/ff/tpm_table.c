@@ -636,6 +636,14 @@ double tn_tpm_g(const tn_tpm_table *t, double h, double x, double *dg_dh, double
 double tn_tpm_g_difference(const tn_tpm_table *t, double h, double x1, double x2, double *d_dh, double *d_dx1,
                            double *d_dx2)
 {
+    long cells[2];
+    return tn_tpm_g_difference_cells(t, h, x1, x2, d_dh, d_dx1, d_dx2, cells);
+}
+
+double tn_tpm_g_difference_cells(const tn_tpm_table *t, double h, double x1, double x2, double *d_dh, double *d_dx1,
+                                 double *d_dx2, long cells[2])
+{
+    cells[0] = cells[1] = -1;
     if (h >= t->h_max) {
         *d_dh = *d_dx1 = *d_dx2 = 0.0;
         return 0.0;
@@ -643,8 +651,14 @@ double tn_tpm_g_difference(const tn_tpm_table *t, double h, double x1, double x2
     double th1, ta1, th2, ta2;
     const g_map m = g_map_at(t, h); /* one h for both tails */
     const double t1 = (fabs(x1) - m.x_min) * m.inv_width, t2 = (fabs(x2) - m.x_min) * m.inv_width;
-    if (t1 < 1.0) tn_bicubic_prefetch(&t->g_table, h, t1); /* the two misses overlap */
-    if (t2 < 1.0) tn_bicubic_prefetch(&t->g_table, h, t2);
+    if (t1 < 1.0) { /* the two misses overlap */
+        cells[0] = (long)tn_bicubic_cell(&t->g_table, h, t1);
+        tn_bicubic_prefetch_cell(&t->g_table, (size_t)cells[0]);
+    }
+    if (t2 < 1.0) {
+        cells[1] = (long)tn_bicubic_cell(&t->g_table, h, t2);
+        tn_bicubic_prefetch_cell(&t->g_table, (size_t)cells[1]);
+    }
     double tail1 = g_tail(t, &m, h, fabs(x1), &th1, &ta1), tail2 = g_tail(t, &m, h, fabs(x2), &th2, &ta2);
     *d_dx1 = -ta1;
     *d_dx2 = -ta2;

@@ -75,6 +75,10 @@ double tn_tpm_g(const tn_tpm_table *t, double h, double x, double *dg_dh, double
  * difference of the two tails, without the large cumulative integral of the overlap rows. */
 double tn_tpm_g_difference(const tn_tpm_table *t, double h, double x1, double x2, double *d_dh, double *d_dx1,
                            double *d_dx2);
+/* The same, with the G-table cells it read (tn_bicubic_cell; -1 for a tail beyond X_max, which reads none)
+ * in cells[2]: a caller may ask for them again before the next call at nearly the same place. */
+double tn_tpm_g_difference_cells(const tn_tpm_table *t, double h, double x1, double x2, double *d_dh, double *d_dx1,
+                                 double *d_dx2, long cells[2]);
 
 /* Interpolated densities and their derivatives (may be NULL). Zero for h >= h_max. */
 static inline double tn_tpm_u_inf(const tn_tpm_table *t, double h, double *du_dh)

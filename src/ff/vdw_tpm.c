@@ -11,6 +11,9 @@
 
 #define TPM_SKIN_IN_WEIGHTS 1.0 /* R_skin of spec 3.7.2 [A] (default; tests may change it) */
 #define TPM_MEMBER_MARGIN 10.0  /* C3 of spec 3.7.2: member margin and end-blend width [A] */
+/* G-table cells remembered per segment from its last visit and asked for at the start of the next (most
+ * visits read the same cells again: the tubes move a fraction of a cell between force calls). */
+#define TPM_G_SLOTS 6
 
 /* One member segment of the interaction set of s (spec 3.7.2), unwrapped into the image of c_s. */
 typedef struct {
@@ -63,6 +66,8 @@ typedef struct {
     int *chain_node;
     size_t cap_chain;
     tn_vdw_chain_stats stats;
+    long *g_rec;          /* the G-table cells of the visit under way (TPM_G_SLOTS) */
+    int g_nrec;
     /* this thread's share of the call's whole-list results: squared longest segment, farthest centre
      * beyond a periodic face [A], whether its segments are in (tube, k) order, and whether its scratch
      * could not grow */
@@ -107,6 +112,8 @@ typedef struct vdw_data {
     size_t cap_geom, cap_ids;
     thread_acc *acc;
     int n_acc;
+    long *g_cells;               /* (segments x TPM_G_SLOTS): the G-table cells of each segment's last visit, -1 none */
+    size_t cap_g_cells, g_cells_set; /* capacity; segments whose slots hold cells or -1 */
 } vdw_data;
 
 /* Everything a visit needs. */
@@ -125,6 +132,7 @@ typedef struct {
     const double *node_kink;        /* per node: kink measure K (node_kink()) */
     double kink_radius;             /* R_cr [A] */
     double face_reach;              /* a centre within this of a periodic face needs the minimum image [A] */
+    long *g_cells;                  /* vdw_data.g_cells */
 } visit_ctx;
 
 static double half_diagonal(double length, double radius) { return sqrt(0.25 * length * length + radius * radius); }
@@ -283,7 +291,7 @@ static inline double node_relevance(const chain_weights *cw, int i, int nc)
  * to 1e12 eV of error) and needed the hard T-junction and end-against-side switches; both are gone.
  * Where an end is in reach but far from the crossing, Q_inf differs from U_ST by the quadrature error
  * (~1e-5 eV at contact), blended away smoothly over the end segment's C3 zone. */
-static double chain_form(const visit_ctx *c, const double r1[3], const double r2[3], const double cs[3], double ell_s,
+static double chain_form(const visit_ctx *c, thread_acc *acc, const double r1[3], const double r2[3], const double cs[3], double ell_s,
                          int nc, const double (*q)[3], const int *node, const member *mem, const chain_weights *cw,
                          double Fr1[3], double Fr2[3], double (*Fq)[3], int *folded, int *active)
 {
@@ -354,7 +362,11 @@ static double chain_form(const visit_ctx *c, const double r1[3], const double r2
     const double c_st = (1.0 - Wa) * (1.0 - Wb), c_a = Wa, c_b = (1.0 - Wa) * Wb, c_bp = -Wa * Wb;
     tn_tpm_result ev[4]; /* ST, Q_a, Q_b, Q'_b */
     const double coef[4] = {c_st, c_a, c_b, c_bp};
-    if (c_st != 0.0) tn_tpm_segment_infinite(c->table, c->k, r1, r2, Qc, M, &ev[0]);
+    if (c_st != 0.0) {
+        tn_tpm_segment_infinite(c->table, c->k, r1, r2, Qc, M, &ev[0]);
+        for (int x = 0; x < 2; x++) /* remembered for the next visit of this segment */
+            if (ev[0].g_cell[x] >= 0 && acc->g_nrec < TPM_G_SLOTS) acc->g_rec[acc->g_nrec++] = ev[0].g_cell[x];
+    }
     if (c_a != 0.0) tn_tpm_segment_semi_raw(c->table, c->k, r1, r2, ends[0].E, M, &ev[1]);
     if (c_b != 0.0) tn_tpm_segment_semi_raw(c->table, c->k, r1, r2, ends[1].E, minus_M, &ev[2]);
     if (c_bp != 0.0) tn_tpm_segment_semi_raw(c->table, c->k, r1, r2, ends[1].E, M, &ev[3]);
@@ -528,7 +540,7 @@ static double visit_chain(const visit_ctx *c, thread_acc *acc, int i1, int i2, c
     int active = 0;
     if (B > 0.0) {
         int folded;
-        u_chain = chain_form(c, r1, r2, cs, ell_s, nc, q, node, mem, &cw, Fr1, Fr2, Fq, &folded, &active);
+        u_chain = chain_form(c, acc, r1, r2, cs, ell_s, nc, q, node, mem, &cw, Fr1, Fr2, Fq, &folded, &active);
         if (folded) { /* unreachable while B > 0 with the default kink window (docs/model.md) */
             acc->stats.chain_folded++;
             B = 0.0;
@@ -712,6 +724,10 @@ static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, th
     int near_face = 0; /* ghosts lie where their owners have them, wrapped into the box like every node */
     for (int a = 0; a < 3; a++)
         near_face |= box->periodic[a] && (cs[a] - box->lo[a] < c->face_reach || box->hi[a] - cs[a] < c->face_reach);
+    /* The G-table cells this segment's last visit read: their misses overlap the scan below (hints only). */
+    long *g_slots = c->g_cells + (size_t)s * TPM_G_SLOTS;
+    for (int q = 0; q < TPM_G_SLOTS && g_slots[q] >= 0; q++) tn_bicubic_prefetch_cell(&c->table->g_table, (size_t)g_slots[q]);
+    acc->g_rec = g_slots, acc->g_nrec = 0;
     const int px = near_face && box->periodic[0], py = near_face && box->periodic[1], pz = near_face && box->periodic[2];
     const double lx = box->length[0], ly = box->length[1], lz = box->length[2];
     const double ix = box->inv_length[0], iy = box->inv_length[1], iz = box->inv_length[2];
@@ -985,10 +1001,14 @@ static void vdw_body(tn_term *self)
                      .r_skin = d->r_skin, .geom = d->geom, .ids = d->ids,
                      .own_tube_check = nl->n_exclude < TN_TPM_OWN_TUBE_EXCLUSION, .has_rings = pass->has_rings,
                      .tube_order = in_order, .runs_by_index = in_order && !pass->has_rings && !nl->rows_by_gid,
-                     .node_kink = d->node_kink, .kink_radius = d->kink_radius, .face_reach = face_reach};
+                     .node_kink = d->node_kink, .kink_radius = d->kink_radius, .face_reach = face_reach,
+                     .g_cells = d->g_cells};
     /* a fixed assignment (bitwise reproducible per thread count): one block of consecutive segments */
     const tn_vdw_mode mode = d->mode;
-    for (int s = first; s < end; s++) d->segment_energy[s] = visit(&ctx, nl, mode, acc, s);
+    for (int s = first; s < end; s++) {
+        d->segment_energy[s] = visit(&ctx, nl, mode, acc, s);
+        for (int q = acc->g_nrec; q < TPM_G_SLOTS; q++) acc->g_rec[q] = -1; /* fewer cells than last time */
+    }
     /* Reduce the thread buffers in thread order (bitwise reproducible for a given thread count), once the
      * barrier has seen every visit done. */
     const int node_energy = pass->request->node_energy;
@@ -1039,6 +1059,10 @@ static tn_status vdw_begin(tn_term *self, tn_system *sys, const struct tn_neigh 
     }
     TN_TRY(tn_reserve((void **)&d->ids, &d->cap_ids, (size_t)ns, sizeof *d->ids, "vdw segments"));
     TN_TRY(tn_reserve((void **)&d->node_kink, &d->cap_node_kink, (size_t)n, sizeof *d->node_kink, "vdw kinks"));
+    TN_TRY(tn_reserve((void **)&d->g_cells, &d->cap_g_cells, (size_t)ns * TPM_G_SLOTS + 1, sizeof *d->g_cells,
+                      "vdw table cells"));
+    for (size_t i = d->g_cells_set * TPM_G_SLOTS; i < (size_t)ns * TPM_G_SLOTS; i++) d->g_cells[i] = -1;
+    if ((size_t)ns > d->g_cells_set) d->g_cells_set = (size_t)ns;
     d->pass = (vdw_pass){.d = d, .sys = sys, .nl = nl, .request = request, .n = n, .ns = ns, .team = 1};
     for (int t = 0; t < sys->n_tubes && !d->pass.has_rings; t++) d->pass.has_rings = sys->tubes[t].closed;
     *threads_wanted = threads;
@@ -1124,6 +1148,7 @@ static void vdw_destroy(tn_term *self)
         free(d->thread_node_energy);
         free(d->segment_energy);
         free(d->geom);
+        free(d->g_cells);
         free(d->ids);
         free(d->node_kink);
         free(d);
