@@ -239,20 +239,6 @@ static void kick(void *arg, int lo, int hi)
     }
 }
 
-static void kick_drift(void *arg, int lo, int hi)
-{
-    node_loop *l = arg;
-    tn_system *sys = l->sys;
-    for (int i = lo; i < hi; i++) {
-        const double c = l->c / sys->mass[i];
-        for (int a = 0; a < 3; a++) {
-            sys->vel[i][a] += c * sys->force[i][a];
-            sys->pos[i][a] += l->dt * sys->vel[i][a];
-        }
-        tn_box_wrap(&sys->box, sys->pos[i], sys->image[i]);
-    }
-}
-
 static void drift(void *arg, int lo, int hi)
 {
     node_loop *l = arg;
@@ -261,6 +247,16 @@ static void drift(void *arg, int lo, int hi)
         for (int a = 0; a < 3; a++) sys->pos[i][a] += l->c * sys->vel[i][a];
         tn_box_wrap(&sys->box, sys->pos[i], sys->image[i]);
     }
+}
+
+/* The half kick and then the drift (by l->dt) of a thread's nodes. */
+static void kick_drift(void *arg, int lo, int hi)
+{
+    node_loop *l = arg;
+    kick(l, lo, hi);
+    node_loop d = *l;
+    d.c = l->dt;
+    drift(&d, lo, hi);
 }
 
 /* Berendsen: velocities relative to the centre of mass scaled by lambda. */
