@@ -122,6 +122,8 @@ static const cli_option md_table[] = {
              "temperature_K, initial_total_eV, buckled_nodes, crosslinks, broken_crosslinks,\n"
              "vdw_chain_visits, vdw_chain_blended_fraction, vdw_chain_pairwise_fraction (chain\n"
              "visits of the run blended into / in the segment-segment form: kinked chains),\n"
+             "vdw_chain_out_of_reach_fraction, vdw_chain_end_fraction (visits whose equivalent line\n"
+             "lay beyond reach / that evaluated a tube end),\n"
              "seconds_stretch, seconds_bend, seconds_vdw, seconds_crosslink, seconds_wall (the piston\n"
              "term), seconds_neighbour, seconds_integrator: where the wall time of the steps went;\n"
              "under mpirun also processes, ghosts, ghosts_max, owned_max, bytes_per_step, migrated and\n"
@@ -276,6 +278,9 @@ static void report(const md_options *o, const tn_sim *sim, const tn_run *run, do
             cli_json_integer(&j, "vdw_chain_visits", cs.chain_visits);
             cli_json_number(&j, "vdw_chain_blended_fraction", cs.chain_visits ? (double)cs.chain_blended / cs.chain_visits : 0.0);
             cli_json_number(&j, "vdw_chain_pairwise_fraction", cs.chain_visits ? (double)cs.chain_fallback / cs.chain_visits : 0.0);
+            cli_json_number(&j, "vdw_chain_out_of_reach_fraction",
+                            cs.chain_visits ? (double)cs.chain_out_of_reach / cs.chain_visits : 0.0);
+            cli_json_number(&j, "vdw_chain_end_fraction", cs.chain_visits ? (double)cs.chain_ends / cs.chain_visits : 0.0);
         }
     const tn_run_time_split ts = tn_run_times(run); /* where the steps' time went */
     for (int k = 0; k < TN_TERM_KIND_COUNT; k++) {

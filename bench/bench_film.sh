@@ -1,6 +1,8 @@
 #!/bin/sh
 # The benchmark films (issues 3, 14) at 1 and 2 threads: node-steps/s, ns/day, peak memory, the time split
-# by term (md --json seconds_*) and the share of vdW chain visits that fall back to the pairwise form,
+# by term (md --json seconds_*) and the shares of vdW chain visits that fall back to the pairwise form,
+# that find the chain out of reach (the equivalent line beyond h_max: a visit that bought nothing) and
+# that evaluate a tube end (semi-infinite quadratures),
 # with the ratio to LAMMPS mesocnt (chain mode) where ../shared/bench/README.md has its figures:
 #   reference  79,596-node (10,10) film of ../shared/bench/gen_film.py, NVT 300 K, dt 10 fs
 #   bundled    ../shared/bench/bundled_film.data (41,157 nodes, self-assembled at 5,000 K), NVT 300 K, 5 fs
@@ -63,7 +65,7 @@ if [ -n "$BASELINE" ]; then
     printf "(then, beside LAMMPS: %s / %s and %s / %s): LAMMPS today estimated at %.3g / %.3g and %.3g / %.3g\n" \
         $TREF1 $TREF2 $TBUN1 $TBUN2 "$CREF1" "$CREF2" "$CBUN1" "$CBUN2"
 fi
-printf "%-13s %3s %12s %9s %8s %8s %6s  %s\n" film thr node-steps/s ns/day "MiB" "LAMMPS" "cal." "time split (vdW, bonded, CLs, walls, neighbour, integrator) and chain fallback"
+printf "%-13s %3s %12s %9s %8s %8s %6s  %s\n" film thr node-steps/s ns/day "MiB" "LAMMPS" "cal." "time split (vdW, bonded, CLs, walls, neighbour, integrator); chain visits: fallback, out of reach, with ends"
 run() { # NAME THREADS LAMMPS_FIGURE CALIBRATED_FIGURE ARGS...
     name=$1 t=$2 ref=$3 cal=$4
     shift 4
@@ -76,13 +78,14 @@ run() { # NAME THREADS LAMMPS_FIGURE CALIBRATED_FIGURE ARGS...
     awk -v n="$name" -v t="$t" -v r="$rate" -v d="$nsd" -v m="$rss" -v ref="$ref" -v cal="${cal:-0}" -v w="$(get wall_s "$j")" \
         -v v="$(get seconds_vdw "$j")" -v s="$(get seconds_stretch "$j")" -v b="$(get seconds_bend "$j")" \
         -v c="$(get seconds_crosslink "$j")" -v p="$(get seconds_wall "$j")" -v nb="$(get seconds_neighbour "$j")" \
-        -v ig="$(get seconds_integrator "$j")" -v fb="$(get vdw_chain_pairwise_fraction "$j")" 'BEGIN {
+        -v ig="$(get seconds_integrator "$j")" -v fb="$(get vdw_chain_pairwise_fraction "$j")" \
+        -v far="$(get vdw_chain_out_of_reach_fraction "$j")" -v ends="$(get vdw_chain_end_fraction "$j")" 'BEGIN {
         tot = v + s + b + c + p + nb + ig; if (tot <= 0) tot = 1
         ratio = ref > 0 ? sprintf("x%.2f", r / ref) : "-"
         calr = cal > 0 ? sprintf("x%.2f", r / cal) : "-"
-        printf "%-13s %3d %12.4g %9.4g %8.0f %8s %6s  vdW %.0f %%, bonded %.0f %%, CLs %.0f %%, walls %.0f %%, neighbour %.1f %%, integrator %.1f %%; fallback %.2f %%\n",
+        printf "%-13s %3d %12.4g %9.4g %8.0f %8s %6s  vdW %.0f %%, bonded %.0f %%, CLs %.0f %%, walls %.0f %%, neighbour %.1f %%, integrator %.1f %%; fallback %.2f %%, out of reach %.0f %%, ends %.0f %%\n",
                n, t, r, d, m / 1024, ratio, calr, 100 * v / tot, 100 * (s + b) / tot, 100 * c / tot, 100 * p / tot, 100 * nb / tot,
-               100 * ig / tot, 100 * fb }'
+               100 * ig / tot, 100 * fb, 100 * far, 100 * ends }'
 }
 for t in 1 2; do
     if [ $t = 1 ]; then ref=$LREF1 cal=$CREF1; else ref=$LREF2 cal=$CREF2; fi

@@ -426,6 +426,57 @@ static double shifted_energy(const double (*a)[3], int na, const double (*b)[3],
     return u;
 }
 
+/* The visit counters of the chain form (tn_vdw_chain_stats; md --json reports them as fractions): two
+ * parallel 200 A (10,10) tubes side by side. At contact every visit interacts and the visits near the
+ * tube ends evaluate them; with the axes h_max + 2 A apart the tubes are still members of each other's
+ * chains (weights reach 20 A further) but every equivalent line lies beyond reach: all visits are counted
+ * out of reach, with no energy and no force. */
+static void test_visit_counts(void)
+{
+    const double R = table.params.radius, gaps[2] = {2 * R + 3.144, table.h_max + 2.0};
+    for (int g = 0; g < 2; g++) {
+        tn_box box = make_box(4000.0, 0, 0, 0);
+        tn_system sys;
+        tn_system_init(&sys, &box);
+        int type;
+        REQUIRE_OK(tn_system_add_type(&sys, 10, 10, &type));
+        double a[11][3], b[11][3];
+        for (int j = 0; j < 11; j++) {
+            a[j][0] = 2000, a[j][1] = 2000, a[j][2] = 1900 + 20.0 * j;
+            b[j][0] = 2000 + gaps[g], b[j][1] = 2000, b[j][2] = 1900 + 20.0 * j;
+        }
+        REQUIRE_OK(tn_system_add_tube(&sys, type, 11, (const double(*)[3])a, NULL, NULL, NULL));
+        REQUIRE_OK(tn_system_add_tube(&sys, type, 11, (const double(*)[3])b, NULL, NULL, NULL));
+        tn_term *term;
+        REQUIRE_OK(tn_vdw_tpm_create(&table, TN_VDW_SEGMENT_CHAIN, &term));
+        tn_neigh nl;
+        REQUIRE_OK(tn_neigh_init(&nl, tn_vdw_tpm_list_cutoff(&table, &sys), 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
+        REQUIRE_OK(tn_neigh_build(&nl, &sys));
+        const double u = vdw_energy(term, &sys, &nl);
+        double f_largest = 0;
+        for (int i = 0; i < sys.n_nodes; i++)
+            for (int k = 0; k < 3; k++) f_largest = fmax(f_largest, fabs(sys.force[i][k]));
+        const tn_vdw_chain_stats st = tn_vdw_tpm_chain_stats(term), total = tn_vdw_tpm_chain_stats_total(term);
+        printf("  visit counts, axes %.2f A apart: %ld visits, %ld out of reach, %ld with a tube end; U = %.4f eV\n", gaps[g],
+               st.chain_visits, st.chain_out_of_reach, st.chain_ends, u);
+        CHECK(st.chain_visits == 20 && total.chain_visits == st.chain_visits, "%ld visits (each segment sees the other tube once)",
+              st.chain_visits);
+        if (g == 0) {
+            CHECK(st.chain_out_of_reach == 0 && u < -0.9 * 200.0 * table.well_depth, "contact: %ld visits out of reach, U = %g eV",
+                  st.chain_out_of_reach, u); /* about -200 A x the well depth */
+            CHECK(st.chain_ends > 0 && st.chain_ends < st.chain_visits, "contact: %ld of %ld visits with a tube end",
+                  st.chain_ends, st.chain_visits);
+        } else {
+            CHECK(st.chain_out_of_reach == st.chain_visits && st.chain_ends == 0, "apart: %ld of %ld visits out of reach, %ld with ends",
+                  st.chain_out_of_reach, st.chain_visits, st.chain_ends);
+            CHECK(u == 0.0 && f_largest == 0.0, "apart: U = %g eV, max |F| = %g eV/A (must vanish)", u, f_largest);
+        }
+        tn_neigh_destroy(&nl);
+        term->destroy(term);
+        tn_system_destroy(&sys);
+    }
+}
+
 /* Largest jump of a scanned energy beyond what its slope explains: each step compared with the mean
  * of its neighbours, |dE_k - (dE_k-1 + dE_k+1)/2|, relative to the largest step (O(h^2) for a C1
  * energy; a discontinuity J shows up as ~J). */
@@ -708,6 +759,7 @@ int main(int argc, char **argv)
     test_chain_forces();
     test_chain_invariants();
     test_end_against_side();
+    test_visit_counts();
     for (int m = 0; m < 2; m++) {
         mode = m ? TN_VDW_SEGMENT_SEGMENT : TN_VDW_SEGMENT_CHAIN;
         test_fd_and_balance();

@@ -367,6 +367,7 @@ static double chain_form(const visit_ctx *c, thread_acc *acc, const double r1[3]
         for (int x = 0; x < 2; x++) /* remembered for the next visit of this segment */
             if (ev[0].g_cell[x] >= 0 && acc->g_nrec < TPM_G_SLOTS) acc->g_rec[acc->g_nrec++] = ev[0].g_cell[x];
     }
+    acc->stats.chain_ends += c_a != 0.0 || c_b != 0.0 || c_bp != 0.0;
     if (c_a != 0.0) tn_tpm_segment_semi_raw(c->table, c->k, r1, r2, ends[0].E, M, &ev[1]);
     if (c_b != 0.0) tn_tpm_segment_semi_raw(c->table, c->k, r1, r2, ends[1].E, minus_M, &ev[2]);
     if (c_bp != 0.0) tn_tpm_segment_semi_raw(c->table, c->k, r1, r2, ends[1].E, M, &ev[3]);
@@ -545,6 +546,7 @@ static double visit_chain(const visit_ctx *c, thread_acc *acc, int i1, int i2, c
             acc->stats.chain_folded++;
             B = 0.0;
         } else if (!active && B == 1.0) {
+            acc->stats.chain_out_of_reach++;
             return 0.0; /* out of reach: no energy, no force */
         }
     }
@@ -1099,11 +1101,15 @@ static tn_status vdw_end(tn_term *self, tn_system *sys, tn_term_result *result)
         d->stats.chain_blended += d->acc[t].stats.chain_blended;
         d->stats.chain_fallback += d->acc[t].stats.chain_fallback;
         d->stats.chain_folded += d->acc[t].stats.chain_folded;
+        d->stats.chain_out_of_reach += d->acc[t].stats.chain_out_of_reach;
+        d->stats.chain_ends += d->acc[t].stats.chain_ends;
     }
     d->total.chain_visits += d->stats.chain_visits;
     d->total.chain_blended += d->stats.chain_blended;
     d->total.chain_fallback += d->stats.chain_fallback;
     d->total.chain_folded += d->stats.chain_folded;
+    d->total.chain_out_of_reach += d->stats.chain_out_of_reach;
+    d->total.chain_ends += d->stats.chain_ends;
     if (request->energy || request->virial) {
         result->energy += tn_sum_fixed(d->segment_energy, (size_t)ns);
         for (int t = 0; t < team; t++)

@@ -17,9 +17,11 @@ typedef enum { TN_VDW_SEGMENT_CHAIN = 0, TN_VDW_SEGMENT_SEGMENT = 1 } tn_vdw_mod
 /* Chain visits of the last force call (segment-chain mode): all that interact, those blended between
  * the chain and the segment-segment form (a kinked node), those in the segment-segment form alone,
  * and those where the folded-chain guard fired (counted in the fallback too; 0 with the default
- * kink window, see docs/model.md). */
+ * kink window, see docs/model.md); of the chain form's visits, those whose equivalent line lies beyond
+ * reach (no energy, no force: the cost of the visit bought nothing) and those that evaluate a tube end
+ * (one to three semi-infinite quadratures of 20 points besides or instead of the G lookups). */
 typedef struct {
-    long chain_visits, chain_blended, chain_fallback, chain_folded;
+    long chain_visits, chain_blended, chain_fallback, chain_folded, chain_out_of_reach, chain_ends;
 } tn_vdw_chain_stats;
 
 /* table: borrowed, must outlive the term; all tubes must have the table's radius. */
