@@ -8,6 +8,8 @@
 #   bundled    ../shared/bench/bundled_film.data (41,157 nodes, self-assembled at 5,000 K), NVT 300 K, 5 fs
 #   26,0 300K  the self-assembled (26,0) film with CLs of bench/film_26_0.ini (built once), 300 K, pistons
 #   26,0 10kK  the same at 10,000 K between pistons (the self-assembly workload)
+#   seed 300K, seed 10kK  the same at the seed's size, bench/film_26_0_seed.ini (25,957 nodes of 200 nm tubes
+#              after 300 ps at 10,000 K, then CLs; built once, about 6 minutes; NO_SEED_FILM=1 leaves it out)
 # and the last three again with multiple time stepping (md --vdw-every 2: the tubular term every second
 # step with twice its impulse; rows marked "k2"; NVE and kinetics in docs/model.md). LAMMPS's figures are
 # for the tubular term every step: a k2 row's ratio compares different integrators.
@@ -34,11 +36,15 @@ if [ ! -f "$DIR/film.data" ]; then
 fi
 "$TN" tpm-table --chirality 10,10 > /dev/null   # tables into the cache before timing
 "$TN" tpm-table --chirality 26,0 > /dev/null
-if [ ! -f "$DIR/film_26_0.sample" ]; then
-    echo "building the (26,0) film (bench/film_26_0.ini, once)..."
-    cp "$ROOT/bench/film_26_0.ini" "$DIR/film_26_0.ini"
-    (cd "$DIR" && "$TN" run film_26_0.ini --force > film_26_0.log 2>&1) || { echo "bench_film: the recipe failed, see $DIR/film_26_0.log" >&2; exit 1; }
-fi
+build_film() { # NAME: the recipe bench/NAME.ini into $DIR/NAME.sample, once
+    if [ ! -f "$DIR/$1.sample" ]; then
+        echo "building the (26,0) film of bench/$1.ini (once)..."
+        cp "$ROOT/bench/$1.ini" "$DIR/$1.ini"
+        (cd "$DIR" && "$TN" run "$1.ini" --force > "$1.log" 2>&1) || { echo "bench_film: the recipe failed, see $DIR/$1.log" >&2; exit 1; }
+    fi
+}
+build_film film_26_0
+[ -n "$NO_SEED_FILM" ] || build_film film_26_0_seed
 get() { sed -n "s/.*\"$1\": \([-0-9.eE+]*\).*/\1/p" "$2"; }
 KS="${KS:-2 3}"
 BIN="$TN"
@@ -101,6 +107,12 @@ done
 for t in 1 2; do
     run "26,0 10kK" $t 0 "" "$DIR/film_26_0.sample" --temp 10000K --tau 0.1ps --init-temp 10000K --pistons 0,12nm
 done
+SEED_300="$DIR/film_26_0_seed.sample --temp 300K --tau 0.1ps --pistons 0,40nm"
+SEED_10K="$DIR/film_26_0_seed.sample --temp 10000K --tau 0.1ps --init-temp 10000K --pistons 0,40nm"
+if [ -z "$NO_SEED_FILM" ]; then
+    for t in 1 2; do run "seed 300K" $t 0 "" $SEED_300; done
+    for t in 1 2; do run "seed 10kK" $t 0 "" $SEED_10K; done
+fi
 for k in $KS; do
     for t in 1 2; do
         if [ $t = 1 ]; then ref=$LBUN1 cal=$CBUN1; else ref=$LBUN2 cal=$CBUN2; fi
@@ -114,4 +126,7 @@ for k in $KS; do
         run "26,0 10kK k$k" $t 0 "" "$DIR/film_26_0.sample" --temp 10000K --tau 0.1ps --init-temp 10000K --pistons 0,12nm \
             --vdw-every $k --thermo-every $((100 * k))
     done
+    [ -z "$NO_SEED_FILM" ] || continue
+    for t in 1 2; do run "seed 300K k$k" $t 0 "" $SEED_300 --vdw-every $k --thermo-every $((100 * k)); done
+    for t in 1 2; do run "seed 10kK k$k" $t 0 "" $SEED_10K --vdw-every $k --thermo-every $((100 * k)); done
 done
