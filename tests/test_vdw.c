@@ -429,8 +429,8 @@ static double shifted_energy(const double (*a)[3], int na, const double (*b)[3],
 /* The visit counters of the chain form (tn_vdw_chain_stats; md --json reports them as fractions): two
  * parallel 200 A (10,10) tubes side by side. At contact every visit interacts and the visits near the
  * tube ends evaluate them; with the axes h_max + 2 A apart the tubes are still members of each other's
- * chains (weights reach 20 A further) but every equivalent line lies beyond reach: all visits are counted
- * out of reach, with no energy and no force. */
+ * chains (the member range reaches some 20 A beyond h_max) but every equivalent line lies beyond reach:
+ * all visits are counted out of reach, with no energy and no force. */
 static void test_visit_counts(void)
 {
     const double R = table.params.radius, gaps[2] = {2 * R + 3.144, table.h_max + 2.0};
