@@ -329,6 +329,36 @@ static void test_chain_forces(void)
         }
 }
 
+/* Tubes a (na nodes) and b (nb nodes) alone in an open box of side `side`: the vdW energy in mode m, the
+ * forces into forces[na + nb] (may be NULL) and the term's chain visits, of the call and in total, into
+ * stats[2] (may be NULL). */
+static double two_tube_energy(double side, const double (*a)[3], int na, const double (*b)[3], int nb, tn_vdw_mode m,
+                              double (*forces)[3], tn_vdw_chain_stats *stats)
+{
+    tn_box box = make_box(side, 0, 0, 0);
+    tn_system sys;
+    tn_system_init(&sys, &box);
+    int type;
+    REQUIRE_OK(tn_system_add_type(&sys, 10, 10, &type));
+    REQUIRE_OK(tn_system_add_tube(&sys, type, na, a, NULL, NULL, NULL));
+    REQUIRE_OK(tn_system_add_tube(&sys, type, nb, b, NULL, NULL, NULL));
+    tn_term *term;
+    REQUIRE_OK(tn_vdw_tpm_create(&table, m, &term));
+    tn_neigh nl;
+    REQUIRE_OK(tn_neigh_init(&nl, tn_vdw_tpm_list_cutoff(&table, &sys), 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
+    REQUIRE_OK(tn_neigh_build(&nl, &sys));
+    const double u = vdw_energy(term, &sys, &nl);
+    if (forces) memcpy(forces, sys.force, (size_t)(na + nb) * sizeof *forces);
+    if (stats) {
+        stats[0] = tn_vdw_tpm_chain_stats(term);
+        stats[1] = tn_vdw_tpm_chain_stats_total(term);
+    }
+    tn_neigh_destroy(&nl);
+    term->destroy(term);
+    tn_system_destroy(&sys);
+    return u;
+}
+
 /* Spec 6 E3: (i) a straight chain slid along its axis past a crossing segment leaves U constant;
  * (ii) a one-segment tube in range: U(s, c) = U_SS up to the G integral vs its quadrature;
  * (iv) a segment entering the member set changes nothing (no jump). */
@@ -336,11 +366,6 @@ static void test_chain_invariants(void)
 {
     double h = 2 * table.params.radius + 3.14, worst_slide = 0, u_first = 0;
     for (int k = 0; k <= 20; k++) {
-        tn_box box = make_box(2000.0, 0, 0, 0);
-        tn_system sys;
-        tn_system_init(&sys, &box);
-        int type;
-        REQUIRE_OK(tn_system_add_type(&sys, 10, 10, &type));
         double a[21][3], b[31][3]; /* both tubes long: no end within reach, both visits are chains */
         for (int j = 0; j < 21; j++) {
             a[j][0] = 1000 + h;
@@ -352,19 +377,10 @@ static void test_chain_invariants(void)
             b[j][1] = 1000;
             b[j][2] = 700 + 20.0 * j + k; /* slide by 0 .. 20 A */
         }
-        REQUIRE_OK(tn_system_add_tube(&sys, type, 21, (const double(*)[3])a, NULL, NULL, NULL));
-        REQUIRE_OK(tn_system_add_tube(&sys, type, 31, (const double(*)[3])b, NULL, NULL, NULL));
-        tn_term *term;
-        REQUIRE_OK(tn_vdw_tpm_create(&table, TN_VDW_SEGMENT_CHAIN, &term));
-        tn_neigh nl;
-        REQUIRE_OK(tn_neigh_init(&nl, tn_vdw_tpm_list_cutoff(&table, &sys), 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
-        REQUIRE_OK(tn_neigh_build(&nl, &sys));
-        double u = vdw_energy(term, &sys, &nl);
+        const double u = two_tube_energy(2000.0, (const double(*)[3])a, 21, (const double(*)[3])b, 31, TN_VDW_SEGMENT_CHAIN,
+                                         NULL, NULL);
         if (k == 0) u_first = u;
         worst_slide = fmax(worst_slide, fabs(u - u_first));
-        tn_neigh_destroy(&nl);
-        term->destroy(term);
-        tn_system_destroy(&sys);
     }
     printf("  straight chain slid along itself past a crossing tube by 0..20 A: U = %.8f eV, variation %.1e eV\n", u_first,
            worst_slide);
@@ -399,30 +415,19 @@ static void test_chain_invariants(void)
 static double shifted_energy(const double (*a)[3], int na, const double (*b)[3], int nb, const double shift[3],
                              double *axial_force_b, const double axis[3])
 {
-    tn_box box = make_box(4000.0, 0, 0, 0);
-    tn_system sys;
-    tn_system_init(&sys, &box);
-    int type;
-    REQUIRE_OK(tn_system_add_type(&sys, 10, 10, &type));
-    double moved[40][3];
+    double moved[40][3], forces[80][3];
+    if (nb > 40 || na + nb > 80) {
+        fprintf(stderr, "shifted_energy: %d + %d nodes, more than its buffers hold\n", na, nb);
+        exit(1);
+    }
     for (int j = 0; j < nb; j++)
         for (int k = 0; k < 3; k++) moved[j][k] = b[j][k] + shift[k];
-    REQUIRE_OK(tn_system_add_tube(&sys, type, na, a, NULL, NULL, NULL));
-    REQUIRE_OK(tn_system_add_tube(&sys, type, nb, (const double(*)[3])moved, NULL, NULL, NULL));
-    tn_term *term;
-    REQUIRE_OK(tn_vdw_tpm_create(&table, mode, &term));
-    tn_neigh nl;
-    REQUIRE_OK(tn_neigh_init(&nl, tn_vdw_tpm_list_cutoff(&table, &sys), 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
-    REQUIRE_OK(tn_neigh_build(&nl, &sys));
-    double u = vdw_energy(term, &sys, &nl);
+    const double u = two_tube_energy(4000.0, a, na, (const double(*)[3])moved, nb, mode, forces, NULL);
     if (axial_force_b) {
         *axial_force_b = 0;
         for (int j = 0; j < nb; j++)
-            for (int k = 0; k < 3; k++) *axial_force_b += sys.force[na + j][k] * axis[k];
+            for (int k = 0; k < 3; k++) *axial_force_b += forces[na + j][k] * axis[k];
     }
-    tn_neigh_destroy(&nl);
-    term->destroy(term);
-    tn_system_destroy(&sys);
     return u;
 }
 
@@ -435,32 +440,22 @@ static void test_visit_counts(void)
 {
     const double R = table.params.radius, gaps[2] = {2 * R + 3.144, table.h_max + 2.0};
     for (int g = 0; g < 2; g++) {
-        tn_box box = make_box(4000.0, 0, 0, 0);
-        tn_system sys;
-        tn_system_init(&sys, &box);
-        int type;
-        REQUIRE_OK(tn_system_add_type(&sys, 10, 10, &type));
-        double a[11][3], b[11][3];
+        double a[11][3], b[11][3], forces[22][3];
         for (int j = 0; j < 11; j++) {
             a[j][0] = 2000, a[j][1] = 2000, a[j][2] = 1900 + 20.0 * j;
             b[j][0] = 2000 + gaps[g], b[j][1] = 2000, b[j][2] = 1900 + 20.0 * j;
         }
-        REQUIRE_OK(tn_system_add_tube(&sys, type, 11, (const double(*)[3])a, NULL, NULL, NULL));
-        REQUIRE_OK(tn_system_add_tube(&sys, type, 11, (const double(*)[3])b, NULL, NULL, NULL));
-        tn_term *term;
-        REQUIRE_OK(tn_vdw_tpm_create(&table, TN_VDW_SEGMENT_CHAIN, &term));
-        tn_neigh nl;
-        REQUIRE_OK(tn_neigh_init(&nl, tn_vdw_tpm_list_cutoff(&table, &sys), 2.0, TN_TPM_OWN_TUBE_EXCLUSION));
-        REQUIRE_OK(tn_neigh_build(&nl, &sys));
-        const double u = vdw_energy(term, &sys, &nl);
+        tn_vdw_chain_stats stats[2];
+        const double u = two_tube_energy(4000.0, (const double(*)[3])a, 11, (const double(*)[3])b, 11, TN_VDW_SEGMENT_CHAIN,
+                                         forces, stats);
+        const tn_vdw_chain_stats st = stats[0];
         double f_largest = 0;
-        for (int i = 0; i < sys.n_nodes; i++)
-            for (int k = 0; k < 3; k++) f_largest = fmax(f_largest, fabs(sys.force[i][k]));
-        const tn_vdw_chain_stats st = tn_vdw_tpm_chain_stats(term), total = tn_vdw_tpm_chain_stats_total(term);
+        for (int i = 0; i < 22; i++)
+            for (int k = 0; k < 3; k++) f_largest = fmax(f_largest, fabs(forces[i][k]));
         printf("  visit counts, axes %.2f A apart: %ld visits, %ld out of reach, %ld with a tube end; U = %.4f eV\n", gaps[g],
                st.chain_visits, st.chain_out_of_reach, st.chain_ends, u);
-        CHECK(st.chain_visits == 20 && total.chain_visits == st.chain_visits, "%ld visits (each segment sees the other tube once)",
-              st.chain_visits);
+        CHECK(st.chain_visits == 20 && stats[1].chain_visits == st.chain_visits && stats[1].chain_ends == st.chain_ends,
+              "%ld visits (each segment sees the other tube once), %ld in total", st.chain_visits, stats[1].chain_visits);
         if (g == 0) {
             CHECK(st.chain_out_of_reach == 0 && u < -0.9 * 200.0 * table.well_depth, "contact: %ld visits out of reach, U = %g eV",
                   st.chain_out_of_reach, u); /* about -200 A x the well depth */
@@ -471,9 +466,6 @@ static void test_visit_counts(void)
                   st.chain_out_of_reach, st.chain_visits, st.chain_ends);
             CHECK(u == 0.0 && f_largest == 0.0, "apart: U = %g eV, max |F| = %g eV/A (must vanish)", u, f_largest);
         }
-        tn_neigh_destroy(&nl);
-        term->destroy(term);
-        tn_system_destroy(&sys);
     }
 }
 
