@@ -30,7 +30,7 @@ typedef struct {
     int t;            /* segment */
     int weighted;     /* dist < d_hi: its weight w (spec 3.7.2) is not zero */
     long long key;    /* (tube, k), for the rare lists not in tube order */
-    double dist, d_hi; /* dist: squared centre distance [A^2] */
+    double dist, d_hi; /* dist: squared centre distance [A^2], the distance [A] once the member is weighed */
     double mid[3];    /* minimum-image centre of t relative to the centre of s [A] */
 } candidate;
 
@@ -249,6 +249,72 @@ typedef struct {
     double W, Lbar;                   /* sum of w_i, weighted mean segment length [A] */
 } chain_weights;
 
+/* The equivalent line of a chain (spec 3.7.5): through Q1 = sum w_i q_i / W and Q2 = sum w_i q_i+1 / W. */
+typedef struct {
+    double Q1[3], Q2[3], Qc[3];  /* [A] */
+    double M[3], minus_M[3];     /* unit direction Q2 - Q1 and its opposite */
+    double lambda, inv_lambda;   /* |Q2 - Q1| [A] and its inverse */
+    int folded;                  /* lambda < Lbar / 2 (3.7.4 c): nothing else is set */
+    int in_reach;                /* the line passes within h_max + TPM_REACH_MARGIN of s */
+} equivalent_line;
+
+/* Weights of the nc candidates of a chain (spec 3.7.2; their squared centre distances become distances
+ * here, as make_member takes them); returns whether a member has a kinked node. */
+static int chain_weights_of(const visit_ctx *c, candidate *cand, int nc, chain_weights *cw)
+{
+    const double d_lo = 2.0 * c->radius + c->r_cut + c->r_skin;
+    int kinked = 0;
+    cw->W = cw->Lbar = 0.0;
+    for (int i = 0; i < nc; i++) {
+        candidate *m = &cand[i];
+        m->dist = sqrt(m->dist);
+        const double inv_span = 1.0 / (m->d_hi - d_lo);
+        cw->tau[i] = (m->dist - d_lo) * inv_span;
+        cw->w[i] = smooth_step(cw->tau[i], &cw->dw[i]);
+        cw->dw[i] *= inv_span;
+        cw->W += cw->w[i];
+        cw->Lbar += cw->w[i] * c->geom[m->t].length;
+        kinked |= c->ids[m->t].kinked;
+    }
+    return kinked;
+}
+
+/* The equivalent line of chain nodes q[0..nc] with weights cw (W > 0, Lbar already the mean), and
+ * whether it comes within reach of s = (r1, r2). Out of reach: every surface point of the equivalent
+ * tube is farther than r_cut from every surface point of s when the axis line is farther than h_max =
+ * 2R + r_cut from the segment s; then U_ST, the raw end sums and all their derivatives vanish (u_inf =
+ * u_semi = 0 beyond h_max). In a bundle the second and third shells of neighbours are members (their
+ * weights are not yet zero) but out of reach. The 1 A margin keeps the skip away from where the
+ * tabulated G could still be non-zero. */
+static void equivalent_line_of(const visit_ctx *c, const double (*q)[3], int nc, const chain_weights *cw,
+                               const double r1[3], const double r2[3], equivalent_line *L)
+{
+    const double inv_W = 1.0 / cw->W;
+    for (int a = 0; a < 3; a++) L->Q1[a] = L->Q2[a] = 0.0;
+    for (int i = 0; i < nc; i++) {
+        const double wi = cw->w[i] * inv_W;
+        for (int a = 0; a < 3; a++) {
+            L->Q1[a] += wi * q[i][a];
+            L->Q2[a] += wi * q[i + 1][a];
+        }
+    }
+    for (int a = 0; a < 3; a++) {
+        L->Qc[a] = 0.5 * (L->Q1[a] + L->Q2[a]);
+        L->M[a] = L->Q2[a] - L->Q1[a];
+    }
+    L->lambda = sqrt(dot3(L->M, L->M));
+    L->folded = L->lambda < 0.5 * cw->Lbar;
+    L->in_reach = 0;
+    if (L->folded) return;
+    L->inv_lambda = 1.0 / L->lambda;
+    for (int a = 0; a < 3; a++) {
+        L->M[a] *= L->inv_lambda;
+        L->minus_M[a] = -L->M[a];
+    }
+    double along;
+    L->in_reach = line_segment_distance(L->Qc, L->M, r1, r2, &along) <= c->table->h_max + TPM_REACH_MARGIN;
+}
+
 /* Adds -g grad(D_i - D_hi,i) to r1, r2 and the two nodes of chain segment i: the force of an energy
  * term g (D_i - D_hi,i) (used for the weight, end-blend and membership gradients, spec 3.7.7); tau_scale
  * is tau_i for the weights w_i (their D_lo does not move with the segment lengths), 1 otherwise. */
@@ -293,38 +359,14 @@ static inline double node_relevance(const chain_weights *cw, int i, int nc)
  * (~1e-5 eV at contact), blended away smoothly over the end segment's C3 zone. */
 static double chain_form(const visit_ctx *c, thread_acc *acc, const double r1[3], const double r2[3], const double cs[3], double ell_s,
                          int nc, const double (*q)[3], const int *node, const member *mem, const chain_weights *cw,
-                         double Fr1[3], double Fr2[3], double (*Fq)[3], int *folded, int *active)
+                         const equivalent_line *L, double Fr1[3], double Fr2[3], double (*Fq)[3], int *folded, int *active)
 {
     const double *w = cw->w, *dw = cw->dw, *tau = cw->tau, W = cw->W;
     const double inv_W = 1.0 / W;
-    double Q1[3] = {0, 0, 0}, Q2[3] = {0, 0, 0}, Qc[3], M[3], minus_M[3];
-    for (int i = 0; i < nc; i++) {
-        const double wi = w[i] * inv_W;
-        for (int a = 0; a < 3; a++) {
-            Q1[a] += wi * q[i][a];
-            Q2[a] += wi * q[i + 1][a];
-        }
-    }
-    for (int a = 0; a < 3; a++) {
-        Qc[a] = 0.5 * (Q1[a] + Q2[a]);
-        M[a] = Q2[a] - Q1[a];
-    }
-    const double lambda = sqrt(dot3(M, M));
     *active = 0; /* until past the reach checks: no force was added */
-    *folded = lambda < 0.5 * cw->Lbar;
-    if (*folded) return 0.0;
-    const double inv_lambda = 1.0 / lambda;
-    for (int a = 0; a < 3; a++) {
-        M[a] *= inv_lambda;
-        minus_M[a] = -M[a];
-    }
-    /* Out of reach: every surface point of the equivalent tube is farther than r_cut from every surface
-     * point of s when the axis line is farther than h_max = 2R + r_cut from the segment s; then U_ST, the
-     * raw end sums and all their derivatives vanish (u_inf = u_semi = 0 beyond h_max). In a bundle the
-     * second and third shells of neighbours are members (their weights are not yet zero) but out of
-     * reach. The 1 A margin keeps the skip away from where the tabulated G could still be non-zero. */
-    double along;
-    if (line_segment_distance(Qc, M, r1, r2, &along) > c->table->h_max + TPM_REACH_MARGIN) return 0.0;
+    *folded = L->folded;
+    if (*folded || !L->in_reach) return 0.0;
+    const double *Q1 = L->Q1, *Q2 = L->Q2, *Qc = L->Qc, *M = L->M, *minus_M = L->minus_M, inv_lambda = L->inv_lambda;
 
     /* Tube ends (3.7.6): placement E_k at the distance D_k of the end node from Q_c, end weights W_k. */
     struct {
@@ -495,10 +537,9 @@ static double bend_cosine(const double xp[3], const double xi[3], const double x
  * before; a chain with a node beyond twice that curvature on a weighted segment uses U_SS alone. */
 static double visit_chain(const visit_ctx *c, thread_acc *acc, int i1, int i2, const double r1[3], const double r2[3],
                           const double cs[3], double ell_s, int nc, const double (*q)[3], const int *node,
-                          const member *mem)
+                          const member *mem, chain_weights *cw, int kinked, const equivalent_line *L)
 {
     tn_system *sys = c->sys;
-    const double d_lo = 2.0 * c->radius + c->r_cut + c->r_skin;
     acc->stats.chain_visits++;
     if (nc > 256) { /* an absurdly long weighted run: the pairwise form */
         acc->stats.chain_fallback++;
@@ -506,32 +547,17 @@ static double visit_chain(const visit_ctx *c, thread_acc *acc, int i1, int i2, c
         for (int i = 0; i < nc; i++) u += visit_segment_pair(c, acc, i1, i2, r1, r2, cs, &mem[i], 1.0);
         return u;
     }
-    chain_weights cw;
-    cw.W = cw.Lbar = 0.0;
-    int kinked = 0;
-    for (int i = 0; i < nc; i++) {
-        const double inv_span = 1.0 / (mem[i].d_hi - d_lo);
-        cw.tau[i] = (mem[i].dist - d_lo) * inv_span;
-        cw.w[i] = smooth_step(cw.tau[i], &cw.dw[i]);
-        cw.dw[i] *= inv_span;
-        cw.W += cw.w[i];
-        cw.Lbar += cw.w[i] * mem[i].length;
-        kinked |= mem[i].kinked;
-    }
-    if (cw.W <= 1e-6) return 0.0; /* 3.7.4 b: the chain does not interact (its segments are beyond reach) */
-    cw.Lbar /= cw.W;
-
     /* Kink factor B (node kinks precomputed per force call; most chains have none). */
     double B = 1.0;
     if (kinked) {
         for (int i = 0; i < nc; i++) {
             double dS;
-            cw.m[i] = smooth_step((mem[i].dist - mem[i].d_hi) / TPM_MEMBER_MARGIN, &dS);
-            cw.dm[i] = dS / TPM_MEMBER_MARGIN;
+            cw->m[i] = smooth_step((mem[i].dist - mem[i].d_hi) / TPM_MEMBER_MARGIN, &dS);
+            cw->dm[i] = dS / TPM_MEMBER_MARGIN;
         }
         for (int i = 0; i <= nc; i++)
             if (c->node_kink[node[i]] > 0.0) {
-                B *= 1.0 - node_relevance(&cw, i, nc) * c->node_kink[node[i]];
+                B *= 1.0 - node_relevance(cw, i, nc) * c->node_kink[node[i]];
             }
     }
 
@@ -541,7 +567,7 @@ static double visit_chain(const visit_ctx *c, thread_acc *acc, int i1, int i2, c
     int active = 0;
     if (B > 0.0) {
         int folded;
-        u_chain = chain_form(c, acc, r1, r2, cs, ell_s, nc, q, node, mem, &cw, Fr1, Fr2, Fq, &folded, &active);
+        u_chain = chain_form(c, acc, r1, r2, cs, ell_s, nc, q, node, mem, cw, L, Fr1, Fr2, Fq, &folded, &active);
         if (folded) { /* unreachable while B > 0 with the default kink window (docs/model.md) */
             acc->stats.chain_folded++;
             B = 0.0;
@@ -560,7 +586,7 @@ static double visit_chain(const visit_ctx *c, thread_acc *acc, int i1, int i2, c
         return u_pairs;
     }
     /* Blend force -(U_chain - U_SS) grad B (zero where B = 1). */
-    double F_out[2][3] = {{0, 0, 0}, {0, 0, 0}}, x_out[2][3];
+    double F_out[2][3] = {{0, 0, 0}, {0, 0, 0}}, x_out[2][3] = {{0, 0, 0}, {0, 0, 0}};
     int out_node[2] = {-1, -1};
     if (B < 1.0) {
         acc->stats.chain_blended++;
@@ -578,12 +604,12 @@ static double visit_chain(const visit_ctx *c, thread_acc *acc, int i1, int i2, c
         for (int i = 0; i <= nc; i++) {
             const double K = c->node_kink[node[i]];
             if (K <= 0.0) continue;
-            const double m_lo = segment_membership(&cw, i - 1, nc), m_hi = segment_membership(&cw, i, nc);
-            const double rho = node_relevance(&cw, i, nc);
+            const double m_lo = segment_membership(cw, i - 1, nc), m_hi = segment_membership(cw, i, nc);
+            const double rho = node_relevance(cw, i, nc);
             /* B without this node's factor (a product over the other kinked nodes) */
             double others = 1.0;
             for (int j = 0; j <= nc; j++)
-                if (j != i && c->node_kink[node[j]] > 0.0) others *= 1.0 - node_relevance(&cw, j, nc) * c->node_kink[node[j]];
+                if (j != i && c->node_kink[node[j]] > 0.0) others *= 1.0 - node_relevance(cw, j, nc) * c->node_kink[node[j]];
             if (others == 0.0) continue;
             if (i > 0) beta[i - 1] -= others * K * (1.0 - m_hi);
             if (i < nc) beta[i] -= others * K * (1.0 - m_lo);
@@ -620,8 +646,8 @@ static double visit_chain(const visit_ctx *c, thread_acc *acc, int i1, int i2, c
             }
         }
         for (int i = 0; i < nc; i++)
-            if (beta[i] != 0.0 && cw.dm[i] != 0.0)
-                add_distance_gradient(du * beta[i] * cw.dm[i], 1.0, &mem[i], cs, ns_vec, ell_s, Fr1, Fr2, Fq[i], Fq[i + 1]);
+            if (beta[i] != 0.0 && cw->dm[i] != 0.0)
+                add_distance_gradient(du * beta[i] * cw->dm[i], 1.0, &mem[i], cs, ns_vec, ell_s, Fr1, Fr2, Fq[i], Fq[i + 1]);
     }
     add_force(acc, i1, Fr1, 0.5);
     add_force(acc, i2, Fr2, 0.5);
@@ -641,8 +667,8 @@ static double visit_chain(const visit_ctx *c, thread_acc *acc, int i1, int i2, c
         acc->node_energy[i1] += 0.125 * energy;
         acc->node_energy[i2] += 0.125 * energy;
         for (int i = 0; i < nc; i++) {
-            acc->node_energy[node[i]] += 0.125 * cw.w[i] / cw.W * energy;
-            acc->node_energy[node[i + 1]] += 0.125 * cw.w[i] / cw.W * energy;
+            acc->node_energy[node[i]] += 0.125 * cw->w[i] / cw->W * energy;
+            acc->node_energy[node[i + 1]] += 0.125 * cw->w[i] / cw->W * energy;
         }
     }
     return 0.5 * energy + (1.0 - B) * u_pairs;
@@ -663,7 +689,8 @@ static int compare_candidates(const void *a, const void *b)
     return (x->key > y->key) - (x->key < y->key);
 }
 
-/* The full record of candidate m with its nodes at qa, qa + vec (unwrapped). */
+/* The full record of candidate m with its nodes at qa, qa + vec (unwrapped); m->dist is the centre
+ * distance by now (not its square). */
 static void make_member(const visit_ctx *c, const candidate *m, const double qa[3], member *e)
 {
     const seg_geom *g = &c->geom[m->t];
@@ -674,7 +701,7 @@ static void make_member(const visit_ctx *c, const candidate *m, const double qa[
     }
     e->ell = g->ell;
     e->length = g->length;
-    e->dist = sqrt(m->dist);
+    e->dist = m->dist;
     e->d_hi = m->d_hi;
     e->node_a = id->node_a;
     e->node_b = id->node_b;
@@ -776,12 +803,14 @@ static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, th
     member *mem = acc->members;
     double (*q)[3] = acc->chain_pos;
     int *node = acc->chain_node;
+    chain_weights weights, *cw = &weights; /* of the chain under way */
     for (int first = 0; first < nm;) {
-        const candidate *m0 = &cand[first];
+        candidate *m0 = &cand[first];
         double qa0[3];
         if (mode == TN_VDW_SEGMENT_SEGMENT || c->ids[m0->t].tube == tube_s) {
             for (int a = 0; a < 3; a++) qa0[a] = cs[a] + m0->mid[a] - 0.5 * c->geom[m0->t].vec[a];
             /* own tube (beyond N_ex) and the segment-segment mode: pairwise, unweighted */
+            m0->dist = sqrt(m0->dist);
             make_member(c, m0, qa0, &mem[0]);
             energy += visit_segment_pair(c, acc, i1, i2, r1, r2, cs, &mem[0], 1.0);
             first++;
@@ -802,14 +831,38 @@ static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, th
         /* Chain nodes unwrapped along the chain from the first member's image (3.7.4 step 4); the
          * members carry the chain's image. */
         for (int a = 0; a < 3; a++) q[0][a] = cs[a] + m0->mid[a] - 0.5 * c->geom[m0->t].vec[a];
+        for (int i = 0; i < nc; i++)
+            for (int a = 0; a < 3; a++) q[i + 1][a] = q[i][a] + c->geom[cand[first + i].t].vec[a];
+        /* The weights and the equivalent line come first, from the candidates: a chain that carries no
+         * weight (3.7.4 b) or whose line lies beyond reach needs no member records (41 % of the visits in
+         * the bundled film: its second shell). A kinked chain goes on whether or not its line reaches:
+         * its segment-segment part counts either way. */
+        int kinked = 0;
+        equivalent_line line;
+        if (nc <= 256) {
+            kinked = chain_weights_of(c, cand + first, nc, cw);
+            if (cw->W <= 1e-6) { /* the chain does not interact (its segments are beyond reach) */
+                acc->stats.chain_visits++;
+                first = last + 1;
+                continue;
+            }
+            cw->Lbar /= cw->W;
+            equivalent_line_of(c, (const double(*)[3])q, nc, cw, r1, r2, &line);
+            if (!kinked && !line.folded && !line.in_reach) { /* out of reach: no energy, no force */
+                acc->stats.chain_visits++;
+                acc->stats.chain_out_of_reach++;
+                first = last + 1;
+                continue;
+            }
+        } else {
+            for (int i = 0; i < nc; i++) cand[first + i].dist = sqrt(cand[first + i].dist);
+        }
         for (int i = 0; i < nc; i++) {
-            const candidate *mi = &cand[first + i];
-            make_member(c, mi, q[i], &mem[i]);
+            make_member(c, &cand[first + i], q[i], &mem[i]);
             node[i] = mem[i].node_a;
-            memcpy(q[i + 1], mem[i].qb, sizeof q[i + 1]);
         }
         node[nc] = mem[nc - 1].node_b;
-        energy += visit_chain(c, acc, i1, i2, r1, r2, cs, ell_s, nc, (const double(*)[3])q, node, mem);
+        energy += visit_chain(c, acc, i1, i2, r1, r2, cs, ell_s, nc, (const double(*)[3])q, node, mem, cw, kinked, &line);
         first = last + 1;
     }
     return energy;
