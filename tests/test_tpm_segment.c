@@ -272,6 +272,46 @@ static void test_parallel_switch(void)
     CHECK(fabs(u_below - u_above) < 1e-8, "U_ST jumps by %g eV at the parallel switch", fabs(u_below - u_above));
 }
 
+/* tn_tpm_segment_semi_raw_cells: the same result as tn_tpm_segment_semi_raw, bit for bit, and the cells
+ * it reports are table cells (their four nodes inside the table), in front, terminated by -1, as many as
+ * the quadrature points that read the table: none beyond h_max, twenty for a segment along the end. */
+static void test_semi_cells(void)
+{
+    const tn_bicubic *u = &table.u_semi;
+    const long n_nodes = (long)u->nx * u->ny;
+    int same = 1, valid = 1, some = 0;
+    const double alphas[] = {90, 45, 10, 2, 0.5, 0.0}; /* the general, blended and parallel branches */
+    for (int g = 0; g < 300; g++) {
+        double r1[3], r2[3], gap, end[3] = {0, 0, 0}, dir[3] = {0, 0, 1};
+        random_geometry(7000 + g, alphas[g % 6], r1, r2, &gap);
+        end[2] = -10.0 + 0.07 * g;
+        tn_tpm_result a, b;
+        int cells[TN_TPM_SEMI_CELLS];
+        tn_tpm_segment_semi_raw(&table, &consts, r1, r2, end, dir, &a);
+        tn_tpm_segment_semi_raw_cells(&table, &consts, r1, r2, end, dir, &b, cells);
+        same &= memcmp(&a, &b, sizeof a) == 0;
+        int n = 0;
+        while (n < TN_TPM_SEMI_CELLS && cells[n] >= 0) {
+            valid &= cells[n] + u->ny + 1 < n_nodes;
+            n++;
+        }
+        for (int q = n; q < TN_TPM_SEMI_CELLS; q++) valid &= cells[q] == -1;
+        some += n;
+    }
+    double r1[3] = {table.h_max + 5.0, 0, -10}, r2[3] = {table.h_max + 5.0, 0, 10}, end[3] = {0, 0, 0}, dir[3] = {0, 0, 1};
+    int far[TN_TPM_SEMI_CELLS], along[TN_TPM_SEMI_CELLS];
+    tn_tpm_result r;
+    tn_tpm_segment_semi_raw_cells(&table, &consts, r1, r2, end, dir, &r, far);
+    r1[0] = r2[0] = 2 * table.params.radius + 3.15;
+    r1[2] = -5.0, r2[2] = 5.0; /* within X_max of the end: every point reads the table */
+    tn_tpm_segment_semi_raw_cells(&table, &consts, r1, r2, end, dir, &r, along);
+    printf("  semi-infinite cells: %d cells over 300 evaluations, bitwise the same results: %d\n", some, same);
+    CHECK(same, "the evaluation with cells differs from the one without");
+    CHECK(valid && some > 1000, "cells out of the table or not terminated (%d cells)", some);
+    CHECK(far[0] == -1 && along[TN_TPM_SEMI_CELLS - 1] >= 0, "a segment beyond reach reported cell %d, one along the end %d",
+          far[0], along[TN_TPM_SEMI_CELLS - 1]);
+}
+
 int main(int argc, char **argv)
 {
     int full = argc > 1 && strcmp(argv[1], "full") == 0;
@@ -282,6 +322,7 @@ int main(int argc, char **argv)
     }
     test_forces();
     test_parallel_switch();
+    test_semi_cells();
     tn_tpm_table_free(&table);
     if (full) {
         load(26, 0, 0);

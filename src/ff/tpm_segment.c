@@ -149,8 +149,9 @@ static void parallel_infinite(const tn_tpm_table *t, const double r1[3], const d
 }
 
 /* raw = 0: the deficit sum of u_s - u_inf (spec 3.4); raw = 1: the raw sum of u_s. */
+/* cells (may be NULL): the u_s-table cells the quadrature reads, in the order read, then -1 (TN_TPM_SEMI_CELLS). */
 static void parallel_semi(const tn_tpm_table *t, const double r1[3], const double r2[3], const double end[3],
-                          const double dir[3], int raw, tn_tpm_result *out)
+                          const double dir[3], int raw, tn_tpm_result *out, int *cells)
 {
     double e[3];
     for (int a = 0; a < 3; a++) e[a] = r2[a] - r1[a];
@@ -158,13 +159,20 @@ static void parallel_semi(const tn_tpm_table *t, const double r1[3], const doubl
     for (int a = 0; a < 3; a++) e[a] /= length;
     out->g_cell[0] = out->g_cell[1] = -1;
     double sum = 0.0, sum_dx = 0.0, g1[3] = {0, 0, 0}, g2[3] = {0, 0, 0}, hs[20], xs[20], ns[20][3];
+    int n_cells = 0;
     for (int q = 0; q < 20; q++) { /* the table arguments first: their cache misses overlap */
         double theta = 0.5 * (1.0 + gl20_x[q]), p[3];
         for (int a = 0; a < 3; a++) p[a] = r1[a] + theta * (r2[a] - r1[a]);
         hs[q] = line_distance(p, end, dir, ns[q]);
         xs[q] = (p[0] - end[0]) * dir[0] + (p[1] - end[1]) * dir[1] + (p[2] - end[2]) * dir[2];
-        if (tn_tpm_u_semi_reads_table(t, hs[q], xs[q])) tn_bicubic_prefetch(&t->u_semi, hs[q], xs[q]);
+        if (tn_tpm_u_semi_reads_table(t, hs[q], xs[q])) {
+            const size_t cell = tn_bicubic_cell(&t->u_semi, hs[q], xs[q]);
+            tn_bicubic_prefetch_cell(&t->u_semi, cell);
+            if (cells) cells[n_cells++] = (int)cell;
+        }
     }
+    if (cells)
+        for (int q = n_cells; q < TN_TPM_SEMI_CELLS; q++) cells[q] = -1;
     for (int q = 0; q < 20; q++) {
         double theta = 0.5 * (1.0 + gl20_x[q]), w = 0.5 * gl20_w[q], *n = ns[q];
         double h = hs[q], x = xs[q];
@@ -190,8 +198,9 @@ static void parallel_semi(const tn_tpm_table *t, const double r1[3], const doubl
 /* ---- general branch ---- */
 
 static void general_infinite(const tn_tpm_table *t, const tn_tpm_constants *k, const double r1[3], const double r2[3],
-                             const double c[3], const double dir[3], tn_tpm_result *out)
+                             const double c[3], const double dir[3], tn_tpm_result *out, int *cells)
 {
+    (void)cells; /* reads the G table, whose cells out->g_cell reports */
     reduced_geometry g;
     if (!reduce(r1, r2, c, dir, &g)) {
         parallel_infinite(t, r1, r2, c, dir, out);
@@ -215,13 +224,14 @@ static void general_infinite(const tn_tpm_table *t, const tn_tpm_constants *k, c
 }
 
 static void general_semi(const tn_tpm_table *t, const tn_tpm_constants *k, const double r1[3], const double r2[3],
-                         const double end[3], const double dir[3], int raw, tn_tpm_result *out)
+                         const double end[3], const double dir[3], int raw, tn_tpm_result *out, int *cells)
 {
     reduced_geometry g;
     if (!reduce(r1, r2, end, dir, &g)) {
-        parallel_semi(t, r1, r2, end, dir, raw, out);
+        parallel_semi(t, r1, r2, end, dir, raw, out, cells);
         return;
     }
+    int n_cells = 0;
     out->g_cell[0] = out->g_cell[1] = -1;
     corrections cr;
     corrections_at(t, k, &g, &cr);
@@ -232,8 +242,14 @@ static void general_semi(const tn_tpm_table *t, const tn_tpm_constants *k, const
         const double xi = g.xi1 + 0.5 * (1.0 + gl20_x[q]) * delta;
         hts[q] = sqrt(g.h * g.h + xi * xi * ca2);
         xts[q] = xi * g.cos_a - cr.c_e * eta_e;
-        if (tn_tpm_u_semi_reads_table(t, hts[q], xts[q])) tn_bicubic_prefetch(&t->u_semi, hts[q], xts[q]);
+        if (tn_tpm_u_semi_reads_table(t, hts[q], xts[q])) {
+            const size_t cell = tn_bicubic_cell(&t->u_semi, hts[q], xts[q]);
+            tn_bicubic_prefetch_cell(&t->u_semi, cell);
+            if (cells) cells[n_cells++] = (int)cell;
+        }
     }
+    if (cells)
+        for (int q = n_cells; q < TN_TPM_SEMI_CELLS; q++) cells[q] = -1;
     for (int q = 0; q < 20; q++) {
         double theta = 0.5 * (1.0 + gl20_x[q]), w = 0.5 * gl20_w[q] * delta;
         double xi = g.xi1 + theta * delta;
@@ -284,25 +300,27 @@ static double blend_weight(const double r1[3], const double r2[3], const double 
 }
 
 typedef void (*segment_fn)(const tn_tpm_table *, const tn_tpm_constants *, const double *, const double *,
-                           const double *, const double *, tn_tpm_result *);
+                           const double *, const double *, tn_tpm_result *, int *);
 
-/* U = W U_general + (1 - W) U_parallel inside the blend zone, with the exact gradient. */
+/* U = W U_general + (1 - W) U_parallel inside the blend zone, with the exact gradient. cells (may be
+ * NULL): the u_s cells of the evaluation that the result mostly comes from (the general one in the zone). */
 static void blended(segment_fn general, segment_fn parallel, const tn_tpm_table *t, const tn_tpm_constants *k,
-                    const double r1[3], const double r2[3], const double p[3], const double dir[3], tn_tpm_result *out)
+                    const double r1[3], const double r2[3], const double p[3], const double dir[3], tn_tpm_result *out,
+                    int *cells)
 {
     double grad[3];
     double w = blend_weight(r1, r2, dir, grad);
     if (w < 0.0) {
-        general(t, k, r1, r2, p, dir, out);
+        general(t, k, r1, r2, p, dir, out, cells);
         return;
     }
     if (w == 0.0) {
-        parallel(t, k, r1, r2, p, dir, out);
+        parallel(t, k, r1, r2, p, dir, out, cells);
         return;
     }
     tn_tpm_result g, q;
-    general(t, k, r1, r2, p, dir, &g);
-    parallel(t, k, r1, r2, p, dir, &q);
+    general(t, k, r1, r2, p, dir, &g, cells);
+    parallel(t, k, r1, r2, p, dir, &q, NULL);
     out->g_cell[0] = g.g_cell[0], out->g_cell[1] = g.g_cell[1];
     double du = g.energy - q.energy;
     out->energy = w * g.energy + (1 - w) * q.energy;
@@ -314,54 +332,61 @@ static void blended(segment_fn general, segment_fn parallel, const tn_tpm_table 
 }
 
 static void parallel_infinite_fn(const tn_tpm_table *t, const tn_tpm_constants *k, const double *r1, const double *r2,
-                                 const double *c, const double *dir, tn_tpm_result *out)
+                                 const double *c, const double *dir, tn_tpm_result *out, int *cells)
 {
-    (void)k;
+    (void)k, (void)cells;
     parallel_infinite(t, r1, r2, c, dir, out);
 }
 
 static void parallel_semi_fn(const tn_tpm_table *t, const tn_tpm_constants *k, const double *r1, const double *r2,
-                             const double *e, const double *dir, tn_tpm_result *out)
+                             const double *e, const double *dir, tn_tpm_result *out, int *cells)
 {
     (void)k;
-    parallel_semi(t, r1, r2, e, dir, 0, out);
+    parallel_semi(t, r1, r2, e, dir, 0, out, cells);
 }
 
 static void parallel_semi_raw_fn(const tn_tpm_table *t, const tn_tpm_constants *k, const double *r1, const double *r2,
-                                 const double *e, const double *dir, tn_tpm_result *out)
+                                 const double *e, const double *dir, tn_tpm_result *out, int *cells)
 {
     (void)k;
-    parallel_semi(t, r1, r2, e, dir, 1, out);
+    parallel_semi(t, r1, r2, e, dir, 1, out, cells);
 }
 
 static void general_semi_deficit(const tn_tpm_table *t, const tn_tpm_constants *k, const double *r1, const double *r2,
-                                 const double *e, const double *dir, tn_tpm_result *out)
+                                 const double *e, const double *dir, tn_tpm_result *out, int *cells)
 {
-    general_semi(t, k, r1, r2, e, dir, 0, out);
+    general_semi(t, k, r1, r2, e, dir, 0, out, cells);
 }
 
 static void general_semi_raw(const tn_tpm_table *t, const tn_tpm_constants *k, const double *r1, const double *r2,
-                             const double *e, const double *dir, tn_tpm_result *out)
+                             const double *e, const double *dir, tn_tpm_result *out, int *cells)
 {
-    general_semi(t, k, r1, r2, e, dir, 1, out);
+    general_semi(t, k, r1, r2, e, dir, 1, out, cells);
 }
 
 void tn_tpm_segment_infinite(const tn_tpm_table *t, const tn_tpm_constants *k, const double r1[3], const double r2[3],
                              const double c[3], const double dir[3], tn_tpm_result *out)
 {
-    blended(general_infinite, parallel_infinite_fn, t, k, r1, r2, c, dir, out);
+    blended(general_infinite, parallel_infinite_fn, t, k, r1, r2, c, dir, out, NULL);
 }
 
 void tn_tpm_segment_semi_deficit(const tn_tpm_table *t, const tn_tpm_constants *k, const double r1[3],
                                  const double r2[3], const double end[3], const double dir[3], tn_tpm_result *out)
 {
-    blended(general_semi_deficit, parallel_semi_fn, t, k, r1, r2, end, dir, out);
+    blended(general_semi_deficit, parallel_semi_fn, t, k, r1, r2, end, dir, out, NULL);
 }
 
 void tn_tpm_segment_semi_raw(const tn_tpm_table *t, const tn_tpm_constants *k, const double r1[3], const double r2[3],
                              const double end[3], const double dir[3], tn_tpm_result *out)
 {
-    blended(general_semi_raw, parallel_semi_raw_fn, t, k, r1, r2, end, dir, out);
+    blended(general_semi_raw, parallel_semi_raw_fn, t, k, r1, r2, end, dir, out, NULL);
+}
+
+void tn_tpm_segment_semi_raw_cells(const tn_tpm_table *t, const tn_tpm_constants *k, const double r1[3],
+                                   const double r2[3], const double end[3], const double dir[3], tn_tpm_result *out,
+                                   int cells[TN_TPM_SEMI_CELLS])
+{
+    blended(general_semi_raw, parallel_semi_raw_fn, t, k, r1, r2, end, dir, out, cells);
 }
 
 /* Squared distance of node q to segment (r1, r2) (spec 3.6 near-node rule). */

@@ -42,6 +42,15 @@ void tn_tpm_segment_semi_deficit(const tn_tpm_table *t, const tn_tpm_constants *
 void tn_tpm_segment_semi_raw(const tn_tpm_table *t, const tn_tpm_constants *k, const double r1[3], const double r2[3],
                              const double e[3], const double dir[3], tn_tpm_result *out);
 
+/* The same, also writing the u_s-table cells (tn_bicubic_cell) its quadrature read into cells, in the
+ * order read, then -1 (a point beyond the table's reach reads none): a caller may ask for them again
+ * (tn_bicubic_prefetch_cell) before the next evaluation at nearly the same place. In the blend zone of
+ * spec 3.5 they are the general formula's. */
+#define TN_TPM_SEMI_CELLS 20
+void tn_tpm_segment_semi_raw_cells(const tn_tpm_table *t, const tn_tpm_constants *k, const double r1[3],
+                                   const double r2[3], const double e[3], const double dir[3], tn_tpm_result *out,
+                                   int cells[TN_TPM_SEMI_CELLS]);
+
 /* Segment-segment energy U_SS(s, j) (spec 3.6) of segment s = (r1, r2) against segment j = (qa, qb)
  * of another tube, with the forces on all four nodes (added to f_r1, f_r2, f_qa, f_qb). ids of qa and
  * qb break ties of the near-node choice. Returns U_SS [eV]. */

@@ -68,6 +68,8 @@ typedef struct {
     tn_vdw_chain_stats stats;
     long *g_rec;          /* the G-table cells of the visit under way (TPM_G_SLOTS) */
     int g_nrec;
+    int *semi_rec;        /* the u_s cells of the visit's first tube end (TN_TPM_SEMI_CELLS) */
+    int semi_done;        /* semi_rec holds this visit's cells */
     /* this thread's share of the call's whole-list results: squared longest segment, farthest centre
      * beyond a periodic face [A], whether its segments are in (tube, k) order, and whether its scratch
      * could not grow */
@@ -113,7 +115,8 @@ typedef struct vdw_data {
     thread_acc *acc;
     int n_acc;
     long *g_cells;               /* (segments x TPM_G_SLOTS): the G-table cells of each segment's last visit, -1 none */
-    size_t cap_g_cells, g_cells_set; /* capacity; segments whose slots hold cells or -1 */
+    int *semi_cells;             /* (segments x TN_TPM_SEMI_CELLS): the u_s cells of its first tube end, -1 none */
+    size_t cap_g_cells, cap_semi_cells, g_cells_set; /* capacities; segments whose slots hold cells or -1 */
 } vdw_data;
 
 /* Everything a visit needs. */
@@ -133,6 +136,7 @@ typedef struct {
     double kink_radius;             /* R_cr [A] */
     double face_reach;              /* a centre within this of a periodic face needs the minimum image [A] */
     long *g_cells;                  /* vdw_data.g_cells */
+    int *semi_cells;                /* vdw_data.semi_cells */
 } visit_ctx;
 
 static double half_diagonal(double length, double radius) { return sqrt(0.25 * length * length + radius * radius); }
@@ -340,6 +344,19 @@ static inline double node_relevance(const chain_weights *cw, int i, int nc)
     return 1.0 - (1.0 - segment_membership(cw, i - 1, nc)) * (1.0 - segment_membership(cw, i, nc));
 }
 
+/* A raw semi-infinite sum of the visit: the first records its u_s-table cells for the segment's next visit,
+ * which asks for them before its scan (hints only, as the G cells). */
+static inline void visit_semi_raw(const visit_ctx *c, thread_acc *acc, const double r1[3], const double r2[3],
+                                  const double e[3], const double dir[3], tn_tpm_result *out)
+{
+    if (acc->semi_done) {
+        tn_tpm_segment_semi_raw(c->table, c->k, r1, r2, e, dir, out);
+        return;
+    }
+    tn_tpm_segment_semi_raw_cells(c->table, c->k, r1, r2, e, dir, out, acc->semi_rec);
+    acc->semi_done = 1;
+}
+
 /* Equivalent-tube energy U(s, c) of one chain (spec 3.7.5-3.7.7) for the full visit (the caller halves
  * it), with the forces -grad U added to Fr1, Fr2 and Fq (chain nodes 0..nc). *folded is set when the
  * folded-chain guard (3.7.4 c) applies; nothing is computed then.
@@ -410,9 +427,9 @@ static double chain_form(const visit_ctx *c, thread_acc *acc, const double r1[3]
             if (ev[0].g_cell[x] >= 0 && acc->g_nrec < TPM_G_SLOTS) acc->g_rec[acc->g_nrec++] = ev[0].g_cell[x];
     }
     acc->stats.chain_ends += c_a != 0.0 || c_b != 0.0 || c_bp != 0.0;
-    if (c_a != 0.0) tn_tpm_segment_semi_raw(c->table, c->k, r1, r2, ends[0].E, M, &ev[1]);
-    if (c_b != 0.0) tn_tpm_segment_semi_raw(c->table, c->k, r1, r2, ends[1].E, minus_M, &ev[2]);
-    if (c_bp != 0.0) tn_tpm_segment_semi_raw(c->table, c->k, r1, r2, ends[1].E, M, &ev[3]);
+    if (c_a != 0.0) visit_semi_raw(c, acc, r1, r2, ends[0].E, M, &ev[1]);
+    if (c_b != 0.0) visit_semi_raw(c, acc, r1, r2, ends[1].E, minus_M, &ev[2]);
+    if (c_bp != 0.0) visit_semi_raw(c, acc, r1, r2, ends[1].E, M, &ev[3]);
     double energy = 0.0, F1[3] = {0, 0, 0}, F2[3] = {0, 0, 0}, u_ev[4] = {0, 0, 0, 0}, ue_ev[4] = {0, 0, 0, 0};
     for (int x = 0; x < 4; x++) {
         if (coef[x] == 0.0) continue;
@@ -757,6 +774,10 @@ static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, th
     long *g_slots = c->g_cells + (size_t)s * TPM_G_SLOTS;
     for (int q = 0; q < TPM_G_SLOTS && g_slots[q] >= 0; q++) tn_bicubic_prefetch_cell(&c->table->g_table, (size_t)g_slots[q]);
     acc->g_rec = g_slots, acc->g_nrec = 0;
+    int *semi_slots = c->semi_cells + (size_t)s * TN_TPM_SEMI_CELLS;
+    for (int q = 0; q < TN_TPM_SEMI_CELLS && semi_slots[q] >= 0; q++)
+        tn_bicubic_prefetch_cell(&c->table->u_semi, (size_t)semi_slots[q]);
+    acc->semi_rec = semi_slots, acc->semi_done = 0;
     const int px = near_face && box->periodic[0], py = near_face && box->periodic[1], pz = near_face && box->periodic[2];
     const double lx = box->length[0], ly = box->length[1], lz = box->length[2];
     const double ix = box->inv_length[0], iy = box->inv_length[1], iz = box->inv_length[2];
@@ -1057,12 +1078,13 @@ static void vdw_body(tn_term *self)
                      .own_tube_check = nl->n_exclude < TN_TPM_OWN_TUBE_EXCLUSION, .has_rings = pass->has_rings,
                      .tube_order = in_order, .runs_by_index = in_order && !pass->has_rings && !nl->rows_by_gid,
                      .node_kink = d->node_kink, .kink_radius = d->kink_radius, .face_reach = face_reach,
-                     .g_cells = d->g_cells};
+                     .g_cells = d->g_cells, .semi_cells = d->semi_cells};
     /* a fixed assignment (bitwise reproducible per thread count): one block of consecutive segments */
     const tn_vdw_mode mode = d->mode;
     for (int s = first; s < end; s++) {
         d->segment_energy[s] = visit(&ctx, nl, mode, acc, s);
         for (int q = acc->g_nrec; q < TPM_G_SLOTS; q++) acc->g_rec[q] = -1; /* fewer cells than last time */
+        if (!acc->semi_done) acc->semi_rec[0] = -1; /* no tube end this time */
     }
     /* Reduce the thread buffers in thread order (bitwise reproducible for a given thread count), once the
      * barrier has seen every visit done. */
@@ -1116,7 +1138,10 @@ static tn_status vdw_begin(tn_term *self, tn_system *sys, const struct tn_neigh 
     TN_TRY(tn_reserve((void **)&d->node_kink, &d->cap_node_kink, (size_t)n, sizeof *d->node_kink, "vdw kinks"));
     TN_TRY(tn_reserve((void **)&d->g_cells, &d->cap_g_cells, (size_t)ns * TPM_G_SLOTS + 1, sizeof *d->g_cells,
                       "vdw table cells"));
+    TN_TRY(tn_reserve((void **)&d->semi_cells, &d->cap_semi_cells, (size_t)ns * TN_TPM_SEMI_CELLS + 1,
+                      sizeof *d->semi_cells, "vdw table cells"));
     for (size_t i = d->g_cells_set * TPM_G_SLOTS; i < (size_t)ns * TPM_G_SLOTS; i++) d->g_cells[i] = -1;
+    for (size_t i = d->g_cells_set * TN_TPM_SEMI_CELLS; i < (size_t)ns * TN_TPM_SEMI_CELLS; i++) d->semi_cells[i] = -1;
     if ((size_t)ns > d->g_cells_set) d->g_cells_set = (size_t)ns;
     d->pass = (vdw_pass){.d = d, .sys = sys, .nl = nl, .request = request, .n = n, .ns = ns, .team = 1};
     for (int t = 0; t < sys->n_tubes && !d->pass.has_rings; t++) d->pass.has_rings = sys->tubes[t].closed;
@@ -1208,6 +1233,7 @@ static void vdw_destroy(tn_term *self)
         free(d->segment_energy);
         free(d->geom);
         free(d->g_cells);
+        free(d->semi_cells);
         free(d->ids);
         free(d->node_kink);
         free(d);
