@@ -149,6 +149,21 @@ static void parallel_infinite(const tn_tpm_table *t, const double r1[3], const d
 }
 
 /* raw = 0: the deficit sum of u_s - u_inf (spec 3.4); raw = 1: the raw sum of u_s. */
+/* Asks the memory system for the u_s-table cells of the 20 quadrature arguments (h, x) before any is
+ * evaluated, so that their misses overlap; cells (may be NULL) gets those read, in order, then -1. */
+static void ask_for_semi_cells(const tn_tpm_table *t, const double h[20], const double x[20], int *cells)
+{
+    int n = 0;
+    for (int q = 0; q < 20; q++)
+        if (tn_tpm_u_semi_reads_table(t, h[q], x[q])) {
+            const size_t cell = tn_bicubic_cell(&t->u_semi, h[q], x[q]);
+            tn_bicubic_prefetch_cell(&t->u_semi, cell);
+            if (cells) cells[n++] = (int)cell;
+        }
+    if (cells)
+        for (int q = n; q < TN_TPM_SEMI_CELLS; q++) cells[q] = -1;
+}
+
 /* cells (may be NULL): the u_s-table cells the quadrature reads, in the order read, then -1 (TN_TPM_SEMI_CELLS). */
 static void parallel_semi(const tn_tpm_table *t, const double r1[3], const double r2[3], const double end[3],
                           const double dir[3], int raw, tn_tpm_result *out, int *cells)
@@ -159,20 +174,13 @@ static void parallel_semi(const tn_tpm_table *t, const double r1[3], const doubl
     for (int a = 0; a < 3; a++) e[a] /= length;
     out->g_cell[0] = out->g_cell[1] = -1;
     double sum = 0.0, sum_dx = 0.0, g1[3] = {0, 0, 0}, g2[3] = {0, 0, 0}, hs[20], xs[20], ns[20][3];
-    int n_cells = 0;
     for (int q = 0; q < 20; q++) { /* the table arguments first: their cache misses overlap */
         double theta = 0.5 * (1.0 + gl20_x[q]), p[3];
         for (int a = 0; a < 3; a++) p[a] = r1[a] + theta * (r2[a] - r1[a]);
         hs[q] = line_distance(p, end, dir, ns[q]);
         xs[q] = (p[0] - end[0]) * dir[0] + (p[1] - end[1]) * dir[1] + (p[2] - end[2]) * dir[2];
-        if (tn_tpm_u_semi_reads_table(t, hs[q], xs[q])) {
-            const size_t cell = tn_bicubic_cell(&t->u_semi, hs[q], xs[q]);
-            tn_bicubic_prefetch_cell(&t->u_semi, cell);
-            if (cells) cells[n_cells++] = (int)cell;
-        }
     }
-    if (cells)
-        for (int q = n_cells; q < TN_TPM_SEMI_CELLS; q++) cells[q] = -1;
+    ask_for_semi_cells(t, hs, xs, cells);
     for (int q = 0; q < 20; q++) {
         double theta = 0.5 * (1.0 + gl20_x[q]), w = 0.5 * gl20_w[q], *n = ns[q];
         double h = hs[q], x = xs[q];
@@ -231,7 +239,6 @@ static void general_semi(const tn_tpm_table *t, const tn_tpm_constants *k, const
         parallel_semi(t, r1, r2, end, dir, raw, out, cells);
         return;
     }
-    int n_cells = 0;
     out->g_cell[0] = out->g_cell[1] = -1;
     corrections cr;
     corrections_at(t, k, &g, &cr);
@@ -242,14 +249,8 @@ static void general_semi(const tn_tpm_table *t, const tn_tpm_constants *k, const
         const double xi = g.xi1 + 0.5 * (1.0 + gl20_x[q]) * delta;
         hts[q] = sqrt(g.h * g.h + xi * xi * ca2);
         xts[q] = xi * g.cos_a - cr.c_e * eta_e;
-        if (tn_tpm_u_semi_reads_table(t, hts[q], xts[q])) {
-            const size_t cell = tn_bicubic_cell(&t->u_semi, hts[q], xts[q]);
-            tn_bicubic_prefetch_cell(&t->u_semi, cell);
-            if (cells) cells[n_cells++] = (int)cell;
-        }
     }
-    if (cells)
-        for (int q = n_cells; q < TN_TPM_SEMI_CELLS; q++) cells[q] = -1;
+    ask_for_semi_cells(t, hts, xts, cells);
     for (int q = 0; q < 20; q++) {
         double theta = 0.5 * (1.0 + gl20_x[q]), w = 0.5 * gl20_w[q] * delta;
         double xi = g.xi1 + theta * delta;
