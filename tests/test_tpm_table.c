@@ -115,7 +115,7 @@ static void test_coarse_tables_and_cache(void)
         for (int k = 0; k < 2000; k++) {
             const double h = 1.02 * built.h_max * (k % 97) / 96.0, x1 = -30.0 + 0.037 * k, x2 = x1 + 5.0 + (k % 13);
             double a[3], b[3];
-            long cells[2];
+            int cells[2];
             const double u = tn_tpm_g_difference(&built, h, x1, x2, &a[0], &a[1], &a[2]);
             const double v = tn_tpm_g_difference_cells(&built, h, x1, x2, &b[0], &b[1], &b[2], cells);
             same &= u == v && memcmp(a, b, sizeof a) == 0;
@@ -130,7 +130,7 @@ static void test_coarse_tables_and_cache(void)
                 }
             }
         }
-        long far[2];
+        int far[2];
         double d[3];
         tn_tpm_g_difference_cells(&built, 5.0, 1e3, 2e3, &d[0], &d[1], &d[2], far);
         CHECK(same, "G differences with cells differ from those without");
@@ -240,10 +240,22 @@ static void test_full_tables(void)
     }
 }
 
+/* A grid beyond TN_TPM_MAX_GRID is refused (the cells of its tables would not fit an int). */
+static void test_grid_limit(void)
+{
+    tn_tpm_params p = tn_tpm_default_params(radius_of(10, 10));
+    tn_tpm_table t;
+    p.n_h = TN_TPM_MAX_GRID + 1;
+    CHECK(tn_tpm_table_build(&p, &t) == TN_ERR_INPUT, "a %d-interval grid along h was accepted", p.n_h);
+    p.n_h = 1000, p.n_x = TN_TPM_MAX_GRID + 2;
+    CHECK(tn_tpm_table_build(&p, &t) == TN_ERR_INPUT, "a %d-interval grid along x was accepted", p.n_x);
+}
+
 int main(int argc, char **argv)
 {
     int full = argc > 1 && strcmp(argv[1], "full") == 0;
     test_direct_values();
+    test_grid_limit();
     test_coarse_tables_and_cache();
     if (full) test_full_tables();
     return tn_test_report(full ? "test_tpm_table full" : "test_tpm_table");

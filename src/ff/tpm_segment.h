@@ -19,7 +19,7 @@ typedef struct {
     double energy;      /* [eV] */
     double f1[3], f2[3]; /* forces on the segment nodes r1, r2 with the other tube's line held fixed [eV/A] */
     double u_e;         /* dU/d(eta_e): derivative for the tube end moved along t (0 for an infinite tube) [eV/A] */
-    long g_cell[2];     /* the G-table cells an infinite evaluation read (tn_tpm_g_difference_cells), -1: none */
+    int g_cell[2];       /* the G-table cells an infinite evaluation read (tn_tpm_g_difference_cells), -1: none */
 } tn_tpm_result;
 
 typedef struct {

@@ -219,7 +219,8 @@ static tn_status build_derived(tn_tpm_table *t, const double *a_values, int n_a_
 static tn_status check_params(const tn_tpm_params *p)
 {
     if (!(p->radius > 0 && p->eps_lj > 0 && p->sigma > 0 && p->r_cut0 > 0 && p->r_cut > p->r_cut0 && p->n_sigma > 0) ||
-        p->n_angles < 8 || p->n_angles % 4 || p->n_h < 10 || p->n_x < 10 || p->n_x % 2)
+        p->n_angles < 8 || p->n_angles % 4 || p->n_h < 10 || p->n_x < 10 || p->n_x % 2 ||
+        p->n_h > TN_TPM_MAX_GRID || p->n_x > TN_TPM_MAX_GRID)
         return tn_error(TN_ERR_INPUT, "TPM: invalid table parameters (R %g A, r_c %g A, %d angles, %d x %d grid)",
                         p->radius, p->r_cut, p->n_angles, p->n_h, p->n_x);
     return TN_OK;
@@ -636,12 +637,12 @@ double tn_tpm_g(const tn_tpm_table *t, double h, double x, double *dg_dh, double
 double tn_tpm_g_difference(const tn_tpm_table *t, double h, double x1, double x2, double *d_dh, double *d_dx1,
                            double *d_dx2)
 {
-    long cells[2];
+    int cells[2];
     return tn_tpm_g_difference_cells(t, h, x1, x2, d_dh, d_dx1, d_dx2, cells);
 }
 
 double tn_tpm_g_difference_cells(const tn_tpm_table *t, double h, double x1, double x2, double *d_dh, double *d_dx1,
-                                 double *d_dx2, long cells[2])
+                                 double *d_dx2, int cells[2])
 {
     cells[0] = cells[1] = -1;
     if (h >= t->h_max) {
@@ -652,11 +653,11 @@ double tn_tpm_g_difference_cells(const tn_tpm_table *t, double h, double x1, dou
     const g_map m = g_map_at(t, h); /* one h for both tails */
     const double t1 = (fabs(x1) - m.x_min) * m.inv_width, t2 = (fabs(x2) - m.x_min) * m.inv_width;
     if (t1 < 1.0) { /* the two misses overlap */
-        cells[0] = (long)tn_bicubic_cell(&t->g_table, h, t1);
+        cells[0] = (int)tn_bicubic_cell(&t->g_table, h, t1);
         tn_bicubic_prefetch_cell(&t->g_table, (size_t)cells[0]);
     }
     if (t2 < 1.0) {
-        cells[1] = (long)tn_bicubic_cell(&t->g_table, h, t2);
+        cells[1] = (int)tn_bicubic_cell(&t->g_table, h, t2);
         tn_bicubic_prefetch_cell(&t->g_table, (size_t)cells[1]);
     }
     double tail1 = g_tail(t, &m, h, fabs(x1), &th1, &ta1), tail2 = g_tail(t, &m, h, fabs(x2), &th2, &ta2);

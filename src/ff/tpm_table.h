@@ -9,6 +9,9 @@
 #include "core/spline.h"
 #include <stddef.h>
 
+/* The largest grid along h or x: the table cells are numbered in int (the vdW term keeps them per segment). */
+#define TN_TPM_MAX_GRID 20000
+
 typedef struct {
     double radius;      /* R [A], one radius per table set */
     double eps_lj;      /* C-C LJ well depth [eV], 0.00284 (AIREBO) */
@@ -17,7 +20,7 @@ typedef struct {
     double r_cut;       /* end of the cutoff [A], 3 sigma */
     double n_sigma;     /* surface atom density [1/A^2] */
     int n_angles;       /* quadrature points per circle (periodic rule), multiple of 4 */
-    int n_h, n_x;       /* table grid intervals along h and x */
+    int n_h, n_x;       /* table grid intervals along h and x, 10 .. TN_TPM_MAX_GRID */
 } tn_tpm_params;
 
 typedef struct {
@@ -78,7 +81,7 @@ double tn_tpm_g_difference(const tn_tpm_table *t, double h, double x1, double x2
 /* The same, with the G-table cells it read (tn_bicubic_cell; -1 for a tail beyond X_max, which reads none)
  * in cells[2]: a caller may ask for them again before the next call at nearly the same place. */
 double tn_tpm_g_difference_cells(const tn_tpm_table *t, double h, double x1, double x2, double *d_dh, double *d_dx1,
-                                 double *d_dx2, long cells[2]);
+                                 double *d_dx2, int cells[2]);
 
 /* Interpolated densities and their derivatives (may be NULL). Zero for h >= h_max. */
 static inline double tn_tpm_u_inf(const tn_tpm_table *t, double h, double *du_dh)

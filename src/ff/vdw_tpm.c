@@ -66,7 +66,7 @@ typedef struct {
     int *chain_node;
     size_t cap_chain;
     tn_vdw_chain_stats stats;
-    long *g_rec;          /* the G-table cells of the visit under way (TPM_G_SLOTS) */
+    int *g_rec;           /* the G-table cells of the visit under way (TPM_G_SLOTS) */
     int g_nrec;
     int *semi_rec;        /* the u_s cells of the visit's first tube end (TN_TPM_SEMI_CELLS) */
     int semi_done;        /* semi_rec holds this visit's cells */
@@ -114,7 +114,7 @@ typedef struct vdw_data {
     size_t cap_geom, cap_ids;
     thread_acc *acc;
     int n_acc;
-    long *g_cells;               /* (segments x TPM_G_SLOTS): the G-table cells of each segment's last visit, -1 none */
+    int *g_cells;                /* (segments x TPM_G_SLOTS): the G-table cells of each segment's last visit, -1 none */
     int *semi_cells;             /* (segments x TN_TPM_SEMI_CELLS): the u_s cells of its first tube end, -1 none */
     size_t cap_g_cells, cap_semi_cells, g_cells_set; /* capacities; segments whose slots hold cells or -1 */
 } vdw_data;
@@ -135,7 +135,7 @@ typedef struct {
     const double *node_kink;        /* per node: kink measure K (node_kink()) */
     double kink_radius;             /* R_cr [A] */
     double face_reach;              /* a centre within this of a periodic face needs the minimum image [A] */
-    long *g_cells;                  /* vdw_data.g_cells */
+    int *g_cells;                   /* vdw_data.g_cells */
     int *semi_cells;                /* vdw_data.semi_cells */
 } visit_ctx;
 
@@ -771,7 +771,7 @@ static double visit(const visit_ctx *c, const tn_neigh *nl, tn_vdw_mode mode, th
     for (int a = 0; a < 3; a++)
         near_face |= box->periodic[a] && (cs[a] - box->lo[a] < c->face_reach || box->hi[a] - cs[a] < c->face_reach);
     /* The G-table cells this segment's last visit read: their misses overlap the scan below (hints only). */
-    long *g_slots = c->g_cells + (size_t)s * TPM_G_SLOTS;
+    int *g_slots = c->g_cells + (size_t)s * TPM_G_SLOTS;
     for (int q = 0; q < TPM_G_SLOTS && g_slots[q] >= 0; q++) tn_bicubic_prefetch_cell(&c->table->g_table, (size_t)g_slots[q]);
     acc->g_rec = g_slots, acc->g_nrec = 0;
     int *semi_slots = c->semi_cells + (size_t)s * TN_TPM_SEMI_CELLS;
