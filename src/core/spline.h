@@ -133,7 +133,9 @@ static inline size_t tn_bicubic_cell(const tn_bicubic *s, double x, double y)
     return (size_t)u * (size_t)s->ny + (size_t)v;
 }
 
-/* Asks the memory system for the four nodes from cell k of tn_bicubic_cell (a hint, no effect on results). */
+/* Asks the memory system for the four nodes from cell k of tn_bicubic_cell (a hint, no effect on results):
+ * the tables are tens of MB, and issuing the loads of several evaluations before computing any lets
+ * their cache misses overlap. */
 static inline void tn_bicubic_prefetch_cell(const tn_bicubic *s, size_t k)
 {
 #if defined(__GNUC__)
@@ -146,11 +148,4 @@ static inline void tn_bicubic_prefetch_cell(const tn_bicubic *s, size_t k)
 #endif
 }
 
-/* Asks the memory system for the nodes tn_bicubic_eval(s, x, y) will read (a hint, no effect on results):
- * the tables are tens of MB, and issuing the loads of several evaluations before computing any lets
- * their cache misses overlap. */
-static inline void tn_bicubic_prefetch(const tn_bicubic *s, double x, double y)
-{
-    tn_bicubic_prefetch_cell(s, tn_bicubic_cell(s, x, y));
-}
 #endif
