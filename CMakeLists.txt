@@ -17,6 +17,24 @@ add_compile_definitions(_POSIX_C_SOURCE=200809L)
 add_compile_options(-Wall -Wextra -Wpedantic -Wshadow -Wno-unused-parameter -Werror=implicit-function-declaration)
 # sqrt and friends inline without the errno branch (no code reads errno after a math call; results unchanged)
 add_compile_options(-fno-math-errno)
+# No fused multiply-adds formed from separate * and + (clang's default would fuse them): the results do not
+# depend on the instruction set below, nor on the compiler.
+add_compile_options(-ffp-contract=off)
+# Instruction set (-march): this machine's by default, as GROMACS and LAMMPS builds do; the same results
+# bitwise (checked on the seed-size (26,0) film), 5-11 % faster on the bench films (docs/architecture.md).
+# TUBENET_ARCH=generic builds a portable x86-64 (or other base) binary, e.g. for a cluster whose compute
+# nodes differ from the machine that builds.
+set(TUBENET_ARCH "native" CACHE STRING "-march of the build: native (this machine), generic (no -march), or a name such as x86-64-v3")
+if(TUBENET_ARCH AND NOT TUBENET_ARCH STREQUAL "generic")
+  include(CheckCCompilerFlag)
+  string(MAKE_C_IDENTIFIER "TUBENET_HAS_MARCH_${TUBENET_ARCH}" tubenet_march_ok)
+  check_c_compiler_flag("-march=${TUBENET_ARCH}" ${tubenet_march_ok})
+  if(${tubenet_march_ok})
+    add_compile_options(-march=${TUBENET_ARCH})
+  else()
+    message(WARNING "tubenet: the compiler does not take -march=${TUBENET_ARCH}; building without -march")
+  endif()
+endif()
 if(TUBENET_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

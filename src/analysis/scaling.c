@@ -191,7 +191,7 @@ tn_status tn_scaling_fit(const tn_scaling_point *pts, int n, tn_scaling_result o
     for (int law = 0; law < TN_LAW_COUNT; law++) out[law].n_params = law_params[law];
     /* Eq. 4.1: starts with N* at 0, half and 0.9 of the smallest N, from the log-log slope */
     if (n >= 4) {
-        double best = INFINITY, p[4];
+        double best = INFINITY, p[4] = {0, 0, 0, 0}; /* set with best */
         for (int s = 0; s < 3; s++) {
             double ns = n_min * (s == 0 ? 0.0 : s == 1 ? 0.5 : 0.9), a, b;
             for (int i = 0; i < n; i++) xi[i] = N[i] - ns;
