@@ -19,7 +19,9 @@
 # code the issue 14 table measured beside LAMMPS: 1.89/1.68 times LAMMPS on the reference film at 1/2
 # threads, 1.04/1.07 on the bundled film), runs those two films first; the "cal." column then gives the
 # ratio to LAMMPS on today's machine, LAMMPS's figure scaled by the baseline's rate today over its rate then.
-# Usage: [KS="2 3"] [BASELINE=old/tubenet] bench_film.sh TUBENET [STEPS]     (STEPS per run, default 200; 15 x STEPS on the (26,0) film)
+# ROUNDS=N runs every row (and the baseline) N times and shows the run of the median rate (the VM's two-thread
+# rates change by up to 40 % within minutes: one run a row can mislead), with the largest peak memory.
+# Usage: [KS="2 3"] [ROUNDS=1] [BASELINE=old/tubenet] bench_film.sh TUBENET [STEPS]     (STEPS per run, default 200; 15 x STEPS on the (26,0) film)
 set -e
 TN="$(cd "$(dirname "$1")" && pwd)/$(basename "$1")"
 STEPS="${2:-200}"
@@ -48,11 +50,15 @@ build_film film_26_0
 get() { sed -n "s/.*\"$1\": \([-0-9.eE+]*\).*/\1/p" "$2"; }
 KS="${KS:-2 3}"
 BIN="$TN"
-rate_of() { # THREADS ARGS...: node-steps/s of BIN
+ROUNDS="${ROUNDS:-1}"
+median() { sort -g | awk '{ v[NR] = $1 } END { print v[int((NR + 1) / 2)] }'; } # of the numbers on stdin
+rate_of() { # THREADS ARGS...: node-steps/s of BIN (the median of ROUNDS runs)
     t=$1
     shift
-    OMP_NUM_THREADS=$t "$BIN" md "$@" --run "$STEPS" --quiet --json > "$DIR/md.json" 2> /dev/null
-    get node_steps_per_s "$DIR/md.json"
+    for r in $(seq "$ROUNDS"); do
+        OMP_NUM_THREADS=$t "$BIN" md "$@" --run "$STEPS" --quiet --json > "$DIR/md.json" 2> /dev/null
+        get node_steps_per_s "$DIR/md.json"
+    done | median
 }
 REF_ARGS="$DIR/film.data --chirality 10,10 --periodic xy --dt 10fs --temp 300K --tau 0.1ps --init-temp 300K"
 BUN_ARGS="$SHARED/bundled_film.data --chirality 10,10 --periodic xy --segment-length 2nm --dt 5fs --temp 300K --tau 0.1ps --init-temp 300K"
@@ -77,10 +83,17 @@ run() { # NAME THREADS LAMMPS_FIGURE CALIBRATED_FIGURE ARGS...
     shift 4
     n_steps=$STEPS
     case "$name" in 26,0*) n_steps=$((15 * STEPS)) ;; esac # 1,302 nodes: 200 steps are a tenth of a second
-    OMP_NUM_THREADS=$t /usr/bin/time -v "$TN" md "$@" --run "$n_steps" --quiet --json > "$DIR/md.json" 2> "$DIR/time.log"
+    for r in $(seq "$ROUNDS"); do # the row shows the run of the median rate, and the largest peak memory
+        OMP_NUM_THREADS=$t /usr/bin/time -v "$TN" md "$@" --run "$n_steps" --quiet --json > "$DIR/md.$r.json" 2> "$DIR/time.log"
+        m=$(sed -n 's/.*Maximum resident set size (kbytes): \([0-9]*\).*/\1/p' "$DIR/time.log")
+        echo "$(get node_steps_per_s "$DIR/md.$r.json") $r ${m:-0}"
+    done | sort -g > "$DIR/rounds.txt"
+    mid=$(awk '{ r[NR] = $2 } END { print r[int((NR + 1) / 2)] }' "$DIR/rounds.txt")
+    rss=$(awk '$3 > m { m = $3 } END { print m + 0 }' "$DIR/rounds.txt")
     j="$DIR/md.json"
+    mv "$DIR/md.$mid.json" "$j"
+    rm -f "$DIR"/md.[0-9]*.json
     rate=$(get node_steps_per_s "$j") nsd=$(get ns_per_day "$j")
-    rss=$(sed -n 's/.*Maximum resident set size (kbytes): \([0-9]*\).*/\1/p' "$DIR/time.log")
     awk -v n="$name" -v t="$t" -v r="$rate" -v d="$nsd" -v m="$rss" -v ref="$ref" -v cal="${cal:-0}" -v w="$(get wall_s "$j")" \
         -v v="$(get seconds_vdw "$j")" -v s="$(get seconds_stretch "$j")" -v b="$(get seconds_bend "$j")" \
         -v c="$(get seconds_crosslink "$j")" -v p="$(get seconds_wall "$j")" -v nb="$(get seconds_neighbour "$j")" \
