@@ -21,7 +21,7 @@ add_compile_options(-fno-math-errno)
 # depend on the instruction set below, nor on the compiler.
 add_compile_options(-ffp-contract=off)
 # Instruction set (-march): this machine's by default, as GROMACS and LAMMPS builds do; the same results
-# bitwise (checked on the seed-size (26,0) film), 5-11 % faster on the bench films (docs/architecture.md).
+# bitwise (checked on the bench films), 1-6 % faster on them (docs/architecture.md).
 # TUBENET_ARCH=generic builds a portable x86-64 (or other base) binary, e.g. for a cluster whose compute
 # nodes differ from the machine that builds.
 set(TUBENET_ARCH "native" CACHE STRING "-march of the build: native (this machine), generic (no -march), or a name such as x86-64-v3")
@@ -35,6 +35,26 @@ if(TUBENET_ARCH AND NOT TUBENET_ARCH STREQUAL "generic")
     message(WARNING "tubenet: the compiler does not take -march=${TUBENET_ARCH}; building without -march")
   endif()
 endif()
+# Profile-guided optimization (gcc; scripts/pgo_build.sh and `make pgo` run the two builds and the training
+# between them): generate = an instrumented build that writes its profile to TUBENET_PGO_DIR, use = a build
+# optimized with that profile (code layout, inlining, branches; the results stay bitwise the same).
+set(TUBENET_PGO "off" CACHE STRING "profile-guided optimization (gcc): off, generate or use")
+set(TUBENET_PGO_DIR "${CMAKE_BINARY_DIR}/pgo-profile" CACHE PATH "where the profile of TUBENET_PGO is written and read")
+if(NOT TUBENET_PGO STREQUAL "off")
+  if(NOT CMAKE_C_COMPILER_ID STREQUAL "GNU")
+    message(FATAL_ERROR "tubenet: TUBENET_PGO=${TUBENET_PGO} needs gcc")
+  elseif(TUBENET_PGO STREQUAL "generate")
+    add_compile_options(-fprofile-generate -fprofile-dir=${TUBENET_PGO_DIR}) # trained on one thread
+    add_link_options(-fprofile-generate)
+  elseif(TUBENET_PGO STREQUAL "use")
+    # a source changed since the training: its functions are built without the profile (a warning, not an error)
+    add_compile_options(-fprofile-use -fprofile-partial-training -fprofile-dir=${TUBENET_PGO_DIR} -Wno-missing-profile
+                        -Wno-error=coverage-mismatch)
+  else()
+    message(FATAL_ERROR "tubenet: TUBENET_PGO must be off, generate or use (not ${TUBENET_PGO})")
+  endif()
+endif()
+
 if(TUBENET_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)

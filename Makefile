@@ -4,7 +4,7 @@ BUILD      ?= build
 ASAN_BUILD ?= build-asan
 JOBS       ?= $(shell nproc 2>/dev/null || echo 2)
 
-.PHONY: all deps build install test test-release test-asan fuzz demo demo-tube bench bench-scale bench-mpi clean
+.PHONY: all deps build pgo install test test-release test-asan fuzz demo demo-tube bench bench-scale bench-mpi clean
 
 all: build
 
@@ -14,6 +14,13 @@ deps:
 build: deps
 	@cmake -S . -B $(BUILD) -DCMAKE_BUILD_TYPE=Release >/dev/null
 	@cmake --build $(BUILD) -j $(JOBS)
+
+# The tubenet command built with profile-guided optimization in $(PGO_BUILD) (scripts/pgo_build.sh: an
+# instrumented build, a training run of bench/pgo_training.ini, the optimized build; about a minute more than
+# `make build`; 6-11 % faster on the bench films, bitwise the same results).
+PGO_BUILD ?= build-pgo
+pgo: deps
+	@sh scripts/pgo_build.sh $(PGO_BUILD) $(JOBS)
 
 # The command, the libraries, the headers, tubenet.pc and the Python package under PREFIX (Debian's python3
 # then imports tubenet from PREFIX/lib/python3.X/dist-packages).
@@ -60,4 +67,4 @@ bench-mpi: build
 	sh bench/bench_mpi.sh $(BUILD)/tubenet
 
 clean:
-	rm -rf $(BUILD) $(ASAN_BUILD)
+	rm -rf $(BUILD) $(ASAN_BUILD) $(PGO_BUILD)
