@@ -2,7 +2,8 @@
 # Profile-guided build of the tubenet command (gcc): an instrumented build runs the training recipe
 # bench/pgo_training.ini (a small (26,0) film self-assembling at 10,000 K, cross-linked, at 300 K and
 # 10,000 K: the benchmark films' workload), then the same build directory is rebuilt with that profile.
-# 6-7 % faster on the bench films than the plain release build; the results are bitwise the same.
+# 6-11 % faster on the bench films than the plain release build (docs/architecture.md); the results are
+# bitwise the same.
 # Usage: scripts/pgo_build.sh [BUILD_DIR [JOBS]]      (default build-pgo, nproc jobs)
 set -e
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
