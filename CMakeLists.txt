@@ -25,12 +25,14 @@ add_compile_options(-ffp-contract=off)
 # TUBENET_ARCH=generic builds a portable x86-64 (or other base) binary, e.g. for a cluster whose compute
 # nodes differ from the machine that builds.
 set(TUBENET_ARCH "native" CACHE STRING "-march of the build: native (this machine), generic (no -march), or a name such as x86-64-v3")
+set(tubenet_arch_used "generic")
 if(TUBENET_ARCH AND NOT TUBENET_ARCH STREQUAL "generic")
   include(CheckCCompilerFlag)
   string(MAKE_C_IDENTIFIER "TUBENET_HAS_MARCH_${TUBENET_ARCH}" tubenet_march_ok)
   check_c_compiler_flag("-march=${TUBENET_ARCH}" ${tubenet_march_ok})
   if(${tubenet_march_ok})
     add_compile_options(-march=${TUBENET_ARCH})
+    set(tubenet_arch_used "${TUBENET_ARCH}")
   else()
     message(WARNING "tubenet: the compiler does not take -march=${TUBENET_ARCH}; building without -march")
   endif()
@@ -132,11 +134,15 @@ target_link_libraries(tubenet PRIVATE tubenet_lib PkgConfig::INIH)
 # beside ordinary code (-ffat-lto-objects), so the tests and library users link as before and only `tubenet`
 # is optimized across files (2 % fewer instructions in the tubular term; the same results bitwise).
 option(TUBENET_LTO "Link the tubenet command with link-time optimization (gcc)" ON)
+set(tubenet_lto_used "no")
 if(TUBENET_LTO AND CMAKE_C_COMPILER_ID STREQUAL "GNU" AND CMAKE_BUILD_TYPE STREQUAL "Release" AND NOT TUBENET_SANITIZE)
   target_compile_options(tubenet_lib PRIVATE -flto=auto -ffat-lto-objects)
   target_compile_options(tubenet PRIVATE -flto=auto)
   target_link_options(tubenet PRIVATE -flto=auto)
+  set(tubenet_lto_used "yes")
 endif()
+# What the command was built with, for `tubenet --version` and `md --json` (benchmark figures name their build).
+target_compile_definitions(tubenet PRIVATE TUBENET_BUILD="${CMAKE_C_COMPILER_ID} ${CMAKE_C_COMPILER_VERSION}, ${CMAKE_BUILD_TYPE}, march ${tubenet_arch_used}, LTO ${tubenet_lto_used}, PGO ${TUBENET_PGO}")
 
 include(GNUInstallDirs)
 install(TARGETS tubenet RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

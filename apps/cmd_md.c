@@ -126,6 +126,7 @@ static const cli_option md_table[] = {
              "lay beyond reach / that evaluated a tube end),\n"
              "seconds_stretch, seconds_bend, seconds_vdw, seconds_crosslink, seconds_wall (the piston\n"
              "term), seconds_neighbour, seconds_integrator: where the wall time of the steps went;\n"
+             "threads, nodes, build (compiler, build type, instruction set, LTO, PGO);\n"
              "under mpirun also processes, ghosts, ghosts_max, owned_max, bytes_per_step, migrated and\n"
              "imbalance (force-term time of the busiest process over the mean)"},
     {0}};
@@ -253,6 +254,7 @@ static void report(const md_options *o, const tn_sim *sim, const tn_run *run, do
     cli_json_integer(&j, "threads", tn_num_threads());
     cli_json_integer(&j, "nodes", sim->total_nodes);
     cli_json_integer(&j, "processes", processes);
+    cli_json_string(&j, "build", TUBENET_BUILD); /* compiler, build type, instruction set, LTO, PGO */
     if (sim->domain) {
         cli_json_integer(&j, "ghosts", all.ghosts);
         cli_json_integer(&j, "ghosts_max", most.ghosts);

@@ -72,7 +72,7 @@ int main(int argc, char **argv)
         return argc < 2 ? 2 : 0;
     }
     if (strcmp(argv[1], "--version") == 0) {
-        printf("tubenet %s\n", TUBENET_VERSION);
+        printf("tubenet %s (%s)\n", TUBENET_VERSION, TUBENET_BUILD);
         return 0;
     }
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)

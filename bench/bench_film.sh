@@ -77,6 +77,7 @@ if [ -n "$BASELINE" ]; then
     printf "(then, beside LAMMPS: %s / %s and %s / %s): LAMMPS today estimated at %.3g / %.3g and %.3g / %.3g\n" \
         $TREF1 $TREF2 $TBUN1 $TBUN2 "$CREF1" "$CREF2" "$CBUN1" "$CBUN2"
 fi
+echo "$("$TN" --version)$([ "$ROUNDS" -gt 1 ] && echo ", each row the median of $ROUNDS runs")"
 printf "%-13s %3s %12s %9s %8s %8s %6s  %s\n" film thr node-steps/s ns/day "MiB" "LAMMPS" "cal." "time split (vdW, bonded, CLs, walls, neighbour, integrator); chain visits: fallback, out of reach, with ends"
 run() { # NAME THREADS LAMMPS_FIGURE CALIBRATED_FIGURE ARGS...
     name=$1 t=$2 ref=$3 cal=$4

@@ -244,6 +244,10 @@ resume)
     for k in steps wall_s node_steps_per_s stretch_eV bend_eV vdw_eV crosslink_eV total_eV; do
         echo "$out" | grep -q "\"$k\"" || fail "md --json lacks $k: $out"
     done
+    # the build behind the figures: compiler, build type, instruction set, LTO, PGO (also in --version)
+    echo "$out" | grep -q '"build": "[A-Za-z]* [0-9.]*, [A-Za-z]*, march [^,]*, LTO [a-z]*, PGO [a-z]*"' ||
+        fail "md --json lacks the build: $out"
+    "$TN" --version | grep -q "^tubenet [0-9.]* (.*, march .*, LTO .*, PGO .*)$" || fail "--version: $("$TN" --version)"
     ;;
 lammps)
     # The benchmark film of shared/bench (LAMMPS MESOCNT layout), read with --chirality.
