@@ -21,7 +21,7 @@ cmake --build "$BUILD" -j "$JOBS" --target tubenet > "$BUILD/pgo-generate.log" 2
     { echo "pgo: the instrumented build failed, see $BUILD/pgo-generate.log" >&2; exit 1; }
 echo "pgo: training run (bench/pgo_training.ini)"
 cp "$ROOT/bench/pgo_training.ini" "$TRAIN/"
-# one thread: the counters are updated without atomics (two threads sharing them ran 20 times slower)
+# one thread: the counters are updated without atomics (two threads sharing atomic ones ran at half the rate)
 (cd "$TRAIN" && OMP_NUM_THREADS=1 "$BUILD/tubenet" run pgo_training.ini --force > training.log 2>&1) ||
     { echo "pgo: the training run failed, see $TRAIN/training.log" >&2; exit 1; }
 n=$(find "$PROFILE" -name '*.gcda' | wc -l)
